@@ -1,0 +1,80 @@
+// The exercise's lighting, equations (1)–(4), and the uniform block every pipeline binds.
+// Pipelines are composed as this file followed by their own (gouraud.wgsl, phong.wgsl), so
+// the maths exists once. All vectors are in camera space.
+
+struct SceneUniforms {
+    model_view: mat4x4<f32>,
+    projection: mat4x4<f32>,
+    // Inverse transpose of model_view's upper 3×3: keeps normals perpendicular under
+    // non-uniform scale.
+    normal_matrix: mat3x3<f32>,
+    material_color: vec3<f32>,
+    kd: f32,
+    light_ambient_color: vec3<f32>,
+    ks: f32,
+    // Toward the light, camera space, any non-zero length.
+    light_direction: vec3<f32>,
+    shininess: f32,
+    light_color: vec3<f32>,
+    // Pads the block to a multiple of 16 bytes.
+    _pad0: f32,
+}
+
+@group(0) @binding(0) var<uniform> scene: SceneUniforms;
+
+struct Shading {
+    color: vec3<f32>,
+    // max(0, n·l)
+    diffuse: f32,
+    // max(0, r·v)^m
+    specular: f32,
+    // n·l before clamping
+    n_dot_l: f32,
+}
+
+// x^m for x ≥ 0 with 0^0 = 1, as f64 powf defines it: WGSL leaves pow(0, y) undefined.
+fn specular_power(x: f32, m: f32) -> f32 {
+    if m == 0.0 {
+        return 1.0;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    return pow(x, m);
+}
+
+// Equations (1)–(4) for unit n, l, v. Specular is not gated by n·l, as in the exercise.
+fn lighting(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> Shading {
+    let n_dot_l = dot(n, l);
+    let diffuse = max(0.0, n_dot_l);
+    let r = normalize(2.0 * n_dot_l * n - l);
+    let specular = specular_power(max(0.0, dot(r, v)), scene.shininess);
+    let color = scene.light_ambient_color
+        + diffuse * scene.kd * scene.light_color * scene.material_color
+        + specular * scene.ks * scene.light_color;
+    return Shading(color, diffuse, specular, n_dot_l);
+}
+
+// Lighting at a camera-space position with a camera-space normal of any length.
+fn shade(position: vec3<f32>, normal: vec3<f32>) -> Shading {
+    return lighting(normalize(normal), normalize(scene.light_direction), normalize(-position));
+}
+
+// The interface both render pipelines share: one vertex layout, two exact-f32 targets.
+struct VertexInput {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+}
+
+// Rgba32Uint targets holding f32 bit patterns: exact on every backend, including GL where
+// Rgba32Float cannot be rendered to.
+struct Targets {
+    // (r, g, b, coverage)
+    @location(0) color: vec4<u32>,
+    // (diffuse, specular, n·l, coverage)
+    @location(1) terms: vec4<u32>,
+}
+
+fn write_targets(color: vec3<f32>, terms: vec3<f32>) -> Targets {
+    return Targets(bitcast<vec4<u32>>(vec4(color, 1.0)), bitcast<vec4<u32>>(vec4(terms, 1.0)));
+}

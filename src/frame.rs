@@ -1,0 +1,46 @@
+//! [`Frame`]: the image every stage passes around.
+
+/// A rendered (or loaded) image: row-major, top row first, one entry per pixel in each
+/// buffer. Pixel (x, y) has its centre at (x + 0.5, y + 0.5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Lighting value (r, g, b, coverage), unclamped; uncovered pixels hold the background.
+    pub color: Vec<[f32; 4]>,
+    /// (diffuse max(0, n·l), specular max(0, r·v)^m, raw n·l, coverage); zero where
+    /// uncovered.
+    pub terms: Vec<[f32; 4]>,
+}
+
+impl Frame {
+    /// Index of pixel (x, y) in the buffers.
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        y as usize * self.width as usize + x as usize
+    }
+
+    /// Whether the object covers pixel `i`.
+    pub fn is_covered(&self, i: usize) -> bool {
+        self.terms[i][3] > 0.5
+    }
+
+    /// Number of covered pixels.
+    pub fn covered_count(&self) -> usize {
+        (0..self.terms.len())
+            .filter(|&i| self.is_covered(i))
+            .count()
+    }
+
+    /// The colour as an 8-bit framebuffer shows it: each channel clamped to 0..1 and
+    /// rounded to the nearest of 256 levels, no sRGB encoding (the exercise wrote raw
+    /// values). RGB, row-major.
+    pub fn to_rgb8(&self) -> Vec<u8> {
+        self.color
+            .iter()
+            .flat_map(|c| [c[0], c[1], c[2]])
+            .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+            .collect()
+    }
+}

@@ -1,0 +1,53 @@
+//! The GPU edge: a headless wgpu device, the two render pipelines over one uniform
+//! layout, render targets and their readback.
+
+mod context;
+mod pipeline;
+mod readback;
+mod render;
+
+pub use context::{AdapterReport, Context};
+pub use pipeline::{shader_source, SHADER_FILES};
+pub use readback::{padded_bytes_per_row, unpad_rows};
+pub use render::{PreparedScene, Renderer};
+
+/// What went wrong on the GPU side.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter could be found.
+    #[error(
+        "no GPU adapter found ({0}); install a Vulkan or OpenGL driver, e.g. `apt-get install mesa-vulkan-drivers` \
+         for lavapipe, or pick another backend with WGPU_BACKEND=vulkan|gl"
+    )]
+    NoAdapter(String),
+    /// The adapter refused to create a device.
+    #[error("the adapter {adapter} could not create a device: {message}")]
+    RequestDevice {
+        /// Adapter name.
+        adapter: String,
+        /// wgpu's message.
+        message: String,
+    },
+    /// A buffer or texture does not fit this device.
+    #[error(
+        "{what} needs {needed} bytes but {adapter} allows at most {limit}; use a smaller image"
+    )]
+    TooLarge {
+        /// What was being allocated.
+        what: String,
+        /// Bytes needed.
+        needed: u64,
+        /// Device limit in bytes.
+        limit: u64,
+        /// Adapter name.
+        adapter: String,
+    },
+    /// wgpu reported a validation or out-of-memory error.
+    #[error("the GPU rejected {what}: {message}")]
+    Device {
+        /// The operation.
+        what: &'static str,
+        /// wgpu's message.
+        message: String,
+    },
+}

@@ -1,0 +1,128 @@
+//! One pipeline builder over one shared layout: the Gouraud and Phong pipelines differ
+//! only in their shader module.
+
+use std::mem::size_of;
+
+use crate::shading::ShadingModel;
+use crate::uniforms::SceneUniforms;
+
+const LIGHTING_WGSL: &str = include_str!("../../shaders/lighting.wgsl");
+const GOURAUD_WGSL: &str = include_str!("../../shaders/gouraud.wgsl");
+const PHONG_WGSL: &str = include_str!("../../shaders/phong.wgsl");
+
+/// Every file in `shaders/` with its text, for CPU validation.
+pub const SHADER_FILES: [(&str, &str); 3] = [
+    ("lighting.wgsl", LIGHTING_WGSL),
+    ("gouraud.wgsl", GOURAUD_WGSL),
+    ("phong.wgsl", PHONG_WGSL),
+];
+
+/// The WGSL module of a pipeline: the shared lighting file followed by the model's own.
+pub fn shader_source(model: ShadingModel) -> String {
+    let own = match model {
+        ShadingModel::Gouraud => GOURAUD_WGSL,
+        ShadingModel::Phong => PHONG_WGSL,
+    };
+    format!("{LIGHTING_WGSL}\n{own}")
+}
+
+/// Both render targets: f32 bit patterns in Rgba32Uint (exact, and renderable on GL).
+pub(crate) const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Interleaved position and normal, three f32 each.
+pub(crate) const VERTEX_STRIDE: u64 = 24;
+
+/// The shared bind group layout and the two pipelines built on it.
+pub(crate) struct Pipelines {
+    pub bind_group_layout: wgpu::BindGroupLayout,
+    gouraud: wgpu::RenderPipeline,
+    phong: wgpu::RenderPipeline,
+}
+
+impl Pipelines {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene uniforms"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(size_of::<SceneUniforms>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shading"),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        let build = |model: ShadingModel| build_pipeline(device, &layout, model);
+        Pipelines {
+            gouraud: build(ShadingModel::Gouraud),
+            phong: build(ShadingModel::Phong),
+            bind_group_layout,
+        }
+    }
+
+    pub fn get(&self, model: ShadingModel) -> &wgpu::RenderPipeline {
+        match model {
+            ShadingModel::Gouraud => &self.gouraud,
+            ShadingModel::Phong => &self.phong,
+        }
+    }
+}
+
+fn build_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    model: ShadingModel,
+) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(model.name()),
+        source: wgpu::ShaderSource::Wgsl(shader_source(model).into()),
+    });
+    let target = Some(wgpu::ColorTargetState {
+        format: TARGET_FORMAT,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(model.name()),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: VERTEX_STRIDE,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+            })],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[target.clone(), target],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}

@@ -1,0 +1,136 @@
+//! The filesystem edge: reading scenes and meshes, writing PNGs atomically.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::frame::Frame;
+use crate::mesh::{self, Mesh};
+use crate::scene::{MeshSource, Scene};
+
+/// Suzanne, built in so `{}` renders without files.
+const SUZANNE_OBJ: &str = include_str!("../assets/suzanne.obj");
+
+/// A file could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum IoError {
+    /// Reading failed.
+    #[error("{}: cannot read: {source}{hint}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+        /// What to do about it.
+        hint: &'static str,
+    },
+    /// Writing failed.
+    #[error("{}: cannot write: {source}; choose an output folder you can write to", path.display())]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// PNG encoding failed.
+    #[error("{}: cannot encode PNG: {message}", path.display())]
+    Encode {
+        /// The file.
+        path: PathBuf,
+        /// The encoder's message.
+        message: String,
+    },
+}
+
+/// Reads a whole text file, with a hint when the path is a folder or missing.
+pub fn read_text(path: &Path) -> Result<String, IoError> {
+    fs::read_to_string(path).map_err(|source| {
+        let hint = if path.is_dir() {
+            "; it is a folder, give a file"
+        } else if !path.exists() {
+            "; check the path"
+        } else {
+            ""
+        };
+        IoError::Read {
+            path: path.to_owned(),
+            source,
+            hint,
+        }
+    })
+}
+
+/// Reads and validates a scene file.
+pub fn load_scene(path: &Path) -> Result<Scene, crate::Error> {
+    Ok(Scene::from_json(&read_text(path)?, path)?)
+}
+
+/// Builds the scene object's mesh: its source, then its subdivision.
+pub fn load_mesh(scene: &Scene) -> Result<Mesh, crate::Error> {
+    let object = &scene.object;
+    let base = match &object.mesh {
+        MeshSource::Suzanne => mesh::parse_obj(SUZANNE_OBJ, "suzanne (built in)")?,
+        MeshSource::Obj(path) => mesh::parse_obj(&read_text(path)?, &path.display().to_string())?,
+        MeshSource::UvSphere { segments, rings } => mesh::uv_sphere(*segments, *rings),
+        MeshSource::Icosphere { level } => mesh::icosphere(*level),
+        MeshSource::Plane { quads } => mesh::plane(*quads),
+    };
+    Ok(mesh::subdivide(&base, object.subdivide))
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so
+/// the path holds either its old content or the new one, never a partial file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    let write_err = |source| IoError::Write {
+        path: path.to_owned(),
+        source,
+    };
+    let folder = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut temp = tempfile::NamedTempFile::new_in(folder).map_err(write_err)?;
+    temp.write_all(bytes).map_err(write_err)?;
+    // Temporary files are created owner-only; a report is meant to be read by others.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        temp.as_file()
+            .set_permissions(fs::Permissions::from_mode(0o644))
+            .map_err(write_err)?;
+    }
+    temp.as_file().sync_all().map_err(write_err)?;
+    temp.persist(path).map_err(|e| write_err(e.error))?;
+    Ok(())
+}
+
+/// Creates a folder and its parents.
+pub fn create_dir(path: &Path) -> Result<(), IoError> {
+    fs::create_dir_all(path).map_err(|source| IoError::Write {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// Encodes 8-bit RGB pixels as PNG bytes.
+pub fn encode_rgb8_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, png::EncodingError> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(bytes)
+}
+
+/// Writes a frame's displayed colour (clamped, 8-bit, no sRGB encoding) as a PNG.
+pub fn write_frame_png(path: &Path, frame: &Frame) -> Result<(), IoError> {
+    let bytes = encode_rgb8_png(frame.width, frame.height, &frame.to_rgb8()).map_err(|e| {
+        IoError::Encode {
+            path: path.to_owned(),
+            message: e.to_string(),
+        }
+    })?;
+    write_atomic(path, &bytes)
+}

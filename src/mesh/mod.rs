@@ -1,0 +1,135 @@
+//! Triangle meshes as plain data: positions, unit vertex normals and a single index list.
+//! Built from OBJ text, procedural shapes or subdivision; no GPU types here.
+
+mod normals;
+mod obj;
+mod shapes;
+mod subdivide;
+
+pub use normals::area_weighted_normals;
+pub use obj::parse_obj;
+pub use shapes::{icosphere, plane, uv_sphere};
+pub use subdivide::subdivide;
+
+/// An indexed triangle mesh with one unit normal per vertex. Triangles are counter-clockwise
+/// seen from the side their normals face.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Mesh {
+    /// Vertex positions, object space.
+    pub positions: Vec<[f32; 3]>,
+    /// Unit vertex normals, object space, one per position.
+    pub normals: Vec<[f32; 3]>,
+    /// Three indices per triangle.
+    pub indices: Vec<u32>,
+}
+
+/// A mesh that cannot be used. Displays as `source: where: problem`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{source_name}: {location}{message}")]
+pub struct MeshError {
+    /// The file or shape the mesh came from.
+    pub source_name: String,
+    /// `line N: `, `vertex N: ` or empty.
+    pub location: String,
+    /// What is wrong and what would fix it.
+    pub message: String,
+}
+
+impl MeshError {
+    pub(crate) fn new(source: &str, location: String, message: impl Into<String>) -> Self {
+        MeshError {
+            source_name: source.to_owned(),
+            location,
+            message: message.into(),
+        }
+    }
+}
+
+impl Mesh {
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Triangles with a repeated index or zero area. They rasterize to nothing, so they are
+    /// counted and reported rather than rejected.
+    pub fn degenerate_triangle_count(&self) -> usize {
+        self.indices
+            .chunks_exact(3)
+            .filter(|t| {
+                let [a, b, c] =
+                    [t[0], t[1], t[2]].map(|i| glam::Vec3::from(self.positions[i as usize]));
+                t[0] == t[1]
+                    || t[1] == t[2]
+                    || t[0] == t[2]
+                    || (b - a).cross(c - a).length_squared() == 0.0
+            })
+            .count()
+    }
+
+    /// Checks the invariants the renderer relies on; `source` names the mesh in errors.
+    pub fn validate(&self, source: &str) -> Result<(), MeshError> {
+        if self.indices.is_empty() {
+            return Err(MeshError::new(
+                source,
+                String::new(),
+                "has no triangles; give a mesh with at least one face",
+            ));
+        }
+        if self.indices.len() % 3 != 0 {
+            return Err(MeshError::new(
+                source,
+                String::new(),
+                "index count is not a multiple of 3",
+            ));
+        }
+        if self.normals.len() != self.positions.len() {
+            return Err(MeshError::new(
+                source,
+                String::new(),
+                format!(
+                    "has {} normals for {} positions",
+                    self.normals.len(),
+                    self.positions.len()
+                ),
+            ));
+        }
+        for (i, (p, n)) in self.positions.iter().zip(&self.normals).enumerate() {
+            if !p.iter().chain(n).all(|v| v.is_finite()) {
+                return Err(MeshError::new(
+                    source,
+                    format!("vertex {i}: "),
+                    format!("position {p:?} or normal {n:?} is not finite"),
+                ));
+            }
+            if glam::Vec3::from(*n).length() == 0.0 {
+                return Err(MeshError::new(
+                    source,
+                    format!("vertex {i}: "),
+                    "normal is zero-length",
+                ));
+            }
+        }
+        if let Some((k, &i)) = self
+            .indices
+            .iter()
+            .enumerate()
+            .find(|(_, &i)| i as usize >= self.positions.len())
+        {
+            return Err(MeshError::new(
+                source,
+                format!("triangle {}: ", k / 3),
+                format!(
+                    "index {i} is out of range for {} vertices",
+                    self.positions.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

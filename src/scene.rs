@@ -1,0 +1,560 @@
+//! The scene a study renders: one object, its material, one ambient and one directional
+//! light, a perspective camera and the image. Every field defaults to the exercise, so `{}`
+//! is the exercise scene.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use glam::{DMat3, DMat4, DVec3};
+use serde::de::{self, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// A scene, as read from `assets/scenes/*.json`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scene {
+    /// The one object.
+    pub object: Object,
+    /// The object's material.
+    pub material: Material,
+    /// The ambient light.
+    pub ambient_light: AmbientLight,
+    /// The directional light.
+    pub directional_light: DirectionalLight,
+    /// The perspective camera.
+    pub camera: Camera,
+    /// The rendered image.
+    pub image: Image,
+}
+
+/// The object: a mesh, optionally subdivided, placed by a model transform.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Object {
+    /// Where the triangles come from.
+    pub mesh: MeshSource,
+    /// Levels of midpoint subdivision (each multiplies the triangles by 4).
+    pub subdivide: u32,
+    /// Model transform: scale, then rotation, then translation.
+    pub transform: Transform,
+}
+
+/// Where an object's triangles come from.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum MeshSource {
+    /// Blender's Suzanne, built into the binary (`assets/suzanne.obj`).
+    #[default]
+    Suzanne,
+    /// A Wavefront OBJ file; a relative path is relative to the scene file.
+    Obj(PathBuf),
+    /// A unit UV sphere.
+    UvSphere {
+        /// Columns around the axis (≥ 3).
+        segments: u32,
+        /// Rows from pole to pole (≥ 2).
+        rings: u32,
+    },
+    /// A unit icosphere: an icosahedron split `level` times, projected onto the sphere.
+    Icosphere {
+        /// Subdivision level (0 = icosahedron).
+        level: u32,
+    },
+    /// The square [-1, 1]² in the z = 0 plane facing +z, as `quads × quads` quads.
+    Plane {
+        /// Quads along each side (≥ 1).
+        quads: u32,
+    },
+}
+
+/// Scale, then rotation, then translation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Transform {
+    /// Translation in world units.
+    pub translation: [f64; 3],
+    /// Euler angles in degrees, applied as Rx · Ry · Rz (three.js's "XYZ" order).
+    pub rotation_deg: [f64; 3],
+    /// Per-axis scale; non-uniform scale is allowed, zero is not.
+    pub scale: [f64; 3],
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self {
+            translation: [0.0; 3],
+            rotation_deg: [0.0; 3],
+            scale: [1.0; 3],
+        }
+    }
+}
+
+/// The material of equations (2) and (4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Material {
+    /// `uMaterialColor`: tints the diffuse term.
+    pub color: Rgb,
+    /// `uKd`: diffuse coefficient.
+    pub kd: f64,
+    /// `uKs`: specular coefficient.
+    pub ks: f64,
+    /// `uShininess`: the specular exponent m.
+    pub shininess: f64,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            color: Rgb::from_hex(0x00ff00),
+            kd: 0.7,
+            ks: 0.7,
+            shininess: 60.0,
+        }
+    }
+}
+
+/// The ambient light of equation (1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AmbientLight {
+    /// `uLightAmbientColor`.
+    pub color: Rgb,
+}
+
+impl Default for AmbientLight {
+    fn default() -> Self {
+        Self {
+            color: Rgb::from_hex(0x202020),
+        }
+    }
+}
+
+/// The directional light.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DirectionalLight {
+    /// `uLightDirection`: toward the light, in camera space, any non-zero length.
+    pub direction: [f64; 3],
+    /// `uLightColor`.
+    pub color: Rgb,
+}
+
+impl Default for DirectionalLight {
+    fn default() -> Self {
+        Self {
+            direction: [0.0, 0.5, -0.3],
+            color: Rgb::from_hex(0xffffff),
+        }
+    }
+}
+
+/// A perspective camera.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Camera {
+    /// Eye position, world space.
+    pub eye: [f64; 3],
+    /// Point looked at, world space.
+    pub target: [f64; 3],
+    /// Up direction, world space.
+    pub up: [f64; 3],
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov_y_deg: f64,
+    /// Near clip distance, > 0.
+    pub near: f64,
+    /// Far clip distance, > near.
+    pub far: f64,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            eye: [0.0, 0.0, 3.5],
+            target: [0.0; 3],
+            up: [0.0, 1.0, 0.0],
+            fov_y_deg: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+}
+
+/// The rendered image.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Colour of pixels the object does not cover.
+    pub background: Rgb,
+}
+
+impl Default for Image {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            background: Rgb::from_hex(0x000000),
+        }
+    }
+}
+
+/// A linear RGB colour with components in 0..1, written `"#rrggbb"` or `[r, g, b]`.
+///
+/// Hex digits are raw values (`0x20` is 32/255): the exercise has no colour management.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rgb(pub [f64; 3]);
+
+impl Rgb {
+    /// `0xrrggbb` as raw 0..1 components.
+    pub fn from_hex(hex: u32) -> Self {
+        let channel = |shift: u32| f64::from((hex >> shift) & 0xff) / 255.0;
+        Rgb([channel(16), channel(8), channel(0)])
+    }
+
+    /// The components as a vector.
+    pub fn to_vec(self) -> DVec3 {
+        DVec3::from_array(self.0)
+    }
+}
+
+impl Serialize for Rgb {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Rgb {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct RgbVisitor;
+        impl<'de> Visitor<'de> for RgbVisitor {
+            type Value = Rgb;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(r##"a colour as "#rrggbb" or [r, g, b] with components in 0..1"##)
+            }
+
+            fn visit_str<E: de::Error>(self, text: &str) -> Result<Rgb, E> {
+                let digits = text.strip_prefix('#').unwrap_or("");
+                if digits.len() != 6 || !digits.chars().all(|c| c.is_ascii_hexdigit()) {
+                    return Err(E::custom(format!(
+                        r##"invalid colour "{text}": expected "#rrggbb" with six hex digits, e.g. "#00ff00""##
+                    )));
+                }
+                let hex = u32::from_str_radix(digits, 16).map_err(E::custom)?;
+                Ok(Rgb::from_hex(hex))
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Rgb, A::Error> {
+                let mut rgb = [0.0; 3];
+                for (i, slot) in rgb.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element()?
+                        .ok_or_else(|| de::Error::invalid_length(i, &"3 components [r, g, b]"))?;
+                }
+                if seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    return Err(de::Error::invalid_length(4, &"3 components [r, g, b]"));
+                }
+                Ok(Rgb(rgb))
+            }
+        }
+        deserializer.deserialize_any(RgbVisitor)
+    }
+}
+
+/// A scene that could not be read or is not valid. Displays as `file: field: problem`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {field}: {message}")]
+pub struct SceneError {
+    /// The scene file, or `<scene>` for a scene built in code.
+    pub file: String,
+    /// The field path (`camera.near`), or `line L column C` for malformed JSON.
+    pub field: String,
+    /// What is wrong and what would fix it.
+    pub message: String,
+}
+
+/// Largest accepted subdivision level: Suzanne at 7 is 15.8 M triangles.
+pub const MAX_SUBDIVIDE: u32 = 7;
+/// Largest accepted icosphere level (20 · 4^9 = 5.2 M triangles).
+pub const MAX_ICOSPHERE_LEVEL: u32 = 9;
+/// Largest accepted UV-sphere segment count, ring count and plane quads per side.
+pub const MAX_GRID: u32 = 4096;
+
+impl Scene {
+    /// Parses and validates a scene from JSON text. `file` names the source in errors and
+    /// anchors relative OBJ paths (its parent folder).
+    pub fn from_json(text: &str, file: &Path) -> Result<Scene, SceneError> {
+        let file_name = file.display().to_string();
+        let deserializer = &mut serde_json::Deserializer::from_str(text);
+        let mut scene: Scene = serde_path_to_error::deserialize(deserializer).map_err(|err| {
+            let path = err.path().to_string();
+            let inner = err.into_inner();
+            let field = if path == "." || path.is_empty() || inner.is_syntax() || inner.is_eof() {
+                format!("line {} column {}", inner.line(), inner.column())
+            } else {
+                path
+            };
+            SceneError {
+                file: file_name.clone(),
+                field,
+                message: json_message(&inner),
+            }
+        })?;
+        if let MeshSource::Obj(path) = &mut scene.object.mesh {
+            if path.is_relative() {
+                *path = file.parent().unwrap_or(Path::new("")).join(&*path);
+            }
+        }
+        scene.validate(&file_name)?;
+        Ok(scene)
+    }
+
+    /// Checks every value the renderer relies on. `file` names the source in errors.
+    pub fn validate(&self, file: &str) -> Result<(), SceneError> {
+        let fail = |field: &str, message: String| SceneError {
+            file: file.to_owned(),
+            field: field.to_owned(),
+            message,
+        };
+        let finite3 = |field: &str, v: [f64; 3]| {
+            if v.iter().all(|c| c.is_finite()) {
+                Ok(())
+            } else {
+                Err(fail(
+                    field,
+                    format!("{v:?} has a non-finite component; use finite numbers"),
+                ))
+            }
+        };
+        let non_negative = |field: &str, v: f64| {
+            if !v.is_finite() {
+                Err(fail(
+                    field,
+                    format!("{v} is not finite; use a finite number ≥ 0"),
+                ))
+            } else if v < 0.0 {
+                Err(fail(field, format!("{v} is negative; use a value ≥ 0")))
+            } else {
+                Ok(())
+            }
+        };
+        let unit_color = |field: &str, c: Rgb| {
+            if c.0.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)) {
+                Ok(())
+            } else {
+                Err(fail(
+                    field,
+                    format!("{:?} is outside 0..1; give each component in 0..1", c.0),
+                ))
+            }
+        };
+
+        let object = &self.object;
+        match &object.mesh {
+            MeshSource::Suzanne | MeshSource::Obj(_) => {}
+            MeshSource::UvSphere { segments, rings } => {
+                if !(3..=MAX_GRID).contains(segments) {
+                    return Err(fail(
+                        "object.mesh.uv_sphere.segments",
+                        format!("{segments} is out of range; use 3..={MAX_GRID}"),
+                    ));
+                }
+                if !(2..=MAX_GRID).contains(rings) {
+                    return Err(fail(
+                        "object.mesh.uv_sphere.rings",
+                        format!("{rings} is out of range; use 2..={MAX_GRID}"),
+                    ));
+                }
+            }
+            MeshSource::Icosphere { level } => {
+                if *level > MAX_ICOSPHERE_LEVEL {
+                    return Err(fail(
+                        "object.mesh.icosphere.level",
+                        format!("{level} is too fine; use 0..={MAX_ICOSPHERE_LEVEL}"),
+                    ));
+                }
+            }
+            MeshSource::Plane { quads } => {
+                if !(1..=MAX_GRID).contains(quads) {
+                    return Err(fail(
+                        "object.mesh.plane.quads",
+                        format!("{quads} is out of range; use 1..={MAX_GRID}"),
+                    ));
+                }
+            }
+        }
+        if object.subdivide > MAX_SUBDIVIDE {
+            return Err(fail(
+                "object.subdivide",
+                format!(
+                    "{} is too many levels; use 0..={MAX_SUBDIVIDE}",
+                    object.subdivide
+                ),
+            ));
+        }
+        let transform = &object.transform;
+        finite3("object.transform.translation", transform.translation)?;
+        finite3("object.transform.rotation_deg", transform.rotation_deg)?;
+        finite3("object.transform.scale", transform.scale)?;
+        if transform.scale.iter().any(|s| *s == 0.0) {
+            return Err(fail(
+                "object.transform.scale",
+                format!("{:?} has a zero component, which flattens the object and leaves no normal matrix; use non-zero scales", transform.scale),
+            ));
+        }
+
+        unit_color("material.color", self.material.color)?;
+        non_negative("material.kd", self.material.kd)?;
+        non_negative("material.ks", self.material.ks)?;
+        non_negative("material.shininess", self.material.shininess)?;
+        unit_color("ambient_light.color", self.ambient_light.color)?;
+        unit_color("directional_light.color", self.directional_light.color)?;
+        let direction = self.directional_light.direction;
+        finite3("directional_light.direction", direction)?;
+        if DVec3::from_array(direction).length() == 0.0 {
+            return Err(fail(
+                "directional_light.direction",
+                "is zero-length; give the direction toward the light, e.g. [0, 0.5, -0.3]".into(),
+            ));
+        }
+
+        let camera = &self.camera;
+        finite3("camera.eye", camera.eye)?;
+        finite3("camera.target", camera.target)?;
+        finite3("camera.up", camera.up)?;
+        let forward = DVec3::from_array(camera.target) - DVec3::from_array(camera.eye);
+        if forward.length() == 0.0 {
+            return Err(fail(
+                "camera.target",
+                "equals camera.eye; look at a point away from the eye".into(),
+            ));
+        }
+        let up = DVec3::from_array(camera.up);
+        if up.length() == 0.0 {
+            return Err(fail(
+                "camera.up",
+                "is zero-length; use e.g. [0, 1, 0]".into(),
+            ));
+        }
+        if forward.normalize().cross(up.normalize()).length() < 1e-9 {
+            return Err(fail(
+                "camera.up",
+                format!(
+                    "{:?} is parallel to the view direction; pick an up vector across it",
+                    camera.up
+                ),
+            ));
+        }
+        if !(camera.fov_y_deg.is_finite() && camera.fov_y_deg > 0.0 && camera.fov_y_deg < 180.0) {
+            return Err(fail(
+                "camera.fov_y_deg",
+                format!("{} is outside (0, 180); use e.g. 45", camera.fov_y_deg),
+            ));
+        }
+        if !(camera.near.is_finite() && camera.near > 0.0) {
+            return Err(fail(
+                "camera.near",
+                format!("{} must be > 0; use e.g. 0.1", camera.near),
+            ));
+        }
+        if !(camera.far.is_finite() && camera.far > camera.near) {
+            return Err(fail(
+                "camera.far",
+                format!(
+                    "{} must be finite and > camera.near ({})",
+                    camera.far, camera.near
+                ),
+            ));
+        }
+
+        if self.image.width == 0 {
+            return Err(fail("image.width", "is 0; use at least 1 pixel".into()));
+        }
+        if self.image.height == 0 {
+            return Err(fail("image.height", "is 0; use at least 1 pixel".into()));
+        }
+        unit_color("image.background", self.image.background)?;
+        Ok(())
+    }
+
+    /// Rejects an image larger than a device's `max_texture_dimension_2d`.
+    pub fn check_image_limit(
+        &self,
+        file: &str,
+        limit: u32,
+        device: &str,
+    ) -> Result<(), SceneError> {
+        for (field, value) in [
+            ("image.width", self.image.width),
+            ("image.height", self.image.height),
+        ] {
+            if value > limit {
+                return Err(SceneError {
+                    file: file.to_owned(),
+                    field: field.to_owned(),
+                    message: format!(
+                        "{value} exceeds the largest image {device} can render, {limit} pixels; use ≤ {limit}"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Model matrix: translation · Rx · Ry · Rz · scale.
+    pub fn model_matrix(&self) -> DMat4 {
+        let t = &self.object.transform;
+        let [rx, ry, rz] = t.rotation_deg.map(f64::to_radians);
+        DMat4::from_translation(DVec3::from_array(t.translation))
+            * DMat4::from_rotation_x(rx)
+            * DMat4::from_rotation_y(ry)
+            * DMat4::from_rotation_z(rz)
+            * DMat4::from_scale(DVec3::from_array(t.scale))
+    }
+
+    /// View matrix: world to camera space (right-handed, camera looks down −z).
+    pub fn view_matrix(&self) -> DMat4 {
+        let c = &self.camera;
+        DMat4::look_at_rh(
+            DVec3::from_array(c.eye),
+            DVec3::from_array(c.target),
+            DVec3::from_array(c.up),
+        )
+    }
+
+    /// Model-view matrix: object to camera space.
+    pub fn model_view_matrix(&self) -> DMat4 {
+        self.view_matrix() * self.model_matrix()
+    }
+
+    /// Inverse transpose of the model-view's upper 3×3.
+    pub fn normal_matrix(&self) -> DMat3 {
+        DMat3::from_mat4(self.model_view_matrix())
+            .inverse()
+            .transpose()
+    }
+
+    /// Projection to wgpu clip space (depth 0..1), aspect from the image size.
+    pub fn projection_matrix(&self) -> DMat4 {
+        let c = &self.camera;
+        let aspect = f64::from(self.image.width) / f64::from(self.image.height);
+        DMat4::perspective_rh(c.fov_y_deg.to_radians(), aspect, c.near, c.far)
+    }
+}
+
+/// serde_json's message without its trailing " at line L column C" (the field path or the
+/// position is reported separately), with the position kept for syntax errors.
+fn json_message(err: &serde_json::Error) -> String {
+    let text = err.to_string();
+    let suffix = format!(" at line {} column {}", err.line(), err.column());
+    let message = text.strip_suffix(&suffix).unwrap_or(&text).to_owned();
+    if err.is_syntax() || err.is_eof() {
+        format!("malformed JSON: {message}")
+    } else {
+        message
+    }
+}

@@ -1,0 +1,75 @@
+//! The Rust mirror of the WGSL `SceneUniforms` block, built from a [`Scene`].
+//!
+//! | field | exercise uniform | meaning |
+//! |---|---|---|
+//! | `model_view` | (three.js `modelViewMatrix`) | object → camera space |
+//! | `projection` | (three.js `projectionMatrix`) | camera → clip space, wgpu depth 0..1 |
+//! | `normal_matrix` | (three.js `normalMatrix`) | inverse transpose of `model_view`'s 3×3 |
+//! | `material_color` | `uMaterialColor` | material colour, tints the diffuse term |
+//! | `kd` | `uKd` | diffuse coefficient |
+//! | `light_ambient_color` | `uLightAmbientColor` | ambient light colour |
+//! | `ks` | `uKs` | specular coefficient |
+//! | `light_direction` | `uLightDirection` | toward the light, camera space |
+//! | `shininess` | `uShininess` | specular exponent m |
+//! | `light_color` | `uLightColor` | directional light colour |
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::scene::Scene;
+
+/// `SceneUniforms` in `shaders/lighting.wgsl`, byte for byte (WGSL uniform layout: vec3
+/// and mat3 columns align to 16 bytes, so each vec3 shares its slot with a scalar).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct SceneUniforms {
+    /// Object to camera space, column-major.
+    pub model_view: [[f32; 4]; 4],
+    /// Camera to clip space, column-major.
+    pub projection: [[f32; 4]; 4],
+    /// Normal matrix columns; the fourth float of each is padding.
+    pub normal_matrix: [[f32; 4]; 3],
+    /// `uMaterialColor`.
+    pub material_color: [f32; 3],
+    /// `uKd`.
+    pub kd: f32,
+    /// `uLightAmbientColor`.
+    pub light_ambient_color: [f32; 3],
+    /// `uKs`.
+    pub ks: f32,
+    /// `uLightDirection`.
+    pub light_direction: [f32; 3],
+    /// `uShininess`.
+    pub shininess: f32,
+    /// `uLightColor`.
+    pub light_color: [f32; 3],
+    /// Padding to a 16-byte multiple.
+    pub _pad0: f32,
+}
+
+impl SceneUniforms {
+    /// The scene's matrices (computed in f64, then rounded) and material and light values.
+    pub fn from_scene(scene: &Scene) -> Self {
+        let normal = scene.normal_matrix().as_mat3();
+        let column = |c: glam::Vec3| [c.x, c.y, c.z, 0.0];
+        let rgb = |c: crate::scene::Rgb| c.to_vec().as_vec3().to_array();
+        SceneUniforms {
+            model_view: scene.model_view_matrix().as_mat4().to_cols_array_2d(),
+            projection: scene.projection_matrix().as_mat4().to_cols_array_2d(),
+            normal_matrix: [
+                column(normal.x_axis),
+                column(normal.y_axis),
+                column(normal.z_axis),
+            ],
+            material_color: rgb(scene.material.color),
+            kd: scene.material.kd as f32,
+            light_ambient_color: rgb(scene.ambient_light.color),
+            ks: scene.material.ks as f32,
+            light_direction: glam::DVec3::from_array(scene.directional_light.direction)
+                .as_vec3()
+                .to_array(),
+            shininess: scene.material.shininess as f32,
+            light_color: rgb(scene.directional_light.color),
+            _pad0: 0.0,
+        }
+    }
+}

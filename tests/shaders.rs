@@ -1,0 +1,131 @@
+//! The WGSL is validated on the CPU with naga, and the Rust uniform mirror is checked
+//! against the layout naga computes for the WGSL struct.
+
+use std::mem::{offset_of, size_of};
+
+use naga::valid::{Capabilities, ValidationFlags, Validator};
+use shading_study::{shader_source, SceneUniforms, ShadingModel, SHADER_FILES};
+
+fn parse_and_validate(name: &str, source: &str) -> naga::Module {
+    let module = naga::front::wgsl::parse_str(source)
+        .unwrap_or_else(|e| panic!("{name} does not parse:\n{}", e.emit_to_string(source)));
+    Validator::new(ValidationFlags::all(), Capabilities::all())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name} does not validate:\n{}", e.emit_to_string(source)));
+    module
+}
+
+/// (member name, byte offset) of `SceneUniforms` and its size, as naga lays it out.
+fn uniform_layout(module: &naga::Module) -> (Vec<(String, u32)>, u32) {
+    let (_, ty) = module
+        .types
+        .iter()
+        .find(|(_, ty)| ty.name.as_deref() == Some("SceneUniforms"))
+        .expect("SceneUniforms struct");
+    match &ty.inner {
+        naga::TypeInner::Struct { members, span } => (
+            members
+                .iter()
+                .map(|m| (m.name.clone().unwrap(), m.offset))
+                .collect(),
+            *span,
+        ),
+        other => panic!("SceneUniforms is not a struct: {other:?}"),
+    }
+}
+
+/// The `scene` uniform binding: (group, binding, type name).
+fn uniform_binding(module: &naga::Module) -> (u32, u32, String) {
+    let (_, var) = module
+        .global_variables
+        .iter()
+        .find(|(_, v)| v.space == naga::AddressSpace::Uniform)
+        .expect("a uniform binding");
+    let binding = var.binding.as_ref().expect("binding attribute");
+    (
+        binding.group,
+        binding.binding,
+        module.types[var.ty].name.clone().unwrap(),
+    )
+}
+
+#[test]
+fn lighting_file_validates_on_its_own() {
+    let (name, source) = SHADER_FILES[0];
+    assert_eq!(name, "lighting.wgsl");
+    parse_and_validate(name, source);
+}
+
+#[test]
+fn every_shader_file_validates_as_composed_into_its_pipeline() {
+    // gouraud.wgsl and phong.wgsl use lighting.wgsl's functions, so each is validated as
+    // the module its pipeline compiles; every file in shaders/ must be covered.
+    let on_disk: Vec<String> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".wgsl"))
+        .collect();
+    for file in &on_disk {
+        assert!(
+            SHADER_FILES.iter().any(|(name, _)| name == file),
+            "shaders/{file} is not validated"
+        );
+    }
+    for model in ShadingModel::ALL {
+        let module = parse_and_validate(model.name(), &shader_source(model));
+        for entry in ["vs_main", "fs_main"] {
+            assert!(
+                module.entry_points.iter().any(|e| e.name == entry),
+                "{model} lacks {entry}"
+            );
+        }
+    }
+}
+
+#[test]
+fn rust_uniform_struct_matches_wgsl_layout() {
+    let module = parse_and_validate("lighting.wgsl", SHADER_FILES[0].1);
+    let (members, span) = uniform_layout(&module);
+    let rust = [
+        ("model_view", offset_of!(SceneUniforms, model_view)),
+        ("projection", offset_of!(SceneUniforms, projection)),
+        ("normal_matrix", offset_of!(SceneUniforms, normal_matrix)),
+        ("material_color", offset_of!(SceneUniforms, material_color)),
+        ("kd", offset_of!(SceneUniforms, kd)),
+        (
+            "light_ambient_color",
+            offset_of!(SceneUniforms, light_ambient_color),
+        ),
+        ("ks", offset_of!(SceneUniforms, ks)),
+        (
+            "light_direction",
+            offset_of!(SceneUniforms, light_direction),
+        ),
+        ("shininess", offset_of!(SceneUniforms, shininess)),
+        ("light_color", offset_of!(SceneUniforms, light_color)),
+        ("_pad0", offset_of!(SceneUniforms, _pad0)),
+    ];
+    let rust: Vec<(String, u32)> = rust
+        .iter()
+        .map(|(n, o)| (n.to_string(), *o as u32))
+        .collect();
+    assert_eq!(members, rust);
+    assert_eq!(span as usize, size_of::<SceneUniforms>());
+    // Hand-computed WGSL uniform layout: two mat4 (64 B each), mat3 (3 × 16 B), then four
+    // vec3 + f32 pairs of 16 B.
+    assert_eq!(span, 64 + 64 + 48 + 4 * 16);
+}
+
+#[test]
+fn both_pipelines_declare_the_same_uniform_layout() {
+    let modules: Vec<naga::Module> = ShadingModel::ALL
+        .iter()
+        .map(|m| parse_and_validate(m.name(), &shader_source(*m)))
+        .collect();
+    assert_eq!(
+        uniform_binding(&modules[0]),
+        (0, 0, "SceneUniforms".to_string())
+    );
+    assert_eq!(uniform_binding(&modules[0]), uniform_binding(&modules[1]));
+    assert_eq!(uniform_layout(&modules[0]), uniform_layout(&modules[1]));
+}
