@@ -28,19 +28,13 @@ impl Frame {
 
     /// Number of covered pixels.
     pub fn covered_count(&self) -> usize {
-        (0..self.terms.len())
-            .filter(|&i| self.is_covered(i))
-            .count()
+        (0..self.terms.len()).filter(|&i| self.is_covered(i)).count()
     }
 
     /// The colour as an 8-bit framebuffer shows it: each channel clamped to 0..1 and
     /// rounded to the nearest of 256 levels, no sRGB encoding (the exercise wrote raw
     /// values). RGB, row-major.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        self.color
-            .iter()
-            .flat_map(|c| [c[0], c[1], c[2]])
-            .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
-            .collect()
+        self.color.iter().flat_map(|c| [c[0], c[1], c[2]]).map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect()
     }
 }

@@ -52,11 +52,7 @@ pub fn read_text(path: &Path) -> Result<String, IoError> {
         } else {
             ""
         };
-        IoError::Read {
-            path: path.to_owned(),
-            source,
-            hint,
-        }
+        IoError::Read { path: path.to_owned(), source, hint }
     })
 }
 
@@ -81,23 +77,15 @@ pub fn load_mesh(scene: &Scene) -> Result<Mesh, crate::Error> {
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so
 /// the path holds either its old content or the new one, never a partial file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
-    let write_err = |source| IoError::Write {
-        path: path.to_owned(),
-        source,
-    };
-    let folder = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let write_err = |source| IoError::Write { path: path.to_owned(), source };
+    let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let mut temp = tempfile::NamedTempFile::new_in(folder).map_err(write_err)?;
     temp.write_all(bytes).map_err(write_err)?;
     // Temporary files are created owner-only; a report is meant to be read by others.
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        temp.as_file()
-            .set_permissions(fs::Permissions::from_mode(0o644))
-            .map_err(write_err)?;
+        temp.as_file().set_permissions(fs::Permissions::from_mode(0o644)).map_err(write_err)?;
     }
     temp.as_file().sync_all().map_err(write_err)?;
     temp.persist(path).map_err(|e| write_err(e.error))?;
@@ -106,10 +94,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
 
 /// Creates a folder and its parents.
 pub fn create_dir(path: &Path) -> Result<(), IoError> {
-    fs::create_dir_all(path).map_err(|source| IoError::Write {
-        path: path.to_owned(),
-        source,
-    })
+    fs::create_dir_all(path).map_err(|source| IoError::Write { path: path.to_owned(), source })
 }
 
 /// Encodes 8-bit RGB pixels as PNG bytes.
@@ -126,11 +111,7 @@ pub fn encode_rgb8_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, p
 
 /// Writes a frame's displayed colour (clamped, 8-bit, no sRGB encoding) as a PNG.
 pub fn write_frame_png(path: &Path, frame: &Frame) -> Result<(), IoError> {
-    let bytes = encode_rgb8_png(frame.width, frame.height, &frame.to_rgb8()).map_err(|e| {
-        IoError::Encode {
-            path: path.to_owned(),
-            message: e.to_string(),
-        }
-    })?;
+    let bytes = encode_rgb8_png(frame.width, frame.height, &frame.to_rgb8())
+        .map_err(|e| IoError::Encode { path: path.to_owned(), message: e.to_string() })?;
     write_atomic(path, &bytes)
 }

@@ -27,18 +27,13 @@ mod uniforms;
 
 pub use frame::Frame;
 pub use gpu::{
-    padded_bytes_per_row, shader_source, unpad_rows, AdapterReport, Context, GpuError,
-    PreparedScene, Renderer, SHADER_FILES,
+    padded_bytes_per_row, shader_source, unpad_rows, AdapterReport, Context, GpuError, PreparedScene, Renderer,
+    SHADER_FILES,
 };
-pub use io::{
-    create_dir, load_mesh, load_scene, read_text, write_atomic, write_frame_png, IoError,
-};
-pub use mesh::{
-    area_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError,
-};
+pub use io::{create_dir, load_mesh, load_scene, read_text, write_atomic, write_frame_png, IoError};
+pub use mesh::{area_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError};
 pub use scene::{
-    AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene,
-    SceneError, Transform,
+    AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };
 pub use shading::{displayed, lighting, shade, LightingParams, Shading, ShadingModel};
 pub use uniforms::SceneUniforms;

@@ -68,14 +68,15 @@ impl ModelChoice {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Render { scene, model, out }) => open_gpu().and_then(|(ctx, renderer)| {
-            render_one(&ctx, &renderer, &scene, model.models(), &out).map(|_| ())
-        }),
+        Some(Command::Render { scene, model, out }) => {
+            // Bad input is reported before the GPU is opened: it needs no driver to diagnose.
+            load(&scene).and_then(|loaded| {
+                let (ctx, renderer) = open_gpu()?;
+                render_loaded(&ctx, &renderer, &loaded, model.models(), &out).map(|_| ())
+            })
+        }
         Some(Command::Run(args)) => run(&args),
-        None => run(&RunArgs {
-            scenes: "assets/scenes".into(),
-            out: "reports/latest".into(),
-        }),
+        None => run(&RunArgs { scenes: "assets/scenes".into(), out: "reports/latest".into() }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -92,20 +93,15 @@ fn open_gpu() -> anyhow::Result<(Context, Renderer)> {
     Ok((ctx, renderer))
 }
 
-/// Renders one scene file into `out`, returning the written paths.
-fn render_one(
-    ctx: &Context,
-    renderer: &Renderer,
-    scene_path: &Path,
-    models: &[ShadingModel],
-    out: &Path,
-) -> anyhow::Result<Vec<PathBuf>> {
+/// A scene file with its mesh, both validated.
+struct Loaded {
+    path: PathBuf,
+    scene: shading_study::Scene,
+    mesh: shading_study::Mesh,
+}
+
+fn load(scene_path: &Path) -> anyhow::Result<Loaded> {
     let scene = shading_study::load_scene(scene_path)?;
-    scene.check_image_limit(
-        &scene_path.display().to_string(),
-        ctx.max_image_dimension(),
-        &ctx.report.name,
-    )?;
     let mesh = shading_study::load_mesh(&scene)?;
     let degenerate = mesh.degenerate_triangle_count();
     if degenerate > 0 {
@@ -115,15 +111,24 @@ fn render_one(
             mesh.triangle_count()
         );
     }
+    Ok(Loaded { path: scene_path.to_owned(), scene, mesh })
+}
+
+/// Renders a loaded scene into `out`, returning the written paths.
+fn render_loaded(
+    ctx: &Context,
+    renderer: &Renderer,
+    loaded: &Loaded,
+    models: &[ShadingModel],
+    out: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let Loaded { path: scene_path, scene, mesh } = loaded;
+    scene.check_image_limit(&scene_path.display().to_string(), ctx.max_image_dimension(), &ctx.report.name)?;
     shading_study::create_dir(out)?;
-    let prepared = renderer
-        .prepare(&scene, &mesh)
-        .with_context(|| format!("{}", scene_path.display()))?;
+    let prepared = renderer.prepare(scene, mesh).with_context(|| format!("{}", scene_path.display()))?;
     let mut written = Vec::new();
     for &model in models {
-        let frame = renderer
-            .render(&prepared, model)
-            .with_context(|| format!("{}: {model}", scene_path.display()))?;
+        let frame = renderer.render(&prepared, model).with_context(|| format!("{}: {model}", scene_path.display()))?;
         let path = out.join(format!("{model}.png"));
         shading_study::write_frame_png(&path, &frame)?;
         written.push(path);
@@ -133,10 +138,7 @@ fn render_one(
 
 fn run(args: &RunArgs) -> anyhow::Result<()> {
     let entries = std::fs::read_dir(&args.scenes).with_context(|| {
-        format!(
-            "{}: cannot list scenes; run from the repository root or pass --scenes DIR",
-            args.scenes.display()
-        )
+        format!("{}: cannot list scenes; run from the repository root or pass --scenes DIR", args.scenes.display())
     })?;
     let mut scenes: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -144,25 +146,17 @@ fn run(args: &RunArgs) -> anyhow::Result<()> {
         .collect();
     scenes.sort();
     if scenes.is_empty() {
-        anyhow::bail!("{}: no *.json scene files; add one (e.g. `{{}}` for the exercise) or pass --scenes DIR", args.scenes.display());
+        anyhow::bail!(
+            "{}: no *.json scene files; add one (e.g. `{{}}` for the exercise) or pass --scenes DIR",
+            args.scenes.display()
+        );
     }
     let (ctx, renderer) = open_gpu()?;
-    eprintln!(
-        "adapter: {} ({}, {})",
-        ctx.report.name, ctx.report.backend, ctx.report.driver
-    );
+    eprintln!("adapter: {} ({}, {})", ctx.report.name, ctx.report.backend, ctx.report.driver);
     for scene_path in &scenes {
-        let stem = scene_path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let written = render_one(
-            &ctx,
-            &renderer,
-            scene_path,
-            &ShadingModel::ALL,
-            &args.out.join(&stem),
-        )?;
+        let stem = scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let loaded = load(scene_path)?;
+        let written = render_loaded(&ctx, &renderer, &loaded, &ShadingModel::ALL, &args.out.join(&stem))?;
         for path in written {
             eprintln!("wrote {}", path.display());
         }

@@ -81,11 +81,7 @@ pub struct Transform {
 
 impl Default for Transform {
     fn default() -> Self {
-        Self {
-            translation: [0.0; 3],
-            rotation_deg: [0.0; 3],
-            scale: [1.0; 3],
-        }
+        Self { translation: [0.0; 3], rotation_deg: [0.0; 3], scale: [1.0; 3] }
     }
 }
 
@@ -105,12 +101,7 @@ pub struct Material {
 
 impl Default for Material {
     fn default() -> Self {
-        Self {
-            color: Rgb::from_hex(0x00ff00),
-            kd: 0.7,
-            ks: 0.7,
-            shininess: 60.0,
-        }
+        Self { color: Rgb::from_hex(0x00ff00), kd: 0.7, ks: 0.7, shininess: 60.0 }
     }
 }
 
@@ -124,9 +115,7 @@ pub struct AmbientLight {
 
 impl Default for AmbientLight {
     fn default() -> Self {
-        Self {
-            color: Rgb::from_hex(0x202020),
-        }
+        Self { color: Rgb::from_hex(0x202020) }
     }
 }
 
@@ -142,10 +131,7 @@ pub struct DirectionalLight {
 
 impl Default for DirectionalLight {
     fn default() -> Self {
-        Self {
-            direction: [0.0, 0.5, -0.3],
-            color: Rgb::from_hex(0xffffff),
-        }
+        Self { direction: [0.0, 0.5, -0.3], color: Rgb::from_hex(0xffffff) }
     }
 }
 
@@ -169,14 +155,7 @@ pub struct Camera {
 
 impl Default for Camera {
     fn default() -> Self {
-        Self {
-            eye: [0.0, 0.0, 3.5],
-            target: [0.0; 3],
-            up: [0.0, 1.0, 0.0],
-            fov_y_deg: 45.0,
-            near: 0.1,
-            far: 100.0,
-        }
+        Self { eye: [0.0, 0.0, 3.5], target: [0.0; 3], up: [0.0, 1.0, 0.0], fov_y_deg: 45.0, near: 0.1, far: 100.0 }
     }
 }
 
@@ -194,11 +173,7 @@ pub struct Image {
 
 impl Default for Image {
     fn default() -> Self {
-        Self {
-            width: 512,
-            height: 512,
-            background: Rgb::from_hex(0x000000),
-        }
+        Self { width: 512, height: 512, background: Rgb::from_hex(0x000000) }
     }
 }
 
@@ -251,9 +226,8 @@ impl<'de> Deserialize<'de> for Rgb {
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Rgb, A::Error> {
                 let mut rgb = [0.0; 3];
                 for (i, slot) in rgb.iter_mut().enumerate() {
-                    *slot = seq
-                        .next_element()?
-                        .ok_or_else(|| de::Error::invalid_length(i, &"3 components [r, g, b]"))?;
+                    *slot =
+                        seq.next_element()?.ok_or_else(|| de::Error::invalid_length(i, &"3 components [r, g, b]"))?;
                 }
                 if seq.next_element::<de::IgnoredAny>()?.is_some() {
                     return Err(de::Error::invalid_length(4, &"3 components [r, g, b]"));
@@ -298,11 +272,7 @@ impl Scene {
             } else {
                 path
             };
-            SceneError {
-                file: file_name.clone(),
-                field,
-                message: json_message(&inner),
-            }
+            SceneError { file: file_name.clone(), field, message: json_message(&inner) }
         })?;
         if let MeshSource::Obj(path) = &mut scene.object.mesh {
             if path.is_relative() {
@@ -315,27 +285,18 @@ impl Scene {
 
     /// Checks every value the renderer relies on. `file` names the source in errors.
     pub fn validate(&self, file: &str) -> Result<(), SceneError> {
-        let fail = |field: &str, message: String| SceneError {
-            file: file.to_owned(),
-            field: field.to_owned(),
-            message,
-        };
+        let fail =
+            |field: &str, message: String| SceneError { file: file.to_owned(), field: field.to_owned(), message };
         let finite3 = |field: &str, v: [f64; 3]| {
             if v.iter().all(|c| c.is_finite()) {
                 Ok(())
             } else {
-                Err(fail(
-                    field,
-                    format!("{v:?} has a non-finite component; use finite numbers"),
-                ))
+                Err(fail(field, format!("{v:?} has a non-finite component; use finite numbers")))
             }
         };
         let non_negative = |field: &str, v: f64| {
             if !v.is_finite() {
-                Err(fail(
-                    field,
-                    format!("{v} is not finite; use a finite number ≥ 0"),
-                ))
+                Err(fail(field, format!("{v} is not finite; use a finite number ≥ 0")))
             } else if v < 0.0 {
                 Err(fail(field, format!("{v} is negative; use a value ≥ 0")))
             } else {
@@ -346,10 +307,7 @@ impl Scene {
             if c.0.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)) {
                 Ok(())
             } else {
-                Err(fail(
-                    field,
-                    format!("{:?} is outside 0..1; give each component in 0..1", c.0),
-                ))
+                Err(fail(field, format!("{:?} is outside 0..1; give each component in 0..1", c.0)))
             }
         };
 
@@ -390,10 +348,7 @@ impl Scene {
         if object.subdivide > MAX_SUBDIVIDE {
             return Err(fail(
                 "object.subdivide",
-                format!(
-                    "{} is too many levels; use 0..={MAX_SUBDIVIDE}",
-                    object.subdivide
-                ),
+                format!("{} is too many levels; use 0..={MAX_SUBDIVIDE}", object.subdivide),
             ));
         }
         let transform = &object.transform;
@@ -428,46 +383,28 @@ impl Scene {
         finite3("camera.up", camera.up)?;
         let forward = DVec3::from_array(camera.target) - DVec3::from_array(camera.eye);
         if forward.length() == 0.0 {
-            return Err(fail(
-                "camera.target",
-                "equals camera.eye; look at a point away from the eye".into(),
-            ));
+            return Err(fail("camera.target", "equals camera.eye; look at a point away from the eye".into()));
         }
         let up = DVec3::from_array(camera.up);
         if up.length() == 0.0 {
-            return Err(fail(
-                "camera.up",
-                "is zero-length; use e.g. [0, 1, 0]".into(),
-            ));
+            return Err(fail("camera.up", "is zero-length; use e.g. [0, 1, 0]".into()));
         }
         if forward.normalize().cross(up.normalize()).length() < 1e-9 {
             return Err(fail(
                 "camera.up",
-                format!(
-                    "{:?} is parallel to the view direction; pick an up vector across it",
-                    camera.up
-                ),
+                format!("{:?} is parallel to the view direction; pick an up vector across it", camera.up),
             ));
         }
         if !(camera.fov_y_deg.is_finite() && camera.fov_y_deg > 0.0 && camera.fov_y_deg < 180.0) {
-            return Err(fail(
-                "camera.fov_y_deg",
-                format!("{} is outside (0, 180); use e.g. 45", camera.fov_y_deg),
-            ));
+            return Err(fail("camera.fov_y_deg", format!("{} is outside (0, 180); use e.g. 45", camera.fov_y_deg)));
         }
         if !(camera.near.is_finite() && camera.near > 0.0) {
-            return Err(fail(
-                "camera.near",
-                format!("{} must be > 0; use e.g. 0.1", camera.near),
-            ));
+            return Err(fail("camera.near", format!("{} must be > 0; use e.g. 0.1", camera.near)));
         }
         if !(camera.far.is_finite() && camera.far > camera.near) {
             return Err(fail(
                 "camera.far",
-                format!(
-                    "{} must be finite and > camera.near ({})",
-                    camera.far, camera.near
-                ),
+                format!("{} must be finite and > camera.near ({})", camera.far, camera.near),
             ));
         }
 
@@ -482,16 +419,8 @@ impl Scene {
     }
 
     /// Rejects an image larger than a device's `max_texture_dimension_2d`.
-    pub fn check_image_limit(
-        &self,
-        file: &str,
-        limit: u32,
-        device: &str,
-    ) -> Result<(), SceneError> {
-        for (field, value) in [
-            ("image.width", self.image.width),
-            ("image.height", self.image.height),
-        ] {
+    pub fn check_image_limit(&self, file: &str, limit: u32, device: &str) -> Result<(), SceneError> {
+        for (field, value) in [("image.width", self.image.width), ("image.height", self.image.height)] {
             if value > limit {
                 return Err(SceneError {
                     file: file.to_owned(),
@@ -519,11 +448,7 @@ impl Scene {
     /// View matrix: world to camera space (right-handed, camera looks down −z).
     pub fn view_matrix(&self) -> DMat4 {
         let c = &self.camera;
-        DMat4::look_at_rh(
-            DVec3::from_array(c.eye),
-            DVec3::from_array(c.target),
-            DVec3::from_array(c.up),
-        )
+        DMat4::look_at_rh(DVec3::from_array(c.eye), DVec3::from_array(c.target), DVec3::from_array(c.up))
     }
 
     /// Model-view matrix: object to camera space.
@@ -533,9 +458,7 @@ impl Scene {
 
     /// Inverse transpose of the model-view's upper 3×3.
     pub fn normal_matrix(&self) -> DMat3 {
-        DMat3::from_mat4(self.model_view_matrix())
-            .inverse()
-            .transpose()
+        DMat3::from_mat4(self.model_view_matrix()).inverse().transpose()
     }
 
     /// Projection to wgpu clip space (depth 0..1), aspect from the image size.

@@ -94,22 +94,12 @@ pub fn lighting(params: &LightingParams, n: DVec3, l: DVec3, v: DVec3) -> Shadin
     let color = params.ambient_color
         + diffuse * params.kd * params.light_color * params.material_color
         + specular * params.ks * params.light_color;
-    Shading {
-        color,
-        diffuse,
-        specular,
-        n_dot_l,
-    }
+    Shading { color, diffuse, specular, n_dot_l }
 }
 
 /// Lighting at a camera-space position with a camera-space normal of any non-zero length.
 pub fn shade(params: &LightingParams, position: DVec3, normal: DVec3) -> Shading {
-    lighting(
-        params,
-        normal.normalize(),
-        params.light_direction.normalize(),
-        (-position).normalize(),
-    )
+    lighting(params, normal.normalize(), params.light_direction.normalize(), (-position).normalize())
 }
 
 /// The value an 8-bit framebuffer shows for a lighting value: clamp to 0..1, no encoding.

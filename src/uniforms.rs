@@ -55,18 +55,12 @@ impl SceneUniforms {
         SceneUniforms {
             model_view: scene.model_view_matrix().as_mat4().to_cols_array_2d(),
             projection: scene.projection_matrix().as_mat4().to_cols_array_2d(),
-            normal_matrix: [
-                column(normal.x_axis),
-                column(normal.y_axis),
-                column(normal.z_axis),
-            ],
+            normal_matrix: [column(normal.x_axis), column(normal.y_axis), column(normal.z_axis)],
             material_color: rgb(scene.material.color),
             kd: scene.material.kd as f32,
             light_ambient_color: rgb(scene.ambient_light.color),
             ks: scene.material.ks as f32,
-            light_direction: glam::DVec3::from_array(scene.directional_light.direction)
-                .as_vec3()
-                .to_array(),
+            light_direction: glam::DVec3::from_array(scene.directional_light.direction).as_vec3().to_array(),
             shininess: scene.material.shininess as f32,
             light_color: rgb(scene.directional_light.color),
             _pad0: 0.0,

@@ -17,19 +17,12 @@ fn parse_and_validate(name: &str, source: &str) -> naga::Module {
 
 /// (member name, byte offset) of `SceneUniforms` and its size, as naga lays it out.
 fn uniform_layout(module: &naga::Module) -> (Vec<(String, u32)>, u32) {
-    let (_, ty) = module
-        .types
-        .iter()
-        .find(|(_, ty)| ty.name.as_deref() == Some("SceneUniforms"))
-        .expect("SceneUniforms struct");
+    let (_, ty) =
+        module.types.iter().find(|(_, ty)| ty.name.as_deref() == Some("SceneUniforms")).expect("SceneUniforms struct");
     match &ty.inner {
-        naga::TypeInner::Struct { members, span } => (
-            members
-                .iter()
-                .map(|m| (m.name.clone().unwrap(), m.offset))
-                .collect(),
-            *span,
-        ),
+        naga::TypeInner::Struct { members, span } => {
+            (members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect(), *span)
+        }
         other => panic!("SceneUniforms is not a struct: {other:?}"),
     }
 }
@@ -42,11 +35,7 @@ fn uniform_binding(module: &naga::Module) -> (u32, u32, String) {
         .find(|(_, v)| v.space == naga::AddressSpace::Uniform)
         .expect("a uniform binding");
     let binding = var.binding.as_ref().expect("binding attribute");
-    (
-        binding.group,
-        binding.binding,
-        module.types[var.ty].name.clone().unwrap(),
-    )
+    (binding.group, binding.binding, module.types[var.ty].name.clone().unwrap())
 }
 
 #[test]
@@ -66,18 +55,12 @@ fn every_shader_file_validates_as_composed_into_its_pipeline() {
         .filter(|n| n.ends_with(".wgsl"))
         .collect();
     for file in &on_disk {
-        assert!(
-            SHADER_FILES.iter().any(|(name, _)| name == file),
-            "shaders/{file} is not validated"
-        );
+        assert!(SHADER_FILES.iter().any(|(name, _)| name == file), "shaders/{file} is not validated");
     }
     for model in ShadingModel::ALL {
         let module = parse_and_validate(model.name(), &shader_source(model));
         for entry in ["vs_main", "fs_main"] {
-            assert!(
-                module.entry_points.iter().any(|e| e.name == entry),
-                "{model} lacks {entry}"
-            );
+            assert!(module.entry_points.iter().any(|e| e.name == entry), "{model} lacks {entry}");
         }
     }
 }
@@ -92,23 +75,14 @@ fn rust_uniform_struct_matches_wgsl_layout() {
         ("normal_matrix", offset_of!(SceneUniforms, normal_matrix)),
         ("material_color", offset_of!(SceneUniforms, material_color)),
         ("kd", offset_of!(SceneUniforms, kd)),
-        (
-            "light_ambient_color",
-            offset_of!(SceneUniforms, light_ambient_color),
-        ),
+        ("light_ambient_color", offset_of!(SceneUniforms, light_ambient_color)),
         ("ks", offset_of!(SceneUniforms, ks)),
-        (
-            "light_direction",
-            offset_of!(SceneUniforms, light_direction),
-        ),
+        ("light_direction", offset_of!(SceneUniforms, light_direction)),
         ("shininess", offset_of!(SceneUniforms, shininess)),
         ("light_color", offset_of!(SceneUniforms, light_color)),
         ("_pad0", offset_of!(SceneUniforms, _pad0)),
     ];
-    let rust: Vec<(String, u32)> = rust
-        .iter()
-        .map(|(n, o)| (n.to_string(), *o as u32))
-        .collect();
+    let rust: Vec<(String, u32)> = rust.iter().map(|(n, o)| (n.to_string(), *o as u32)).collect();
     assert_eq!(members, rust);
     assert_eq!(span as usize, size_of::<SceneUniforms>());
     // Hand-computed WGSL uniform layout: two mat4 (64 B each), mat3 (3 × 16 B), then four
@@ -118,14 +92,9 @@ fn rust_uniform_struct_matches_wgsl_layout() {
 
 #[test]
 fn both_pipelines_declare_the_same_uniform_layout() {
-    let modules: Vec<naga::Module> = ShadingModel::ALL
-        .iter()
-        .map(|m| parse_and_validate(m.name(), &shader_source(*m)))
-        .collect();
-    assert_eq!(
-        uniform_binding(&modules[0]),
-        (0, 0, "SceneUniforms".to_string())
-    );
+    let modules: Vec<naga::Module> =
+        ShadingModel::ALL.iter().map(|m| parse_and_validate(m.name(), &shader_source(*m))).collect();
+    assert_eq!(uniform_binding(&modules[0]), (0, 0, "SceneUniforms".to_string()));
     assert_eq!(uniform_binding(&modules[0]), uniform_binding(&modules[1]));
     assert_eq!(uniform_layout(&modules[0]), uniform_layout(&modules[1]));
 }

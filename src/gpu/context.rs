@@ -41,8 +41,7 @@ impl Context {
     }
 
     async fn new_async() -> Result<Context, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = wgpu::util::initialize_adapter_from_env_or_default(&instance, None)
             .await
             .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
@@ -62,16 +61,8 @@ impl Context {
                 ..Default::default()
             })
             .await
-            .map_err(|e| GpuError::RequestDevice {
-                adapter: info.name.clone(),
-                message: e.to_string(),
-            })?;
-        Ok(Context {
-            adapter,
-            device,
-            queue,
-            report,
-        })
+            .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
+        Ok(Context { adapter, device, queue, report })
     }
 
     /// The largest image width or height this device renders.

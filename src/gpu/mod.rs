@@ -29,9 +29,7 @@ pub enum GpuError {
         message: String,
     },
     /// A buffer or texture does not fit this device.
-    #[error(
-        "{what} needs {needed} bytes but {adapter} allows at most {limit}; use a smaller image"
-    )]
+    #[error("{what} needs {needed} bytes but {adapter} allows at most {limit}; use a smaller image")]
     TooLarge {
         /// What was being allocated.
         what: String,

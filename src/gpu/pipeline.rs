@@ -11,11 +11,8 @@ const GOURAUD_WGSL: &str = include_str!("../../shaders/gouraud.wgsl");
 const PHONG_WGSL: &str = include_str!("../../shaders/phong.wgsl");
 
 /// Every file in `shaders/` with its text, for CPU validation.
-pub const SHADER_FILES: [(&str, &str); 3] = [
-    ("lighting.wgsl", LIGHTING_WGSL),
-    ("gouraud.wgsl", GOURAUD_WGSL),
-    ("phong.wgsl", PHONG_WGSL),
-];
+pub const SHADER_FILES: [(&str, &str); 3] =
+    [("lighting.wgsl", LIGHTING_WGSL), ("gouraud.wgsl", GOURAUD_WGSL), ("phong.wgsl", PHONG_WGSL)];
 
 /// The WGSL module of a pipeline: the shared lighting file followed by the model's own.
 pub fn shader_source(model: ShadingModel) -> String {
@@ -60,11 +57,7 @@ impl Pipelines {
             immediate_size: 0,
         });
         let build = |model: ShadingModel| build_pipeline(device, &layout, model);
-        Pipelines {
-            gouraud: build(ShadingModel::Gouraud),
-            phong: build(ShadingModel::Phong),
-            bind_group_layout,
-        }
+        Pipelines { gouraud: build(ShadingModel::Gouraud), phong: build(ShadingModel::Phong), bind_group_layout }
     }
 
     pub fn get(&self, model: ShadingModel) -> &wgpu::RenderPipeline {
@@ -75,20 +68,13 @@ impl Pipelines {
     }
 }
 
-fn build_pipeline(
-    device: &wgpu::Device,
-    layout: &wgpu::PipelineLayout,
-    model: ShadingModel,
-) -> wgpu::RenderPipeline {
+fn build_pipeline(device: &wgpu::Device, layout: &wgpu::PipelineLayout, model: ShadingModel) -> wgpu::RenderPipeline {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(model.name()),
         source: wgpu::ShaderSource::Wgsl(shader_source(model).into()),
     });
-    let target = Some(wgpu::ColorTargetState {
-        format: TARGET_FORMAT,
-        blend: None,
-        write_mask: wgpu::ColorWrites::ALL,
-    });
+    let target =
+        Some(wgpu::ColorTargetState { format: TARGET_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(model.name()),
         layout: Some(layout),

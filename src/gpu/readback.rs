@@ -49,18 +49,12 @@ pub(crate) fn read_rgba32(
     let mut first_row = 0;
     while first_row < height {
         let rows = band_rows.min(height - first_row);
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback"),
-        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture,
                 mip_level: 0,
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: first_row,
-                    z: 0,
-                },
+                origin: wgpu::Origin3d { x: 0, y: first_row, z: 0 },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
@@ -71,11 +65,7 @@ pub(crate) fn read_rgba32(
                     rows_per_image: Some(rows),
                 },
             },
-            wgpu::Extent3d {
-                width,
-                height: rows,
-                depth_or_array_layers: 1,
-            },
+            wgpu::Extent3d { width, height: rows, depth_or_array_layers: 1 },
         );
         queue.submit([encoder.finish()]);
         let size = u64::from(padded) * u64::from(rows);
@@ -86,35 +76,17 @@ pub(crate) fn read_rgba32(
         });
         device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Device {
-                what: "readback",
-                message: e.to_string(),
-            })?;
+            .map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?;
         receiver
             .recv()
-            .map_err(|e| GpuError::Device {
-                what: "readback",
-                message: e.to_string(),
-            })?
-            .map_err(|e| GpuError::Device {
-                what: "readback",
-                message: e.to_string(),
-            })?;
+            .map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?
+            .map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?;
         {
-            let view = slice.get_mapped_range().map_err(|e| GpuError::Device {
-                what: "readback",
-                message: e.to_string(),
-            })?;
-            let bytes = unpad_rows(
-                &view,
-                (width * BYTES_PER_PIXEL) as usize,
-                padded as usize,
-                rows as usize,
-            );
+            let view =
+                slice.get_mapped_range().map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?;
+            let bytes = unpad_rows(&view, (width * BYTES_PER_PIXEL) as usize, padded as usize, rows as usize);
             pixels.extend(bytes.chunks_exact(16).map(|p| {
-                let channel = |k: usize| {
-                    f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]))
-                };
+                let channel = |k: usize| f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]));
                 [channel(0), channel(4), channel(8), channel(12)]
             }));
         }

@@ -36,12 +36,7 @@ impl Renderer {
     pub fn new(ctx: &Context) -> Result<Renderer, GpuError> {
         let device = ctx.device.clone();
         let pipelines = checked(&device, "the shading pipelines", || Pipelines::new(&device))?;
-        Ok(Renderer {
-            device,
-            queue: ctx.queue.clone(),
-            adapter: ctx.report.name.clone(),
-            pipelines,
-        })
+        Ok(Renderer { device, queue: ctx.queue.clone(), adapter: ctx.report.name.clone(), pipelines })
     }
 
     /// Uploads the mesh and the scene's uniforms.
@@ -56,12 +51,8 @@ impl Renderer {
                 adapter: self.adapter.clone(),
             });
         }
-        let vertex_data: Vec<f32> = mesh
-            .positions
-            .iter()
-            .zip(&mesh.normals)
-            .flat_map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
-            .collect();
+        let vertex_data: Vec<f32> =
+            mesh.positions.iter().zip(&mesh.normals).flat_map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]]).collect();
         let device = &self.device;
         checked(device, "the scene's buffers", || {
             let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -82,10 +73,7 @@ impl Renderer {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("scene uniforms"),
                 layout: &self.pipelines.bind_group_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                }],
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
             });
             PreparedScene {
                 vertices,
@@ -102,11 +90,7 @@ impl Renderer {
     /// Draws a prepared scene with one model and reads both targets back.
     pub fn render(&self, prepared: &PreparedScene, model: ShadingModel) -> Result<Frame, GpuError> {
         let device = &self.device;
-        let size = wgpu::Extent3d {
-            width: prepared.width,
-            height: prepared.height,
-            depth_or_array_layers: 1,
-        };
+        let size = wgpu::Extent3d { width: prepared.width, height: prepared.height, depth_or_array_layers: 1 };
         let texture = |label: &str, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -124,11 +108,7 @@ impl Renderer {
             (
                 texture("color", TARGET_FORMAT, targets),
                 texture("terms", TARGET_FORMAT, targets),
-                texture(
-                    "depth",
-                    DEPTH_FORMAT,
-                    wgpu::TextureUsages::RENDER_ATTACHMENT,
-                ),
+                texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
             )
         })?;
         let views = [&color, &terms, &depth].map(|t| t.create_view(&Default::default()));
@@ -145,9 +125,8 @@ impl Renderer {
             })
         };
         checked(device, "the draw", || {
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some(model.name()),
-            });
+            let mut encoder =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some(model.name()),
@@ -188,32 +167,20 @@ impl Renderer {
     }
 
     /// Uploads and draws in one step.
-    pub fn render_scene(
-        &self,
-        scene: &Scene,
-        mesh: &Mesh,
-        model: ShadingModel,
-    ) -> Result<Frame, GpuError> {
+    pub fn render_scene(&self, scene: &Scene, mesh: &Mesh, model: ShadingModel) -> Result<Frame, GpuError> {
         self.render(&self.prepare(scene, mesh)?, model)
     }
 }
 
 /// Runs `f` inside validation and out-of-memory error scopes, so a rejected allocation or
 /// command becomes an error instead of wgpu's default panic.
-fn checked<T>(
-    device: &wgpu::Device,
-    what: &'static str,
-    f: impl FnOnce() -> T,
-) -> Result<T, GpuError> {
+fn checked<T>(device: &wgpu::Device, what: &'static str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
     let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let value = f();
     let errors = pollster::block_on(async { (validation.pop().await, memory.pop().await) });
     match errors {
-        (Some(e), _) | (None, Some(e)) => Err(GpuError::Device {
-            what,
-            message: e.to_string(),
-        }),
+        (Some(e), _) | (None, Some(e)) => Err(GpuError::Device { what, message: e.to_string() }),
         (None, None) => Ok(value),
     }
 }

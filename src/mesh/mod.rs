@@ -37,11 +37,7 @@ pub struct MeshError {
 
 impl MeshError {
     pub(crate) fn new(source: &str, location: String, message: impl Into<String>) -> Self {
-        MeshError {
-            source_name: source.to_owned(),
-            location,
-            message: message.into(),
-        }
+        MeshError { source_name: source.to_owned(), location, message: message.into() }
     }
 }
 
@@ -62,12 +58,8 @@ impl Mesh {
         self.indices
             .chunks_exact(3)
             .filter(|t| {
-                let [a, b, c] =
-                    [t[0], t[1], t[2]].map(|i| glam::Vec3::from(self.positions[i as usize]));
-                t[0] == t[1]
-                    || t[1] == t[2]
-                    || t[0] == t[2]
-                    || (b - a).cross(c - a).length_squared() == 0.0
+                let [a, b, c] = [t[0], t[1], t[2]].map(|i| glam::Vec3::from(self.positions[i as usize]));
+                t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || (b - a).cross(c - a).length_squared() == 0.0
             })
             .count()
     }
@@ -75,28 +67,16 @@ impl Mesh {
     /// Checks the invariants the renderer relies on; `source` names the mesh in errors.
     pub fn validate(&self, source: &str) -> Result<(), MeshError> {
         if self.indices.is_empty() {
-            return Err(MeshError::new(
-                source,
-                String::new(),
-                "has no triangles; give a mesh with at least one face",
-            ));
+            return Err(MeshError::new(source, String::new(), "has no triangles; give a mesh with at least one face"));
         }
         if self.indices.len() % 3 != 0 {
-            return Err(MeshError::new(
-                source,
-                String::new(),
-                "index count is not a multiple of 3",
-            ));
+            return Err(MeshError::new(source, String::new(), "index count is not a multiple of 3"));
         }
         if self.normals.len() != self.positions.len() {
             return Err(MeshError::new(
                 source,
                 String::new(),
-                format!(
-                    "has {} normals for {} positions",
-                    self.normals.len(),
-                    self.positions.len()
-                ),
+                format!("has {} normals for {} positions", self.normals.len(), self.positions.len()),
             ));
         }
         for (i, (p, n)) in self.positions.iter().zip(&self.normals).enumerate() {
@@ -108,26 +88,14 @@ impl Mesh {
                 ));
             }
             if glam::Vec3::from(*n).length() == 0.0 {
-                return Err(MeshError::new(
-                    source,
-                    format!("vertex {i}: "),
-                    "normal is zero-length",
-                ));
+                return Err(MeshError::new(source, format!("vertex {i}: "), "normal is zero-length"));
             }
         }
-        if let Some((k, &i)) = self
-            .indices
-            .iter()
-            .enumerate()
-            .find(|(_, &i)| i as usize >= self.positions.len())
-        {
+        if let Some((k, &i)) = self.indices.iter().enumerate().find(|(_, &i)| i as usize >= self.positions.len()) {
             return Err(MeshError::new(
                 source,
                 format!("triangle {}: ", k / 3),
-                format!(
-                    "index {i} is out of range for {} vertices",
-                    self.positions.len()
-                ),
+                format!("index {i} is out of range for {} vertices", self.positions.len()),
             ));
         }
         Ok(())

@@ -15,7 +15,5 @@ pub fn area_weighted_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f3
             sums[i as usize] += face;
         }
     }
-    sums.into_iter()
-        .map(|sum| sum.try_normalize().unwrap_or(DVec3::Z).as_vec3().to_array())
-        .collect()
+    sums.into_iter().map(|sum| sum.try_normalize().unwrap_or(DVec3::Z).as_vec3().to_array()).collect()
 }

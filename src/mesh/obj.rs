@@ -24,31 +24,16 @@ pub fn parse_obj(text: &str, source: &str) -> Result<Mesh, MeshError> {
         ..Default::default()
     };
     let (models, _materials) =
-        tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &options, |_| {
-            Ok((Vec::new(), HashMap::new()))
-        })
-        .map_err(|err| {
-            MeshError::new(
-                source,
-                String::new(),
-                format!("is not a valid OBJ file: {err}"),
-            )
-        })?;
+        tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &options, |_| Ok((Vec::new(), HashMap::new())))
+            .map_err(|err| MeshError::new(source, String::new(), format!("is not a valid OBJ file: {err}")))?;
 
     let mut mesh = Mesh::default();
     for model in models {
         let part = model.mesh;
         let base = mesh.positions.len() as u32;
-        let positions: Vec<[f32; 3]> = part
-            .positions
-            .chunks_exact(3)
-            .map(|p| [p[0], p[1], p[2]])
-            .collect();
+        let positions: Vec<[f32; 3]> = part.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
         let normals = if part.normals.len() == part.positions.len() {
-            part.normals
-                .chunks_exact(3)
-                .map(|n| Vec3::new(n[0], n[1], n[2]).normalize().to_array())
-                .collect()
+            part.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize().to_array()).collect()
         } else {
             area_weighted_normals(&positions, &part.indices)
         };
@@ -63,8 +48,7 @@ pub fn parse_obj(text: &str, source: &str) -> Result<Mesh, MeshError> {
 /// Line-numbered checks of the values tobj would otherwise accept silently or reject
 /// without saying where.
 fn scan(text: &str, source: &str) -> Result<(), MeshError> {
-    let at =
-        |line: usize, message: String| MeshError::new(source, format!("line {line}: "), message);
+    let at = |line: usize, message: String| MeshError::new(source, format!("line {line}: "), message);
     let (mut positions, mut normals, mut texcoords) = (0i64, 0i64, 0i64);
     for (number, line) in text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())) {
         let mut fields = line.split_whitespace();
@@ -73,16 +57,11 @@ fn scan(text: &str, source: &str) -> Result<(), MeshError> {
             "v" | "vn" => {
                 let values: Vec<&str> = fields.collect();
                 if values.len() < 3 {
-                    return Err(at(
-                        number,
-                        format!("`{line}` needs three numbers after `{keyword}`"),
-                    ));
+                    return Err(at(number, format!("`{line}` needs three numbers after `{keyword}`")));
                 }
                 let mut parsed = [0f32; 3];
                 for (slot, value) in parsed.iter_mut().zip(&values) {
-                    *slot = value.parse().map_err(|_| {
-                        at(number, format!("`{value}` in `{line}` is not a number"))
-                    })?;
+                    *slot = value.parse().map_err(|_| at(number, format!("`{value}` in `{line}` is not a number")))?;
                     if !slot.is_finite() {
                         return Err(at(number, format!("`{value}` in `{line}` is not finite")));
                     }
@@ -100,10 +79,7 @@ fn scan(text: &str, source: &str) -> Result<(), MeshError> {
             "f" => {
                 let corners: Vec<&str> = fields.collect();
                 if corners.len() < 3 {
-                    return Err(at(
-                        number,
-                        format!("face `{line}` has fewer than 3 corners"),
-                    ));
+                    return Err(at(number, format!("face `{line}` has fewer than 3 corners")));
                 }
                 for corner in corners {
                     for (slot, reference) in corner.split('/').enumerate() {
@@ -111,12 +87,9 @@ fn scan(text: &str, source: &str) -> Result<(), MeshError> {
                         if reference.is_empty() && slot > 0 {
                             continue;
                         }
-                        let index: i64 = reference.parse().map_err(|_| {
-                            at(
-                                number,
-                                format!("`{corner}` in `{line}` is not a valid face corner"),
-                            )
-                        })?;
+                        let index: i64 = reference
+                            .parse()
+                            .map_err(|_| at(number, format!("`{corner}` in `{line}` is not a valid face corner")))?;
                         // OBJ indices are 1-based; negative ones count back from the latest.
                         let resolved = if index < 0 { count + index + 1 } else { index };
                         if resolved < 1 || resolved > count {

@@ -24,18 +24,11 @@ fn subdivide_once(mesh: &Mesh) -> Mesh {
         normals: mesh.normals.clone(),
         indices: Vec::with_capacity(mesh.indices.len() * 4),
     };
-    let mut midpoints: HashMap<(u32, u32), u32> =
-        HashMap::with_capacity(mesh.indices.len() * 3 / 2);
+    let mut midpoints: HashMap<(u32, u32), u32> = HashMap::with_capacity(mesh.indices.len() * 3 / 2);
     let mut midpoint = |a: u32, b: u32, out: &mut Mesh| -> u32 {
         *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
-            let (pa, pb) = (
-                Vec3::from(out.positions[a as usize]),
-                Vec3::from(out.positions[b as usize]),
-            );
-            let (na, nb) = (
-                Vec3::from(out.normals[a as usize]),
-                Vec3::from(out.normals[b as usize]),
-            );
+            let (pa, pb) = (Vec3::from(out.positions[a as usize]), Vec3::from(out.positions[b as usize]));
+            let (na, nb) = (Vec3::from(out.normals[a as usize]), Vec3::from(out.normals[b as usize]));
             // Opposite normals (a fold) average to nothing: keep one side's.
             let normal = (na + nb).try_normalize().unwrap_or(na);
             out.positions.push((0.5 * (pa + pb)).to_array());
@@ -48,8 +41,7 @@ fn subdivide_once(mesh: &Mesh) -> Mesh {
         let ab = midpoint(a, b, &mut out);
         let bc = midpoint(b, c, &mut out);
         let ca = midpoint(c, a, &mut out);
-        out.indices
-            .extend_from_slice(&[a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca]);
+        out.indices.extend_from_slice(&[a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca]);
     }
     out
 }

@@ -1,0 +1,200 @@
+//! Both passes on the GPU (lavapipe or llvmpipe) against the f64 reference of the
+//! equations. Tolerances are f32 rounding budgets, each explained where it is used.
+
+mod common;
+
+use common::{classify, gpu, project, Inside};
+use glam::{DMat3, DVec2, DVec3};
+use shading_study::{plane, shade, Frame, LightingParams, Mesh, MeshSource, Scene, ShadingModel};
+
+/// A plane scene lit so a highlight falls on the quad (light toward the camera's upper
+/// right; the exercise's default light is behind a camera-facing quad).
+fn plane_scene(width: u32, height: u32) -> Scene {
+    let mut scene = Scene::default();
+    scene.object.mesh = MeshSource::Plane { quads: 1 };
+    scene.directional_light.direction = [0.3, 0.4, 1.0];
+    scene.image.width = width;
+    scene.image.height = height;
+    scene
+}
+
+/// Camera-space point where the ray through pixel (x, y)'s centre meets the plane of the
+/// mesh's first triangle, and that plane's geometric normal (from the transformed corners,
+/// independent of any normal matrix).
+fn plane_point(scene: &Scene, mesh: &Mesh, x: u32, y: u32) -> (DVec3, DVec3) {
+    let mv = scene.model_view_matrix();
+    let corner = |k: usize| mv.transform_point3(DVec3::from(mesh.positions[mesh.indices[k] as usize].map(f64::from)));
+    let (p0, p1, p2) = (corner(0), corner(1), corner(2));
+    let normal = (p1 - p0).cross(p2 - p0).normalize();
+    let (w, h) = (f64::from(scene.image.width), f64::from(scene.image.height));
+    let half = (scene.camera.fov_y_deg.to_radians() / 2.0).tan();
+    let ndc = DVec2::new((f64::from(x) + 0.5) / w * 2.0 - 1.0, 1.0 - (f64::from(y) + 0.5) / h * 2.0);
+    let ray = DVec3::new(ndc.x * half * w / h, ndc.y * half, -1.0);
+    (ray * (p0.dot(normal) / ray.dot(normal)), normal)
+}
+
+/// Largest difference between the frame and `expected` (colour rgb and the three terms)
+/// over covered pixels, after checking coverage against the projected triangles.
+fn max_error(frame: &Frame, scene: &Scene, mesh: &Mesh, expected: impl Fn(u32, u32) -> [f64; 6]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for y in 0..frame.height {
+        for x in 0..frame.width {
+            let i = frame.index(x, y);
+            // 1e-3 px: the rasterizer's fixed-point snapping may decide closer centres either way.
+            match classify(scene, mesh, x, y, 1e-3) {
+                Inside::Yes { .. } => assert!(frame.is_covered(i), "pixel ({x}, {y}) inside the mesh is not covered"),
+                Inside::No => assert!(!frame.is_covered(i), "pixel ({x}, {y}) outside the mesh is covered"),
+                Inside::Edge => {}
+            }
+            if frame.is_covered(i) {
+                let (c, t) = (frame.color[i], frame.terms[i]);
+                let got = [c[0], c[1], c[2], t[0], t[1], t[2]];
+                for (g, e) in got.iter().zip(expected(x, y)) {
+                    worst = worst.max((f64::from(*g) - e).abs());
+                }
+            }
+        }
+    }
+    worst
+}
+
+fn reference(params: &LightingParams, position: DVec3, normal: DVec3) -> [f64; 6] {
+    let s = shade(params, position, normal);
+    [s.color.x, s.color.y, s.color.z, s.diffuse, s.specular, s.n_dot_l]
+}
+
+/// The Phong pass on a plane equals the f64 equations at the point the pixel centre sees.
+fn assert_phong_plane(scene: &Scene, mesh: &Mesh, tolerance: f64) -> Frame {
+    let (_, renderer) = gpu();
+    let frame = renderer.render_scene(scene, mesh, ShadingModel::Phong).unwrap();
+    let params = LightingParams::from_scene(scene);
+    let error = max_error(&frame, scene, mesh, |x, y| {
+        let (p, n) = plane_point(scene, mesh, x, y);
+        reference(&params, p, n)
+    });
+    assert!(error <= tolerance, "Phong plane: max error {error:e} > {tolerance:e}");
+    frame
+}
+
+#[test]
+fn phong_on_a_camera_facing_quad_equals_the_f64_reference() {
+    let scene = plane_scene(64, 64);
+    let mesh = plane(1);
+    // 1e-5: f32 interpolation of the camera-space position moves r·v by ~1e-7, which
+    // pow(·, 60) amplifies 60-fold, plus f32 rounding of the colour sum.
+    let frame = assert_phong_plane(&scene, &mesh, 1e-5);
+    let covered = frame.covered_count();
+    assert!(covered > 500, "the quad covers only {covered} pixels");
+    let peak = frame.terms.iter().map(|t| t[1]).fold(0.0, f32::max);
+    assert!(peak > 0.5, "no highlight on the quad (peak specular {peak})");
+}
+
+#[test]
+fn readback_of_a_100_pixel_wide_image_is_correct() {
+    // 100 px × 16 B = 1600 B per row, padded to 1792: every row after the first would be
+    // shifted if padding were mishandled. The plane fills the whole frame.
+    let mut scene = plane_scene(100, 37);
+    scene.object.transform.scale = [10.0, 10.0, 1.0];
+    let mesh = plane(1);
+    let frame = assert_phong_plane(&scene, &mesh, 1e-5);
+    assert_eq!(frame.covered_count(), 100 * 37);
+}
+
+#[test]
+fn non_uniform_scale_is_lit_with_the_normal_matrix() {
+    // A quad in the object-space plane z = −x/2, stretched 1.5× along x: its true normal
+    // is the inverse transpose's image of (1/2, 0, 1), not the model-view's.
+    let normal = DVec3::new(0.5, 0.0, 1.0).normalize().as_vec3().to_array();
+    let mesh = Mesh {
+        positions: vec![[-1.0, -1.0, 0.5], [1.0, -1.0, -0.5], [1.0, 1.0, -0.5], [-1.0, 1.0, 0.5]],
+        normals: vec![normal; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+    };
+    let mut scene = plane_scene(64, 64);
+    scene.object.transform.scale = [1.5, 1.0, 1.0];
+    scene.directional_light.direction = [0.0, 0.3, 1.0];
+    let frame = assert_phong_plane(&scene, &mesh, 1e-5);
+
+    // The exercise's shortcut normalize(M · n) tilts the normal: its lighting differs.
+    let params = LightingParams::from_scene(&scene);
+    let shortcut = (DMat3::from_mat4(scene.model_view_matrix()) * DVec3::from(normal.map(f64::from))).normalize();
+    let difference =
+        max_error(&frame, &scene, &mesh, |x, y| reference(&params, plane_point(&scene, &mesh, x, y).0, shortcut));
+    assert!(difference > 0.05, "the shortcut normal should light visibly differently (max difference {difference})");
+}
+
+#[test]
+fn gouraud_on_one_triangle_is_the_perspective_correct_interpolation_of_f64_vertex_colours() {
+    // Deep in z so perspective correction matters; normals fan out so colours vary.
+    let mesh = Mesh {
+        positions: vec![[-1.2, -1.0, 0.8], [1.2, -0.8, -2.0], [0.0, 1.1, 0.0]],
+        normals: [[-0.4, -0.3, 1.0], [0.6, -0.2, 0.8], [0.1, 0.7, 0.7]]
+            .map(|n| DVec3::from_array(n).normalize().as_vec3().to_array())
+            .to_vec(),
+        indices: vec![0, 1, 2],
+    };
+    let mut scene = plane_scene(96, 80);
+    scene.material.shininess = 10.0;
+    let (_, renderer) = gpu();
+    let frame = renderer.render_scene(&scene, &mesh, ShadingModel::Gouraud).unwrap();
+
+    let params = LightingParams::from_scene(&scene);
+    let mv = scene.model_view_matrix();
+    let nm = scene.normal_matrix();
+    let vertex = |k: usize| {
+        let p = mv.transform_point3(DVec3::from(mesh.positions[k].map(f64::from)));
+        reference(&params, p, nm * DVec3::from(mesh.normals[k].map(f64::from)))
+    };
+    let colours = [vertex(0), vertex(1), vertex(2)];
+    let ws = [0, 1, 2].map(|k| project(&scene, mesh.positions[k]).w);
+    let pixels = [0, 1, 2].map(|k| project(&scene, mesh.positions[k]).pixel);
+    let error = max_error(&frame, &scene, &mesh, |x, y| {
+        let centre = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+        let lambda = common::barycentric(pixels[0], pixels[1], pixels[2], centre);
+        let weights = [0, 1, 2].map(|k| lambda[k] / ws[k]);
+        let total: f64 = weights.iter().sum();
+        let mut out = [0.0; 6];
+        for (k, weight) in weights.iter().enumerate() {
+            for (o, c) in out.iter_mut().zip(colours[k]) {
+                *o += weight / total * c;
+            }
+        }
+        out
+    });
+    // 1e-4: the rasterizer's f32 barycentrics, about 1e-6 relative, times colour spans ~1,
+    // plus f32 vertex lighting, with margin for the driver's interpolation scheme.
+    assert!(error <= 1e-4, "Gouraud triangle: max error {error:e}");
+    // A screen-space (affine) interpolation would be off by far more than the tolerance.
+    let spread = colours.iter().map(|c| c[1]).fold(f64::NEG_INFINITY, f64::max)
+        - colours.iter().map(|c| c[1]).fold(f64::INFINITY, f64::min);
+    assert!(spread > 0.2, "vertex colours barely differ ({spread})");
+}
+
+#[test]
+fn default_scene_passes_share_coverage_and_differ_at_highlights() {
+    let scene = Scene::default();
+    let mesh = shading_study::load_mesh(&scene).unwrap();
+    let (_, renderer) = gpu();
+    let prepared = renderer.prepare(&scene, &mesh).unwrap();
+    let gouraud = renderer.render(&prepared, ShadingModel::Gouraud).unwrap();
+    let phong = renderer.render(&prepared, ShadingModel::Phong).unwrap();
+    assert_eq!((gouraud.width, gouraud.height), (512, 512));
+    let coverage = |f: &Frame| (0..f.terms.len()).map(|i| f.is_covered(i)).collect::<Vec<_>>();
+    assert_eq!(coverage(&gouraud), coverage(&phong), "the passes cover different pixels");
+    // Suzanne fills a good part of the frame: a 2-unit-wide head at 3.5 units, 45° fov.
+    let covered = phong.covered_count();
+    assert!(covered > 512 * 512 / 5, "only {covered} pixels covered");
+
+    let mut worst_at_highlight: f32 = 0.0;
+    for i in 0..phong.terms.len() {
+        if phong.is_covered(i) && phong.terms[i][1] > 0.3 {
+            let diff = (0..3).map(|c| (gouraud.color[i][c].clamp(0.0, 1.0) - phong.color[i][c].clamp(0.0, 1.0)).abs());
+            worst_at_highlight = worst_at_highlight.max(diff.fold(0.0, f32::max));
+        }
+    }
+    assert!(worst_at_highlight > 0.1, "Gouraud matches Phong at highlights to {worst_at_highlight}");
+    // Background pixels hold the scene's background (black) and zero terms.
+    let corner = phong.index(0, 0);
+    assert_eq!(phong.color[corner], [0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(phong.terms[corner], [0.0; 4]);
+}
