@@ -31,7 +31,7 @@ pub use gpu::{
     SHADER_FILES,
 };
 pub use io::{create_dir, load_mesh, load_scene, read_text, write_atomic, write_frame_png, IoError};
-pub use mesh::{area_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError};
+pub use mesh::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError};
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };

@@ -267,10 +267,11 @@ impl Scene {
         let mut scene: Scene = serde_path_to_error::deserialize(deserializer).map_err(|err| {
             let path = err.path().to_string();
             let inner = err.into_inner();
-            let field = if path == "." || path.is_empty() || inner.is_syntax() || inner.is_eof() {
-                format!("line {} column {}", inner.line(), inner.column())
-            } else {
-                path
+            let position = format!("line {} column {}", inner.line(), inner.column());
+            let field = match (path.as_str(), inner.is_syntax() || inner.is_eof()) {
+                ("." | "", _) => position,
+                (_, true) => format!("{path} ({position})"),
+                (_, false) => path,
             };
             SceneError { file: file_name.clone(), field, message: json_message(&inner) }
         })?;

@@ -6,7 +6,7 @@ mod obj;
 mod shapes;
 mod subdivide;
 
-pub use normals::area_weighted_normals;
+pub use normals::angle_weighted_normals;
 pub use obj::parse_obj;
 pub use shapes::{icosphere, plane, uv_sphere};
 pub use subdivide::subdivide;

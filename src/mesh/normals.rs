@@ -2,17 +2,24 @@
 
 use glam::DVec3;
 
-/// Area-weighted smooth normals: each vertex gets the normalized sum of the unnormalized
-/// cross products of its triangles (twice their areas), so large faces count more and
-/// slivers barely at all. Accumulated in f64. A vertex whose triangles cancel or that no
-/// triangle uses gets +z, so the result is always unit length.
-pub fn area_weighted_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]> {
+/// Angle-weighted smooth normals (Thürmer and Wüthrich): each vertex gets the normalized
+/// sum of its triangles' unit normals, each weighted by the triangle's corner angle at that
+/// vertex. Unlike area weighting, the result does not depend on how the surface around the
+/// vertex is split into triangles, and on a UV sphere it converges to the exact normal at
+/// second order (area weighting errs at first order next to the poles). Accumulated in f64.
+/// Degenerate triangles contribute nothing; a vertex with no usable triangle gets +z, so
+/// every normal is unit length.
+pub fn angle_weighted_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]> {
     let mut sums = vec![DVec3::ZERO; positions.len()];
     let at = |i: u32| DVec3::from(positions[i as usize].map(f64::from));
     for t in indices.chunks_exact(3) {
-        let face = (at(t[1]) - at(t[0])).cross(at(t[2]) - at(t[0]));
-        for &i in t {
-            sums[i as usize] += face;
+        let corners = [at(t[0]), at(t[1]), at(t[2])];
+        let Some(face) = (corners[1] - corners[0]).cross(corners[2] - corners[0]).try_normalize() else {
+            continue;
+        };
+        for k in 0..3 {
+            let (a, b, c) = (corners[k], corners[(k + 1) % 3], corners[(k + 2) % 3]);
+            sums[t[k] as usize] += face * (b - a).angle_between(c - a);
         }
     }
     sums.into_iter().map(|sum| sum.try_normalize().unwrap_or(DVec3::Z).as_vec3().to_array()).collect()

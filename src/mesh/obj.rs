@@ -5,11 +5,11 @@ use std::io::BufReader;
 
 use glam::Vec3;
 
-use super::{area_weighted_normals, Mesh, MeshError};
+use super::{angle_weighted_normals, Mesh, MeshError};
 
 /// Parses OBJ text. `source` names the file in errors. Polygons are fan-triangulated and
 /// all objects and groups are merged; normals from the file are normalized, and a part
-/// without normals gets [`area_weighted_normals`]. Materials and texture coordinates are
+/// without normals gets [`angle_weighted_normals`]. Materials and texture coordinates are
 /// ignored: the exercise's material is the scene's.
 ///
 /// Before tobj sees the text, a scan of the `v`, `vn` and `f` lines reports the first
@@ -35,7 +35,7 @@ pub fn parse_obj(text: &str, source: &str) -> Result<Mesh, MeshError> {
         let normals = if part.normals.len() == part.positions.len() {
             part.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize().to_array()).collect()
         } else {
-            area_weighted_normals(&positions, &part.indices)
+            angle_weighted_normals(&positions, &part.indices)
         };
         mesh.positions.extend(positions);
         mesh.normals.extend(normals);

@@ -9,7 +9,8 @@ use super::Mesh;
 /// Splits every triangle into four at its edge midpoints, `levels` times. New vertices lie
 /// on the original flat triangles and take the normalized average of their edge's two
 /// normals, so the surface and its normal field stay the original mesh's while Gouraud
-/// samples the lighting more densely. Shared edges share their midpoint.
+/// samples the lighting more densely. Shared edges share their midpoint; triangle k of the
+/// input becomes triangles 4k..4k+3, wound the same way.
 pub fn subdivide(mesh: &Mesh, levels: u32) -> Mesh {
     let mut mesh = mesh.clone();
     for _ in 0..levels {
