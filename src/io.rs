@@ -15,22 +15,22 @@ const SUZANNE_OBJ: &str = include_str!("../assets/suzanne.obj");
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
     /// Reading failed.
-    #[error("{}: cannot read: {source}{hint}", path.display())]
+    #[error("{}: cannot read: {cause}{hint}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
+        /// The OS error (part of the message, not a separate cause, to keep it one line).
+        cause: std::io::Error,
         /// What to do about it.
         hint: &'static str,
     },
     /// Writing failed.
-    #[error("{}: cannot write: {source}; choose an output folder you can write to", path.display())]
+    #[error("{}: cannot write: {cause}; choose an output folder you can write to", path.display())]
     Write {
         /// The file or folder.
         path: PathBuf,
         /// The OS error.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// PNG encoding failed.
     #[error("{}: cannot encode PNG: {message}", path.display())]
@@ -44,7 +44,7 @@ pub enum IoError {
 
 /// Reads a whole text file, with a hint when the path is a folder or missing.
 pub fn read_text(path: &Path) -> Result<String, IoError> {
-    fs::read_to_string(path).map_err(|source| {
+    fs::read_to_string(path).map_err(|cause| {
         let hint = if path.is_dir() {
             "; it is a folder, give a file"
         } else if !path.exists() {
@@ -52,7 +52,7 @@ pub fn read_text(path: &Path) -> Result<String, IoError> {
         } else {
             ""
         };
-        IoError::Read { path: path.to_owned(), source, hint }
+        IoError::Read { path: path.to_owned(), cause, hint }
     })
 }
 
@@ -77,7 +77,7 @@ pub fn load_mesh(scene: &Scene) -> Result<Mesh, crate::Error> {
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so
 /// the path holds either its old content or the new one, never a partial file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
-    let write_err = |source| IoError::Write { path: path.to_owned(), source };
+    let write_err = |cause| IoError::Write { path: path.to_owned(), cause };
     let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let mut temp = tempfile::NamedTempFile::new_in(folder).map_err(write_err)?;
     temp.write_all(bytes).map_err(write_err)?;
@@ -94,7 +94,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
 
 /// Creates a folder and its parents.
 pub fn create_dir(path: &Path) -> Result<(), IoError> {
-    fs::create_dir_all(path).map_err(|source| IoError::Write { path: path.to_owned(), source })
+    fs::create_dir_all(path).map_err(|cause| IoError::Write { path: path.to_owned(), cause })
 }
 
 /// Encodes 8-bit RGB pixels as PNG bytes.

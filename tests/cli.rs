@@ -1,0 +1,173 @@
+//! The command line end to end: bad input exits 2 with one line naming the input and the
+//! fix; good input writes the promised files.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+
+fn study() -> Command {
+    Command::cargo_bin("shading-study").unwrap()
+}
+
+/// stderr without the Mesa driver's harmless XDG_RUNTIME_DIR notice.
+fn messages(stderr: &[u8]) -> Vec<String> {
+    String::from_utf8_lossy(stderr).lines().filter(|l| !l.contains("XDG_RUNTIME_DIR")).map(str::to_owned).collect()
+}
+
+/// Runs `render` on a scene and expects exit 2 with exactly one error line containing
+/// every one of `expected`.
+fn assert_bad_input(dir: &Path, scene_json: &str, expected: &[&str]) {
+    let scene = dir.join("scene.json");
+    std::fs::write(&scene, scene_json).unwrap();
+    let out = dir.join("out");
+    let output = study().args(["render", "--scene"]).arg(&scene).arg("--out").arg(&out).output().unwrap();
+    let lines = messages(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{scene_json}: {lines:?}");
+    assert_eq!(lines.len(), 1, "{scene_json}: expected one line, got {lines:?}");
+    assert!(lines[0].starts_with("Error: "), "{lines:?}");
+    for needle in expected {
+        assert!(lines[0].contains(needle), "{scene_json}: {:?} lacks {needle:?}", lines[0]);
+    }
+    assert!(!out.join("gouraud.png").exists(), "output written despite the error");
+}
+
+#[test]
+fn bad_scenes_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases: &[(&str, &[&str])] = &[
+        ("{\"material\": {\"kd\": 0.5,,}}", &["scene.json", "line 1 column", "malformed JSON"]),
+        (r#"{"materia": {}}"#, &["scene.json", "unknown field `materia`", "`material`"]),
+        (r#"{"material": {"kd": "x"}}"#, &["material.kd", "invalid type"]),
+        (r#"{"directional_light": {"direction": [0, 0, 0]}}"#, &["directional_light.direction", "zero-length"]),
+        (r#"{"material": {"shininess": -1}}"#, &["material.shininess", "negative"]),
+        (r#"{"image": {"width": 0}}"#, &["image.width", "at least 1"]),
+        (r#"{"camera": {"near": -1}}"#, &["camera.near", "> 0"]),
+        (r#"{"camera": {"far": 0.05}}"#, &["camera.far", "camera.near"]),
+        (r#"{"camera": {"target": [0, 0, 3.5]}}"#, &["camera.target", "equals camera.eye"]),
+        (r#"{"camera": {"far": 1e400}}"#, &["camera.far", "number out of range"]),
+    ];
+    for (json, expected) in cases {
+        assert_bad_input(d, json, expected);
+    }
+}
+
+#[test]
+fn bad_meshes_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let write = |name: &str, text: &str| std::fs::write(d.join(name), text).unwrap();
+    write("malformed.obj", "v 0 0 0\nv 1 0\n");
+    write("nan.obj", "v 0 0 0\nv 1 0 0\nv 0 NaN 0\nf 1 2 3\n");
+    write("empty.obj", "");
+    write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+    write("zero-normal.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n");
+    let scene = |obj: &str| format!(r#"{{"object": {{"mesh": {{"obj": "{obj}"}}}}}}"#);
+    assert_bad_input(d, &scene("missing.obj"), &["missing.obj", "cannot read", "check the path"]);
+    assert_bad_input(d, &scene("malformed.obj"), &["malformed.obj", "line 2"]);
+    assert_bad_input(d, &scene("nan.obj"), &["nan.obj", "line 3", "not finite"]);
+    assert_bad_input(d, &scene("empty.obj"), &["empty.obj", "no triangles"]);
+    assert_bad_input(d, &scene("range.obj"), &["range.obj", "line 4", "vertex index 9"]);
+    assert_bad_input(d, &scene("zero-normal.obj"), &["zero-normal.obj", "line 4", "zero-length"]);
+    assert_bad_input(d, &scene("."), &["cannot read", "folder"]);
+}
+
+#[test]
+fn missing_or_folder_scene_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for scene in [dir.path().join("nope.json"), dir.path().to_owned()] {
+        let output = study().args(["render", "--scene"]).arg(&scene).args(["--out", "unused"]).output().unwrap();
+        let lines = messages(&output.stderr);
+        assert_eq!(output.status.code(), Some(2));
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        assert!(lines[0].contains(&scene.display().to_string()) && lines[0].contains("cannot read"), "{lines:?}");
+    }
+}
+
+#[test]
+fn no_adapter_exits_2_and_names_the_driver_to_install() {
+    // This build has no Metal backend, so restricting wgpu to it leaves no adapter.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.json");
+    std::fs::write(&scene, "{}").unwrap();
+    let output = study()
+        .env("WGPU_BACKEND", "metal")
+        .args(["render", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let lines = messages(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{lines:?}");
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(lines[0].contains("no GPU adapter") && lines[0].contains("mesa-vulkan-drivers"), "{lines:?}");
+}
+
+#[test]
+fn image_beyond_the_device_limit_exits_2_and_says_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("huge.json");
+    std::fs::write(&scene, r#"{"image": {"width": 1000000, "height": 8}}"#).unwrap();
+    let output = study().args(["render", "--scene"]).arg(&scene).arg("--out").arg(dir.path()).output().unwrap();
+    let lines = messages(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{lines:?}");
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(lines[0].contains("huge.json: image.width: 1000000 exceeds"), "{lines:?}");
+    assert!(lines[0].contains("pixels; use ≤"), "{lines:?}");
+}
+
+#[test]
+fn unwritable_output_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.json");
+    std::fs::write(&scene, r#"{"image": {"width": 16, "height": 16}}"#).unwrap();
+    // A file where the output folder should be.
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, "").unwrap();
+    let output =
+        study().args(["render", "--scene"]).arg(&scene).arg("--out").arg(blocker.join("out")).output().unwrap();
+    let lines = messages(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{lines:?}");
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(lines[0].contains("blocker") && lines[0].contains("cannot write"), "{lines:?}");
+}
+
+fn png_size(path: &Path) -> (u32, u32, png::ColorType) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    (info.width, info.height, info.color_type)
+}
+
+#[test]
+fn render_writes_the_chosen_models() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.json");
+    std::fs::write(&scene, r#"{"image": {"width": 40, "height": 30}}"#).unwrap();
+    let out = dir.path().join("out");
+    study().args(["render", "--model", "gouraud", "--scene"]).arg(&scene).arg("--out").arg(&out).assert().success();
+    assert_eq!(png_size(&out.join("gouraud.png")), (40, 30, png::ColorType::Rgb));
+    assert!(!out.join("phong.png").exists());
+}
+
+#[test]
+fn run_renders_every_scene_into_its_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    std::fs::create_dir(&scenes).unwrap();
+    std::fs::write(scenes.join("small.json"), r#"{"image": {"width": 24, "height": 24}}"#).unwrap();
+    std::fs::write(
+        scenes.join("sphere.json"),
+        r#"{"object": {"mesh": {"icosphere": {"level": 2}}}, "image": {"width": 20, "height": 20}}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("latest");
+    study().args(["run", "--scenes"]).arg(&scenes).arg("--out").arg(&out).assert().success();
+    for scene in ["small", "sphere"] {
+        for model in ["gouraud", "phong"] {
+            let (w, _, _) = png_size(&out.join(scene).join(format!("{model}.png")));
+            assert!(w == 24 || w == 20);
+        }
+    }
+}
