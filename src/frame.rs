@@ -1,18 +1,19 @@
 //! [`Frame`]: the image every stage passes around.
 
-/// A rendered (or loaded) image: row-major, top row first, one entry per pixel in each
-/// buffer. Pixel (x, y) has its centre at (x + 0.5, y + 0.5).
+/// A rendered or loaded image: row-major, top row first, one entry per pixel. Pixel (x, y)
+/// has its centre at (x + 0.5, y + 0.5).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
     /// Width in pixels.
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// Lighting value (r, g, b, coverage), unclamped; uncovered pixels hold the background.
+    /// Lighting value (r, g, b, coverage), unclamped; coverage is 1 where the object (or
+    /// an opaque PNG pixel) is and 0 elsewhere, where the colour is the background.
     pub color: Vec<[f32; 4]>,
-    /// (diffuse max(0, n·l), specular max(0, r·v)^m, raw n·l, coverage); zero where
-    /// uncovered.
-    pub terms: Vec<[f32; 4]>,
+    /// Per pixel (diffuse max(0, n·l), specular max(0, r·v)^m, raw n·l, coverage), zero
+    /// where uncovered. Rendered frames have them; images loaded from files do not.
+    pub terms: Option<Vec<[f32; 4]>>,
 }
 
 impl Frame {
@@ -21,20 +22,25 @@ impl Frame {
         y as usize * self.width as usize + x as usize
     }
 
-    /// Whether the object covers pixel `i`.
+    /// Whether pixel `i` is covered.
     pub fn is_covered(&self, i: usize) -> bool {
-        self.terms[i][3] > 0.5
+        self.color[i][3] > 0.5
     }
 
     /// Number of covered pixels.
     pub fn covered_count(&self) -> usize {
-        (0..self.terms.len()).filter(|&i| self.is_covered(i)).count()
+        self.color.iter().filter(|c| c[3] > 0.5).count()
     }
 
     /// The colour as an 8-bit framebuffer shows it: each channel clamped to 0..1 and
     /// rounded to the nearest of 256 levels, no sRGB encoding (the exercise wrote raw
     /// values). RGB, row-major.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        self.color.iter().flat_map(|c| [c[0], c[1], c[2]]).map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect()
+        self.color.iter().flat_map(|c| [c[0], c[1], c[2]]).map(to_level).collect()
     }
+}
+
+/// A value as an 8-bit channel: clamped to 0..1, rounded to the nearest of 256 levels.
+pub fn to_level(value: f32) -> u8 {
+    (value.clamp(0.0, 1.0) * 255.0).round() as u8
 }

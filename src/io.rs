@@ -32,6 +32,14 @@ pub enum IoError {
         /// The OS error.
         cause: std::io::Error,
     },
+    /// A file is not a readable PNG image.
+    #[error("{}: not a PNG image ({message}); give a PNG file", path.display())]
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's message.
+        message: String,
+    },
     /// PNG encoding failed.
     #[error("{}: cannot encode PNG: {message}", path.display())]
     Encode {
@@ -97,21 +105,59 @@ pub fn create_dir(path: &Path) -> Result<(), IoError> {
     fs::create_dir_all(path).map_err(|cause| IoError::Write { path: path.to_owned(), cause })
 }
 
-/// Encodes 8-bit RGB pixels as PNG bytes.
-pub fn encode_rgb8_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, png::EncodingError> {
+/// Writes an 8-bit RGB image as a PNG, atomically.
+pub fn write_png(path: &Path, image: &image::RgbImage) -> Result<(), IoError> {
     let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header()?;
-    writer.write_image_data(rgb)?;
-    writer.finish()?;
-    Ok(bytes)
+    image
+        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| IoError::Encode { path: path.to_owned(), message: e.to_string() })?;
+    write_atomic(path, &bytes)
 }
 
 /// Writes a frame's displayed colour (clamped, 8-bit, no sRGB encoding) as a PNG.
 pub fn write_frame_png(path: &Path, frame: &Frame) -> Result<(), IoError> {
-    let bytes = encode_rgb8_png(frame.width, frame.height, &frame.to_rgb8())
-        .map_err(|e| IoError::Encode { path: path.to_owned(), message: e.to_string() })?;
-    write_atomic(path, &bytes)
+    let image = image::RgbImage::from_raw(frame.width, frame.height, frame.to_rgb8())
+        .expect("a frame's buffer matches its size");
+    write_png(path, &image)
+}
+
+/// Reads a PNG (any bit depth, with or without alpha) as a [`Frame`]: 8-bit colours,
+/// coverage where alpha > 0 (every pixel of an opaque image), no terms.
+pub fn load_png_frame(path: &Path) -> Result<Frame, IoError> {
+    let bytes = fs::read(path).map_err(|cause| IoError::Read {
+        path: path.to_owned(),
+        cause,
+        hint: if path.is_dir() { "; it is a folder, give a PNG file" } else { "; check the path" },
+    })?;
+    let image = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        .map_err(|e| IoError::Decode { path: path.to_owned(), message: e.to_string() })?;
+    let rgba = image.to_rgba8();
+    Ok(crate::diff::frame_from_rgba8(rgba.width(), rgba.height(), rgba.as_raw()))
+}
+
+/// Writes a diff's report and pictures into `dir`: `diff.json`, `heatmap.png`,
+/// `composite.png` and, when the inputs had terms, `highlights.png`. Returns the paths.
+pub fn write_diff_outputs(
+    dir: &Path,
+    report: &crate::report::DiffReport,
+    images: &crate::diff::DiffImages,
+) -> Result<Vec<PathBuf>, IoError> {
+    create_dir(dir)?;
+    let mut written = Vec::new();
+    let json = dir.join("diff.json");
+    write_atomic(&json, crate::report::to_json(report).as_bytes())?;
+    written.push(json);
+    let pictures = [
+        ("heatmap.png", Some(&images.heatmap)),
+        ("highlights.png", images.highlights.as_ref()),
+        ("composite.png", Some(&images.composite)),
+    ];
+    for (name, image) in pictures {
+        if let Some(image) = image {
+            let path = dir.join(name);
+            write_png(&path, image)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
 }

@@ -17,21 +17,33 @@
 //! ```
 #![warn(missing_docs)]
 
+mod diff;
 mod frame;
 mod gpu;
 mod io;
 mod mesh;
+mod report;
 mod scene;
 mod shading;
 mod uniforms;
 
-pub use frame::Frame;
+pub use diff::{
+    analyze, composite, diff, error_color, frame_from_rgba8, heatmap_image, highlight_overlay, images, statistics,
+    verdict_color, Attribution, Diff, DiffError, DiffImages, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis,
+    Highlights, InLevels, Region, Statistics, TermWeights, Totals, Verdict, ATTENUATED_BELOW, BACKGROUND_CHECKER,
+    DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS, MISSED_BELOW, PERCENTILES,
+};
+pub use frame::{to_level, Frame};
 pub use gpu::{
     padded_bytes_per_row, shader_source, unpad_rows, AdapterReport, Context, GpuError, PreparedScene, Renderer,
     SHADER_FILES,
 };
-pub use io::{create_dir, load_mesh, load_scene, read_text, write_atomic, write_frame_png, IoError};
+pub use io::{
+    create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic, write_diff_outputs, write_frame_png,
+    write_png, IoError,
+};
 pub use mesh::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError};
+pub use report::{to_json, ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA, METRICS};
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };
@@ -53,4 +65,7 @@ pub enum Error {
     /// A file that cannot be read or written.
     #[error(transparent)]
     Io(#[from] IoError),
+    /// Two images that cannot be compared.
+    #[error(transparent)]
+    Diff(#[from] DiffError),
 }

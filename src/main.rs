@@ -5,7 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use shading_study::{Context, Renderer, ShadingModel};
+use shading_study::{
+    Context, DiffOptions, DiffReport, Frame, LightingParams, Mesh, Renderer, Scene, ShadingModel, TermWeights,
+};
 
 /// Measures what per-vertex (Gouraud) lighting costs in accuracy against per-fragment
 /// (Phong) lighting of the same scene. Without a subcommand, runs the default study.
@@ -32,10 +34,31 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Render every scene in a folder into OUT/<scene>/ (the default study).
+    /// Render every scene in a folder both ways and diff them into OUT/<scene>/ (the
+    /// default study).
     ///
     /// Example: shading-study run --scenes assets/scenes --out reports/latest
     Run(RunArgs),
+    /// Compare two PNG images: error statistics (diff.json), heatmap.png, composite.png.
+    ///
+    /// Example: shading-study diff --reference phong.png --test gouraud.png --out d/ --fail-above p99=0.0078
+    Diff {
+        /// The reference image (e.g. the Phong render).
+        #[arg(long)]
+        reference: PathBuf,
+        /// The image under test (e.g. the Gouraud render).
+        #[arg(long)]
+        test: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        diff: DiffArgs,
+        /// Exit 1 when a metric exceeds a limit, e.g. p99=0.0078 (repeatable). Metrics:
+        /// mean, rmse, max, p50, p90, p99, p999, flip.
+        #[arg(long, value_name = "METRIC=VALUE", value_parser = parse_limit)]
+        fail_above: Vec<(String, f64)>,
+    },
 }
 
 #[derive(clap::Args)]
@@ -46,6 +69,42 @@ struct RunArgs {
     /// Output folder.
     #[arg(long, default_value = "reports/latest")]
     out: PathBuf,
+    #[command(flatten)]
+    diff: DiffArgs,
+}
+
+#[derive(clap::Args, Clone, Copy)]
+struct DiffArgs {
+    /// Top of the heatmap's colour scale (max-channel error; higher errors show as its top).
+    #[arg(long, default_value_t = 0.25, value_parser = parse_positive)]
+    scale: f64,
+    /// Specular factor at and above which a pixel counts as highlighted.
+    #[arg(long, default_value_t = 0.1, value_parser = parse_positive)]
+    threshold: f64,
+}
+
+impl DiffArgs {
+    fn options(self) -> DiffOptions {
+        DiffOptions { threshold: self.threshold, ..DiffOptions::default() }
+    }
+}
+
+fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{text}` is not a positive number")),
+    }
+}
+
+fn parse_limit(text: &str) -> Result<(String, f64), String> {
+    const ALLOWED: [&str; 8] = ["mean", "rmse", "max", "p50", "p90", "p99", "p999", "flip"];
+    let (name, value) = text.split_once('=').ok_or_else(|| format!("`{text}` is not METRIC=VALUE, e.g. p99=0.0078"))?;
+    if !ALLOWED.contains(&name) {
+        return Err(format!("unknown metric `{name}`; use one of {}", ALLOWED.join(", ")));
+    }
+    let value: f64 =
+        value.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| format!("`{value}` is not a number"))?;
+    Ok((name.to_owned(), value))
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -65,21 +124,30 @@ impl ModelChoice {
     }
 }
 
+/// How a command ended, beyond errors.
+enum Outcome {
+    Success,
+    CheckFailed,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Render { scene, model, out }) => {
-            // Bad input is reported before the GPU is opened: it needs no driver to diagnose.
-            load(&scene).and_then(|loaded| {
-                let (ctx, renderer) = open_gpu()?;
-                render_loaded(&ctx, &renderer, &loaded, model.models(), &out).map(|_| ())
-            })
+        Some(Command::Render { scene, model, out }) => render(&scene, model.models(), &out).map(|()| Outcome::Success),
+        Some(Command::Run(args)) => run(&args).map(|()| Outcome::Success),
+        Some(Command::Diff { reference, test, out, diff, fail_above }) => {
+            diff_files(&reference, &test, &out, diff, &fail_above)
         }
-        Some(Command::Run(args)) => run(&args),
-        None => run(&RunArgs { scenes: "assets/scenes".into(), out: "reports/latest".into() }),
+        None => run(&RunArgs {
+            scenes: "assets/scenes".into(),
+            out: "reports/latest".into(),
+            diff: DiffArgs { scale: 0.25, threshold: 0.1 },
+        })
+        .map(|()| Outcome::Success),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(Outcome::Success) => ExitCode::SUCCESS,
+        Ok(Outcome::CheckFailed) => ExitCode::from(1),
         Err(err) => {
             eprintln!("Error: {err:#}");
             ExitCode::from(2)
@@ -96,8 +164,8 @@ fn open_gpu() -> anyhow::Result<(Context, Renderer)> {
 /// A scene file with its mesh, both validated.
 struct Loaded {
     path: PathBuf,
-    scene: shading_study::Scene,
-    mesh: shading_study::Mesh,
+    scene: Scene,
+    mesh: Mesh,
 }
 
 fn load(scene_path: &Path) -> anyhow::Result<Loaded> {
@@ -114,26 +182,43 @@ fn load(scene_path: &Path) -> anyhow::Result<Loaded> {
     Ok(Loaded { path: scene_path.to_owned(), scene, mesh })
 }
 
-/// Renders a loaded scene into `out`, returning the written paths.
+/// Renders a loaded scene with each model.
 fn render_loaded(
     ctx: &Context,
     renderer: &Renderer,
     loaded: &Loaded,
     models: &[ShadingModel],
-    out: &Path,
-) -> anyhow::Result<Vec<PathBuf>> {
-    let Loaded { path: scene_path, scene, mesh } = loaded;
-    scene.check_image_limit(&scene_path.display().to_string(), ctx.max_image_dimension(), &ctx.report.name)?;
+) -> anyhow::Result<Vec<(ShadingModel, Frame)>> {
+    let Loaded { path, scene, mesh } = loaded;
+    scene.check_image_limit(&path.display().to_string(), ctx.max_image_dimension(), &ctx.report.name)?;
+    let prepared = renderer.prepare(scene, mesh).with_context(|| format!("{}", path.display()))?;
+    models
+        .iter()
+        .map(|&model| {
+            let frame = renderer.render(&prepared, model).with_context(|| format!("{}: {model}", path.display()))?;
+            Ok((model, frame))
+        })
+        .collect()
+}
+
+fn write_renders(out: &Path, frames: &[(ShadingModel, Frame)]) -> anyhow::Result<Vec<PathBuf>> {
     shading_study::create_dir(out)?;
-    let prepared = renderer.prepare(scene, mesh).with_context(|| format!("{}", scene_path.display()))?;
     let mut written = Vec::new();
-    for &model in models {
-        let frame = renderer.render(&prepared, model).with_context(|| format!("{}: {model}", scene_path.display()))?;
+    for (model, frame) in frames {
         let path = out.join(format!("{model}.png"));
-        shading_study::write_frame_png(&path, &frame)?;
+        shading_study::write_frame_png(&path, frame)?;
         written.push(path);
     }
     Ok(written)
+}
+
+fn render(scene: &Path, models: &[ShadingModel], out: &Path) -> anyhow::Result<()> {
+    // Bad input is reported before the GPU is opened: it needs no driver to diagnose.
+    let loaded = load(scene)?;
+    let (ctx, renderer) = open_gpu()?;
+    let frames = render_loaded(&ctx, &renderer, &loaded, models)?;
+    write_renders(out, &frames)?;
+    Ok(())
 }
 
 fn run(args: &RunArgs) -> anyhow::Result<()> {
@@ -153,13 +238,51 @@ fn run(args: &RunArgs) -> anyhow::Result<()> {
     }
     let (ctx, renderer) = open_gpu()?;
     eprintln!("adapter: {} ({}, {})", ctx.report.name, ctx.report.backend, ctx.report.driver);
+    let options = args.diff.options();
     for scene_path in &scenes {
         let stem = scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let out = args.out.join(&stem);
         let loaded = load(scene_path)?;
-        let written = render_loaded(&ctx, &renderer, &loaded, &ShadingModel::ALL, &args.out.join(&stem))?;
+        let frames = render_loaded(&ctx, &renderer, &loaded, &ShadingModel::ALL)?;
+        let mut written = write_renders(&out, &frames)?;
+        let [(_, gouraud), (_, phong)] = &frames[..] else { unreachable!("both models were rendered") };
+        let weights = TermWeights::from_params(&LightingParams::from_scene(&loaded.scene));
+        let diff = shading_study::diff(phong, gouraud, &options, Some(weights))?;
+        let report = DiffReport::new(&diff, "phong", "gouraud", &options, args.diff.scale);
+        let images = shading_study::images(&diff, phong, gouraud, args.diff.scale, ["gouraud", "phong"]);
+        written.extend(shading_study::write_diff_outputs(&out, &report, &images)?);
+        let s = &report.color.max_channel;
+        eprintln!("{stem}: p99 {:.4} rmse {:.4} max {:.4} flip {:.4}", s.p99, s.rmse, s.max, report.flip.mean);
         for path in written {
-            eprintln!("wrote {}", path.display());
+            eprintln!("  wrote {}", path.display());
         }
     }
     Ok(())
+}
+
+fn diff_files(
+    reference: &Path,
+    test: &Path,
+    out: &Path,
+    args: DiffArgs,
+    fail_above: &[(String, f64)],
+) -> anyhow::Result<Outcome> {
+    let reference_frame = shading_study::load_png_frame(reference)?;
+    let test_frame = shading_study::load_png_frame(test)?;
+    let options = args.options();
+    let diff = shading_study::diff(&reference_frame, &test_frame, &options, None)
+        .with_context(|| format!("{} vs {}", reference.display(), test.display()))?;
+    let names = [test.display().to_string(), reference.display().to_string()];
+    let report = DiffReport::new(&diff, &names[1], &names[0], &options, args.scale);
+    let images = shading_study::images(&diff, &reference_frame, &test_frame, args.scale, [&names[0], &names[1]]);
+    shading_study::write_diff_outputs(out, &report, &images)?;
+    let mut failed = false;
+    for (metric, limit) in fail_above {
+        let value = report.metric(metric).expect("limits are parsed against the known metrics");
+        if value > *limit {
+            eprintln!("check failed: {metric} = {value} exceeds {limit}");
+            failed = true;
+        }
+    }
+    Ok(if failed { Outcome::CheckFailed } else { Outcome::Success })
 }

@@ -133,11 +133,9 @@ fn unwritable_output_exits_2() {
     assert!(lines[0].contains("blocker") && lines[0].contains("cannot write"), "{lines:?}");
 }
 
-fn png_size(path: &Path) -> (u32, u32, png::ColorType) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let reader = decoder.read_info().unwrap();
-    let info = reader.info();
-    (info.width, info.height, info.color_type)
+fn png_size(path: &Path) -> (u32, u32, image::ColorType) {
+    let image = image::open(path).unwrap();
+    (image.width(), image.height(), image.color())
 }
 
 #[test]
@@ -147,7 +145,7 @@ fn render_writes_the_chosen_models() {
     std::fs::write(&scene, r#"{"image": {"width": 40, "height": 30}}"#).unwrap();
     let out = dir.path().join("out");
     study().args(["render", "--model", "gouraud", "--scene"]).arg(&scene).arg("--out").arg(&out).assert().success();
-    assert_eq!(png_size(&out.join("gouraud.png")), (40, 30, png::ColorType::Rgb));
+    assert_eq!(png_size(&out.join("gouraud.png")), (40, 30, image::ColorType::Rgb8));
     assert!(!out.join("phong.png").exists());
 }
 

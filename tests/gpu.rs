@@ -47,7 +47,7 @@ fn max_error(frame: &Frame, scene: &Scene, mesh: &Mesh, expected: impl Fn(u32, u
                 Inside::Edge => {}
             }
             if frame.is_covered(i) {
-                let (c, t) = (frame.color[i], frame.terms[i]);
+                let (c, t) = (frame.color[i], frame.terms.as_ref().unwrap()[i]);
                 let got = [c[0], c[1], c[2], t[0], t[1], t[2]];
                 for (g, e) in got.iter().zip(expected(x, y)) {
                     worst = worst.max((f64::from(*g) - e).abs());
@@ -85,7 +85,7 @@ fn phong_on_a_camera_facing_quad_equals_the_f64_reference() {
     let frame = assert_phong_plane(&scene, &mesh, 1e-5);
     let covered = frame.covered_count();
     assert!(covered > 500, "the quad covers only {covered} pixels");
-    let peak = frame.terms.iter().map(|t| t[1]).fold(0.0, f32::max);
+    let peak = frame.terms.as_ref().unwrap().iter().map(|t| t[1]).fold(0.0, f32::max);
     assert!(peak > 0.5, "no highlight on the quad (peak specular {peak})");
 }
 
@@ -179,15 +179,21 @@ fn default_scene_passes_share_coverage_and_differ_at_highlights() {
     let gouraud = renderer.render(&prepared, ShadingModel::Gouraud).unwrap();
     let phong = renderer.render(&prepared, ShadingModel::Phong).unwrap();
     assert_eq!((gouraud.width, gouraud.height), (512, 512));
-    let coverage = |f: &Frame| (0..f.terms.len()).map(|i| f.is_covered(i)).collect::<Vec<_>>();
+    let coverage = |f: &Frame| (0..f.color.len()).map(|i| f.is_covered(i)).collect::<Vec<_>>();
+    // The terms target's coverage channel agrees with the colour target's.
+    for f in [&gouraud, &phong] {
+        let terms = f.terms.as_ref().unwrap();
+        assert!((0..f.color.len()).all(|i| (terms[i][3] > 0.5) == f.is_covered(i)));
+    }
     assert_eq!(coverage(&gouraud), coverage(&phong), "the passes cover different pixels");
     // Suzanne fills a good part of the frame: a 2-unit-wide head at 3.5 units, 45° fov.
     let covered = phong.covered_count();
     assert!(covered > 512 * 512 / 5, "only {covered} pixels covered");
 
     let mut worst_at_highlight: f32 = 0.0;
-    for i in 0..phong.terms.len() {
-        if phong.is_covered(i) && phong.terms[i][1] > 0.3 {
+    let phong_terms = phong.terms.as_ref().unwrap();
+    for i in 0..phong.color.len() {
+        if phong.is_covered(i) && phong_terms[i][1] > 0.3 {
             let diff = (0..3).map(|c| (gouraud.color[i][c].clamp(0.0, 1.0) - phong.color[i][c].clamp(0.0, 1.0)).abs());
             worst_at_highlight = worst_at_highlight.max(diff.fold(0.0, f32::max));
         }
@@ -196,5 +202,5 @@ fn default_scene_passes_share_coverage_and_differ_at_highlights() {
     // Background pixels hold the scene's background (black) and zero terms.
     let corner = phong.index(0, 0);
     assert_eq!(phong.color[corner], [0.0, 0.0, 0.0, 0.0]);
-    assert_eq!(phong.terms[corner], [0.0; 4]);
+    assert_eq!(phong_terms[corner], [0.0; 4]);
 }

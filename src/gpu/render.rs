@@ -151,18 +151,15 @@ impl Renderer {
             }
             self.queue.submit([encoder.finish()]);
         })?;
-        let mut frame = Frame {
-            width: prepared.width,
-            height: prepared.height,
-            color: read_rgba32(device, &self.queue, &color, &self.adapter)?,
-            terms: read_rgba32(device, &self.queue, &terms, &self.adapter)?,
-        };
+        let mut color = read_rgba32(device, &self.queue, &color, &self.adapter)?;
+        let terms = read_rgba32(device, &self.queue, &terms, &self.adapter)?;
         let [r, g, b] = prepared.background;
-        for (c, t) in frame.color.iter_mut().zip(&frame.terms) {
-            if t[3] <= 0.5 {
+        for c in &mut color {
+            if c[3] <= 0.5 {
                 *c = [r, g, b, 0.0];
             }
         }
+        let frame = Frame { width: prepared.width, height: prepared.height, color, terms: Some(terms) };
         Ok(frame)
     }
 

@@ -1,0 +1,225 @@
+//! The diff of a test frame (Gouraud) against a reference (Phong): error map →
+//! statistics → highlights → images. Pure functions on [`Frame`]s: no GPU, no files, so it
+//! works on any two images.
+
+mod error_map;
+mod heatmap;
+mod highlights;
+mod stats;
+
+pub use error_map::ErrorMap;
+pub use heatmap::{composite, error_color, heatmap_image, highlight_overlay, verdict_color, BACKGROUND_CHECKER};
+pub use highlights::{analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW};
+pub use stats::{statistics, FractionAbove, InLevels, Statistics, LEVEL_THRESHOLDS, PERCENTILES};
+
+use serde::{Deserialize, Serialize};
+
+use crate::frame::Frame;
+use crate::shading::LightingParams;
+
+/// FLIP's default viewing condition: a 0.7 m distance to a 0.69 m wide 3840-pixel monitor
+/// (67 pixels per degree of visual angle).
+pub const DEFAULT_PIXELS_PER_DEGREE: f64 = nv_flip::DEFAULT_PIXELS_PER_DEGREE as f64;
+
+/// Settings of a diff.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiffOptions {
+    /// τ: a pixel is highlighted where its specular factor is ≥ τ.
+    pub threshold: f64,
+    /// FLIP's viewing condition.
+    pub pixels_per_degree: f64,
+}
+
+impl Default for DiffOptions {
+    fn default() -> Self {
+        DiffOptions { threshold: 0.1, pixels_per_degree: DEFAULT_PIXELS_PER_DEGREE }
+    }
+}
+
+/// Two frames that cannot be compared.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DiffError {
+    /// Different sizes.
+    #[error("reference is {}×{} but test is {}×{}; compare images of the same size", reference.0, reference.1, test.0, test.1)]
+    SizeMismatch {
+        /// Reference width and height.
+        reference: (u32, u32),
+        /// Test width and height.
+        test: (u32, u32),
+    },
+}
+
+/// How much one unit of each factor moves each colour channel, to split the colour error
+/// between the diffuse and specular terms: kd · light · material and ks · light.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TermWeights {
+    /// kd · uLightColor · uMaterialColor, per channel.
+    pub diffuse: [f64; 3],
+    /// ks · uLightColor, per channel.
+    pub specular: [f64; 3],
+}
+
+impl TermWeights {
+    /// The weights of a scene's uniforms.
+    pub fn from_params(params: &LightingParams) -> Self {
+        TermWeights {
+            diffuse: (params.kd * params.light_color * params.material_color).to_array(),
+            specular: (params.ks * params.light_color).to_array(),
+        }
+    }
+}
+
+/// The colour error attributed to the diffuse and the specular factor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Attribution {
+    /// |test − reference| of the diffuse factor max(0, n·l).
+    pub diffuse: Statistics,
+    /// |test − reference| of the specular factor max(0, r·v)^m.
+    pub specular: Statistics,
+    /// The fraction of the squared colour error (Σ e², what RMSE and PSNR summarize) that
+    /// the diffuse term explains. Each pixel's e² is split between the terms in proportion
+    /// to |Δdiffuse · w_d| and |Δspecular · w_s| in the channel where e occurs (the
+    /// [`TermWeights`] of that channel). Null without weights or when nothing differs.
+    pub diffuse_share: Option<f64>,
+    /// 1 − `diffuse_share`: the fraction of Σ e² the specular term explains.
+    pub specular_share: Option<f64>,
+    /// The same split of Σ e (the mean error) instead of Σ e²: the specular fraction.
+    pub specular_share_of_mean: Option<f64>,
+}
+
+/// Everything a diff computes.
+pub struct Diff {
+    /// Per-pixel colour errors and the compared-pixel mask.
+    pub error: ErrorMap,
+    /// Statistics of the max-channel error.
+    pub max_channel: Statistics,
+    /// Statistics of the Euclidean RGB error.
+    pub euclidean: Statistics,
+    /// FLIP's per-pixel error (0..1), on the 8-bit displayed images.
+    pub flip: Vec<f32>,
+    /// Mean FLIP error over the compared pixels.
+    pub flip_mean: f64,
+    /// Error per lighting term; only when both frames carry terms.
+    pub attribution: Option<Attribution>,
+    /// Highlight comparison; only when both frames carry terms.
+    pub highlights: Option<HighlightAnalysis>,
+}
+
+/// Compares `test` against `reference`. `weights` enable the colour-error shares.
+pub fn diff(
+    reference: &Frame,
+    test: &Frame,
+    options: &DiffOptions,
+    weights: Option<TermWeights>,
+) -> Result<Diff, DiffError> {
+    let error = ErrorMap::new(reference, test)?;
+    let (width, height) = (error.width, error.height);
+    let max_channel = statistics(&error.max_channel, &error.mask, width);
+    let euclidean = statistics(&error.euclidean, &error.mask, width);
+
+    let rgb8 = |frame: &Frame| nv_flip::FlipImageRgb8::with_data(width, height, &frame.to_rgb8());
+    let flip = nv_flip::flip(rgb8(reference), rgb8(test), options.pixels_per_degree as f32).to_vec();
+    let compared = error.mask.iter().filter(|&&m| m).count();
+    let flip_sum: f64 = flip.iter().zip(&error.mask).filter(|(_, &m)| m).map(|(&f, _)| f64::from(f)).sum();
+    let flip_mean = if compared == 0 { 0.0 } else { flip_sum / compared as f64 };
+
+    let (attribution, highlights) = match (&reference.terms, &test.terms) {
+        (Some(reference_terms), Some(test_terms)) => {
+            let factor = |k: usize| -> Vec<f32> {
+                reference_terms.iter().zip(test_terms).map(|(r, t)| (t[k] - r[k]).abs()).collect()
+            };
+            let (diffuse_error, specular_error) = (factor(0), factor(1));
+            let shares =
+                weights.and_then(|w| specular_shares(reference, test, &error, &diffuse_error, &specular_error, &w));
+            let attribution = Attribution {
+                diffuse: statistics(&diffuse_error, &error.mask, width),
+                specular: statistics(&specular_error, &error.mask, width),
+                diffuse_share: shares.map(|s| 1.0 - s.0),
+                specular_share: shares.map(|s| s.0),
+                specular_share_of_mean: shares.map(|s| s.1),
+            };
+            let specular = |terms: &[[f32; 4]]| terms.iter().map(|t| t[1]).collect::<Vec<f32>>();
+            let both_covered: Vec<bool> =
+                reference.color.iter().zip(&test.color).map(|(r, t)| r[3] > 0.5 && t[3] > 0.5).collect();
+            let analysis = analyze(
+                &specular(reference_terms),
+                &specular(test_terms),
+                &both_covered,
+                width,
+                height,
+                options.threshold as f32,
+            );
+            (Some(attribution), Some(analysis))
+        }
+        _ => (None, None),
+    };
+    Ok(Diff { error, max_channel, euclidean, flip, flip_mean, attribution, highlights })
+}
+
+/// The specular fractions of Σ e² and of Σ e; see [`Attribution`]. Factor errors are
+/// unsigned here because only their sizes split a pixel's error.
+fn specular_shares(
+    reference: &Frame,
+    test: &Frame,
+    error: &ErrorMap,
+    diffuse_error: &[f32],
+    specular_error: &[f32],
+    w: &TermWeights,
+) -> Option<(f64, f64)> {
+    let (mut squared, mut squared_specular, mut linear, mut linear_specular) = (0f64, 0f64, 0f64, 0f64);
+    for i in 0..error.mask.len() {
+        let e = f64::from(error.max_channel[i]);
+        if !error.mask[i] || e == 0.0 {
+            continue;
+        }
+        let shown = |c: usize| (test.color[i][c].clamp(0.0, 1.0) - reference.color[i][c].clamp(0.0, 1.0)).abs();
+        let channel = (0..3).max_by(|&a, &b| shown(a).total_cmp(&shown(b))).unwrap_or(0);
+        let d = f64::from(diffuse_error[i]) * w.diffuse[channel];
+        let s = f64::from(specular_error[i]) * w.specular[channel];
+        if d + s == 0.0 {
+            continue;
+        }
+        let fraction = s / (d + s);
+        squared += e * e;
+        squared_specular += e * e * fraction;
+        linear += e;
+        linear_specular += e * fraction;
+    }
+    (squared > 0.0).then(|| (squared_specular / squared, linear_specular / linear))
+}
+
+/// A frame from 8-bit RGBA pixels (as loaded from a PNG): colours k/255, coverage from
+/// alpha > 0, no terms.
+pub fn frame_from_rgba8(width: u32, height: u32, rgba: &[u8]) -> Frame {
+    let color = rgba
+        .chunks_exact(4)
+        .map(|p| {
+            let c = |k: usize| f32::from(p[k]) / 255.0;
+            [c(0), c(1), c(2), if p[3] > 0 { 1.0 } else { 0.0 }]
+        })
+        .collect();
+    Frame { width, height, color, terms: None }
+}
+
+/// The diff's pictures, ready to encode.
+pub struct DiffImages {
+    /// The max-channel error in magma with its colour bar.
+    pub heatmap: image::RgbImage,
+    /// The reference with its highlight regions outlined; only with terms.
+    pub highlights: Option<image::RgbImage>,
+    /// test | reference | heatmap with captions.
+    pub composite: image::RgbImage,
+}
+
+/// Draws a diff's heatmap (on 0..`scale`), highlight overlay and composite. `names` are
+/// what the test and the reference are, for the captions.
+pub fn images(diff: &Diff, reference: &Frame, test: &Frame, scale: f64, names: [&str; 2]) -> DiffImages {
+    let heatmap = heatmap_image(&diff.error, scale as f32);
+    let highlights = diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis));
+    let captions =
+        [format!("test: {}", names[0]), format!("reference: {}", names[1]), format!("max-channel error, 0..{scale}")];
+    let composite = composite(test, reference, &heatmap, [&captions[0], &captions[1], &captions[2]]);
+    DiffImages { heatmap, highlights, composite }
+}

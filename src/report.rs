@@ -1,0 +1,122 @@
+//! Report structs (schema-versioned) and the pure function that serializes them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::diff::{Attribution, Diff, DiffOptions, Highlights, Statistics};
+
+/// Schema id of [`DiffReport`]; bump the number on any incompatible change.
+pub const DIFF_SCHEMA: &str = "shading-study/diff/1";
+
+/// The diff of a test image against a reference: `diff.json`. Every field is documented
+/// in `docs/report-format.md`; colours and errors are in 0..1 of full scale.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiffReport {
+    /// Always [`DIFF_SCHEMA`].
+    pub schema: String,
+    /// What the reference is: a model name (`phong`) or a file path.
+    pub reference: String,
+    /// What the test is: a model name (`gouraud`) or a file path.
+    pub test: String,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// The settings the numbers depend on.
+    pub settings: DiffSettings,
+    /// Colour error on displayed values (clamped to 0..1).
+    pub color: ColorError,
+    /// FLIP, the perceptual companion metric.
+    pub flip: FlipSummary,
+    /// Error per lighting term; null when the inputs have no terms (plain images).
+    pub attribution: Option<Attribution>,
+    /// Highlight comparison; null when the inputs have no terms (plain images).
+    pub highlights: Option<Highlights>,
+}
+
+/// Settings of a diff.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiffSettings {
+    /// τ, the specular factor at and above which a pixel is highlighted.
+    pub threshold: f64,
+    /// FLIP's viewing condition in pixels per degree of visual angle.
+    pub pixels_per_degree: f64,
+    /// Top of the heatmap's colour scale (errors at or above it show as the top colour).
+    pub heatmap_scale: f64,
+}
+
+/// Statistics of the per-pixel colour error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColorError {
+    /// e = max over R, G, B of |test − reference|: the headline error.
+    pub max_channel: Statistics,
+    /// ‖test − reference‖ over R, G, B (0..√3).
+    pub euclidean: Statistics,
+}
+
+/// FLIP summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlipSummary {
+    /// Mean FLIP error (0..1) over the compared pixels, LDR FLIP on the 8-bit images.
+    pub mean: f64,
+}
+
+impl DiffReport {
+    /// The report of a diff; `reference` and `test` say what was compared.
+    pub fn new(diff: &Diff, reference: &str, test: &str, options: &DiffOptions, heatmap_scale: f64) -> DiffReport {
+        DiffReport {
+            schema: DIFF_SCHEMA.to_owned(),
+            reference: reference.to_owned(),
+            test: test.to_owned(),
+            width: diff.error.width,
+            height: diff.error.height,
+            settings: DiffSettings {
+                threshold: options.threshold,
+                pixels_per_degree: options.pixels_per_degree,
+                heatmap_scale,
+            },
+            color: ColorError { max_channel: diff.max_channel.clone(), euclidean: diff.euclidean.clone() },
+            flip: FlipSummary { mean: diff.flip_mean },
+            attribution: diff.attribution.clone(),
+            highlights: diff.highlights.as_ref().map(|h| h.highlights.clone()),
+        }
+    }
+}
+
+/// Pretty JSON with a trailing newline: the same report always gives the same bytes.
+pub fn to_json<T: Serialize>(report: &T) -> String {
+    let mut text = serde_json::to_string_pretty(report).expect("reports contain only finite numbers and strings");
+    text.push('\n');
+    text
+}
+
+/// The metrics `--fail-above` and regression checks read off a [`DiffReport`], by name.
+pub const METRICS: [&str; 11] =
+    ["mean", "rmse", "max", "p50", "p90", "p99", "p999", "flip", "missed", "attenuated", "spurious"];
+
+impl DiffReport {
+    /// A metric by name (see [`METRICS`]): the max-channel colour statistics, FLIP's mean,
+    /// or a highlight count. `None` for an unknown name or, for highlight counts, a report
+    /// without highlights.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        let s = &self.color.max_channel;
+        let totals = self.highlights.as_ref().map(|h| &h.totals);
+        Some(match name {
+            "mean" => s.mean,
+            "rmse" => s.rmse,
+            "max" => s.max,
+            "p50" => s.p50,
+            "p90" => s.p90,
+            "p99" => s.p99,
+            "p999" => s.p999,
+            "flip" => self.flip.mean,
+            "missed" => f64::from(totals?.missed),
+            "attenuated" => f64::from(totals?.attenuated),
+            "spurious" => f64::from(totals?.spurious),
+            _ => return None,
+        })
+    }
+}
