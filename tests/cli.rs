@@ -162,10 +162,87 @@ fn run_renders_every_scene_into_its_folder() {
     .unwrap();
     let out = dir.path().join("latest");
     study().args(["run", "--scenes"]).arg(&scenes).arg("--out").arg(&out).assert().success();
-    for scene in ["small", "sphere"] {
+    for (scene, width) in [("small", 24), ("sphere", 20)] {
         for model in ["gouraud", "phong"] {
-            let (w, _, _) = png_size(&out.join(scene).join(format!("{model}.png")));
-            assert!(w == 24 || w == 20);
+            assert_eq!(png_size(&out.join(scene).join(format!("{model}.png"))).0, width);
+        }
+        for file in ["heatmap.png", "highlights.png", "composite.png"] {
+            assert!(out.join(scene).join(file).exists(), "{scene}/{file} missing");
+        }
+        let report: shading_study::DiffReport =
+            serde_json::from_str(&std::fs::read_to_string(out.join(scene).join("diff.json")).unwrap()).unwrap();
+        assert_eq!((report.reference.as_str(), report.test.as_str(), report.width), ("phong", "gouraud", width));
+        assert!(report.highlights.is_some() && report.attribution.is_some());
+    }
+}
+
+fn write_png(path: &Path, width: u32, height: u32, pixel: impl Fn(u32, u32) -> [u8; 3]) {
+    image::RgbImage::from_fn(width, height, |x, y| image::Rgb(pixel(x, y))).save(path).unwrap();
+}
+
+fn diff_command(reference: &Path, test: &Path, out: &Path) -> Command {
+    let mut command = study();
+    command.arg("diff").arg("--reference").arg(reference).arg("--test").arg(test).arg("--out").arg(out);
+    command
+}
+
+#[test]
+fn diff_of_two_pngs_writes_report_and_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, out) = (dir.path().join("a.png"), dir.path().join("b.png"), dir.path().join("out"));
+    // One pixel in 100 differs by 64 levels.
+    write_png(&a, 10, 10, |_, _| [100, 100, 100]);
+    write_png(&b, 10, 10, |x, y| if (x, y) == (4, 2) { [164, 100, 100] } else { [100, 100, 100] });
+    diff_command(&a, &b, &out).assert().success();
+    let report: shading_study::DiffReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("diff.json")).unwrap()).unwrap();
+    let s = &report.color.max_channel;
+    assert_eq!((s.count, s.max_at), (100, Some([4, 2])));
+    assert!((s.max - 64.0 / 255.0).abs() < 1e-6);
+    assert!(report.highlights.is_none() && report.attribution.is_none());
+    assert_eq!(png_size(&out.join("heatmap.png")).0, 10 + 84);
+    assert!(out.join("composite.png").exists());
+    assert!(!out.join("highlights.png").exists(), "plain images have no highlights");
+}
+
+#[test]
+fn diff_fail_above_exits_1_when_exceeded() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, out) = (dir.path().join("a.png"), dir.path().join("b.png"), dir.path().join("out"));
+    write_png(&a, 8, 8, |_, _| [0, 0, 0]);
+    write_png(&b, 8, 8, |_, _| [0, 4, 0]);
+    // Every pixel is off by 4/255 ≈ 0.0157 > 0.0078.
+    let output = diff_command(&a, &b, &out).args(["--fail-above", "p99=0.0078"]).output().unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let lines = messages(&output.stderr);
+    assert!(lines.iter().any(|l| l.contains("p99") && l.contains("0.0078")), "{lines:?}");
+    assert!(out.join("diff.json").exists(), "outputs are written before the verdict");
+    diff_command(&a, &b, &out).args(["--fail-above", "p99=0.02", "--fail-above", "max=0.05"]).assert().success();
+    let output = diff_command(&a, &b, &out).args(["--fail-above", "p98=0.1"]).output().unwrap();
+    assert_eq!(output.status.code(), Some(2), "unknown metric is bad input");
+}
+
+#[test]
+fn diff_bad_inputs_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (small, large, text) = (d.join("small.png"), d.join("large.png"), d.join("notes.png"));
+    write_png(&small, 4, 4, |_, _| [0, 0, 0]);
+    write_png(&large, 5, 4, |_, _| [0, 0, 0]);
+    std::fs::write(&text, "not an image").unwrap();
+    let cases: [(&Path, &Path, &[&str]); 4] = [
+        (&small, &large, &["4×4", "5×4", "same size"]),
+        (&small, &d.join("missing.png"), &["missing.png", "cannot read"]),
+        (&text, &small, &["notes.png", "not a PNG image"]),
+        (&small, d, &["cannot read", "folder"]),
+    ];
+    for (reference, test, expected) in cases {
+        let output = diff_command(reference, test, &d.join("out")).output().unwrap();
+        let lines = messages(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{lines:?}");
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        for needle in expected {
+            assert!(lines[0].contains(needle), "{:?} lacks {needle:?}", lines[0]);
         }
     }
 }

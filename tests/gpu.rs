@@ -204,3 +204,24 @@ fn default_scene_passes_share_coverage_and_differ_at_highlights() {
     assert_eq!(phong.color[corner], [0.0, 0.0, 0.0, 0.0]);
     assert_eq!(phong_terms[corner], [0.0; 4]);
 }
+
+#[test]
+fn default_scene_study_finds_missed_highlights_and_a_specular_dominated_error() {
+    let scene = Scene::default();
+    let mesh = shading_study::load_mesh(&scene).unwrap();
+    let (_, renderer) = gpu();
+    let prepared = renderer.prepare(&scene, &mesh).unwrap();
+    let gouraud = renderer.render(&prepared, ShadingModel::Gouraud).unwrap();
+    let phong = renderer.render(&prepared, ShadingModel::Phong).unwrap();
+    let weights = shading_study::TermWeights::from_params(&LightingParams::from_scene(&scene));
+    let d = shading_study::diff(&phong, &gouraud, &Default::default(), Some(weights)).unwrap();
+    let totals = &d.highlights.as_ref().unwrap().highlights.totals;
+    assert!(totals.missed + totals.attenuated >= 1, "{totals:?}");
+    let attribution = d.attribution.as_ref().unwrap();
+    // Specular errors are fewer but larger: they dominate the squared error.
+    let share = attribution.specular_share.unwrap();
+    assert!(share > 0.5, "specular share of the squared error {share}");
+    assert!((attribution.diffuse_share.unwrap() + share - 1.0).abs() < 1e-12);
+    // Gouraud's error is large somewhere (a missed highlight) and FLIP sees it.
+    assert!(d.max_channel.max > 0.5 && d.flip_mean > 0.0);
+}

@@ -171,13 +171,14 @@ pub fn analyze(
     covered: &[bool],
     width: u32,
     height: u32,
-    threshold: f32,
+    threshold: f64,
 ) -> HighlightAnalysis {
-    let reference_mask: Vec<bool> = reference.iter().zip(covered).map(|(&s, &c)| c && s >= threshold).collect();
+    let tau = threshold as f32;
+    let reference_mask: Vec<bool> = reference.iter().zip(covered).map(|(&s, &c)| c && s >= tau).collect();
     let reference_labels = label(&reference_mask, width, height);
     let regions_found = regions(&reference_labels, width, reference, test, true);
 
-    let test_mask: Vec<bool> = test.iter().zip(covered).map(|(&s, &c)| c && s >= threshold).collect();
+    let test_mask: Vec<bool> = test.iter().zip(covered).map(|(&s, &c)| c && s >= tau).collect();
     let test_labels = label(&test_mask, width, height);
     let test_regions = test_labels.iter().copied().max().unwrap_or(0) as usize;
     let mut touches_reference = vec![false; test_regions + 1];
@@ -203,7 +204,7 @@ pub fn analyze(
         spurious: spurious.len() as u32,
     };
     HighlightAnalysis {
-        highlights: Highlights { threshold: f64::from(threshold), regions: regions_found, spurious, totals },
+        highlights: Highlights { threshold, regions: regions_found, spurious, totals },
         reference_labels,
         spurious_labels,
     }

@@ -149,7 +149,7 @@ pub fn diff(
                 &both_covered,
                 width,
                 height,
-                options.threshold as f32,
+                options.threshold,
             );
             (Some(attribution), Some(analysis))
         }

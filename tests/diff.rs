@@ -1,0 +1,317 @@
+//! The diff on synthetic frames with hand-computed answers (CPU only).
+
+use std::path::Path;
+
+use shading_study::{
+    analyze, diff, error_color, heatmap_image, statistics, to_json, DiffOptions, DiffReport, ErrorMap, Frame,
+    TermWeights, Verdict, BACKGROUND_CHECKER,
+};
+
+/// A fully covered grey frame of value `v`, without terms.
+fn flat(width: u32, height: u32, v: f32) -> Frame {
+    Frame { width, height, color: vec![[v, v, v, 1.0]; (width * height) as usize], terms: None }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * b.abs().max(1.0)
+}
+
+#[test]
+fn constant_offset_gives_exact_rmse_and_psnr() {
+    // 0.25 and 0.375 are exact in f32, so every pixel's error is exactly 1/8.
+    let (reference, test) = (flat(10, 6, 0.25), flat(10, 6, 0.375));
+    let d = diff(&reference, &test, &DiffOptions::default(), None).unwrap();
+    let s = &d.max_channel;
+    assert_eq!(s.count, 60);
+    assert_eq!((s.mean, s.rmse, s.max), (0.125, 0.125, 0.125));
+    // By hand: 20·log10(1 / (1/8)) = 20·log10(8).
+    assert!(close(s.psnr_db.unwrap(), 20.0 * 8f64.log10()));
+    assert_eq!([s.p50, s.p90, s.p99, s.p999], [0.125; 4]);
+    // 1/8 = 31.875 levels: above 1, 2 and 8 levels, not above 32.
+    let f = &s.fraction_above;
+    assert_eq!([f.level_1, f.level_2, f.level_8, f.level_32], [1.0, 1.0, 1.0, 0.0]);
+    assert!(close(s.levels.rmse, 31.875));
+    // The same offset on all three channels: Euclidean distance √3 / 8 (an f32 square root,
+    // so within f32 rounding).
+    assert!((d.euclidean.mean - 3f64.sqrt() / 8.0).abs() < 1e-7);
+    assert_eq!(d.attribution, None, "plain images have no terms");
+    assert!(d.highlights.is_none());
+}
+
+#[test]
+fn identical_images_have_zero_error_and_no_psnr() {
+    let d = diff(&flat(4, 4, 0.5), &flat(4, 4, 0.5), &DiffOptions::default(), None).unwrap();
+    assert_eq!((d.max_channel.max, d.max_channel.psnr_db), (0.0, None));
+}
+
+#[test]
+fn single_bad_pixel_sets_max_location_and_the_tail_percentiles() {
+    let reference = flat(10, 10, 0.25);
+    let mut test = reference.clone();
+    let i = test.index(3, 7);
+    test.color[i] = [0.75, 0.25, 0.25, 1.0];
+    let s = diff(&reference, &test, &DiffOptions::default(), None).unwrap().max_channel;
+    assert_eq!((s.max, s.max_at), (0.5, Some([3, 7])));
+    // Nearest rank over 100 pixels: p50, p90, p99 are ranks 50, 90, 99 (all zero);
+    // p99.9 is rank ⌈99.9⌉ = 100, the bad pixel.
+    assert_eq!([s.p50, s.p90, s.p99, s.p999], [0.0, 0.0, 0.0, 0.5]);
+    assert!(close(s.mean, 0.005));
+    assert!(close(s.rmse, 0.05));
+    assert!(close(s.psnr_db.unwrap(), 20.0 * 20f64.log10()));
+    assert_eq!(s.fraction_above.level_32, 0.01);
+}
+
+#[test]
+fn uncovered_pixels_are_excluded() {
+    // Left half uncovered in both frames with wildly different colours; right half 1/4 off.
+    let (mut reference, mut test) = (flat(8, 2, 0.5), flat(8, 2, 0.75));
+    for y in 0..2 {
+        for x in 0..4 {
+            let i = reference.index(x, y);
+            reference.color[i] = [0.0, 0.0, 0.0, 0.0];
+            test.color[i] = [1.0, 1.0, 1.0, 0.0];
+        }
+    }
+    let d = diff(&reference, &test, &DiffOptions::default(), None).unwrap();
+    assert_eq!(d.max_channel.count, 8);
+    assert_eq!(d.max_channel.max, 0.25);
+    // A pixel covered in one frame only is compared: coverage loss is error.
+    test.color[0][3] = 1.0;
+    let d = diff(&reference, &test, &DiffOptions::default(), None).unwrap();
+    assert_eq!((d.max_channel.count, d.max_channel.max, d.max_channel.max_at), (9, 1.0, Some([0, 0])));
+}
+
+#[test]
+fn displayed_values_are_clamped_before_comparing() {
+    // Both over-exposed: 1.7 and 3.0 both show as 1.
+    let d = diff(&flat(2, 2, 1.7), &flat(2, 2, 3.0), &DiffOptions::default(), None).unwrap();
+    assert_eq!(d.max_channel.max, 0.0);
+}
+
+#[test]
+fn percentiles_equal_the_nearest_rank_of_a_sorted_copy() {
+    // Pseudo-random values with many repeats and a random mask, against a sort.
+    let mut state = 0x2545_f491_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for n in [1usize, 2, 7, 100, 1000, 70_001] {
+        let values: Vec<f32> =
+            (0..n).map(|_| if next() % 5 == 0 { 0.0 } else { (next() % 100_000) as f32 / 65_536.0 }).collect();
+        let mask: Vec<bool> = (0..n).map(|i| i == 0 || next() % 4 != 0).collect();
+        let s = statistics(&values, &mask, 100);
+        let mut sorted: Vec<f64> = values.iter().zip(&mask).filter(|(_, &m)| m).map(|(&v, _)| f64::from(v)).collect();
+        sorted.sort_by(f64::total_cmp);
+        let rank = |p: f64| sorted[((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1];
+        assert_eq!([s.p50, s.p90, s.p99, s.p999], [rank(0.5), rank(0.9), rank(0.99), rank(0.999)], "n = {n}");
+        assert_eq!(s.count as usize, sorted.len());
+        assert_eq!(s.max, *sorted.last().unwrap());
+    }
+}
+
+#[test]
+fn mismatched_sizes_are_an_error() {
+    let message = diff(&flat(4, 4, 0.0), &flat(4, 5, 0.0), &DiffOptions::default(), None).err().unwrap().to_string();
+    assert!(message.contains("4×4") && message.contains("4×5"), "{message}");
+}
+
+/// A frame with specular terms: `specular(x, y)` per pixel, every pixel covered.
+fn with_specular(width: u32, height: u32, specular: impl Fn(u32, u32) -> f32) -> Frame {
+    let mut frame = flat(width, height, 0.1);
+    let mut terms = vec![[0.0; 4]; (width * height) as usize];
+    for y in 0..height {
+        for x in 0..width {
+            let s = specular(x, y);
+            let i = frame.index(x, y);
+            terms[i] = [0.0, s, 0.0, 1.0];
+            frame.color[i] = [0.1 + 0.7 * s, 0.1 + 0.7 * s, 0.1 + 0.7 * s, 1.0];
+        }
+    }
+    frame.terms = Some(terms);
+    frame
+}
+
+fn in_square(x: u32, y: u32, x0: u32, y0: u32, side: u32) -> bool {
+    (x0..x0 + side).contains(&x) && (y0..y0 + side).contains(&y)
+}
+
+#[test]
+fn synthetic_highlights_are_missed_attenuated_captured_and_spurious() {
+    // Four 5×5 blobs of specular 0.8 in the reference at x = 2, 12, 22 (and one only in the
+    // test at x = 32): the test drops the first, halves the second, keeps the third.
+    let reference =
+        with_specular(48, 12, |x, y| if [2, 12, 22].iter().any(|&x0| in_square(x, y, x0, 3, 5)) { 0.8 } else { 0.0 });
+    let test = with_specular(48, 12, |x, y| {
+        if in_square(x, y, 12, 3, 5) {
+            0.4
+        } else if in_square(x, y, 22, 3, 5) || in_square(x, y, 32, 3, 5) {
+            0.8
+        } else {
+            0.0
+        }
+    });
+    let d = diff(&reference, &test, &DiffOptions::default(), None).unwrap();
+    let h = &d.highlights.as_ref().unwrap().highlights;
+    assert_eq!(h.regions.len(), 3);
+    let verdicts: Vec<Option<Verdict>> = h.regions.iter().map(|r| r.verdict).collect();
+    assert_eq!(verdicts, [Some(Verdict::Missed), Some(Verdict::Attenuated), Some(Verdict::Captured)]);
+    let captured: Vec<f64> = h.regions.iter().map(|r| r.captured.unwrap()).collect();
+    assert_eq!(captured[0], 0.0);
+    assert!(close(captured[1], 0.5) && close(captured[2], 1.0), "{captured:?}");
+    let second = &h.regions[1];
+    assert_eq!((second.id, second.area, second.bbox), (2, 25, [12, 3, 16, 7]));
+    // Centroid of pixel centres 12.5..16.5 and 3.5..7.5.
+    assert_eq!(second.centroid, [14.5, 5.5]);
+    assert!(close(second.reference_peak, f64::from(0.8f32)) && close(second.test_peak, f64::from(0.4f32)));
+    assert_eq!(second.reference_peak_at, [12, 3]);
+    assert_eq!(h.spurious.len(), 1);
+    assert_eq!((h.spurious[0].bbox, h.spurious[0].verdict, h.spurious[0].captured), ([32, 3, 36, 7], None, None));
+    let t = &h.totals;
+    assert_eq!((t.missed, t.attenuated, t.captured, t.spurious), (1, 1, 1, 1));
+    let a = d.attribution.as_ref().unwrap();
+    assert_eq!(a.specular_share, None, "no weights were given");
+    assert_eq!(a.diffuse.max, 0.0);
+}
+
+#[test]
+fn diagonal_neighbours_join_one_region_and_threshold_is_inclusive() {
+    // Two 2×2 squares touching at a corner, at exactly τ = 0.25.
+    let reference =
+        with_specular(8, 8, |x, y| if in_square(x, y, 1, 1, 2) || in_square(x, y, 3, 3, 2) { 0.25 } else { 0.0 });
+    let covered = vec![true; 64];
+    let spec: Vec<f32> = reference.terms.as_ref().unwrap().iter().map(|t| t[1]).collect();
+    let analysis = analyze(&spec, &spec, &covered, 8, 8, 0.25);
+    assert_eq!(analysis.highlights.regions.len(), 1);
+    assert_eq!(analysis.highlights.regions[0].area, 8);
+    assert_eq!(analysis.reference_labels.iter().filter(|&&l| l == 1).count(), 8);
+}
+
+#[test]
+fn specular_share_splits_the_squared_error_by_channel() {
+    // Weights of a green material under white light: diffuse moves only green, specular
+    // all channels. Pixel 0: specular off by 0.2 → R error 0.14, all specular. Pixel 1:
+    // diffuse off by 0.1 → G error 0.07, all diffuse. Σe² = 0.14² + 0.07²; by hand the
+    // specular share is 0.14² / (0.14² + 0.07²) = 0.8, of Σe it is 2/3.
+    let weights = TermWeights { diffuse: [0.0, 0.7, 0.0], specular: [0.7; 3] };
+    let reference =
+        Frame { width: 2, height: 1, color: vec![[0.1, 0.1, 0.1, 1.0]; 2], terms: Some(vec![[0.0, 0.0, 0.0, 1.0]; 2]) };
+    let mut test = reference.clone();
+    test.color[0] = [0.24, 0.24, 0.24, 1.0];
+    test.terms.as_mut().unwrap()[0] = [0.0, 0.2, 0.0, 1.0];
+    test.color[1] = [0.1, 0.17, 0.1, 1.0];
+    test.terms.as_mut().unwrap()[1] = [0.1, 0.0, 0.0, 1.0];
+    let a = diff(&reference, &test, &DiffOptions::default(), Some(weights)).unwrap().attribution.unwrap();
+    assert!((a.specular_share.unwrap() - 0.8).abs() < 1e-6, "{a:?}");
+    assert!((a.diffuse_share.unwrap() - 0.2).abs() < 1e-6);
+    assert!((a.specular_share_of_mean.unwrap() - 2.0 / 3.0).abs() < 1e-6);
+}
+
+#[test]
+fn heatmap_maps_zero_and_the_scale_to_the_colormap_ends() {
+    // matplotlib's magma table: first entry (0.001462, 0.000466, 0.013866) → (0, 0, 4),
+    // last (0.987053, 0.991438, 0.749504) → (252, 253, 191).
+    assert_eq!(error_color(0.0, 0.25), [0, 0, 4]);
+    assert_eq!(error_color(0.25, 0.25), [252, 253, 191]);
+    assert_eq!(error_color(0.9, 0.25), [252, 253, 191], "values above the scale clamp");
+    let map = ErrorMap {
+        width: 2,
+        height: 1,
+        mask: vec![true, false],
+        max_channel: vec![0.25, 0.0],
+        euclidean: vec![0.0; 2],
+    };
+    let image = heatmap_image(&map, 0.25);
+    assert_eq!(image.get_pixel(0, 0).0, [252, 253, 191]);
+    assert_eq!(image.get_pixel(1, 0).0, BACKGROUND_CHECKER[0], "background is the checkerboard, not a colormap colour");
+}
+
+#[test]
+fn golden_heatmap_of_a_small_case() {
+    // A 40×24 ramp 0..0.3 left to right with an uncovered disc: the colour bar, its ticks,
+    // the clamped top and the background checker in one picture.
+    let (w, h) = (40u32, 24u32);
+    let mut map = ErrorMap {
+        width: w,
+        height: h,
+        mask: vec![true; (w * h) as usize],
+        max_channel: vec![0.0; (w * h) as usize],
+        euclidean: vec![0.0; (w * h) as usize],
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            map.max_channel[i] = 0.3 * x as f32 / (w - 1) as f32;
+            let (dx, dy) = (x as f32 - 28.0, y as f32 - 12.0);
+            map.mask[i] = dx * dx + dy * dy > 36.0;
+        }
+    }
+    let actual = heatmap_image(&map, 0.25);
+    let golden = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/heatmap-small.png"));
+    if std::env::var_os("SHADING_STUDY_BLESS").is_some() {
+        actual.save(golden).unwrap();
+    }
+    let expected = image::open(golden)
+        .unwrap_or_else(|e| {
+            panic!("{}: {e}; create it with SHADING_STUDY_BLESS=1 cargo test --test diff", golden.display())
+        })
+        .to_rgb8();
+    if actual != expected {
+        let actual_path = golden.with_file_name("heatmap-small-actual.png");
+        actual.save(&actual_path).unwrap();
+        if actual.dimensions() == expected.dimensions() {
+            let difference = image::RgbImage::from_fn(actual.width(), actual.height(), |x, y| {
+                let (a, e) = (actual.get_pixel(x, y).0, expected.get_pixel(x, y).0);
+                image::Rgb([0, 1, 2].map(|c| a[c].abs_diff(e[c]).saturating_mul(8)))
+            });
+            difference.save(golden.with_file_name("heatmap-small-difference.png")).unwrap();
+        }
+        panic!(
+            "heatmap differs from {}; see {} (bless with SHADING_STUDY_BLESS=1 if intended)",
+            golden.display(),
+            actual_path.display()
+        );
+    }
+}
+
+#[test]
+fn report_json_is_deterministic_and_its_schema_is_locked() {
+    let reference = with_specular(16, 8, |x, _| if x < 4 { 0.9 } else { 0.0 });
+    let test = with_specular(16, 8, |x, _| if x < 4 { 0.3 } else { 0.0 });
+    let weights = TermWeights { diffuse: [0.0, 0.7, 0.0], specular: [0.7; 3] };
+    let report = |_: ()| {
+        let d = diff(&reference, &test, &DiffOptions::default(), Some(weights)).unwrap();
+        to_json(&DiffReport::new(&d, "phong", "gouraud", &DiffOptions::default(), 0.25))
+    };
+    let (first, second) = (report(()), report(()));
+    assert_eq!(first, second);
+    // Every struct denies unknown fields, so this fails on any field the docs do not know.
+    let parsed: DiffReport = serde_json::from_str(&first).unwrap();
+    assert_eq!(parsed.schema, "shading-study/diff/1");
+    assert_eq!(to_json(&parsed), first);
+    let value: serde_json::Value = serde_json::from_str(&first).unwrap();
+    let docs = include_str!("../docs/report-format.md");
+    let mut missing = Vec::new();
+    collect_keys(&value, &mut |key| {
+        // Documented as `key` or as the last part of a dotted path, `parent.key`.
+        if !docs.contains(&format!("`{key}`")) && !docs.contains(&format!(".{key}`")) {
+            missing.push(key.to_owned());
+        }
+    });
+    assert!(missing.is_empty(), "docs/report-format.md does not describe {missing:?}");
+}
+
+fn collect_keys(value: &serde_json::Value, visit: &mut impl FnMut(&str)) {
+    match value {
+        serde_json::Value::Object(map) => {
+            for (key, inner) in map {
+                visit(key);
+                collect_keys(inner, visit);
+            }
+        }
+        serde_json::Value::Array(items) => items.iter().for_each(|v| collect_keys(v, visit)),
+        _ => {}
+    }
+}
