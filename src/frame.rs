@@ -36,11 +36,25 @@ impl Frame {
     /// rounded to the nearest of 256 levels, no sRGB encoding (the exercise wrote raw
     /// values). RGB, row-major.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        self.color.iter().flat_map(|c| [c[0], c[1], c[2]]).map(to_level).collect()
+        use rayon::prelude::*;
+        let mut rgb = vec![0u8; self.color.len() * 3];
+        rgb.par_chunks_mut(3 << 14).zip(self.color.par_chunks(1 << 14)).for_each(|(out, pixels)| {
+            for (o, c) in out.chunks_exact_mut(3).zip(pixels) {
+                o.copy_from_slice(&[to_level(c[0]), to_level(c[1]), to_level(c[2])]);
+            }
+        });
+        rgb
     }
 }
 
-/// A value as an 8-bit channel: clamped to 0..1, rounded to the nearest of 256 levels.
+/// A value as an 8-bit channel: clamped to 0..1 (NaN as 0), then value · 255 rounded to the
+/// nearest level, halves up, exactly (an f32 product would round some values just below a
+/// half level up to it).
+#[inline]
 pub fn to_level(value: f32) -> u8 {
-    (value.clamp(0.0, 1.0) * 255.0).round() as u8
+    // Compare-and-select clamps, and an f64 product and +0.5 that are both exact: several
+    // times faster than f32::clamp and round.
+    let low = if value > 0.0 { value } else { 0.0 };
+    let unit = if low < 1.0 { low } else { 1.0 };
+    (f64::from(unit) * 255.0 + 0.5) as u8
 }

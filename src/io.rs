@@ -4,6 +4,8 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
+
 use crate::frame::Frame;
 use crate::mesh::{self, Mesh};
 use crate::scene::{MeshSource, Scene};
@@ -105,12 +107,13 @@ pub fn create_dir(path: &Path) -> Result<(), IoError> {
     fs::create_dir_all(path).map_err(|cause| IoError::Write { path: path.to_owned(), cause })
 }
 
-/// Writes an 8-bit RGB image as a PNG, atomically.
+/// Writes an 8-bit RGB image as a PNG, atomically. Fast compression: report images are
+/// written often and read rarely.
 pub fn write_png(path: &Path, image: &image::RgbImage) -> Result<(), IoError> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     let mut bytes = Vec::new();
-    image
-        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| IoError::Encode { path: path.to_owned(), message: e.to_string() })?;
+    let encoder = PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Adaptive);
+    image.write_with_encoder(encoder).map_err(|e| IoError::Encode { path: path.to_owned(), message: e.to_string() })?;
     write_atomic(path, &bytes)
 }
 
@@ -131,8 +134,20 @@ pub fn load_png_frame(path: &Path) -> Result<Frame, IoError> {
     })?;
     let image = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
         .map_err(|e| IoError::Decode { path: path.to_owned(), message: e.to_string() })?;
-    let rgba = image.to_rgba8();
-    Ok(crate::diff::frame_from_rgba8(rgba.width(), rgba.height(), rgba.as_raw()))
+    let (width, height) = (image.width(), image.height());
+    Ok(match image {
+        image::DynamicImage::ImageRgb8(rgb) => crate::diff::frame_from_rgb8(width, height, rgb.as_raw(), None),
+        image::DynamicImage::ImageRgba8(rgba) => {
+            let alpha: Vec<u8> = rgba.as_raw().chunks_exact(4).map(|p| p[3]).collect();
+            let rgb: Vec<u8> = rgba.as_raw().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+            crate::diff::frame_from_rgb8(width, height, &rgb, Some(&alpha))
+        }
+        other => {
+            let rgba = other.to_rgba8();
+            let alpha: Vec<u8> = rgba.as_raw().chunks_exact(4).map(|p| p[3]).collect();
+            crate::diff::frame_from_rgb8(width, height, other.to_rgb8().as_raw(), Some(&alpha))
+        }
+    })
 }
 
 /// Writes a diff's report and pictures into `dir`: `diff.json`, `heatmap.png`,
@@ -152,12 +167,10 @@ pub fn write_diff_outputs(
         ("highlights.png", images.highlights.as_ref()),
         ("composite.png", Some(&images.composite)),
     ];
-    for (name, image) in pictures {
-        if let Some(image) = image {
-            let path = dir.join(name);
-            write_png(&path, image)?;
-            written.push(path);
-        }
-    }
+    // Encoding dominates writing: the pictures are encoded in parallel.
+    let pictures: Vec<(PathBuf, &image::RgbImage)> =
+        pictures.into_iter().filter_map(|(name, image)| image.map(|i| (dir.join(name), i))).collect();
+    pictures.par_iter().try_for_each(|(path, image)| write_png(path, image))?;
+    written.extend(pictures.into_iter().map(|(path, _)| path));
     Ok(written)
 }

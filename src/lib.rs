@@ -28,10 +28,10 @@ mod shading;
 mod uniforms;
 
 pub use diff::{
-    analyze, composite, diff, error_color, frame_from_rgba8, heatmap_image, highlight_overlay, images, statistics,
+    analyze, composite, diff, error_color, frame_from_rgb8, heatmap_image, highlight_overlay, images, statistics,
     verdict_color, Attribution, Diff, DiffError, DiffImages, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis,
     Highlights, InLevels, Region, Statistics, TermWeights, Totals, Verdict, ATTENUATED_BELOW, BACKGROUND_CHECKER,
-    DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS, MISSED_BELOW, PERCENTILES,
+    COMPOSITE_MAX_HEIGHT, DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS, MISSED_BELOW, PERCENTILES,
 };
 pub use frame::{to_level, Frame};
 pub use gpu::{

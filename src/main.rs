@@ -81,11 +81,14 @@ struct DiffArgs {
     /// Specular factor at and above which a pixel counts as highlighted.
     #[arg(long, default_value_t = 0.1, value_parser = parse_positive)]
     threshold: f64,
+    /// Skip FLIP (the perceptual metric), the slowest part of a diff on large images.
+    #[arg(long)]
+    no_flip: bool,
 }
 
 impl DiffArgs {
     fn options(self) -> DiffOptions {
-        DiffOptions { threshold: self.threshold, ..DiffOptions::default() }
+        DiffOptions { threshold: self.threshold, flip: !self.no_flip, ..DiffOptions::default() }
     }
 }
 
@@ -141,7 +144,7 @@ fn main() -> ExitCode {
         None => run(&RunArgs {
             scenes: "assets/scenes".into(),
             out: "reports/latest".into(),
-            diff: DiffArgs { scale: 0.25, threshold: 0.1 },
+            diff: DiffArgs { scale: 0.25, threshold: 0.1, no_flip: false },
         })
         .map(|()| Outcome::Success),
     };
@@ -252,7 +255,8 @@ fn run(args: &RunArgs) -> anyhow::Result<()> {
         let images = shading_study::images(&diff, phong, gouraud, args.diff.scale, ["gouraud", "phong"]);
         written.extend(shading_study::write_diff_outputs(&out, &report, &images)?);
         let s = &report.color.max_channel;
-        eprintln!("{stem}: p99 {:.4} rmse {:.4} max {:.4} flip {:.4}", s.p99, s.rmse, s.max, report.flip.mean);
+        let flip = report.flip.as_ref().map_or("off".to_owned(), |f| format!("{:.4}", f.mean));
+        eprintln!("{stem}: p99 {:.4} rmse {:.4} max {:.4} flip {flip}", s.p99, s.rmse, s.max);
         for path in written {
             eprintln!("  wrote {}", path.display());
         }
@@ -267,8 +271,9 @@ fn diff_files(
     args: DiffArgs,
     fail_above: &[(String, f64)],
 ) -> anyhow::Result<Outcome> {
-    let reference_frame = shading_study::load_png_frame(reference)?;
-    let test_frame = shading_study::load_png_frame(test)?;
+    let (reference_frame, test_frame) =
+        rayon::join(|| shading_study::load_png_frame(reference), || shading_study::load_png_frame(test));
+    let (reference_frame, test_frame) = (reference_frame?, test_frame?);
     let options = args.options();
     let diff = shading_study::diff(&reference_frame, &test_frame, &options, None)
         .with_context(|| format!("{} vs {}", reference.display(), test.display()))?;
@@ -278,7 +283,9 @@ fn diff_files(
     shading_study::write_diff_outputs(out, &report, &images)?;
     let mut failed = false;
     for (metric, limit) in fail_above {
-        let value = report.metric(metric).expect("limits are parsed against the known metrics");
+        let Some(value) = report.metric(metric) else {
+            anyhow::bail!("--fail-above {metric}: the report has no {metric} (FLIP is off with --no-flip)");
+        };
         if value > *limit {
             eprintln!("check failed: {metric} = {value} exceeds {limit}");
             failed = true;

@@ -26,8 +26,8 @@ pub struct DiffReport {
     pub settings: DiffSettings,
     /// Colour error on displayed values (clamped to 0..1).
     pub color: ColorError,
-    /// FLIP, the perceptual companion metric.
-    pub flip: FlipSummary,
+    /// FLIP, the perceptual companion metric; null when turned off (`--no-flip`).
+    pub flip: Option<FlipSummary>,
     /// Error per lighting term; null when the inputs have no terms (plain images).
     pub attribution: Option<Attribution>,
     /// Highlight comparison; null when the inputs have no terms (plain images).
@@ -40,7 +40,8 @@ pub struct DiffReport {
 pub struct DiffSettings {
     /// τ, the specular factor at and above which a pixel is highlighted.
     pub threshold: f64,
-    /// FLIP's viewing condition in pixels per degree of visual angle.
+    /// FLIP's viewing condition in pixels per degree of visual angle (recorded even when
+    /// FLIP is off).
     pub pixels_per_degree: f64,
     /// Top of the heatmap's colour scale (errors at or above it show as the top colour).
     pub heatmap_scale: f64,
@@ -79,7 +80,7 @@ impl DiffReport {
                 heatmap_scale,
             },
             color: ColorError { max_channel: diff.max_channel.clone(), euclidean: diff.euclidean.clone() },
-            flip: FlipSummary { mean: diff.flip_mean },
+            flip: diff.flip.as_ref().map(|f| FlipSummary { mean: f.mean }),
             attribution: diff.attribution.clone(),
             highlights: diff.highlights.as_ref().map(|h| h.highlights.clone()),
         }
@@ -99,8 +100,8 @@ pub const METRICS: [&str; 11] =
 
 impl DiffReport {
     /// A metric by name (see [`METRICS`]): the max-channel colour statistics, FLIP's mean,
-    /// or a highlight count. `None` for an unknown name or, for highlight counts, a report
-    /// without highlights.
+    /// or a highlight count. `None` for an unknown name, or for a part the report lacks
+    /// (FLIP turned off, no highlights).
     pub fn metric(&self, name: &str) -> Option<f64> {
         let s = &self.color.max_channel;
         let totals = self.highlights.as_ref().map(|h| &h.totals);
@@ -112,7 +113,7 @@ impl DiffReport {
             "p90" => s.p90,
             "p99" => s.p99,
             "p999" => s.p999,
-            "flip" => self.flip.mean,
+            "flip" => self.flip.as_ref()?.mean,
             "missed" => f64::from(totals?.missed),
             "attenuated" => f64::from(totals?.attenuated),
             "spurious" => f64::from(totals?.spurious),

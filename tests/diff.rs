@@ -315,3 +315,38 @@ fn collect_keys(value: &serde_json::Value, visit: &mut impl FnMut(&str)) {
         _ => {}
     }
 }
+
+#[test]
+fn eight_bit_levels_round_like_clamp_then_round() {
+    // Independent oracle: f64 clamp and round half away from zero, on a dense sweep of
+    // 0..1 plus every value next to a half level, and out-of-range and NaN inputs.
+    let oracle = |v: f32| if v.is_nan() { 0 } else { (f64::from(v).clamp(0.0, 1.0) * 255.0).round() as u8 };
+    let mut values: Vec<f32> = (0..=2_000_000).map(|k| k as f32 / 2_000_000.0).collect();
+    for k in 0..255 {
+        let half = (k as f32 + 0.5) / 255.0;
+        let mut v = half;
+        for _ in 0..8 {
+            values.extend([v, f32::from_bits(v.to_bits() + 1)]);
+            v = f32::from_bits(v.to_bits() - 1);
+        }
+    }
+    values.extend([-1.0, -0.0, 1.5, f32::INFINITY, f32::NEG_INFINITY, f32::NAN]);
+    for v in values {
+        assert_eq!(shading_study::to_level(v), oracle(v), "value {v:e}");
+    }
+}
+
+#[test]
+fn tall_composites_are_reduced_to_fit() {
+    let (reference, test) = (
+        flat(6, 2 * shading_study::COMPOSITE_MAX_HEIGHT + 2, 0.25),
+        flat(6, 2 * shading_study::COMPOSITE_MAX_HEIGHT + 2, 0.5),
+    );
+    let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+    let image = shading_study::images(&d, &reference, &test, 0.25, ["t", "r"]);
+    // ⌈2050 / 1024⌉ = 3: panels of ⌈2050 / 3⌉ = 684 rows under a 20-row caption.
+    assert_eq!(image.composite.height(), 20 + 684);
+    // The full-resolution heatmap keeps every row.
+    assert_eq!(image.heatmap.height(), 2050);
+    assert!(d.flip.is_none());
+}

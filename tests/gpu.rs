@@ -223,5 +223,5 @@ fn default_scene_study_finds_missed_highlights_and_a_specular_dominated_error() 
     assert!(share > 0.5, "specular share of the squared error {share}");
     assert!((attribution.diffuse_share.unwrap() + share - 1.0).abs() < 1e-12);
     // Gouraud's error is large somewhere (a missed highlight) and FLIP sees it.
-    assert!(d.max_channel.max > 0.5 && d.flip_mean > 0.0);
+    assert!(d.max_channel.max > 0.5 && d.flip.as_ref().unwrap().mean > 0.0);
 }

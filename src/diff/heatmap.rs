@@ -7,6 +7,7 @@ use ab_glyph::{FontRef, PxScale};
 use image::{Rgb, RgbImage};
 use imageproc::drawing::{draw_filled_rect_mut, draw_text_mut, text_size};
 use imageproc::rect::Rect;
+use rayon::prelude::*;
 
 use super::{ErrorMap, HighlightAnalysis, Verdict};
 use crate::frame::Frame;
@@ -59,23 +60,31 @@ fn tick_label(value: f32, step: f32) -> String {
     format!("{value:.decimals$}")
 }
 
+/// Entries of the colour table the heatmap is drawn from: finer than 8-bit output needs.
+const TABLE: usize = 4096;
+
 /// The max-channel error as magma on 0..`scale`, compared pixels only, with a colour bar
 /// and six numeric ticks to the right.
 pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
     let (w, h) = (map.width, map.height);
     let height = h.max(MIN_PANEL_HEIGHT);
     let mut image = RgbImage::from_pixel(w + BAR_PANEL, height, PAPER);
-    for y in 0..h {
-        for x in 0..w {
-            let i = (y * w + x) as usize;
-            let color = if map.mask[i] {
-                error_color(map.max_channel[i], scale)
-            } else {
-                BACKGROUND_CHECKER[((x / 8 + y / 8) % 2) as usize]
-            };
-            image.put_pixel(x, y, Rgb(color));
+    // Evaluating the colormap per pixel dominated drawing; a table of its values at
+    // k/(TABLE − 1) of the scale keeps both ends exact.
+    let table: Vec<[u8; 3]> = (0..TABLE).map(|k| error_color(scale * k as f32 / (TABLE - 1) as f32, scale)).collect();
+    let to_entry = |e: f32| {
+        let t = if scale > 0.0 { e / scale } else { 1.0 };
+        ((t * (TABLE - 1) as f32).round() as usize).min(TABLE - 1)
+    };
+    let row_bytes = (w + BAR_PANEL) as usize * 3;
+    image.par_chunks_mut(row_bytes).take(h as usize).enumerate().for_each(|(y, row)| {
+        for x in 0..w as usize {
+            let i = y * w as usize + x;
+            let color =
+                if map.mask[i] { table[to_entry(map.max_channel[i])] } else { BACKGROUND_CHECKER[(x / 8 + y / 8) % 2] };
+            row[3 * x..3 * x + 3].copy_from_slice(&color);
         }
-    }
+    });
     // The bar: top is `scale`, bottom 0.
     let (bar_x, bar_top, bar_bottom) = (w + 8, 8u32, height - 9);
     let span = (bar_bottom - bar_top) as f32;
@@ -105,7 +114,7 @@ pub fn highlight_overlay(reference: &Frame, analysis: &HighlightAnalysis) -> Rgb
     let (w, h) = (reference.width, reference.height);
     let legend = 22;
     let mut image = RgbImage::from_pixel(w.max(360), h + legend, PAPER);
-    image::imageops::replace(&mut image, &frame_image(reference), 0, 0);
+    paste(&mut image, &frame_image(reference), 0, 0);
     let highlights = &analysis.highlights;
     let layers = [(&analysis.reference_labels, &highlights.regions), (&analysis.spurious_labels, &highlights.spurious)];
     for (labels, regions) in layers {
@@ -158,17 +167,92 @@ fn region_label(id: u32, spurious: bool) -> String {
     }
 }
 
-/// test | reference | heatmap side by side, each under its caption.
-pub fn composite(test: &Frame, reference: &Frame, heatmap: &RgbImage, captions: [&str; 3]) -> RgbImage {
-    let panels = [frame_image(test), frame_image(reference), heatmap.clone()];
+/// Copies `panel` into `canvas` with its top-left corner at (x, y), row by row.
+fn paste(canvas: &mut RgbImage, panel: &RgbImage, x: u32, y: u32) {
+    let (canvas_row, panel_row) = (canvas.width() as usize * 3, panel.width() as usize * 3);
+    let offset = x as usize * 3;
+    let rows = canvas.par_chunks_mut(canvas_row).skip(y as usize).zip(panel.par_chunks(panel_row));
+    rows.for_each(|(target, source)| target[offset..offset + panel_row].copy_from_slice(source));
+}
+
+/// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
+/// composite stays viewable (the full-resolution heatmap is its own file).
+pub const COMPOSITE_MAX_HEIGHT: u32 = 1024;
+
+/// The integer reduction that brings `height` within [`COMPOSITE_MAX_HEIGHT`].
+fn composite_factor(height: u32) -> u32 {
+    height.div_ceil(COMPOSITE_MAX_HEIGHT).max(1)
+}
+
+/// `image` reduced by `k`: each k × k block (clipped at the edges) becomes its mean.
+fn box_reduce(image: &RgbImage, k: u32) -> RgbImage {
+    if k == 1 {
+        return image.clone();
+    }
+    let (w, h) = (image.width().div_ceil(k), image.height().div_ceil(k));
+    let source_row = image.width() as usize * 3;
+    let mut out = RgbImage::new(w, h);
+    out.par_chunks_mut(w as usize * 3).enumerate().for_each(|(y, row)| {
+        let mut sums = vec![[0u32; 4]; w as usize];
+        for source in image.chunks(source_row).skip(y * k as usize).take(k as usize) {
+            for (x, p) in source.chunks_exact(3).enumerate() {
+                let s = &mut sums[x / k as usize];
+                (0..3).for_each(|c| s[c] += u32::from(p[c]));
+                s[3] += 1;
+            }
+        }
+        for (o, s) in row.chunks_exact_mut(3).zip(&sums) {
+            o.copy_from_slice(&[0, 1, 2].map(|c| ((s[c] + s[3] / 2) / s[3]) as u8));
+        }
+    });
+    out
+}
+
+/// An error map reduced by `k`: each block keeps its largest error (so small misses stay
+/// visible) and is compared if any of its pixels is.
+fn max_reduce(map: &ErrorMap, k: u32) -> ErrorMap {
+    let (w, h) = (map.width.div_ceil(k), map.height.div_ceil(k));
+    let n = (w * h) as usize;
+    let mut out =
+        ErrorMap { width: w, height: h, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
+    let rows = out
+        .mask
+        .par_chunks_mut(w as usize)
+        .zip(out.max_channel.par_chunks_mut(w as usize))
+        .zip(out.euclidean.par_chunks_mut(w as usize));
+    rows.enumerate().for_each(|(y, ((mask, max_channel), euclidean))| {
+        for sy in y as u32 * k..((y as u32 + 1) * k).min(map.height) {
+            for sx in 0..map.width {
+                let (i, o) = ((sy * map.width + sx) as usize, (sx / k) as usize);
+                if map.mask[i] {
+                    mask[o] = true;
+                    max_channel[o] = max_channel[o].max(map.max_channel[i]);
+                    euclidean[o] = euclidean[o].max(map.euclidean[i]);
+                }
+            }
+        }
+    });
+    out
+}
+
+/// test | reference | heatmap side by side, each under its caption, reduced by
+/// [`composite_factor`] when the frames are taller than [`COMPOSITE_MAX_HEIGHT`].
+pub fn composite(test: &Frame, reference: &Frame, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
+    let k = composite_factor(test.height);
+    let ((test, reference), heatmap) = rayon::join(
+        || rayon::join(|| box_reduce(&frame_image(test), k), || box_reduce(&frame_image(reference), k)),
+        || if k == 1 { heatmap_image(map, scale) } else { heatmap_image(&max_reduce(map, k), scale) },
+    );
+    let panels = [&test, &reference, &heatmap];
     let gap = 6;
     let width = panels.iter().map(|p| p.width()).sum::<u32>() + gap * 2;
     let height = CAPTION_HEIGHT + panels.iter().map(|p| p.height()).max().unwrap_or(0);
     let mut image = RgbImage::from_pixel(width, height, PAPER);
     let mut x = 0;
-    for (panel, caption) in panels.iter().zip(captions) {
-        text(&mut image, INK, x as i32 + 2, 3, caption);
-        image::imageops::replace(&mut image, panel, i64::from(x), i64::from(CAPTION_HEIGHT));
+    for (panel, caption) in panels.into_iter().zip(captions) {
+        let caption = if k == 1 { caption.to_owned() } else { format!("{caption} (1/{k} size)") };
+        text(&mut image, INK, x as i32 + 2, 3, &caption);
+        paste(&mut image, panel, x, CAPTION_HEIGHT);
         x += panel.width() + gap;
     }
     image

@@ -7,8 +7,11 @@ mod heatmap;
 mod highlights;
 mod stats;
 
+use error_map::check_sizes;
 pub use error_map::ErrorMap;
-pub use heatmap::{composite, error_color, heatmap_image, highlight_overlay, verdict_color, BACKGROUND_CHECKER};
+pub use heatmap::{
+    composite, error_color, heatmap_image, highlight_overlay, verdict_color, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+};
 pub use highlights::{analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW};
 pub use stats::{statistics, FractionAbove, InLevels, Statistics, LEVEL_THRESHOLDS, PERCENTILES};
 
@@ -28,11 +31,13 @@ pub struct DiffOptions {
     pub threshold: f64,
     /// FLIP's viewing condition.
     pub pixels_per_degree: f64,
+    /// Whether to compute FLIP, by far the slowest part of a diff on large images.
+    pub flip: bool,
 }
 
 impl Default for DiffOptions {
     fn default() -> Self {
-        DiffOptions { threshold: 0.1, pixels_per_degree: DEFAULT_PIXELS_PER_DEGREE }
+        DiffOptions { threshold: 0.1, pixels_per_degree: DEFAULT_PIXELS_PER_DEGREE, flip: true }
     }
 }
 
@@ -89,6 +94,28 @@ pub struct Attribution {
     pub specular_share_of_mean: Option<f64>,
 }
 
+/// FLIP's result.
+pub struct Flip {
+    /// Per-pixel FLIP error (0..1), on the 8-bit displayed images.
+    pub map: Vec<f32>,
+    /// Mean FLIP error over the compared pixels.
+    pub mean: f64,
+}
+
+/// FLIP of two frames over the compared pixels of `mask`.
+fn flip(reference: &Frame, test: &Frame, mask: &[bool], pixels_per_degree: f64) -> Flip {
+    let rgb8 = |frame: &Frame| nv_flip::FlipImageRgb8::with_data(frame.width, frame.height, &frame.to_rgb8());
+    let map = nv_flip::flip(rgb8(reference), rgb8(test), pixels_per_degree as f32).to_vec();
+    let (mut sum, mut count) = (0f64, 0u64);
+    for (&f, &m) in map.iter().zip(mask) {
+        if m {
+            sum += f64::from(f);
+            count += 1;
+        }
+    }
+    Flip { map, mean: if count == 0 { 0.0 } else { sum / count as f64 } }
+}
+
 /// Everything a diff computes.
 pub struct Diff {
     /// Per-pixel colour errors and the compared-pixel mask.
@@ -97,10 +124,8 @@ pub struct Diff {
     pub max_channel: Statistics,
     /// Statistics of the Euclidean RGB error.
     pub euclidean: Statistics,
-    /// FLIP's per-pixel error (0..1), on the 8-bit displayed images.
-    pub flip: Vec<f32>,
-    /// Mean FLIP error over the compared pixels.
-    pub flip_mean: f64,
+    /// FLIP, unless the options turned it off.
+    pub flip: Option<Flip>,
     /// Error per lighting term; only when both frames carry terms.
     pub attribution: Option<Attribution>,
     /// Highlight comparison; only when both frames carry terms.
@@ -114,16 +139,20 @@ pub fn diff(
     options: &DiffOptions,
     weights: Option<TermWeights>,
 ) -> Result<Diff, DiffError> {
-    let error = ErrorMap::new(reference, test)?;
+    check_sizes(reference, test)?;
+    // FLIP runs on one core while the rest of the diff runs on the others.
+    let (kernel, flip) = rayon::join(
+        || ErrorMap::with_statistics(reference, test),
+        || {
+            options.flip.then(|| {
+                let mask: Vec<bool> =
+                    reference.color.iter().zip(&test.color).map(|(r, t)| r[3] > 0.5 || t[3] > 0.5).collect();
+                flip(reference, test, &mask, options.pixels_per_degree)
+            })
+        },
+    );
+    let (error, max_channel, euclidean) = kernel?;
     let (width, height) = (error.width, error.height);
-    let max_channel = statistics(&error.max_channel, &error.mask, width);
-    let euclidean = statistics(&error.euclidean, &error.mask, width);
-
-    let rgb8 = |frame: &Frame| nv_flip::FlipImageRgb8::with_data(width, height, &frame.to_rgb8());
-    let flip = nv_flip::flip(rgb8(reference), rgb8(test), options.pixels_per_degree as f32).to_vec();
-    let compared = error.mask.iter().filter(|&&m| m).count();
-    let flip_sum: f64 = flip.iter().zip(&error.mask).filter(|(_, &m)| m).map(|(&f, _)| f64::from(f)).sum();
-    let flip_mean = if compared == 0 { 0.0 } else { flip_sum / compared as f64 };
 
     let (attribution, highlights) = match (&reference.terms, &test.terms) {
         (Some(reference_terms), Some(test_terms)) => {
@@ -155,7 +184,7 @@ pub fn diff(
         }
         _ => (None, None),
     };
-    Ok(Diff { error, max_channel, euclidean, flip, flip_mean, attribution, highlights })
+    Ok(Diff { error, max_channel, euclidean, flip, attribution, highlights })
 }
 
 /// The specular fractions of Σ e² and of Σ e; see [`Attribution`]. Factor errors are
@@ -190,16 +219,20 @@ fn specular_shares(
     (squared > 0.0).then(|| (squared_specular / squared, linear_specular / linear))
 }
 
-/// A frame from 8-bit RGBA pixels (as loaded from a PNG): colours k/255, coverage from
-/// alpha > 0, no terms.
-pub fn frame_from_rgba8(width: u32, height: u32, rgba: &[u8]) -> Frame {
-    let color = rgba
-        .chunks_exact(4)
-        .map(|p| {
-            let c = |k: usize| f32::from(p[k]) / 255.0;
-            [c(0), c(1), c(2), if p[3] > 0 { 1.0 } else { 0.0 }]
-        })
-        .collect();
+/// A frame from 8-bit RGB pixels (as loaded from a PNG): colours k/255, coverage where
+/// `alpha` > 0 (every pixel without alpha), no terms.
+pub fn frame_from_rgb8(width: u32, height: u32, rgb: &[u8], alpha: Option<&[u8]>) -> Frame {
+    use rayon::prelude::*;
+    let levels: [f32; 256] = std::array::from_fn(|k| k as f32 / 255.0);
+    let mut color = vec![[0f32; 4]; rgb.len() / 3];
+    const ROWS: usize = 1 << 14;
+    color.par_chunks_mut(ROWS).enumerate().for_each(|(k, out)| {
+        let start = k * ROWS;
+        for (j, (o, p)) in out.iter_mut().zip(rgb[3 * start..].chunks_exact(3)).enumerate() {
+            let covered = alpha.is_none_or(|a| a[start + j] > 0);
+            *o = [levels[p[0] as usize], levels[p[1] as usize], levels[p[2] as usize], f32::from(u8::from(covered))];
+        }
+    });
     Frame { width, height, color, terms: None }
 }
 
@@ -216,10 +249,12 @@ pub struct DiffImages {
 /// Draws a diff's heatmap (on 0..`scale`), highlight overlay and composite. `names` are
 /// what the test and the reference are, for the captions.
 pub fn images(diff: &Diff, reference: &Frame, test: &Frame, scale: f64, names: [&str; 2]) -> DiffImages {
-    let heatmap = heatmap_image(&diff.error, scale as f32);
-    let highlights = diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis));
+    let (heatmap, highlights) = rayon::join(
+        || heatmap_image(&diff.error, scale as f32),
+        || diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis)),
+    );
     let captions =
         [format!("test: {}", names[0]), format!("reference: {}", names[1]), format!("max-channel error, 0..{scale}")];
-    let composite = composite(test, reference, &heatmap, [&captions[0], &captions[1], &captions[2]]);
+    let composite = composite(test, reference, &diff.error, scale as f32, [&captions[0], &captions[1], &captions[2]]);
     DiffImages { heatmap, highlights, composite }
 }

@@ -1,6 +1,7 @@
 //! Statistics of an error over the compared pixels: moments, exact percentiles, the
 //! share above fixed 8-bit thresholds, in 0..1 units and in 8-bit levels.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Summary of one per-pixel error over the compared pixels. Every value is in the error's
@@ -75,11 +76,112 @@ pub const LEVEL_THRESHOLDS: [u32; 4] = [1, 2, 8, 32];
 /// The percentiles reported, as fractions.
 pub const PERCENTILES: [f64; 4] = [0.50, 0.90, 0.99, 0.999];
 const THRESHOLD_SLACK: f32 = 1e-6;
-const CHUNK: usize = 1 << 16;
+/// Values per work item; fixed, so sums are combined in the same order on any machine.
+pub(crate) const CHUNK: usize = 1 << 16;
+/// Histogram buckets are the top 12 bits of a non-negative f32 (exponent and 3 mantissa
+/// bits): 16 KiB of counts, resident in L1 while a chunk is counted.
+const BUCKET_SHIFT: u32 = 20;
+const BUCKETS: usize = 1 << (32 - BUCKET_SHIFT);
 
-/// Partial sums of one chunk, combined in chunk order: the result never depends on how
-/// the work is split.
-#[derive(Clone)]
+fn bucket(value: f32) -> usize {
+    (value.to_bits() >> BUCKET_SHIFT) as usize
+}
+
+/// Running statistics of one chunk of compared values; chunks merge in order.
+pub(crate) struct Accumulator {
+    count: u64,
+    sum: f64,
+    sum_sq: f64,
+    /// Largest value added, 0 when none.
+    max: f32,
+    above: [u64; 4],
+    thresholds: [f32; 4],
+    histogram: Vec<u32>,
+}
+
+impl Accumulator {
+    pub(crate) fn new() -> Self {
+        Accumulator {
+            count: 0,
+            sum: 0.0,
+            sum_sq: 0.0,
+            max: 0.0,
+            above: [0; 4],
+            thresholds: LEVEL_THRESHOLDS.map(|k| k as f32 / 255.0 + THRESHOLD_SLACK),
+            histogram: vec![0; BUCKETS],
+        }
+    }
+
+    /// Adds one compared value (≥ 0, not NaN).
+    #[inline(always)]
+    pub(crate) fn add(&mut self, value: f32) {
+        self.count += 1;
+        let wide = f64::from(value);
+        self.sum += wide;
+        self.sum_sq += wide * wide;
+        self.max = if value > self.max { value } else { self.max };
+        for (a, t) in self.above.iter_mut().zip(self.thresholds) {
+            *a += u64::from(value > t);
+        }
+        self.histogram[bucket(value)] += 1;
+    }
+}
+
+/// Merges chunk accumulators in order and finishes the statistics of `values` (the
+/// compared ones are where `mask` is set), which the accumulators were built from.
+pub(crate) fn finish(chunks: &[Accumulator], values: &[f32], mask: &[bool], width: u32) -> Statistics {
+    let mut total = Moments { count: 0, sum: 0.0, sum_sq: 0.0, max: 0.0, max_index: usize::MAX, above: [0; 4] };
+    let mut histogram = vec![0u64; BUCKETS];
+    let mut max_chunk = None;
+    for (k, p) in chunks.iter().enumerate() {
+        total.count += p.count;
+        total.sum += p.sum;
+        total.sum_sq += p.sum_sq;
+        if p.count > 0 && (max_chunk.is_none() || p.max > total.max) {
+            total.max = p.max;
+            max_chunk = Some(k);
+        }
+        for k in 0..4 {
+            total.above[k] += p.above[k];
+        }
+        for (h, &n) in histogram.iter_mut().zip(&p.histogram) {
+            *h += u64::from(n);
+        }
+    }
+    // The first compared pixel holding the maximum, in the first chunk that has it.
+    if let Some(k) = max_chunk {
+        let start = k * CHUNK;
+        let end = (start + CHUNK).min(values.len());
+        total.max_index = (start..end).find(|&i| mask[i] && values[i] == total.max).expect("the chunk holds its max");
+    }
+    let percentiles = select_ranks(values, mask, &histogram, total.count);
+    build(&total, percentiles, width)
+}
+
+/// Statistics of `values` where `mask` is set. Percentiles are exact (nearest rank: the
+/// k-th smallest value with k = ⌈p·n⌉), found by a radix select on the f32 bit patterns —
+/// one counting pass and one gathering pass, no sort. Values must be ≥ 0 (errors) and not
+/// NaN; `width` locates `max_at`. Chunks run in parallel and combine in a fixed order, so
+/// the result is the same on any number of threads.
+pub fn statistics(values: &[f32], mask: &[bool], width: u32) -> Statistics {
+    assert_eq!(values.len(), mask.len(), "values and mask differ in length");
+    let chunks: Vec<Accumulator> = values
+        .par_chunks(CHUNK)
+        .zip(mask.par_chunks(CHUNK))
+        .map(|(values, mask)| {
+            let mut acc = Accumulator::new();
+            for (&v, &on) in values.iter().zip(mask) {
+                if on {
+                    acc.add(v);
+                }
+            }
+            acc
+        })
+        .collect();
+    finish(&chunks, values, mask, width)
+}
+
+/// The combined chunk results.
 struct Moments {
     count: u64,
     sum: f64,
@@ -89,89 +191,58 @@ struct Moments {
     above: [u64; 4],
 }
 
-/// Statistics of `values` where `mask` is set. Percentiles are exact (nearest rank: the
-/// k-th smallest value with k = ⌈p·n⌉), found by a radix select on the f32 bit patterns —
-/// one histogram pass and one gathering pass, no sort. Values must be ≥ 0 (errors), and
-/// `width` locates `max_at`.
-pub fn statistics(values: &[f32], mask: &[bool], width: u32) -> Statistics {
-    assert_eq!(values.len(), mask.len(), "values and mask differ in length");
-    let thresholds = LEVEL_THRESHOLDS.map(|k| k as f32 / 255.0 + THRESHOLD_SLACK);
-    let mut histogram = vec![0u32; 1 << 16];
-    let mut total = Moments { count: 0, sum: 0.0, sum_sq: 0.0, max: 0.0, max_index: usize::MAX, above: [0; 4] };
-    for (chunk_index, (chunk, chunk_mask)) in values.chunks(CHUNK).zip(mask.chunks(CHUNK)).enumerate() {
-        let mut m = Moments { count: 0, sum: 0.0, sum_sq: 0.0, max: 0.0, max_index: usize::MAX, above: [0; 4] };
-        let (mut sum, mut sum_sq) = (0f64, 0f64);
-        for (i, (&value, &on)) in chunk.iter().zip(chunk_mask).enumerate() {
-            if !on {
-                continue;
-            }
-            m.count += 1;
-            let v = f64::from(value);
-            sum += v;
-            sum_sq += v * v;
-            if value > m.max || m.max_index == usize::MAX {
-                m.max = value;
-                m.max_index = chunk_index * CHUNK + i;
-            }
-            for (above, t) in m.above.iter_mut().zip(thresholds) {
-                *above += u64::from(value > t);
-            }
-            histogram[(value.to_bits() >> 16) as usize] += 1;
-        }
-        m.sum = sum;
-        m.sum_sq = sum_sq;
-        total.count += m.count;
-        total.sum += m.sum;
-        total.sum_sq += m.sum_sq;
-        if m.count > 0 && (m.max > total.max || total.max_index == usize::MAX) {
-            total.max = m.max;
-            total.max_index = m.max_index;
-        }
-        for k in 0..4 {
-            total.above[k] += m.above[k];
-        }
-    }
-    let percentiles = select_ranks(values, mask, &histogram, total.count);
-    build(&total, percentiles, width)
-}
-
-/// The nearest-rank percentiles: for each, the bucket (top 16 bits) holding its rank from
-/// the histogram, then an exact selection among that bucket's values.
-fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u32], count: u64) -> [f64; 4] {
+/// The nearest-rank percentiles: for each, the bucket holding its rank from the
+/// histogram, then an exact selection among that bucket's values.
+fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u64], count: u64) -> [f64; 4] {
     if count == 0 {
         return [0.0; 4];
     }
-    // 1-based ranks, then (bucket, rank within bucket).
+    // 1-based ranks, then (bucket, rank within the bucket).
     let ranks = PERCENTILES.map(|p| ((p * count as f64).ceil() as u64).clamp(1, count));
     let mut targets = [(0usize, 0u64); 4];
     for (target, &rank) in targets.iter_mut().zip(&ranks) {
         let mut seen = 0u64;
-        for (bucket, &n) in histogram.iter().enumerate() {
-            if seen + u64::from(n) >= rank {
-                *target = (bucket, rank - seen);
+        for (b, &n) in histogram.iter().enumerate() {
+            if seen + n >= rank {
+                *target = (b, rank - seen);
                 break;
             }
-            seen += u64::from(n);
+            seen += n;
         }
     }
-    // Each distinct target bucket's values, gathered in one pass.
-    let mut buckets: Vec<(usize, Vec<f32>)> = Vec::with_capacity(4);
-    for (bucket, _) in targets {
-        if !buckets.iter().any(|(b, _)| *b == bucket) {
-            buckets.push((bucket, Vec::with_capacity(histogram[bucket] as usize)));
-        }
+    let mut wanted = [usize::MAX; 4];
+    for (slot, (b, _)) in wanted.iter_mut().zip(targets) {
+        *slot = b;
     }
-    for (&value, &on) in values.iter().zip(mask) {
-        if on {
-            let bucket = (value.to_bits() >> 16) as usize;
-            if let Some((_, gathered)) = buckets.iter_mut().find(|(b, _)| *b == bucket) {
-                gathered.push(value);
+    // Each target bucket's values; the order of gathering does not change a rank's value.
+    // Exact zeros are not gathered: they are the smallest values of bucket 0, and often
+    // most of it (pixels where the two models agree), so their count stands in for them.
+    let gathered: Vec<[Vec<f32>; 4]> = values
+        .par_chunks(CHUNK)
+        .zip(mask.par_chunks(CHUNK))
+        .map(|(values, mask)| {
+            let mut out: [Vec<f32>; 4] = Default::default();
+            for (&value, &on) in values.iter().zip(mask) {
+                if on && value != 0.0 {
+                    let b = bucket(value);
+                    if let Some(k) = wanted.iter().position(|&w| w == b) {
+                        out[k].push(value);
+                    }
+                }
             }
+            out
+        })
+        .collect();
+    std::array::from_fn(|k| {
+        // Targets sharing a bucket were gathered under the first of them.
+        let (b, rank) = targets[k];
+        let slot = wanted.iter().position(|&w| w == b).expect("target bucket is wanted");
+        let mut in_bucket: Vec<f32> = gathered.iter().flat_map(|g| g[slot].iter().copied()).collect();
+        let zeros = histogram[b] - in_bucket.len() as u64;
+        if rank <= zeros {
+            return 0.0;
         }
-    }
-    targets.map(|(bucket, rank)| {
-        let (_, gathered) = buckets.iter_mut().find(|(b, _)| *b == bucket).expect("gathered bucket");
-        let (_, nth, _) = gathered.select_nth_unstable_by((rank - 1) as usize, f32::total_cmp);
+        let (_, nth, _) = in_bucket.select_nth_unstable_by((rank - zeros - 1) as usize, f32::total_cmp);
         f64::from(*nth)
     })
 }

@@ -1,0 +1,93 @@
+//! Diff throughput on a 2048 × 2048 float frame pair: the statistics kernel (error map and
+//! statistics of both colour errors) against a sort-based peer measured in the same run,
+//! and each later stage of a diff. Run with `cargo bench --bench diff`.
+
+use std::time::{Duration, Instant};
+
+use shading_study::{diff, images, DiffOptions, ErrorMap, Frame, TermWeights};
+
+const SIZE: u32 = 2048;
+const RUNS: usize = 15;
+
+/// A smooth synthetic frame pair with a highlight pattern and an uncovered border.
+fn frames() -> (Frame, Frame) {
+    let n = (SIZE * SIZE) as usize;
+    let mut reference = Frame { width: SIZE, height: SIZE, color: vec![[0.0; 4]; n], terms: Some(vec![[0.0; 4]; n]) };
+    let mut test = reference.clone();
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let i = (y * SIZE + x) as usize;
+            let (u, v) = (x as f32 / SIZE as f32, y as f32 / SIZE as f32);
+            if (u - 0.5).powi(2) + (v - 0.5).powi(2) > 0.2 {
+                continue;
+            }
+            let spec_r = ((u * 40.0).sin() * (v * 40.0).cos()).max(0.0).powi(8);
+            let spec_t = ((u * 40.0).sin() * (v * 40.0).cos()).max(0.0).powi(2) * 0.6;
+            let diffuse = 0.5 + 0.5 * (u * 7.0).sin();
+            for (frame, spec, d) in [(&mut reference, spec_r, diffuse), (&mut test, spec_t, diffuse * 0.98)] {
+                let g = 0.12 + 0.7 * d + 0.7 * spec;
+                frame.color[i] = [0.12 + 0.7 * spec, g, 0.12 + 0.7 * spec, 1.0];
+                frame.terms.as_mut().unwrap()[i] = [d, spec, d, 1.0];
+            }
+        }
+    }
+    (reference, test)
+}
+
+fn median(mut samples: Vec<Duration>) -> Duration {
+    samples.sort();
+    samples[samples.len() / 2]
+}
+
+fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
+    std::hint::black_box(f()); // warm-up
+    median(
+        (0..runs)
+            .map(|_| {
+                let start = Instant::now();
+                std::hint::black_box(f());
+                start.elapsed()
+            })
+            .collect(),
+    )
+}
+
+/// The peer: the same error map, then percentiles by sorting a copy of the compared values.
+fn sort_based(reference: &Frame, test: &Frame) -> [f32; 4] {
+    let map = ErrorMap::new(reference, test).unwrap();
+    let mut values: Vec<f32> = map.max_channel.iter().zip(&map.mask).filter(|(_, &m)| m).map(|(&v, _)| v).collect();
+    values.sort_unstable_by(f32::total_cmp);
+    let rank = |p: f64| values[((p * values.len() as f64).ceil() as usize).clamp(1, values.len()) - 1];
+    [rank(0.5), rank(0.9), rank(0.99), rank(0.999)]
+}
+
+fn main() {
+    let (reference, test) = frames();
+    let megapixels = f64::from(SIZE * SIZE) / 1e6;
+    let kernel = time(RUNS, || ErrorMap::with_statistics(&reference, &test).unwrap());
+    let peer = time(RUNS, || sort_based(&reference, &test));
+    let rate = |d: Duration| megapixels / d.as_secs_f64();
+    println!("statistics kernel, {SIZE}×{SIZE} frame pair, median of {RUNS}:");
+    println!(
+        "  error map + statistics of both colour errors: {:>8.2} ms  {:>7.1} Mpixel/s",
+        kernel.as_secs_f64() * 1e3,
+        rate(kernel)
+    );
+    println!(
+        "  peer (error map + sort of one error):         {:>8.2} ms  {:>7.1} Mpixel/s",
+        peer.as_secs_f64() * 1e3,
+        rate(peer)
+    );
+    println!(
+        "  ratio: kernel is {:.2}× the peer's throughput (target: ≥ 150 Mpixel/s)",
+        peer.as_secs_f64() / kernel.as_secs_f64()
+    );
+
+    let options = DiffOptions::default();
+    let weights = Some(TermWeights { diffuse: [0.0, 0.7, 0.0], specular: [0.7; 3] });
+    let full = time(3, || diff(&reference, &test, &options, weights).unwrap());
+    let result = diff(&reference, &test, &options, weights).unwrap();
+    let pictures = time(3, || images(&result, &reference, &test, 0.25, ["gouraud", "phong"]));
+    println!("whole diff (kernel, FLIP, attribution, highlights): {:>8.1} ms", full.as_secs_f64() * 1e3);
+    println!("drawing the heatmap, overlay and composite:         {:>8.1} ms", pictures.as_secs_f64() * 1e3);
+}
