@@ -63,6 +63,13 @@ fn sort_based(reference: &Frame, test: &Frame) -> [f32; 4] {
 
 fn main() {
     let (reference, test) = frames();
+    if std::env::args().any(|a| a == "--kernel-only") {
+        // For profilers: the kernel alone, repeated.
+        for _ in 0..40 {
+            std::hint::black_box(ErrorMap::with_statistics(&reference, &test).unwrap());
+        }
+        return;
+    }
     let megapixels = f64::from(SIZE * SIZE) / 1e6;
     let kernel = time(RUNS, || ErrorMap::with_statistics(&reference, &test).unwrap());
     let peer = time(RUNS, || sort_based(&reference, &test));

@@ -210,11 +210,16 @@ fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u64], count: u64) ->
             seen += n;
         }
     }
-    let mut wanted = [usize::MAX; 4];
-    for (slot, (b, _)) in wanted.iter_mut().zip(targets) {
-        *slot = b;
+    // Slot of each bucket among the wanted ones (targets sharing a bucket share a slot).
+    let mut slot_of = vec![u8::MAX; BUCKETS];
+    let mut slots = 0u8;
+    for (b, _) in targets {
+        if slot_of[b] == u8::MAX {
+            slot_of[b] = slots;
+            slots += 1;
+        }
     }
-    // Each target bucket's values; the order of gathering does not change a rank's value.
+    // Each wanted bucket's values; the order of gathering does not change a rank's value.
     // Exact zeros are not gathered: they are the smallest values of bucket 0, and often
     // most of it (pixels where the two models agree), so their count stands in for them.
     let gathered: Vec<[Vec<f32>; 4]> = values
@@ -223,20 +228,17 @@ fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u64], count: u64) ->
         .map(|(values, mask)| {
             let mut out: [Vec<f32>; 4] = Default::default();
             for (&value, &on) in values.iter().zip(mask) {
-                if on && value != 0.0 {
-                    let b = bucket(value);
-                    if let Some(k) = wanted.iter().position(|&w| w == b) {
-                        out[k].push(value);
-                    }
+                let slot = slot_of[bucket(value)];
+                if slot != u8::MAX && on && value != 0.0 {
+                    out[slot as usize].push(value);
                 }
             }
             out
         })
         .collect();
     std::array::from_fn(|k| {
-        // Targets sharing a bucket were gathered under the first of them.
         let (b, rank) = targets[k];
-        let slot = wanted.iter().position(|&w| w == b).expect("target bucket is wanted");
+        let slot = slot_of[b] as usize;
         let mut in_bucket: Vec<f32> = gathered.iter().flat_map(|g| g[slot].iter().copied()).collect();
         let zeros = histogram[b] - in_bucket.len() as u64;
         if rank <= zeros {
