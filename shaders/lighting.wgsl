@@ -22,6 +22,14 @@ struct SceneUniforms {
 
 @group(0) @binding(0) var<uniform> scene: SceneUniforms;
 
+// Specialization: a pipeline for a scene whose term is zero (black ambient light; kd = 0
+// or a black diffuse product; ks = 0 or a black light) is built with that term off, so it
+// evaluates only what the scene requires. An off term contributes 0 and its factor in the
+// terms target reads 0.
+override USE_AMBIENT: bool = true;
+override USE_DIFFUSE: bool = true;
+override USE_SPECULAR: bool = true;
+
 struct Shading {
     color: vec3<f32>,
     // max(0, n·l)
@@ -46,12 +54,21 @@ fn specular_power(x: f32, m: f32) -> f32 {
 // Equations (1)–(4) for unit n, l, v. Specular is not gated by n·l, as in the exercise.
 fn lighting(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> Shading {
     let n_dot_l = dot(n, l);
-    let diffuse = max(0.0, n_dot_l);
-    let r = normalize(2.0 * n_dot_l * n - l);
-    let specular = specular_power(max(0.0, dot(r, v)), scene.shininess);
-    let color = scene.light_ambient_color
-        + diffuse * scene.kd * scene.light_color * scene.material_color
-        + specular * scene.ks * scene.light_color;
+    var color = vec3(0.0);
+    if USE_AMBIENT {
+        color += scene.light_ambient_color;
+    }
+    var diffuse = 0.0;
+    if USE_DIFFUSE {
+        diffuse = max(0.0, n_dot_l);
+        color += diffuse * scene.kd * scene.light_color * scene.material_color;
+    }
+    var specular = 0.0;
+    if USE_SPECULAR {
+        let r = normalize(2.0 * n_dot_l * n - l);
+        specular = specular_power(max(0.0, dot(r, v)), scene.shininess);
+        color += specular * scene.ks * scene.light_color;
+    }
     return Shading(color, diffuse, specular, n_dot_l);
 }
 

@@ -35,8 +35,8 @@ pub use diff::{
 };
 pub use frame::{to_level, Frame};
 pub use gpu::{
-    padded_bytes_per_row, shader_source, unpad_rows, AdapterReport, Context, GpuError, PreparedScene, Renderer,
-    SHADER_FILES,
+    padded_bytes_per_row, shader_source, unpad_rows, AdapterReport, Context, GpuError, PassCost, PipelineStatistics,
+    PreparedScene, Renderer, Timing, SHADER_FILES,
 };
 pub use io::{
     create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic, write_diff_outputs, write_frame_png,
@@ -47,7 +47,7 @@ pub use report::{to_json, ColorError, DiffReport, DiffSettings, FlipSummary, DIF
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };
-pub use shading::{displayed, lighting, shade, LightingParams, Shading, ShadingModel};
+pub use shading::{displayed, lighting, shade, LightingParams, Shading, ShadingModel, Specialization};
 pub use uniforms::SceneUniforms;
 
 /// Any failure of the library, each naming its input and a fix.

@@ -106,3 +106,38 @@ pub fn shade(params: &LightingParams, position: DVec3, normal: DVec3) -> Shading
 pub fn displayed(value: f64) -> f64 {
     value.clamp(0.0, 1.0)
 }
+
+/// Which lighting terms a pipeline evaluates. A scene that zeroes a term gets a pipeline
+/// without its code (WGSL override constants), so its costs are those of what it requires.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Specialization {
+    /// The ambient term: off when the ambient light is black.
+    pub ambient: bool,
+    /// The diffuse term: off when kd = 0 or kd · light · material is black.
+    pub diffuse: bool,
+    /// The specular term: off when ks = 0 or the light is black.
+    pub specular: bool,
+}
+
+impl Specialization {
+    /// Every term on: the exercise's shader as written.
+    pub const GENERAL: Specialization = Specialization { ambient: true, diffuse: true, specular: true };
+
+    /// The terms a scene's uniforms can make non-zero.
+    pub fn for_scene(scene: &Scene) -> Specialization {
+        let p = LightingParams::from_scene(scene);
+        let nonzero = |v: DVec3| v.max_element() > 0.0;
+        Specialization {
+            ambient: nonzero(p.ambient_color),
+            diffuse: nonzero(p.kd * p.light_color * p.material_color),
+            specular: nonzero(p.ks * p.light_color),
+        }
+    }
+
+    /// The WGSL override constants that select it.
+    pub fn constants(self) -> [(&'static str, f64); 3] {
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        [("USE_AMBIENT", flag(self.ambient)), ("USE_DIFFUSE", flag(self.diffuse)), ("USE_SPECULAR", flag(self.specular))]
+    }
+}

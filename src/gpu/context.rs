@@ -56,7 +56,9 @@ impl Context {
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("shading-study"),
-                required_features: wgpu::Features::empty(),
+                // Costs are measured where the adapter can: Vulkan has both, GL neither.
+                required_features: adapter.features()
+                    & (wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::PIPELINE_STATISTICS_QUERY),
                 required_limits: adapter.limits(),
                 ..Default::default()
             })

@@ -2,11 +2,13 @@
 //! layout, render targets and their readback.
 
 mod context;
+mod cost;
 mod pipeline;
 mod readback;
 mod render;
 
 pub use context::{AdapterReport, Context};
+pub use cost::{PassCost, PipelineStatistics, Timing};
 pub use pipeline::{shader_source, SHADER_FILES};
 pub use readback::{padded_bytes_per_row, unpad_rows};
 pub use render::{PreparedScene, Renderer};

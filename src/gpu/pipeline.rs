@@ -1,9 +1,11 @@
 //! One pipeline builder over one shared layout: the Gouraud and Phong pipelines differ
 //! only in their shader module.
 
+use std::collections::HashMap;
 use std::mem::size_of;
+use std::sync::Mutex;
 
-use crate::shading::ShadingModel;
+use crate::shading::{ShadingModel, Specialization};
 use crate::uniforms::SceneUniforms;
 
 const LIGHTING_WGSL: &str = include_str!("../../shaders/lighting.wgsl");
@@ -29,11 +31,13 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 /// Interleaved position and normal, three f32 each.
 pub(crate) const VERTEX_STRIDE: u64 = 24;
 
-/// The shared bind group layout and the two pipelines built on it.
+/// The shared bind group layout, one shader module per model, and the pipelines built
+/// from them for each specialization a scene asks for (built on first use).
 pub(crate) struct Pipelines {
     pub bind_group_layout: wgpu::BindGroupLayout,
-    gouraud: wgpu::RenderPipeline,
-    phong: wgpu::RenderPipeline,
+    layout: wgpu::PipelineLayout,
+    modules: [wgpu::ShaderModule; 2],
+    built: Mutex<HashMap<(ShadingModel, Specialization), wgpu::RenderPipeline>>,
 }
 
 impl Pipelines {
@@ -56,32 +60,44 @@ impl Pipelines {
             bind_group_layouts: &[Some(&bind_group_layout)],
             immediate_size: 0,
         });
-        let build = |model: ShadingModel| build_pipeline(device, &layout, model);
-        Pipelines { gouraud: build(ShadingModel::Gouraud), phong: build(ShadingModel::Phong), bind_group_layout }
+        let modules = ShadingModel::ALL.map(|model| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(model.name()),
+                source: wgpu::ShaderSource::Wgsl(shader_source(model).into()),
+            })
+        });
+        Pipelines { bind_group_layout, layout, modules, built: Mutex::new(HashMap::new()) }
     }
 
-    pub fn get(&self, model: ShadingModel) -> &wgpu::RenderPipeline {
-        match model {
-            ShadingModel::Gouraud => &self.gouraud,
-            ShadingModel::Phong => &self.phong,
-        }
+    /// The pipeline of a model and specialization, building it the first time.
+    pub fn get(&self, device: &wgpu::Device, model: ShadingModel, specialization: Specialization) -> wgpu::RenderPipeline {
+        let mut built = self.built.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        built
+            .entry((model, specialization))
+            .or_insert_with(|| {
+                let module = &self.modules[model as usize];
+                build_pipeline(device, &self.layout, module, model, &specialization.constants())
+            })
+            .clone()
     }
 }
 
-fn build_pipeline(device: &wgpu::Device, layout: &wgpu::PipelineLayout, model: ShadingModel) -> wgpu::RenderPipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(model.name()),
-        source: wgpu::ShaderSource::Wgsl(shader_source(model).into()),
-    });
-    let target =
-        Some(wgpu::ColorTargetState { format: TARGET_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+fn build_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    model: ShadingModel,
+    constants: &[(&str, f64)],
+) -> wgpu::RenderPipeline {
+    let target = Some(wgpu::ColorTargetState { format: TARGET_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let compilation_options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(model.name()),
         layout: Some(layout),
         vertex: wgpu::VertexState {
-            module: &module,
+            module,
             entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
+            compilation_options: compilation_options.clone(),
             buffers: &[Some(wgpu::VertexBufferLayout {
                 array_stride: VERTEX_STRIDE,
                 step_mode: wgpu::VertexStepMode::Vertex,
@@ -103,9 +119,9 @@ fn build_pipeline(device: &wgpu::Device, layout: &wgpu::PipelineLayout, model: S
         }),
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
-            module: &module,
+            module,
             entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
+            compilation_options,
             targets: &[target.clone(), target],
         }),
         multiview_mask: None,

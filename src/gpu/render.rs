@@ -1,17 +1,19 @@
-//! Rendering a scene with either pipeline into a [`Frame`].
+//! Rendering a scene with either pipeline into a [`Frame`], and measuring what a pass
+//! costs.
 
 use wgpu::util::DeviceExt;
 
+use super::cost::{PassCost, PipelineStatistics, QueryReadback, Timing};
 use super::pipeline::{Pipelines, DEPTH_FORMAT, TARGET_FORMAT};
 use super::readback::read_rgba32;
 use super::{Context, GpuError};
 use crate::frame::Frame;
 use crate::mesh::Mesh;
 use crate::scene::Scene;
-use crate::shading::ShadingModel;
+use crate::shading::{ShadingModel, Specialization};
 use crate::uniforms::SceneUniforms;
 
-/// Both pipelines, built once per device.
+/// Both pipelines, built once per device (specializations on first use).
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
@@ -25,18 +27,35 @@ pub struct PreparedScene {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
+    vertex_count: u32,
     bind_group: wgpu::BindGroup,
     width: u32,
     height: u32,
     background: [f32; 3],
+    /// The terms the scene requires; [`Renderer::render`] uses pipelines built for them.
+    pub specialization: Specialization,
+}
+
+/// The three attachments of a pass.
+struct Targets {
+    color: wgpu::Texture,
+    terms: wgpu::Texture,
+    views: [wgpu::TextureView; 3],
 }
 
 impl Renderer {
-    /// Compiles both pipelines on the context's device.
+    /// Compiles both shader modules on the context's device.
     pub fn new(ctx: &Context) -> Result<Renderer, GpuError> {
         let device = ctx.device.clone();
         let pipelines = checked(&device, "the shading pipelines", || Pipelines::new(&device))?;
-        Ok(Renderer { device, queue: ctx.queue.clone(), adapter: ctx.report.name.clone(), pipelines })
+        let renderer = Renderer { device, queue: ctx.queue.clone(), adapter: ctx.report.name.clone(), pipelines };
+        // Build the general pipelines now, so shader errors surface here.
+        for model in ShadingModel::ALL {
+            checked(&renderer.device, "the shading pipelines", || {
+                renderer.pipelines.get(&renderer.device, model, Specialization::GENERAL)
+            })?;
+        }
+        Ok(renderer)
     }
 
     /// Uploads the mesh and the scene's uniforms.
@@ -79,16 +98,17 @@ impl Renderer {
                 vertices,
                 indices,
                 index_count: mesh.indices.len() as u32,
+                vertex_count: mesh.positions.len() as u32,
                 bind_group,
                 width,
                 height,
                 background: scene.image.background.to_vec().as_vec3().to_array(),
+                specialization: Specialization::for_scene(scene),
             }
         })
     }
 
-    /// Draws a prepared scene with one model and reads both targets back.
-    pub fn render(&self, prepared: &PreparedScene, model: ShadingModel) -> Result<Frame, GpuError> {
+    fn targets(&self, prepared: &PreparedScene) -> Result<Targets, GpuError> {
         let device = &self.device;
         let size = wgpu::Extent3d { width: prepared.width, height: prepared.height, depth_or_array_layers: 1 };
         let texture = |label: &str, format, usage| {
@@ -103,69 +123,139 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        let targets = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
-        let (color, terms, depth) = checked(device, "the render targets", || {
-            (
-                texture("color", TARGET_FORMAT, targets),
-                texture("terms", TARGET_FORMAT, targets),
-                texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
-            )
-        })?;
-        let views = [&color, &terms, &depth].map(|t| t.create_view(&Default::default()));
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        checked(device, "the render targets", || {
+            let color = texture("color", TARGET_FORMAT, usage);
+            let terms = texture("terms", TARGET_FORMAT, usage);
+            let depth = texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+            let views = [&color, &terms, &depth].map(|t| t.create_view(&Default::default()));
+            Targets { color, terms, views }
+        })
+    }
+
+    /// Records one pass, optionally bracketed by timestamps (indices 2k, 2k + 1) and
+    /// counted by pipeline-statistics query k.
+    fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        prepared: &PreparedScene,
+        pipeline: &wgpu::RenderPipeline,
+        queries: Option<(&QueryReadback, u32)>,
+    ) {
         let attachment = |view| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
                 depth_slice: None,
                 resolve_target: None,
                 // All-zero bits: 0.0 everywhere and coverage 0.
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
             })
         };
+        let timestamps = queries.and_then(|(q, k)| {
+            q.timestamps.as_ref().map(|set| wgpu::RenderPassTimestampWrites {
+                query_set: set,
+                beginning_of_pass_write_index: Some(2 * k),
+                end_of_pass_write_index: Some(2 * k + 1),
+            })
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shading"),
+            color_attachments: &[attachment(&targets.views[0]), attachment(&targets.views[1])],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.views[2],
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let statistics = queries.and_then(|(q, k)| q.statistics.as_ref().map(|set| (set, k)));
+        if let Some((set, k)) = statistics {
+            pass.begin_pipeline_statistics_query(set, k);
+        }
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &prepared.bind_group, &[]);
+        pass.set_vertex_buffer(0, prepared.vertices.slice(..));
+        pass.set_index_buffer(prepared.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..prepared.index_count, 0, 0..1);
+        if statistics.is_some() {
+            pass.end_pipeline_statistics_query();
+        }
+    }
+
+    /// Draws a prepared scene with one model (specialized to the scene) and reads both
+    /// targets back.
+    pub fn render(&self, prepared: &PreparedScene, model: ShadingModel) -> Result<Frame, GpuError> {
+        self.render_specialized(prepared, model, prepared.specialization)
+    }
+
+    /// Draws with a chosen specialization, e.g. [`Specialization::GENERAL`] to compare.
+    pub fn render_specialized(
+        &self,
+        prepared: &PreparedScene,
+        model: ShadingModel,
+        specialization: Specialization,
+    ) -> Result<Frame, GpuError> {
+        let device = &self.device;
+        let targets = self.targets(prepared)?;
         checked(device, "the draw", || {
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
-            {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some(model.name()),
-                    color_attachments: &[attachment(&views[0]), attachment(&views[1])],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &views[2],
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Store,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                pass.set_pipeline(self.pipelines.get(model));
-                pass.set_bind_group(0, &prepared.bind_group, &[]);
-                pass.set_vertex_buffer(0, prepared.vertices.slice(..));
-                pass.set_index_buffer(prepared.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..prepared.index_count, 0, 0..1);
-            }
+            let pipeline = self.pipelines.get(device, model, specialization);
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
+            self.encode_pass(&mut encoder, &targets, prepared, &pipeline, None);
             self.queue.submit([encoder.finish()]);
         })?;
-        let mut color = read_rgba32(device, &self.queue, &color, &self.adapter)?;
-        let terms = read_rgba32(device, &self.queue, &terms, &self.adapter)?;
+        let mut color = read_rgba32(device, &self.queue, &targets.color, &self.adapter)?;
+        let terms = read_rgba32(device, &self.queue, &targets.terms, &self.adapter)?;
         let [r, g, b] = prepared.background;
         for c in &mut color {
             if c[3] <= 0.5 {
                 *c = [r, g, b, 0.0];
             }
         }
-        let frame = Frame { width: prepared.width, height: prepared.height, color, terms: Some(terms) };
-        Ok(frame)
+        Ok(Frame { width: prepared.width, height: prepared.height, color, terms: Some(terms) })
     }
 
     /// Uploads and draws in one step.
     pub fn render_scene(&self, scene: &Scene, mesh: &Mesh, model: ShadingModel) -> Result<Frame, GpuError> {
         self.render(&self.prepare(scene, mesh)?, model)
+    }
+
+    /// What one pass of `model` costs: after two warm-up passes, `repetitions` passes with
+    /// GPU timestamps around each and pipeline statistics, where the adapter supports them.
+    pub fn measure(&self, prepared: &PreparedScene, model: ShadingModel, repetitions: u32) -> Result<PassCost, GpuError> {
+        let repetitions = repetitions.max(1);
+        let device = &self.device;
+        let targets = self.targets(prepared)?;
+        let pipeline = self.pipelines.get(device, model, prepared.specialization);
+        let queries = QueryReadback::new(device, repetitions);
+        checked(device, "the measured passes", || {
+            let mut warm_up = device.create_command_encoder(&Default::default());
+            for _ in 0..2 {
+                self.encode_pass(&mut warm_up, &targets, prepared, &pipeline, None);
+            }
+            self.queue.submit([warm_up.finish()]);
+            let mut encoder = device.create_command_encoder(&Default::default());
+            for k in 0..repetitions {
+                self.encode_pass(&mut encoder, &targets, prepared, &pipeline, Some((&queries, k)));
+            }
+            queries.resolve(&mut encoder);
+            self.queue.submit([encoder.finish()]);
+        })?;
+        let (timestamps, statistics) = queries.read(device)?;
+        let period_ns = f64::from(self.queue.get_timestamp_period());
+        let gpu_time = timestamps.map(|ticks| {
+            let millis: Vec<f64> =
+                ticks.chunks_exact(2).map(|t| t[1].saturating_sub(t[0]) as f64 * period_ns / 1e6).collect();
+            Timing::of(&millis)
+        });
+        let statistics = statistics.map(|counts| PipelineStatistics {
+            vertex_shader_invocations: counts[0],
+            clipper_primitives_out: counts[1],
+            fragment_shader_invocations: counts[2],
+        });
+        Ok(PassCost::new(model, prepared.vertex_count, prepared.index_count / 3, gpu_time, statistics))
     }
 }
 

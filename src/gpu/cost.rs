@@ -1,0 +1,197 @@
+//! What a pass costs: GPU time from timestamp queries and shader invocations from
+//! pipeline-statistics queries, where the adapter has them.
+
+use serde::{Deserialize, Serialize};
+
+use super::GpuError;
+use crate::shading::ShadingModel;
+
+/// Median, minimum and maximum of repeated measurements.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timing {
+    /// Median.
+    pub median: f64,
+    /// Fastest.
+    pub min: f64,
+    /// Slowest.
+    pub max: f64,
+    /// Number of measurements.
+    pub repetitions: u32,
+}
+
+impl Timing {
+    /// Summary of `samples` (not empty).
+    pub fn of(samples: &[f64]) -> Timing {
+        let mut sorted = samples.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
+        Timing { median, min: sorted[0], max: sorted[n - 1], repetitions: n as u32 }
+    }
+}
+
+/// Shader invocations of one pass, as the adapter counts them.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PipelineStatistics {
+    /// Vertex shader invocations (Gouraud's lighting evaluations).
+    pub vertex_shader_invocations: u64,
+    /// Primitives the clipper passed on to rasterization.
+    pub clipper_primitives_out: u64,
+    /// Fragment shader invocations (Phong's lighting evaluations).
+    pub fragment_shader_invocations: u64,
+}
+
+/// The measured cost of one model's pass over a prepared scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PassCost {
+    /// The model measured.
+    pub model: ShadingModel,
+    /// Vertices in the mesh.
+    pub vertices: u32,
+    /// Triangles in the mesh.
+    pub triangles: u32,
+    /// GPU time of the pass in milliseconds; null where unavailable.
+    pub gpu_time_ms: Option<Timing>,
+    /// Why `gpu_time_ms` is null.
+    pub gpu_time_unavailable: Option<String>,
+    /// Shader invocations; null where unavailable.
+    pub pipeline_statistics: Option<PipelineStatistics>,
+    /// Why `pipeline_statistics` is null.
+    pub pipeline_statistics_unavailable: Option<String>,
+}
+
+const NO_TIMESTAMPS: &str = "the adapter has no timestamp queries (wgpu feature TIMESTAMP_QUERY)";
+const NO_STATISTICS: &str =
+    "the adapter has no pipeline-statistics queries (wgpu feature PIPELINE_STATISTICS_QUERY), as on GL";
+
+impl PassCost {
+    pub(crate) fn new(
+        model: ShadingModel,
+        vertices: u32,
+        triangles: u32,
+        gpu_time: Option<Timing>,
+        statistics: Option<PipelineStatistics>,
+    ) -> PassCost {
+        PassCost {
+            model,
+            vertices,
+            triangles,
+            gpu_time_unavailable: gpu_time.is_none().then(|| NO_TIMESTAMPS.to_owned()),
+            gpu_time_ms: gpu_time,
+            pipeline_statistics_unavailable: statistics.is_none().then(|| NO_STATISTICS.to_owned()),
+            pipeline_statistics: statistics,
+        }
+    }
+
+    /// Lighting evaluations counted by the GPU: vertex shader invocations for Gouraud,
+    /// fragment shader invocations for Phong. Null without pipeline statistics.
+    pub fn lighting_evaluations(&self) -> Option<u64> {
+        self.pipeline_statistics.as_ref().map(|s| match self.model {
+            ShadingModel::Gouraud => s.vertex_shader_invocations,
+            ShadingModel::Phong => s.fragment_shader_invocations,
+        })
+    }
+}
+
+/// Query sets for `n` measured passes and the buffers their results come back through.
+pub(crate) struct QueryReadback {
+    pub timestamps: Option<wgpu::QuerySet>,
+    pub statistics: Option<wgpu::QuerySet>,
+    resolved: Vec<(wgpu::Buffer, wgpu::Buffer, u32)>,
+    count: u32,
+}
+
+impl QueryReadback {
+    pub fn new(device: &wgpu::Device, count: u32) -> Self {
+        let features = device.features();
+        let timestamps = features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
+            device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2 * count,
+            })
+        });
+        let statistics = features.contains(wgpu::Features::PIPELINE_STATISTICS_QUERY).then(|| {
+            device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass statistics"),
+                ty: wgpu::QueryType::PipelineStatistics(
+                    wgpu::PipelineStatisticsTypes::VERTEX_SHADER_INVOCATIONS
+                        | wgpu::PipelineStatisticsTypes::CLIPPER_PRIMITIVES_OUT
+                        | wgpu::PipelineStatisticsTypes::FRAGMENT_SHADER_INVOCATIONS,
+                ),
+                count,
+            })
+        });
+        let buffers = |values: u32| {
+            let size = u64::from(values) * 8;
+            let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("query resolve"),
+                size,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let read = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("query readback"),
+                size,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            (resolve, read, values)
+        };
+        let mut resolved = Vec::new();
+        if timestamps.is_some() {
+            resolved.push(buffers(2 * count));
+        }
+        if statistics.is_some() {
+            resolved.push(buffers(3 * count));
+        }
+        QueryReadback { timestamps, statistics, resolved, count }
+    }
+
+    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        let sets = [&self.timestamps, &self.statistics];
+        let queries = [2 * self.count, self.count];
+        let mut buffers = self.resolved.iter();
+        for (set, n) in sets.iter().zip(queries) {
+            if let Some(set) = set {
+                let (resolve, read, values) = buffers.next().expect("a buffer per query set");
+                encoder.resolve_query_set(set, 0..n, resolve, 0);
+                encoder.copy_buffer_to_buffer(resolve, 0, read, 0, u64::from(*values) * 8);
+            }
+        }
+    }
+
+    /// Timestamp ticks (begin, end per pass) and the first pass's statistics (every pass
+    /// draws the same).
+    pub fn read(&self, device: &wgpu::Device) -> Result<(Option<Vec<u64>>, Option<[u64; 3]>), GpuError> {
+        let mut buffers = self.resolved.iter();
+        let mut next = || -> Result<Vec<u64>, GpuError> {
+            let (_, read, _) = buffers.next().expect("a buffer per query set");
+            let slice = read.slice(..);
+            let (sender, receiver) = std::sync::mpsc::channel();
+            slice.map_async(wgpu::MapMode::Read, move |r| {
+                let _ = sender.send(r);
+            });
+            let fail = |e: String| GpuError::Device { what: "query readback", message: e };
+            device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| fail(e.to_string()))?;
+            receiver.recv().map_err(|e| fail(e.to_string()))?.map_err(|e| fail(e.to_string()))?;
+            let values = {
+                let view = slice.get_mapped_range().map_err(|e| fail(e.to_string()))?;
+                view.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes"))).collect()
+            };
+            read.unmap();
+            Ok(values)
+        };
+        let timestamps = if self.timestamps.is_some() { Some(next()?) } else { None };
+        let statistics = if self.statistics.is_some() {
+            let values = next()?;
+            Some([values[0], values[1], values[2]])
+        } else {
+            None
+        };
+        Ok((timestamps, statistics))
+    }
+}
