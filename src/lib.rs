@@ -25,6 +25,7 @@ mod mesh;
 mod report;
 mod scene;
 mod shading;
+mod study;
 mod uniforms;
 
 pub use diff::{
@@ -43,11 +44,19 @@ pub use io::{
     write_png, IoError,
 };
 pub use mesh::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError};
-pub use report::{to_json, ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA, METRICS};
+pub use report::{
+    to_json, CaseMetrics, CaseSummary, CaseTimings, ColorError, DiffReport, DiffSettings, Evaluations, FlipSummary,
+    SeriesAnswer, Stages, SummaryReport, SweepSummary, TimingsReport, DIFF_SCHEMA, METRICS, SUMMARY_SCHEMA,
+    TIMINGS_SCHEMA,
+};
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };
 pub use shading::{displayed, lighting, shade, LightingParams, Shading, ShadingModel, Specialization};
+pub use study::{
+    answer, plots, run_suite, Answer, Budget, CaseArtifacts, CaseSpec, Choice, Plot, Point, SceneSource, Series,
+    StudyOptions, SuiteFile, SuiteOutcome, Sweep,
+};
 pub use uniforms::SceneUniforms;
 
 /// Any failure of the library, each naming its input and a fix.

@@ -1,13 +1,12 @@
 //! The `shading-study` command line: arguments in, library calls, exit code out.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use shading_study::{
-    Context, DiffOptions, DiffReport, Frame, LightingParams, Mesh, Renderer, Scene, ShadingModel, TermWeights,
-};
+use shading_study::{Context, DiffOptions, DiffReport, Frame, Mesh, Renderer, Scene, ShadingModel};
 
 /// Measures what per-vertex (Gouraud) lighting costs in accuracy against per-fragment
 /// (Phong) lighting of the same scene. Without a subcommand, runs the default study.
@@ -34,10 +33,10 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Render every scene in a folder both ways and diff them into OUT/<scene>/ (the
-    /// default study).
+    /// Run a suite of sweeps (the default study): every case rendered both ways, measured
+    /// and diffed into OUT/<case>/, then summary.json, timings.json and plots.
     ///
-    /// Example: shading-study run --scenes assets/scenes --out reports/latest
+    /// Example: shading-study run --suite quick --out reports/latest
     Run(RunArgs),
     /// Compare two PNG images: error statistics (diff.json), heatmap.png, composite.png.
     ///
@@ -63,12 +62,24 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RunArgs {
-    /// Folder of scene files (*.json).
-    #[arg(long, default_value = "assets/scenes")]
-    scenes: PathBuf,
+    /// Suite to run: a name in assets/suites (`default`, `quick`) or a suite file.
+    #[arg(long, default_value = "default")]
+    suite: String,
     /// Output folder.
     #[arg(long, default_value = "reports/latest")]
     out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Measured repetitions per pass, after two warm-up passes.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    repetitions: u32,
+    /// Error budget: largest acceptable p99 of the max-channel error (default 2/255).
+    #[arg(long, default_value_t = 2.0 / 255.0, value_parser = parse_positive)]
+    budget_p99: f64,
+    /// Error budget: largest acceptable number of missed highlights.
+    #[arg(long, default_value_t = 0)]
+    budget_missed: u32,
     #[command(flatten)]
     diff: DiffArgs,
 }
@@ -137,16 +148,14 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Render { scene, model, out }) => render(&scene, model.models(), &out).map(|()| Outcome::Success),
-        Some(Command::Run(args)) => run(&args).map(|()| Outcome::Success),
+        Some(Command::Run(args)) => run(&args),
         Some(Command::Diff { reference, test, out, diff, fail_above }) => {
             diff_files(&reference, &test, &out, diff, &fail_above)
         }
-        None => run(&RunArgs {
-            scenes: "assets/scenes".into(),
-            out: "reports/latest".into(),
-            diff: DiffArgs { scale: 0.25, threshold: 0.1, no_flip: false },
-        })
-        .map(|()| Outcome::Success),
+        None => Cli::parse_from(["shading-study", "run"]).command.map_or(Ok(Outcome::Success), |c| match c {
+            Command::Run(args) => run(&args),
+            _ => unreachable!("parsed a run command"),
+        }),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
@@ -224,44 +233,78 @@ fn render(scene: &Path, models: &[ShadingModel], out: &Path) -> anyhow::Result<(
     Ok(())
 }
 
-fn run(args: &RunArgs) -> anyhow::Result<()> {
-    let entries = std::fs::read_dir(&args.scenes).with_context(|| {
-        format!("{}: cannot list scenes; run from the repository root or pass --scenes DIR", args.scenes.display())
+fn suite_path(suite: &str) -> PathBuf {
+    let named = Path::new("assets/suites").join(format!("{suite}.json"));
+    if suite.ends_with(".json") || !named.exists() {
+        PathBuf::from(suite)
+    } else {
+        named
+    }
+}
+
+fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
+    let path = suite_path(&args.suite);
+    let text = shading_study::read_text(&path).with_context(|| {
+        format!("suite `{}`: name one in assets/suites (run from the repository root) or give a file", args.suite)
     })?;
-    let mut scenes: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    scenes.sort();
-    if scenes.is_empty() {
-        anyhow::bail!(
-            "{}: no *.json scene files; add one (e.g. `{{}}` for the exercise) or pass --scenes DIR",
-            args.scenes.display()
-        );
-    }
+    let suite = shading_study::SuiteFile::from_json(&text, &path)?;
+    let cases = suite.cases(&path, |p| shading_study::read_text(p).map_err(|e| e.to_string()));
+    let name = path.file_stem().map_or("suite".to_owned(), |s| s.to_string_lossy().into_owned());
     let (ctx, renderer) = open_gpu()?;
-    eprintln!("adapter: {} ({}, {})", ctx.report.name, ctx.report.backend, ctx.report.driver);
-    let options = args.diff.options();
-    for scene_path in &scenes {
-        let stem = scene_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let out = args.out.join(&stem);
-        let loaded = load(scene_path)?;
-        let frames = render_loaded(&ctx, &renderer, &loaded, &ShadingModel::ALL)?;
-        let mut written = write_renders(&out, &frames)?;
-        let [(_, gouraud), (_, phong)] = &frames[..] else { unreachable!("both models were rendered") };
-        let weights = TermWeights::from_params(&LightingParams::from_scene(&loaded.scene));
-        let diff = shading_study::diff(phong, gouraud, &options, Some(weights))?;
-        let report = DiffReport::new(&diff, "phong", "gouraud", &options, args.diff.scale);
-        let images = shading_study::images(&diff, phong, gouraud, args.diff.scale, ["gouraud", "phong"]);
-        written.extend(shading_study::write_diff_outputs(&out, &report, &images)?);
-        let s = &report.color.max_channel;
-        let flip = report.flip.as_ref().map_or("off".to_owned(), |f| format!("{:.4}", f.mean));
-        eprintln!("{stem}: p99 {:.4} rmse {:.4} max {:.4} flip {flip}", s.p99, s.rmse, s.max);
-        for path in written {
-            eprintln!("  wrote {}", path.display());
+    shading_study::create_dir(&args.out)?;
+
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(cases.len() as u64)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} cases, {elapsed} {msg}")
+            .expect("a valid template"),
+    );
+    bar.set_message(format!("on {}", ctx.report.name));
+    let options = shading_study::StudyOptions {
+        diff: args.diff.options(),
+        heatmap_scale: args.diff.scale,
+        repetitions: args.repetitions,
+        budget: shading_study::Budget { p99: args.budget_p99, missed: args.budget_missed },
+    };
+    let out = &args.out;
+    let write = |case: &shading_study::CaseArtifacts| -> Result<(), shading_study::Error> {
+        let dir = out.join(case.id);
+        shading_study::create_dir(&dir)?;
+        shading_study::write_frame_png(&dir.join("gouraud.png"), case.gouraud)?;
+        shading_study::write_frame_png(&dir.join("phong.png"), case.phong)?;
+        shading_study::write_diff_outputs(&dir, case.report, case.images)?;
+        Ok(())
+    };
+    let progress = |id: &str, ok: bool| {
+        if !ok {
+            bar.println(format!("case {id} failed (see summary.json)"));
         }
+        bar.inc(1);
+    };
+    let outcome = shading_study::run_suite(&ctx, &renderer, &name, &cases, &options, &write, &progress);
+    bar.finish_and_clear();
+    shading_study::write_atomic(&out.join("summary.json"), shading_study::to_json(&outcome.summary).as_bytes())?;
+    shading_study::write_atomic(&out.join("timings.json"), shading_study::to_json(&outcome.timings).as_bytes())?;
+    for plot in shading_study::plots(&outcome.summary) {
+        shading_study::create_dir(&out.join("plots"))?;
+        shading_study::write_png(&out.join("plots").join(&plot.file), &plot.image)?;
     }
-    Ok(())
+    if !args.quiet {
+        for sweep in &outcome.summary.sweeps {
+            for a in &sweep.answers {
+                let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
+                eprintln!("{}{series}: {}", sweep.name, a.answer.statement);
+            }
+        }
+        eprintln!("wrote {} cases, summary.json and timings.json to {}", cases.len(), out.display());
+    }
+    for case in outcome.summary.cases.iter().filter(|c| c.status != "ok") {
+        eprintln!("case {} failed: {}", case.id, case.error.as_deref().unwrap_or("unknown error"));
+    }
+    Ok(if outcome.failed > 0 { Outcome::CheckFailed } else { Outcome::Success })
 }
 
 fn diff_files(

@@ -121,3 +121,167 @@ impl DiffReport {
         })
     }
 }
+
+/// Schema id of [`SummaryReport`].
+pub const SUMMARY_SCHEMA: &str = "shading-study/summary/1";
+/// Schema id of [`TimingsReport`].
+pub const TIMINGS_SCHEMA: &str = "shading-study/timings/1";
+
+/// A suite's metrics and answers: `summary.json`. Deterministic: timings live in
+/// [`TimingsReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SummaryReport {
+    /// Always [`SUMMARY_SCHEMA`].
+    pub schema: String,
+    /// The suite's name (its file stem).
+    pub suite: String,
+    /// The adapter the suite ran on.
+    pub adapter: crate::gpu::AdapterReport,
+    /// The error budget the answers use.
+    pub budget: crate::study::Budget,
+    /// Every case, in suite order.
+    pub cases: Vec<CaseSummary>,
+    /// Every sweep's answer.
+    pub sweeps: Vec<SweepSummary>,
+}
+
+/// One case's metrics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSummary {
+    /// Case id, also its folder under the output folder.
+    pub id: String,
+    /// Its sweep.
+    pub sweep: String,
+    /// Dotted path of the swept parameter, if any.
+    pub parameter: Option<String>,
+    /// Its value.
+    pub value: Option<f64>,
+    /// Dotted path of the series parameter, if any.
+    pub series_parameter: Option<String>,
+    /// Its value.
+    pub series_value: Option<f64>,
+    /// `ok` or `failed`.
+    pub status: String,
+    /// Why the case failed.
+    pub error: Option<String>,
+    /// The case's numbers; null when it failed.
+    pub result: Option<CaseMetrics>,
+}
+
+/// The numbers of a case that ran.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseMetrics {
+    /// Vertices of the mesh.
+    pub vertices: u32,
+    /// Triangles of the mesh.
+    pub triangles: u32,
+    /// Triangles with zero area.
+    pub degenerate_triangles: u32,
+    /// Pixels the object covers.
+    pub covered_pixels: u64,
+    /// The terms the pipelines evaluate.
+    pub specialization: crate::shading::Specialization,
+    /// Gouraud's max-channel error against Phong: p99.
+    pub p99: f64,
+    /// RMSE.
+    pub rmse: f64,
+    /// Mean.
+    pub mean: f64,
+    /// Maximum.
+    pub max: f64,
+    /// Mean FLIP; null with FLIP off.
+    pub flip: Option<f64>,
+    /// Highlight verdict totals.
+    pub highlights: crate::diff::Totals,
+    /// Fraction of the squared error the specular term explains.
+    pub specular_share: Option<f64>,
+    /// Lighting evaluations per model.
+    pub evaluations: Evaluations,
+}
+
+/// Lighting evaluations of both models.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Evaluations {
+    /// Gouraud: vertex shader invocations.
+    pub gouraud: u64,
+    /// Phong: fragment shader invocations.
+    pub phong: u64,
+    /// `pipeline statistics`, or `lower bound` (vertices and covered pixels) where the
+    /// adapter cannot count invocations.
+    pub source: String,
+}
+
+/// One sweep's answer, per series value when it has a series.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSummary {
+    /// Sweep name.
+    pub name: String,
+    /// Dotted path of the swept parameter.
+    pub parameter: Option<String>,
+    /// The answers: one, or one per series value.
+    pub answers: Vec<SeriesAnswer>,
+}
+
+/// An answer for one series of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeriesAnswer {
+    /// The series value (null without a series).
+    pub series_value: Option<f64>,
+    /// The answer.
+    #[serde(flatten)]
+    pub answer: crate::study::Answer,
+}
+
+/// A suite's timings: `timings.json`, apart from the deterministic metrics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimingsReport {
+    /// Always [`TIMINGS_SCHEMA`].
+    pub schema: String,
+    /// The adapter.
+    pub adapter: crate::gpu::AdapterReport,
+    /// Wall time of the whole suite, ms.
+    pub wall_ms: f64,
+    /// Stage totals over all cases, ms (stages of different cases overlap in time).
+    pub stages: Stages,
+    /// Per case.
+    pub cases: Vec<CaseTimings>,
+}
+
+/// Time per stage, ms.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stages {
+    /// Loading the scene and building the mesh.
+    pub load_ms: f64,
+    /// Drawing both models and reading their targets back.
+    pub render_ms: f64,
+    /// The measured repetitions (timestamps and statistics).
+    pub measure_ms: f64,
+    /// The diff.
+    pub diff_ms: f64,
+    /// Drawing the heatmap, overlay and composite.
+    pub images_ms: f64,
+    /// Encoding and writing the files.
+    pub write_ms: f64,
+}
+
+/// One case's timings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseTimings {
+    /// Case id.
+    pub id: String,
+    /// CPU wall time of the case, from loading to its last file, ms.
+    pub wall_ms: f64,
+    /// Its stages.
+    pub stages: Stages,
+    /// Measured cost of each model's pass (Gouraud, Phong); empty when the case failed.
+    pub passes: Vec<crate::gpu::PassCost>,
+}

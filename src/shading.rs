@@ -138,6 +138,10 @@ impl Specialization {
     /// The WGSL override constants that select it.
     pub fn constants(self) -> [(&'static str, f64); 3] {
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
-        [("USE_AMBIENT", flag(self.ambient)), ("USE_DIFFUSE", flag(self.diffuse)), ("USE_SPECULAR", flag(self.specular))]
+        [
+            ("USE_AMBIENT", flag(self.ambient)),
+            ("USE_DIFFUSE", flag(self.diffuse)),
+            ("USE_SPECULAR", flag(self.specular)),
+        ]
     }
 }

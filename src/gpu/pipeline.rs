@@ -70,7 +70,12 @@ impl Pipelines {
     }
 
     /// The pipeline of a model and specialization, building it the first time.
-    pub fn get(&self, device: &wgpu::Device, model: ShadingModel, specialization: Specialization) -> wgpu::RenderPipeline {
+    pub fn get(
+        &self,
+        device: &wgpu::Device,
+        model: ShadingModel,
+        specialization: Specialization,
+    ) -> wgpu::RenderPipeline {
         let mut built = self.built.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         built
             .entry((model, specialization))
@@ -89,7 +94,8 @@ fn build_pipeline(
     model: ShadingModel,
     constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
-    let target = Some(wgpu::ColorTargetState { format: TARGET_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let target =
+        Some(wgpu::ColorTargetState { format: TARGET_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
     let compilation_options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(model.name()),

@@ -149,7 +149,10 @@ impl Renderer {
                 depth_slice: None,
                 resolve_target: None,
                 // All-zero bits: 0.0 everywhere and coverage 0.
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
             })
         };
         let timestamps = queries.and_then(|(q, k)| {
@@ -202,7 +205,8 @@ impl Renderer {
         let targets = self.targets(prepared)?;
         checked(device, "the draw", || {
             let pipeline = self.pipelines.get(device, model, specialization);
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
+            let mut encoder =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
             self.encode_pass(&mut encoder, &targets, prepared, &pipeline, None);
             self.queue.submit([encoder.finish()]);
         })?;
@@ -224,7 +228,12 @@ impl Renderer {
 
     /// What one pass of `model` costs: after two warm-up passes, `repetitions` passes with
     /// GPU timestamps around each and pipeline statistics, where the adapter supports them.
-    pub fn measure(&self, prepared: &PreparedScene, model: ShadingModel, repetitions: u32) -> Result<PassCost, GpuError> {
+    pub fn measure(
+        &self,
+        prepared: &PreparedScene,
+        model: ShadingModel,
+        repetitions: u32,
+    ) -> Result<PassCost, GpuError> {
         let repetitions = repetitions.max(1);
         let device = &self.device;
         let targets = self.targets(prepared)?;
