@@ -150,30 +150,53 @@ fn render_writes_the_chosen_models() {
 }
 
 #[test]
-fn run_renders_every_scene_into_its_folder() {
+fn run_writes_every_case_of_a_suite_file_and_reports_failed_cases() {
     let dir = tempfile::tempdir().unwrap();
-    let scenes = dir.path().join("scenes");
-    std::fs::create_dir(&scenes).unwrap();
-    std::fs::write(scenes.join("small.json"), r#"{"image": {"width": 24, "height": 24}}"#).unwrap();
+    let suite = dir.path().join("mine.json");
     std::fs::write(
-        scenes.join("sphere.json"),
-        r#"{"object": {"mesh": {"icosphere": {"level": 2}}}, "image": {"width": 20, "height": 20}}"#,
+        &suite,
+        r#"{"sweeps": [
+            {"name": "small", "scene": {"image": {"width": 24, "height": 24}}},
+            {"name": "sphere", "scene": {"object": {"mesh": {"icosphere": {"level": 2}}}, "image": {"width": 20, "height": 20}},
+             "parameter": "material.shininess", "values": [10, -5]}
+        ]}"#,
     )
     .unwrap();
     let out = dir.path().join("latest");
-    study().args(["run", "--scenes"]).arg(&scenes).arg("--out").arg(&out).assert().success();
-    for (scene, width) in [("small", 24), ("sphere", 20)] {
+    let output = study()
+        .args(["run", "--quiet", "--repetitions", "1", "--suite"])
+        .arg(&suite)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    // One case has a negative shininess: it fails, the others complete, the run exits 1.
+    assert_eq!(output.status.code(), Some(1), "{:?}", messages(&output.stderr));
+    let lines = messages(&output.stderr);
+    assert!(
+        lines.iter().any(|l| l.contains("sphere/shininess--5 failed") && l.contains("material.shininess")),
+        "{lines:?}"
+    );
+    for (case, width) in [("small", 24), ("sphere/shininess-10", 20)] {
         for model in ["gouraud", "phong"] {
-            assert_eq!(png_size(&out.join(scene).join(format!("{model}.png"))).0, width);
-        }
-        for file in ["heatmap.png", "highlights.png", "composite.png"] {
-            assert!(out.join(scene).join(file).exists(), "{scene}/{file} missing");
+            assert_eq!(png_size(&out.join(case).join(format!("{model}.png"))).0, width);
         }
         let report: shading_study::DiffReport =
-            serde_json::from_str(&std::fs::read_to_string(out.join(scene).join("diff.json")).unwrap()).unwrap();
+            serde_json::from_str(&std::fs::read_to_string(out.join(case).join("diff.json")).unwrap()).unwrap();
         assert_eq!((report.reference.as_str(), report.test.as_str(), report.width), ("phong", "gouraud", width));
-        assert!(report.highlights.is_some() && report.attribution.is_some());
     }
+    let summary: shading_study::SummaryReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let statuses: Vec<&str> = summary.cases.iter().map(|c| c.status.as_str()).collect();
+    assert_eq!(statuses, ["ok", "ok", "failed"]);
+}
+
+#[test]
+fn run_with_an_unknown_suite_exits_2() {
+    let output = study().args(["run", "--suite", "no-such-suite"]).output().unwrap();
+    let lines = messages(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{lines:?}");
+    assert!(lines.len() == 1 && lines[0].contains("no-such-suite"), "{lines:?}");
 }
 
 fn write_png(path: &Path, width: u32, height: u32, pixel: impl Fn(u32, u32) -> [u8; 3]) {
