@@ -2,21 +2,29 @@
 //! pipeline) and per fragment (Phong shading, the reference) on the very same uniforms —
 //! so the error of interpolated lighting can be measured against per-pixel lighting.
 //!
-//! ```no_run
-//! use shading_study::{load_mesh, Context, Renderer, Scene, ShadingModel};
+//! In your own test, render your scene both ways and hold Gouraud's error under a bound:
 //!
-//! let scene = Scene::default(); // the exercise: green Suzanne, light from above and behind
-//! let mesh = load_mesh(&scene)?;
-//! let ctx = Context::new()?;
-//! let renderer = Renderer::new(&ctx)?;
-//! let prepared = renderer.prepare(&scene, &mesh)?;
-//! let gouraud = renderer.render(&prepared, ShadingModel::Gouraud)?;
-//! let phong = renderer.render(&prepared, ShadingModel::Phong)?;
-//! assert_eq!(gouraud.covered_count(), phong.covered_count());
+//! ```
+//! use shading_study::{MeshSource, Scene, Study};
+//!
+//! let study = Study::new()?; // the GPU wgpu picks (lavapipe or llvmpipe on a CPU)
+//! let mut scene = Scene::default(); // the exercise's uniforms, camera and image
+//! scene.object.mesh = MeshSource::Icosphere { level: 5 }; // 20 480 triangles
+//! scene.directional_light.direction = [-0.4, 0.5, 0.8];
+//! scene.material.shininess = 10.0;
+//! let report = study.compare(&scene)?;
+//! // Per-vertex lighting is within 2 levels of 255 here, and keeps every highlight.
+//! assert!(report.color.max_channel.p99 <= 2.0 / 255.0, "p99 {}", report.color.max_channel.p99);
+//! assert_eq!(report.highlights.as_ref().map(|h| h.totals.missed), Some(0));
 //! # Ok::<(), shading_study::Error>(())
 //! ```
+//!
+//! The pieces compose too: [`Context`] and [`Renderer`] render a [`Scene`] and [`Mesh`]
+//! into [`Frame`]s, [`diff()`] compares two frames, [`run_suite`] runs a suite of sweeps
+//! and [`check()`] compares a suite's [`SummaryReport`] with a baseline.
 #![warn(missing_docs)]
 
+mod check;
 mod diff;
 mod frame;
 mod gpu;
@@ -28,6 +36,9 @@ mod shading;
 mod study;
 mod uniforms;
 
+pub use check::{
+    check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict, CHECKED_METRICS,
+};
 pub use diff::{
     analyze, composite, diff, error_color, frame_from_rgb8, heatmap_image, highlight_overlay, images, statistics,
     verdict_color, Attribution, Diff, DiffError, DiffImages, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis,
@@ -54,7 +65,7 @@ pub use scene::{
 };
 pub use shading::{displayed, lighting, shade, LightingParams, Shading, ShadingModel, Specialization};
 pub use study::{
-    answer, plots, run_suite, Answer, Budget, CaseArtifacts, CaseSpec, Choice, Plot, Point, SceneSource, Series,
+    answer, plots, run_suite, Answer, Budget, CaseArtifacts, CaseSpec, Choice, Plot, Point, SceneSource, Series, Study,
     StudyOptions, SuiteFile, SuiteOutcome, Sweep,
 };
 pub use uniforms::SceneUniforms;
@@ -74,6 +85,9 @@ pub enum Error {
     /// A file that cannot be read or written.
     #[error(transparent)]
     Io(#[from] IoError),
+    /// A summary of another schema version.
+    #[error(transparent)]
+    Schema(#[from] SchemaMismatch),
     /// Two images that cannot be compared.
     #[error(transparent)]
     Diff(#[from] DiffError),

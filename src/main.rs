@@ -38,6 +38,14 @@ enum Command {
     ///
     /// Example: shading-study run --suite quick --out reports/latest
     Run(RunArgs),
+    /// Compare a suite's metrics with the committed baseline: exit 0 when all hold, 1 when
+    /// an error metric got worse beyond its tolerance, a highlight verdict got worse or a
+    /// case is missing, 2 on bad input.
+    ///
+    /// Example: shading-study check            (runs the quick suite)
+    ///          shading-study check --current reports/latest/summary.json
+    ///          shading-study check --bless    (rewrites reports/baseline/summary.json)
+    Check(CheckArgs),
     /// Compare two PNG images: error statistics (diff.json), heatmap.png, composite.png.
     ///
     /// Example: shading-study diff --reference phong.png --test gouraud.png --out d/ --fail-above p99=0.0078
@@ -58,6 +66,28 @@ enum Command {
         #[arg(long, value_name = "METRIC=VALUE", value_parser = parse_limit)]
         fail_above: Vec<(String, f64)>,
     },
+}
+
+#[derive(clap::Args)]
+struct CheckArgs {
+    /// The committed baseline.
+    #[arg(long, default_value = "reports/baseline/summary.json")]
+    baseline: PathBuf,
+    /// A summary.json to check; without it the suite is run now.
+    #[arg(long)]
+    current: Option<PathBuf>,
+    /// Tolerance policy (default: tolerances.json beside the baseline, else built in).
+    #[arg(long)]
+    tolerances: Option<PathBuf>,
+    /// Suite to run when there is no --current.
+    #[arg(long, default_value = "quick")]
+    suite: String,
+    /// Rewrite the baseline with the current summary (atomically) instead of checking.
+    #[arg(long)]
+    bless: bool,
+    /// Print every compared row, not only the changed ones.
+    #[arg(long)]
+    all: bool,
 }
 
 #[derive(clap::Args)]
@@ -149,6 +179,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Render { scene, model, out }) => render(&scene, model.models(), &out).map(|()| Outcome::Success),
         Some(Command::Run(args)) => run(&args),
+        Some(Command::Check(args)) => check(&args),
         Some(Command::Diff { reference, test, out, diff, fail_above }) => {
             diff_files(&reference, &test, &out, diff, &fail_above)
         }
@@ -242,7 +273,8 @@ fn suite_path(suite: &str) -> PathBuf {
     }
 }
 
-fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
+/// Runs a suite into `out` and writes summary.json, timings.json and the plots there.
+fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutcome> {
     let path = suite_path(&args.suite);
     let text = shading_study::read_text(&path).with_context(|| {
         format!("suite `{}`: name one in assets/suites (run from the repository root) or give a file", args.suite)
@@ -251,7 +283,7 @@ fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
     let cases = suite.cases(&path, |p| shading_study::read_text(p).map_err(|e| e.to_string()));
     let name = path.file_stem().map_or("suite".to_owned(), |s| s.to_string_lossy().into_owned());
     let (ctx, renderer) = open_gpu()?;
-    shading_study::create_dir(&args.out)?;
+    shading_study::create_dir(out)?;
 
     let bar = if args.quiet || !std::io::stderr().is_terminal() {
         indicatif::ProgressBar::hidden()
@@ -268,8 +300,8 @@ fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
         heatmap_scale: args.diff.scale,
         repetitions: args.repetitions,
         budget: shading_study::Budget { p99: args.budget_p99, missed: args.budget_missed },
+        gouraud_specialization: None,
     };
-    let out = &args.out;
     let write = |case: &shading_study::CaseArtifacts| -> Result<(), shading_study::Error> {
         let dir = out.join(case.id);
         shading_study::create_dir(&dir)?;
@@ -292,6 +324,14 @@ fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
         shading_study::create_dir(&out.join("plots"))?;
         shading_study::write_png(&out.join("plots").join(&plot.file), &plot.image)?;
     }
+    for case in outcome.summary.cases.iter().filter(|c| c.status != "ok") {
+        eprintln!("case {} failed: {}", case.id, case.error.as_deref().unwrap_or("unknown error"));
+    }
+    Ok(outcome)
+}
+
+fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
+    let outcome = run_to(args, &args.out)?;
     if !args.quiet {
         for sweep in &outcome.summary.sweeps {
             for a in &sweep.answers {
@@ -299,12 +339,84 @@ fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
                 eprintln!("{}{series}: {}", sweep.name, a.answer.statement);
             }
         }
-        eprintln!("wrote {} cases, summary.json and timings.json to {}", cases.len(), out.display());
-    }
-    for case in outcome.summary.cases.iter().filter(|c| c.status != "ok") {
-        eprintln!("case {} failed: {}", case.id, case.error.as_deref().unwrap_or("unknown error"));
+        let n = outcome.summary.cases.len();
+        eprintln!("wrote {n} cases, summary.json and timings.json to {}", args.out.display());
     }
     Ok(if outcome.failed > 0 { Outcome::CheckFailed } else { Outcome::Success })
+}
+
+fn load_summary(path: &Path) -> anyhow::Result<shading_study::SummaryReport> {
+    let text = shading_study::read_text(path)?;
+    let summary: shading_study::SummaryReport = serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: line {} column {}: {e}; give a summary.json written by `shading-study run`",
+            path.display(),
+            e.line(),
+            e.column()
+        )
+    })?;
+    shading_study::check_schema(&summary, &path.display().to_string())?;
+    Ok(summary)
+}
+
+fn check(args: &CheckArgs) -> anyhow::Result<Outcome> {
+    let current = match &args.current {
+        Some(path) => load_summary(path)?,
+        None => {
+            let scratch = tempfile::tempdir().context("a scratch folder for the check's run")?;
+            let run = RunArgs {
+                suite: args.suite.clone(),
+                out: scratch.path().to_owned(),
+                quiet: true,
+                repetitions: 2,
+                budget_p99: 2.0 / 255.0,
+                budget_missed: 0,
+                diff: DiffArgs { scale: 0.25, threshold: 0.1, no_flip: false },
+            };
+            run_to(&run, scratch.path())?.summary
+        }
+    };
+    if args.bless {
+        let failed: Vec<&str> = current.cases.iter().filter(|c| c.status != "ok").map(|c| c.id.as_str()).collect();
+        if !failed.is_empty() {
+            eprintln!(
+                "not blessing: {} case(s) failed ({}); the baseline is unchanged",
+                failed.len(),
+                failed.join(", ")
+            );
+            return Ok(Outcome::CheckFailed);
+        }
+        if let Some(folder) = args.baseline.parent().filter(|p| !p.as_os_str().is_empty()) {
+            shading_study::create_dir(folder)?;
+        }
+        shading_study::write_atomic(&args.baseline, shading_study::to_json(&current).as_bytes())?;
+        eprintln!("blessed {} with {} cases", args.baseline.display(), current.cases.len());
+        return Ok(Outcome::Success);
+    }
+    let baseline = load_summary(&args.baseline)?;
+    let tolerances_path = args.tolerances.clone().unwrap_or_else(|| args.baseline.with_file_name("tolerances.json"));
+    let tolerances = if tolerances_path.exists() || args.tolerances.is_some() {
+        let text = shading_study::read_text(&tolerances_path)?;
+        shading_study::Tolerances::from_json(&text, &tolerances_path.display().to_string())?
+    } else {
+        shading_study::Tolerances::default()
+    };
+    let result = shading_study::check(&baseline, &current, &tolerances);
+    print!("{}", result.table(args.all));
+    let worse = result
+        .rows
+        .iter()
+        .filter(|r| matches!(r.verdict, shading_study::CheckVerdict::Worse | shading_study::CheckVerdict::Missing))
+        .count();
+    let improved = result.rows.iter().filter(|r| r.verdict == shading_study::CheckVerdict::Improved).count();
+    println!(
+        "{} rows compared: {worse} worse or missing, {improved} improved ({} on {} vs baseline on {})",
+        result.rows.len(),
+        current.adapter.name,
+        current.adapter.backend,
+        baseline.adapter.backend
+    );
+    Ok(if result.failed() { Outcome::CheckFailed } else { Outcome::Success })
 }
 
 fn diff_files(

@@ -10,3 +10,42 @@ pub use plots::{plots, Plot};
 pub use run::{run_suite, CaseArtifacts, StudyOptions, SuiteOutcome};
 pub use suite::{CaseSpec, SceneSource, Series, SuiteFile, Sweep};
 pub use tradeoff::{answer, Answer, Budget, Choice, Point};
+
+use crate::diff::{diff, DiffOptions, TermWeights};
+use crate::gpu::{Context, Renderer};
+use crate::report::DiffReport;
+use crate::scene::Scene;
+use crate::shading::{LightingParams, ShadingModel};
+use crate::Error;
+
+/// A GPU ready to compare the two models on any scene: the entry point for users' own
+/// regression tests (see the crate example).
+pub struct Study {
+    /// The device.
+    pub context: Context,
+    /// Its pipelines.
+    pub renderer: Renderer,
+}
+
+impl Study {
+    /// Opens the adapter wgpu's environment variables pick.
+    pub fn new() -> Result<Study, Error> {
+        let context = Context::new()?;
+        let renderer = Renderer::new(&context)?;
+        Ok(Study { context, renderer })
+    }
+
+    /// Renders `scene` both ways and diffs Gouraud against Phong (FLIP included).
+    pub fn compare(&self, scene: &Scene) -> Result<DiffReport, Error> {
+        scene.validate("<scene>")?;
+        scene.check_image_limit("<scene>", self.context.max_image_dimension(), &self.context.report.name)?;
+        let mesh = crate::io::load_mesh(scene)?;
+        let prepared = self.renderer.prepare(scene, &mesh)?;
+        let gouraud = self.renderer.render(&prepared, ShadingModel::Gouraud)?;
+        let phong = self.renderer.render(&prepared, ShadingModel::Phong)?;
+        let options = DiffOptions::default();
+        let weights = TermWeights::from_params(&LightingParams::from_scene(scene));
+        let d = diff(&phong, &gouraud, &options, Some(weights))?;
+        Ok(DiffReport::new(&d, "phong", "gouraud", &options, 0.25))
+    }
+}

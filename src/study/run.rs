@@ -27,11 +27,20 @@ pub struct StudyOptions {
     pub repetitions: u32,
     /// The error budget of the answers.
     pub budget: Budget,
+    /// Forces the Gouraud pipeline's specialization instead of the scene's: a mutation
+    /// hook, so tests can show that a changed shader fails the regression check.
+    pub gouraud_specialization: Option<crate::shading::Specialization>,
 }
 
 impl Default for StudyOptions {
     fn default() -> Self {
-        StudyOptions { diff: DiffOptions::default(), heatmap_scale: 0.25, repetitions: 10, budget: Budget::default() }
+        StudyOptions {
+            diff: DiffOptions::default(),
+            heatmap_scale: 0.25,
+            repetitions: 10,
+            budget: Budget::default(),
+            gouraud_specialization: None,
+        }
     }
 }
 
@@ -166,7 +175,11 @@ fn render_case(
     stages.load_ms = millis(start);
     let start = Instant::now();
     let prepared = renderer.prepare(&scene, &mesh)?;
-    let gouraud = renderer.render(&prepared, ShadingModel::Gouraud)?;
+    let gouraud = renderer.render_specialized(
+        &prepared,
+        ShadingModel::Gouraud,
+        options.gouraud_specialization.unwrap_or(prepared.specialization),
+    )?;
     let phong = renderer.render(&prepared, ShadingModel::Phong)?;
     stages.render_ms = millis(start);
     let start = Instant::now();

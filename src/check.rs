@@ -1,0 +1,261 @@
+//! Regression checks: a current suite summary against a committed baseline, metric by
+//! metric, under a tolerance policy.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::report::{CaseSummary, SummaryReport, SUMMARY_SCHEMA};
+
+/// How far a metric may move before it counts: worse by more than
+/// max(absolute, relative · |baseline|) fails.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerance {
+    /// Absolute slack, in the metric's units.
+    pub absolute: f64,
+    /// Slack relative to the baseline value.
+    pub relative: f64,
+}
+
+impl Tolerance {
+    /// The allowed movement around `baseline`.
+    pub fn allowance(&self, baseline: f64) -> f64 {
+        self.absolute.max(self.relative * baseline.abs())
+    }
+}
+
+/// The tolerance policy: one tolerance per error metric, `reports/baseline/tolerances.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerances {
+    /// Per metric: `p99`, `rmse`, `mean`, `max`, `flip`.
+    pub metrics: BTreeMap<String, Tolerance>,
+}
+
+impl Tolerances {
+    /// Reads a policy file: the metrics it names replace the defaults, the others keep them.
+    pub fn from_json(text: &str, file: &str) -> Result<Tolerances, crate::scene::SceneError> {
+        let given: Tolerances = serde_json::from_str(text).map_err(|e| crate::scene::SceneError {
+            file: file.to_owned(),
+            field: format!("line {} column {}", e.line(), e.column()),
+            message: e.to_string(),
+        })?;
+        let mut policy = Tolerances::default();
+        for (name, tolerance) in given.metrics {
+            if !CHECKED_METRICS.contains(&name.as_str()) {
+                return Err(crate::scene::SceneError {
+                    file: file.to_owned(),
+                    field: format!("metrics.{name}"),
+                    message: format!("unknown metric; use one of {}", CHECKED_METRICS.join(", ")),
+                });
+            }
+            policy.metrics.insert(name, tolerance);
+        }
+        Ok(policy)
+    }
+}
+
+/// The error metrics a check compares, all "lower is better".
+pub const CHECKED_METRICS: [&str; 5] = ["p99", "rmse", "mean", "max", "flip"];
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        // Absolute slack of a tenth of an 8-bit level and 2 % relative: wide enough for the
+        // rounding differences between drivers (lavapipe and llvmpipe compile the same WGSL
+        // through different paths), far below any change a shader or metric edit makes.
+        let t = |absolute| Tolerance { absolute, relative: 0.02 };
+        let mut metrics = BTreeMap::new();
+        metrics.insert("p99".to_owned(), t(0.4 / 255.0));
+        metrics.insert("rmse".to_owned(), t(0.1 / 255.0));
+        metrics.insert("mean".to_owned(), t(0.1 / 255.0));
+        metrics.insert("max".to_owned(), t(2.0 / 255.0));
+        metrics.insert("flip".to_owned(), t(0.002));
+        Tolerances { metrics }
+    }
+}
+
+/// What happened to one metric of one case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Within tolerance.
+    Same,
+    /// Better by more than the tolerance: reported, not a failure.
+    Improved,
+    /// Worse by more than the tolerance: a failure.
+    Worse,
+    /// The case is on one side only, or failed, or lacks the metric: a failure.
+    Missing,
+}
+
+/// One line of a check.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Case id.
+    pub case: String,
+    /// Metric name, or `case` / `highlights`.
+    pub metric: String,
+    /// Baseline value (text, so counts and absences read naturally).
+    pub baseline: String,
+    /// Current value.
+    pub current: String,
+    /// The allowance used.
+    pub tolerance: String,
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+/// A check's rows and whether it failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// Every compared metric.
+    pub rows: Vec<Row>,
+}
+
+impl Check {
+    /// Whether any row fails.
+    pub fn failed(&self) -> bool {
+        self.rows.iter().any(|r| matches!(r.verdict, Verdict::Worse | Verdict::Missing))
+    }
+
+    /// The rows that are not `same`, as an aligned table; every row with `all`.
+    pub fn table(&self, all: bool) -> String {
+        let rows: Vec<&Row> = self.rows.iter().filter(|r| all || r.verdict != Verdict::Same).collect();
+        if rows.is_empty() {
+            return String::new();
+        }
+        let header = ["case", "metric", "baseline", "current", "tolerance", "verdict"].map(str::to_owned);
+        let cells: Vec<[String; 6]> = std::iter::once(header)
+            .chain(rows.iter().map(|r| {
+                let verdict = format!("{:?}", r.verdict).to_lowercase();
+                [r.case.clone(), r.metric.clone(), r.baseline.clone(), r.current.clone(), r.tolerance.clone(), verdict]
+            }))
+            .collect();
+        let widths: Vec<usize> =
+            (0..6).map(|k| cells.iter().map(|c| c[k].chars().count()).max().unwrap_or(0)).collect();
+        let mut out = String::new();
+        for c in &cells {
+            let line: Vec<String> = (0..6).map(|k| format!("{:<w$}", c[k], w = widths[k])).collect();
+            out.push_str(line.join("  ").trim_end());
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// A summary that cannot be checked.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: schema is {found:?} but this shading-study reads {expected:?}; bless a new baseline or use a matching version")]
+pub struct SchemaMismatch {
+    /// The file.
+    pub file: String,
+    /// Its schema.
+    pub found: String,
+    /// The schema this build reads.
+    pub expected: String,
+}
+
+/// Rejects a summary of another schema version.
+pub fn check_schema(summary: &SummaryReport, file: &str) -> Result<(), SchemaMismatch> {
+    if summary.schema == SUMMARY_SCHEMA {
+        Ok(())
+    } else {
+        Err(SchemaMismatch {
+            file: file.to_owned(),
+            found: summary.schema.clone(),
+            expected: SUMMARY_SCHEMA.to_owned(),
+        })
+    }
+}
+
+fn metric(case: &CaseSummary, name: &str) -> Option<f64> {
+    let r = case.result.as_ref()?;
+    match name {
+        "p99" => Some(r.p99),
+        "rmse" => Some(r.rmse),
+        "mean" => Some(r.mean),
+        "max" => Some(r.max),
+        "flip" => r.flip,
+        _ => None,
+    }
+}
+
+fn show(value: Option<f64>) -> String {
+    value.map_or("—".to_owned(), |v| format!("{v:.6}"))
+}
+
+/// Compares every case and metric of `current` with `baseline`.
+pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tolerances) -> Check {
+    let mut rows = Vec::new();
+    let missing = |case: &str, baseline: &str, current: &str| Row {
+        case: case.to_owned(),
+        metric: "case".to_owned(),
+        baseline: baseline.to_owned(),
+        current: current.to_owned(),
+        tolerance: String::new(),
+        verdict: Verdict::Missing,
+    };
+    for b in &baseline.cases {
+        let Some(c) = current.cases.iter().find(|c| c.id == b.id) else {
+            rows.push(missing(&b.id, &b.status, "absent"));
+            continue;
+        };
+        if b.status != "ok" || c.status != "ok" {
+            rows.push(missing(&b.id, &b.status, &c.status));
+            continue;
+        }
+        for (name, tolerance) in &tolerances.metrics {
+            let (old, new) = (metric(b, name), metric(c, name));
+            let (verdict, allowance) = match (old, new) {
+                (Some(old), Some(new)) => {
+                    let allowance = tolerance.allowance(old);
+                    let verdict = if new > old + allowance {
+                        Verdict::Worse
+                    } else if new < old - allowance {
+                        Verdict::Improved
+                    } else {
+                        Verdict::Same
+                    };
+                    (verdict, format!("±{allowance:.6}"))
+                }
+                (None, None) => continue,
+                _ => (Verdict::Missing, String::new()),
+            };
+            rows.push(Row {
+                case: b.id.clone(),
+                metric: name.clone(),
+                baseline: show(old),
+                current: show(new),
+                tolerance: allowance,
+                verdict,
+            });
+        }
+        let (old, new) = (b.result.as_ref().map(|r| &r.highlights), c.result.as_ref().map(|r| &r.highlights));
+        if let (Some(old), Some(new)) = (old, new) {
+            let verdict = if new.missed > old.missed || new.captured < old.captured {
+                Verdict::Worse
+            } else if new.missed < old.missed || new.captured > old.captured {
+                Verdict::Improved
+            } else {
+                Verdict::Same
+            };
+            let show =
+                |t: &crate::diff::Totals| format!("{}m {}a {}c {}s", t.missed, t.attenuated, t.captured, t.spurious);
+            rows.push(Row {
+                case: b.id.clone(),
+                metric: "highlights".to_owned(),
+                baseline: show(old),
+                current: show(new),
+                tolerance: "exact".to_owned(),
+                verdict,
+            });
+        }
+    }
+    for c in &current.cases {
+        if !baseline.cases.iter().any(|b| b.id == c.id) {
+            rows.push(missing(&c.id, "absent", &c.status));
+        }
+    }
+    Check { rows }
+}
