@@ -65,16 +65,28 @@ fn lighting(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> Shading {
     }
     var specular = 0.0;
     if USE_SPECULAR {
-        let r = normalize(2.0 * n_dot_l * n - l);
+        let r = unit(2.0 * n_dot_l * n - l);
         specular = specular_power(max(0.0, dot(r, v)), scene.shininess);
         color += specular * scene.ks * scene.light_color;
     }
     return Shading(color, diffuse, specular, n_dot_l);
 }
 
+// v / |v| without underflow or overflow: scaled by its largest component first, so
+// denormal and huge lengths normalize like any other. Vectors shorter than 1e-30 (which
+// GPUs may flush to zero anyway) give the zero vector, never NaN.
+fn unit(v: vec3<f32>) -> vec3<f32> {
+    let largest = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    if !(largest >= 1e-30) {
+        return vec3(0.0);
+    }
+    let scaled = v / largest;
+    return scaled * inverseSqrt(dot(scaled, scaled));
+}
+
 // Lighting at a camera-space position with a camera-space normal of any length.
 fn shade(position: vec3<f32>, normal: vec3<f32>) -> Shading {
-    return lighting(normalize(normal), normalize(scene.light_direction), normalize(-position));
+    return lighting(unit(normal), unit(scene.light_direction), unit(-position));
 }
 
 // The interface both render pipelines share: one vertex layout, two exact-f32 targets.

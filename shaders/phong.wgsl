@@ -11,7 +11,7 @@ struct PhongVarying {
 fn vs_main(vertex: VertexInput) -> PhongVarying {
     let position = scene.model_view * vec4(vertex.position, 1.0);
     // Unit at the vertices, as equation n = normalize(NormalMatrix · normal) defines it.
-    let normal = normalize(scene.normal_matrix * vertex.normal);
+    let normal = unit(scene.normal_matrix * vertex.normal);
     return PhongVarying(scene.projection * position, position.xyz, normal);
 }
 

@@ -33,6 +33,7 @@ mod mesh;
 mod report;
 mod scene;
 mod shading;
+mod stability;
 mod study;
 mod uniforms;
 
@@ -47,8 +48,8 @@ pub use diff::{
 };
 pub use frame::{to_level, Frame};
 pub use gpu::{
-    padded_bytes_per_row, shader_source, unpad_rows, AdapterReport, Context, GpuError, PassCost, PipelineStatistics,
-    PreparedScene, Renderer, Timing, SHADER_FILES,
+    padded_bytes_per_row, probe_source, shader_source, unpad_rows, AdapterReport, Context, GpuError, PassCost,
+    PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing, SHADER_FILES,
 };
 pub use io::{
     create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic, write_diff_outputs, write_frame_png,
@@ -63,7 +64,8 @@ pub use report::{
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };
-pub use shading::{displayed, lighting, shade, LightingParams, Shading, ShadingModel, Specialization};
+pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
+pub use stability::{stability, StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use study::{
     answer, plots, run_suite, Answer, Budget, CaseArtifacts, CaseSpec, Choice, Plot, Point, SceneSource, Series, Study,
     StudyOptions, SuiteFile, SuiteOutcome, Sweep,

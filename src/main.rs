@@ -46,6 +46,15 @@ enum Command {
     ///          shading-study check --current reports/latest/summary.json
     ///          shading-study check --bless    (rewrites reports/baseline/summary.json)
     Check(CheckArgs),
+    /// Probe the lighting function at the extremes on the GPU against the f64 reference;
+    /// exit 1 when a case exceeds its tolerance or produces a non-finite value.
+    ///
+    /// Example: shading-study stability --out reports/stability.json
+    Stability {
+        /// Output file.
+        #[arg(long, default_value = "reports/stability.json")]
+        out: PathBuf,
+    },
     /// Compare two PNG images: error statistics (diff.json), heatmap.png, composite.png.
     ///
     /// Example: shading-study diff --reference phong.png --test gouraud.png --out d/ --fail-above p99=0.0078
@@ -180,6 +189,7 @@ fn main() -> ExitCode {
         Some(Command::Render { scene, model, out }) => render(&scene, model.models(), &out).map(|()| Outcome::Success),
         Some(Command::Run(args)) => run(&args),
         Some(Command::Check(args)) => check(&args),
+        Some(Command::Stability { out }) => stability(&out),
         Some(Command::Diff { reference, test, out, diff, fail_above }) => {
             diff_files(&reference, &test, &out, diff, &fail_above)
         }
@@ -343,6 +353,34 @@ fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
         eprintln!("wrote {n} cases, summary.json and timings.json to {}", args.out.display());
     }
     Ok(if outcome.failed > 0 { Outcome::CheckFailed } else { Outcome::Success })
+}
+
+fn stability(out: &Path) -> anyhow::Result<Outcome> {
+    let ctx = Context::new()?;
+    let probe = shading_study::Probe::new(&ctx)?;
+    let report = shading_study::stability(&probe, &ctx.report)?;
+    if let Some(folder) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        shading_study::create_dir(folder)?;
+    }
+    shading_study::write_atomic(out, shading_study::to_json(&report).as_bytes())?;
+    println!(
+        "{:<24} {:>11} {:>11} {:>11} {:>11} {:>11}  verdict",
+        "case", "colour", "diffuse", "specular", "n·l", "tolerance"
+    );
+    for c in &report.cases {
+        let verdict = if c.passed {
+            "ok"
+        } else if c.finite {
+            "over tolerance"
+        } else {
+            "NOT FINITE"
+        };
+        println!(
+            "{:<24} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e}  {verdict}",
+            c.name, c.color_error, c.diffuse_error, c.specular_error, c.n_dot_l_error, c.tolerance
+        );
+    }
+    Ok(if report.cases.iter().all(|c| c.passed) { Outcome::Success } else { Outcome::CheckFailed })
 }
 
 fn load_summary(path: &Path) -> anyhow::Result<shading_study::SummaryReport> {

@@ -84,11 +84,22 @@ pub struct Shading {
     pub n_dot_l: f64,
 }
 
+/// v / |v|, and the zero vector for vectors shorter than 1e-30 (the shaders' `unit`).
+pub fn unit(v: DVec3) -> DVec3 {
+    let largest = v.abs().max_element();
+    if largest >= 1e-30 {
+        let scaled = v / largest;
+        scaled / scaled.length()
+    } else {
+        DVec3::ZERO
+    }
+}
+
 /// Equations (1)–(4) for unit vectors n, l, v. Specular is not gated by n·l.
 pub fn lighting(params: &LightingParams, n: DVec3, l: DVec3, v: DVec3) -> Shading {
     let n_dot_l = n.dot(l);
     let diffuse = n_dot_l.max(0.0);
-    let r = (2.0 * n_dot_l * n - l).normalize();
+    let r = unit(2.0 * n_dot_l * n - l);
     // powf(0, 0) = 1 and powf(0, m > 0) = 0: the convention the shaders implement.
     let specular = r.dot(v).max(0.0).powf(params.shininess);
     let color = params.ambient_color
@@ -97,9 +108,10 @@ pub fn lighting(params: &LightingParams, n: DVec3, l: DVec3, v: DVec3) -> Shadin
     Shading { color, diffuse, specular, n_dot_l }
 }
 
-/// Lighting at a camera-space position with a camera-space normal of any non-zero length.
+/// Lighting at a camera-space position with a camera-space normal of any length, as the
+/// shaders' `shade` computes it.
 pub fn shade(params: &LightingParams, position: DVec3, normal: DVec3) -> Shading {
-    lighting(params, normal.normalize(), params.light_direction.normalize(), (-position).normalize())
+    lighting(params, unit(normal), unit(params.light_direction), unit(-position))
 }
 
 /// The value an 8-bit framebuffer shows for a lighting value: clamp to 0..1, no encoding.

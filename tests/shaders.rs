@@ -63,6 +63,9 @@ fn every_shader_file_validates_as_composed_into_its_pipeline() {
             assert!(module.entry_points.iter().any(|e| e.name == entry), "{model} lacks {entry}");
         }
     }
+    let probe = parse_and_validate("probe", &shading_study::probe_source());
+    assert!(probe.entry_points.iter().any(|e| e.name == "cs_main"));
+    assert_eq!(uniform_binding(&probe), (0, 0, "SceneUniforms".to_string()), "the probe binds the same uniforms");
 }
 
 #[test]

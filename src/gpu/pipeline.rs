@@ -11,10 +11,20 @@ use crate::uniforms::SceneUniforms;
 const LIGHTING_WGSL: &str = include_str!("../../shaders/lighting.wgsl");
 const GOURAUD_WGSL: &str = include_str!("../../shaders/gouraud.wgsl");
 const PHONG_WGSL: &str = include_str!("../../shaders/phong.wgsl");
+const PROBE_WGSL: &str = include_str!("../../shaders/probe.wgsl");
 
 /// Every file in `shaders/` with its text, for CPU validation.
-pub const SHADER_FILES: [(&str, &str); 3] =
-    [("lighting.wgsl", LIGHTING_WGSL), ("gouraud.wgsl", GOURAUD_WGSL), ("phong.wgsl", PHONG_WGSL)];
+pub const SHADER_FILES: [(&str, &str); 4] = [
+    ("lighting.wgsl", LIGHTING_WGSL),
+    ("gouraud.wgsl", GOURAUD_WGSL),
+    ("phong.wgsl", PHONG_WGSL),
+    ("probe.wgsl", PROBE_WGSL),
+];
+
+/// The probe's compute module: the shared lighting file followed by probe.wgsl.
+pub fn probe_source() -> String {
+    format!("{LIGHTING_WGSL}\n{PROBE_WGSL}")
+}
 
 /// The WGSL module of a pipeline: the shared lighting file followed by the model's own.
 pub fn shader_source(model: ShadingModel) -> String {

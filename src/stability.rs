@@ -1,0 +1,248 @@
+//! Numerical stability of the lighting function at the extremes: the GPU probe against
+//! the f64 reference on a matrix of hard inputs.
+
+use glam::{DVec3, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::gpu::{AdapterReport, GpuError, Probe, ProbeInput, ProbeOutput};
+use crate::scene::{Rgb, Scene};
+use crate::shading::{shade, LightingParams};
+use crate::uniforms::SceneUniforms;
+
+/// Schema id of [`StabilityReport`].
+pub const STABILITY_SCHEMA: &str = "shading-study/stability/1";
+
+/// `reports/stability.json`: the measured error of each extreme case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StabilityReport {
+    /// Always [`STABILITY_SCHEMA`].
+    pub schema: String,
+    /// The adapter the probe ran on.
+    pub adapter: AdapterReport,
+    /// Every case.
+    pub cases: Vec<StabilityCase>,
+}
+
+/// One case of the extremes matrix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StabilityCase {
+    /// Short name.
+    pub name: String,
+    /// What it exercises.
+    pub what: String,
+    /// Number of probed inputs.
+    pub inputs: u32,
+    /// Largest |GPU − f64| over the inputs, of the colour channels.
+    pub color_error: f64,
+    /// Of the diffuse factor.
+    pub diffuse_error: f64,
+    /// Of the specular factor.
+    pub specular_error: f64,
+    /// Of n·l.
+    pub n_dot_l_error: f64,
+    /// The bound the test holds every error of this case to.
+    pub tolerance: f64,
+    /// Whether every GPU output was finite.
+    pub finite: bool,
+    /// finite and every error within the tolerance.
+    pub passed: bool,
+}
+
+/// A case before it runs.
+struct Spec {
+    name: String,
+    what: String,
+    scene: Scene,
+    inputs: Vec<(DVec3, DVec3)>,
+    tolerance: f64,
+}
+
+/// Direction at `angle` radians from +z towards +x.
+fn tilted(angle: f64) -> DVec3 {
+    DVec3::new(angle.sin(), 0.0, angle.cos())
+}
+
+/// The view distance of every probe point: v = unit(−position).
+const DISTANCE: f64 = 3.0;
+
+/// r·v offsets from 1 probed at each shininess: from exact reflection to a right angle.
+const BELOW_ONE: [f64; 11] = [0.0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.5, 1.0, 1.5];
+
+fn base() -> Scene {
+    let mut scene = Scene::default();
+    // 30° from the normal: a highlight the viewer can move through.
+    scene.directional_light.direction = tilted(30f64.to_radians()).to_array();
+    scene
+}
+
+/// The bound for a shininess m: r·v carries a few f32 ulps of rounding (2^-24 each just
+/// below 1), and x^m multiplies an absolute error δ in x by m·x^(m−1) ≤ m; so 8 ulps times
+/// m, plus 2e-6 for rounding the colour sum.
+fn specular_tolerance(m: f64) -> f64 {
+    2e-6 + 2f64.powi(-21) * m.max(1.0)
+}
+
+fn specs() -> Vec<Spec> {
+    let mut out = Vec::new();
+    let n = DVec3::Z;
+    let r = tilted(-30f64.to_radians());
+    for m in [0.0, 1e-3, 1.0, 60.0, 1e3, 1e4, 1e5, 1e6] {
+        let mut scene = base();
+        scene.material.shininess = m;
+        let inputs = BELOW_ONE
+            .iter()
+            .map(|&e| {
+                // v at the angle from r whose cosine is 1 − e.
+                let delta = (1.0 - e).clamp(-1.0, 1.0).acos();
+                let v = DVec3::new(r.x * delta.cos() - r.z * delta.sin(), 0.0, r.x * delta.sin() + r.z * delta.cos());
+                (-DISTANCE * v, n)
+            })
+            .collect();
+        out.push(Spec {
+            name: format!("shininess {m:e}"),
+            what: format!("m = {m}, r·v from 1 down to −0.5, including 1 − 1e-7"),
+            scene,
+            inputs,
+            tolerance: specular_tolerance(m),
+        });
+    }
+    let c_values = [1.0, 0.5, 1e-3, 0.0, -1e-3, -1.0];
+    let mut inputs = Vec::new();
+    for c in c_values {
+        // The normal at acos(c) from the light (which is 30° from +z); the view is head-on.
+        let angle = 30f64.to_radians() - f64::acos(c);
+        inputs.push((DVec3::new(0.0, 0.0, -DISTANCE), tilted(angle)));
+    }
+    out.push(Spec {
+        name: "n·l".into(),
+        what: "n·l = 1, 0.5, 1e-3, 0, −1e-3, −1".into(),
+        scene: base(),
+        inputs,
+        tolerance: specular_tolerance(60.0),
+    });
+    out.push(Spec {
+        name: "grazing view".into(),
+        what: "v at 89.9° to 90° from n".into(),
+        scene: base(),
+        inputs: [89.9, 89.99, 89.999, 90.0].iter().map(|&a: &f64| (-DISTANCE * tilted(a.to_radians()), n)).collect(),
+        tolerance: specular_tolerance(60.0),
+    });
+    let mut parallel = base();
+    parallel.directional_light.direction = [0.0, 0.0, 1.0];
+    out.push(Spec {
+        name: "light along the view".into(),
+        what: "l = v = +z, normals tilted 0° to 80°".into(),
+        scene: parallel,
+        inputs: [0.0, 1e-4, 0.01, 10.0, 45.0, 80.0]
+            .iter()
+            .map(|&a: &f64| (DVec3::new(0.0, 0.0, -DISTANCE), tilted(a.to_radians())))
+            .collect(),
+        tolerance: specular_tolerance(60.0),
+    });
+    let mut black = base();
+    black.directional_light.color = Rgb([0.0; 3]);
+    out.push(Spec {
+        name: "black light".into(),
+        what: "uLightColor = 0: only the ambient term remains".into(),
+        scene: black,
+        inputs: BELOW_ONE.iter().map(|&e| (-DISTANCE * tilted(-30f64.to_radians() + (1.0 - e).acos()), n)).collect(),
+        tolerance: specular_tolerance(60.0),
+    });
+    let mut dark = base();
+    dark.material.kd = 0.0;
+    dark.material.ks = 0.0;
+    out.push(Spec {
+        name: "kd = ks = 0".into(),
+        what: "no diffuse and no specular contribution".into(),
+        scene: dark,
+        inputs: BELOW_ONE.iter().map(|&e| (-DISTANCE * tilted(-30f64.to_radians() + (1.0 - e).acos()), n)).collect(),
+        tolerance: specular_tolerance(60.0),
+    });
+    out.push(Spec {
+        name: "unnormalized normals".into(),
+        what: "normals of length 1e-20, 1e-3, 1e3 and 1e20".into(),
+        scene: base(),
+        inputs: [1e-20, 1e-3, 1e3, 1e20].iter().map(|&s| (DVec3::new(0.0, 0.0, -DISTANCE), s * tilted(0.3))).collect(),
+        tolerance: specular_tolerance(60.0),
+    });
+    out.push(Spec {
+        name: "denormal-length normals".into(),
+        what: "normals of length 1e-39 and 1e-45 (subnormal f32) and 0: the zero vector, no NaN".into(),
+        scene: base(),
+        inputs: [1e-39, 1e-45, 0.0].iter().map(|&s| (DVec3::new(0.0, 0.0, -DISTANCE), s * DVec3::X)).collect(),
+        tolerance: specular_tolerance(60.0),
+    });
+    let mut zero = base();
+    zero.material.shininess = 0.0;
+    out.push(Spec {
+        name: "pow(0, 0)".into(),
+        what: "m = 0 with r·v ≤ 0: max(0, r·v)^0 is defined as 1".into(),
+        scene: zero,
+        inputs: [90.0, 120.0, 180.0]
+            .iter()
+            .map(|&a: &f64| (-DISTANCE * tilted(-30f64.to_radians() + a.to_radians()), n))
+            .collect(),
+        tolerance: specular_tolerance(0.0),
+    });
+    out
+}
+
+/// Runs the extremes matrix on the probe.
+pub fn stability(probe: &Probe, adapter: &AdapterReport) -> Result<StabilityReport, GpuError> {
+    let mut cases = Vec::new();
+    for spec in specs() {
+        let uniforms = SceneUniforms::from_scene(&spec.scene);
+        // The reference sees exactly the f32 values the GPU gets.
+        let mut params = LightingParams::from_scene(&spec.scene);
+        params.light_direction = DVec3::from(uniforms.light_direction.map(f64::from));
+        params.shininess = f64::from(uniforms.shininess);
+        params.kd = f64::from(uniforms.kd);
+        params.ks = f64::from(uniforms.ks);
+        params.material_color = DVec3::from(uniforms.material_color.map(f64::from));
+        params.ambient_color = DVec3::from(uniforms.light_ambient_color.map(f64::from));
+        params.light_color = DVec3::from(uniforms.light_color.map(f64::from));
+        let inputs: Vec<ProbeInput> = spec
+            .inputs
+            .iter()
+            .map(|(p, n)| {
+                let (p, n) = (p.as_vec3(), n.as_vec3());
+                ProbeInput { position: [p.x, p.y, p.z, 1.0], normal: [n.x, n.y, n.z, 0.0] }
+            })
+            .collect();
+        let outputs = probe.run(&uniforms, &inputs)?;
+        let mut errors = [0f64; 4];
+        let mut finite = true;
+        for (input, out) in inputs.iter().zip(&outputs) {
+            let widen = |v: [f32; 4]| DVec3::from(Vec3::new(v[0], v[1], v[2]).as_dvec3());
+            let s = shade(&params, widen(input.position), widen(input.normal));
+            let ProbeOutput { color_diffuse: c, specular_n_dot_l: t } = *out;
+            finite &= c.iter().chain(&t).all(|v| v.is_finite());
+            let color = (0..3).map(|k| (f64::from(c[k]) - s.color[k]).abs()).fold(0.0, f64::max);
+            let values = [
+                color,
+                (f64::from(c[3]) - s.diffuse).abs(),
+                (f64::from(t[0]) - s.specular).abs(),
+                (f64::from(t[1]) - s.n_dot_l).abs(),
+            ];
+            for (e, v) in errors.iter_mut().zip(values) {
+                *e = if v.is_nan() { f64::INFINITY } else { e.max(v) };
+            }
+        }
+        let passed = finite && errors.iter().all(|&e| e <= spec.tolerance);
+        cases.push(StabilityCase {
+            name: spec.name,
+            what: spec.what,
+            inputs: inputs.len() as u32,
+            color_error: errors[0],
+            diffuse_error: errors[1],
+            specular_error: errors[2],
+            n_dot_l_error: errors[3],
+            tolerance: spec.tolerance,
+            finite,
+            passed,
+        });
+    }
+    Ok(StabilityReport { schema: STABILITY_SCHEMA.to_owned(), adapter: adapter.clone(), cases })
+}
