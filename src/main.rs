@@ -223,7 +223,7 @@ struct Loaded {
 
 fn load(scene_path: &Path) -> anyhow::Result<Loaded> {
     let scene = shading_study::load_scene(scene_path)?;
-    let mesh = shading_study::load_mesh(&scene)?;
+    let mesh = shading_study::load_mesh(&scene).with_context(|| format!("{}: object.mesh", scene_path.display()))?;
     let degenerate = mesh.degenerate_triangle_count();
     if degenerate > 0 {
         eprintln!(

@@ -265,7 +265,8 @@ impl Scene {
         let file_name = file.display().to_string();
         let deserializer = &mut serde_json::Deserializer::from_str(text);
         let mut scene: Scene = serde_path_to_error::deserialize(deserializer).map_err(|err| {
-            let path = err.path().to_string();
+            // serde_path_to_error writes `?` for a position it cannot name.
+            let path = err.path().to_string().replace(".?", "").replace('?', "");
             let inner = err.into_inner();
             let position = format!("line {} column {}", inner.line(), inner.column());
             let field = match (path.as_str(), inner.is_syntax() || inner.is_eof()) {
