@@ -26,8 +26,10 @@
 
 mod check;
 mod diff;
+mod findings;
 mod frame;
 mod gpu;
+mod html;
 mod io;
 mod mesh;
 mod report;
@@ -46,11 +48,13 @@ pub use diff::{
     Highlights, InLevels, Region, Statistics, TermWeights, Totals, Verdict, ATTENUATED_BELOW, BACKGROUND_CHECKER,
     COMPOSITE_MAX_HEIGHT, DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS, MISSED_BELOW, PERCENTILES,
 };
+pub use findings::findings;
 pub use frame::{to_level, Frame};
 pub use gpu::{
     padded_bytes_per_row, probe_source, shader_source, unpad_rows, AdapterReport, Context, GpuError, PassCost,
     PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing, SHADER_FILES,
 };
+pub use html::index;
 pub use io::{
     create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic, write_diff_outputs, write_frame_png,
     write_png, IoError,

@@ -330,10 +330,26 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
     bar.finish_and_clear();
     shading_study::write_atomic(&out.join("summary.json"), shading_study::to_json(&outcome.summary).as_bytes())?;
     shading_study::write_atomic(&out.join("timings.json"), shading_study::to_json(&outcome.timings).as_bytes())?;
+    let mut plot_files = Vec::new();
     for plot in shading_study::plots(&outcome.summary) {
         shading_study::create_dir(&out.join("plots"))?;
         shading_study::write_png(&out.join("plots").join(&plot.file), &plot.image)?;
+        plot_files.push(plot.file);
     }
+    let page = shading_study::index(&outcome.summary, &outcome.timings, &plot_files);
+    shading_study::write_atomic(&out.join("index.html"), page.as_bytes())?;
+    // The probe takes milliseconds: the findings always carry a fresh stability summary.
+    let probe = shading_study::Probe::new(&ctx)?;
+    let stability = shading_study::stability(&probe, &ctx.report)?;
+    // FINDINGS.md links figures/…, beside it here and in reports/ where its copy is kept.
+    if let Some(exercise) = outcome.summary.cases.iter().find(|c| c.sweep == "exercise" && c.result.is_some()) {
+        let composite = std::fs::read(out.join(&exercise.id).join("composite.png"))
+            .with_context(|| format!("{}: the exercise's composite", out.display()))?;
+        shading_study::create_dir(&out.join("figures"))?;
+        shading_study::write_atomic(&out.join("figures").join("exercise-composite.png"), &composite)?;
+    }
+    let findings = shading_study::findings(&outcome.summary, &outcome.timings, &stability, "figures");
+    shading_study::write_atomic(&out.join("FINDINGS.md"), findings.as_bytes())?;
     for case in outcome.summary.cases.iter().filter(|c| c.status != "ok") {
         eprintln!("case {} failed: {}", case.id, case.error.as_deref().unwrap_or("unknown error"));
     }

@@ -1,0 +1,192 @@
+//! `index.html`: one self-contained page over a suite run — summary table, every case's
+//! pictures, metrics and costs, every sweep's plots and answer. A pure function of the
+//! reports; images are referenced relatively, nothing is fetched from a network.
+
+use std::fmt::Write as _;
+
+use crate::report::{CaseSummary, SummaryReport, TimingsReport};
+
+/// Escapes text for HTML content and attribute values.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+fn anchor(id: &str) -> String {
+    format!("case-{}", id.replace(['/', '.', '='], "-"))
+}
+
+fn number(value: Option<f64>, digits: usize) -> String {
+    value.map_or("—".to_owned(), |v| format!("{v:.digits$}"))
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin:.5em 0}\
+th,td{border:1px solid #ccc;padding:.25em .5em;text-align:right}th{background:#eee;cursor:pointer}\
+td:first-child,th:first-child{text-align:left}.pictures{display:flex;gap:.5em;flex-wrap:wrap}\
+figure{margin:0}figcaption{font-size:.85em}img{image-rendering:pixelated;max-width:100%}\
+section{border-top:1px solid #ccc;margin-top:1.5em}.failed{color:#b00}.answer{font-weight:bold}";
+
+/// Sorting by a header click, the render toggle, and a self-check a browser test reads:
+/// `?selfcheck` fills `#self-check` with what the page found once every image settled.
+const SCRIPT: &str = r#"
+function sortBy(th) {
+  const table = th.closest('table'), body = table.tBodies[0], k = th.cellIndex;
+  const up = th.dataset.order !== 'up'; th.dataset.order = up ? 'up' : 'down';
+  const key = r => { const t = r.cells[k].dataset.value ?? r.cells[k].textContent; const n = parseFloat(t); return isNaN(n) ? t : n; };
+  [...body.rows].sort((a, b) => { const x = key(a), y = key(b); return (x > y ? 1 : x < y ? -1 : 0) * (up ? 1 : -1); })
+    .forEach(r => body.appendChild(r));
+}
+function toggle(button) {
+  const img = button.closest('figure').querySelector('img');
+  const next = img.dataset.shown === 'gouraud' ? 'phong' : 'gouraud';
+  img.src = img.dataset[next]; img.dataset.shown = next;
+  img.alt = next + ' render'; button.textContent = 'showing ' + next + ' (click to flip)';
+}
+document.querySelectorAll('th').forEach(th => th.addEventListener('click', () => sortBy(th)));
+document.querySelectorAll('button.flip').forEach(b => b.addEventListener('click', () => toggle(b)));
+if (location.search.includes('selfcheck')) {
+  window.addEventListener('load', () => {
+    const images = [...document.images];
+    const loaded = images.filter(i => i.complete && i.naturalWidth > 0).length;
+    const rows = document.querySelectorAll('#summary tbody tr').length;
+    const button = document.querySelector('button.flip');
+    let toggled = null;
+    if (button) {
+      const img = button.closest('figure').querySelector('img'), before = img.getAttribute('src');
+      toggle(button); toggled = img.getAttribute('src') !== before && img.getAttribute('src') === img.dataset.phong; toggle(button);
+    }
+    document.getElementById('self-check').textContent =
+      JSON.stringify({images: images.length, loaded, rows, cases: Number(document.body.dataset.cases), toggled});
+  });
+}
+"#;
+
+fn case_row(case: &CaseSummary) -> String {
+    let link = format!("<a href=\"#{}\">{}</a>", anchor(&case.id), escape(&case.id));
+    match &case.result {
+        None => format!("<tr><td>{link}</td><td class=\"failed\" colspan=\"10\">failed: {}</td></tr>", escape(case.error.as_deref().unwrap_or(""))),
+        Some(r) => format!(
+            "<tr><td>{link}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            number(Some(r.mean), 4),
+            number(Some(r.rmse), 4),
+            number(Some(r.p99), 4),
+            number(Some(r.max), 4),
+            number(r.flip, 4),
+            r.highlights.missed,
+            r.highlights.attenuated,
+            r.highlights.spurious,
+            number(r.specular_share, 2),
+            r.evaluations.gouraud,
+        ),
+    }
+}
+
+/// The page for a run whose files sit beside it (`<case>/…png`, `plots/…png`).
+pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String]) -> String {
+    let mut page = String::new();
+    let adapter = format!("{} ({}, {})", summary.adapter.name, summary.adapter.backend, summary.adapter.driver);
+    let _ = write!(
+        page,
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>shading-study: {suite}</title>\
+         <style>{STYLE}</style></head>\n<body data-cases=\"{n}\"><h1>shading-study: suite <code>{suite}</code></h1>\
+         <p>Gouraud (per vertex, the exercise) against Phong (per fragment, the reference) on {adapter}. Error budget: \
+         p99 ≤ {budget:.4} and at most {missed} missed highlights. Click a column header to sort.</p>\n",
+        suite = escape(&summary.suite),
+        n = summary.cases.len(),
+        adapter = escape(&adapter),
+        budget = summary.budget.p99,
+        missed = summary.budget.missed,
+    );
+    page.push_str(
+        "<table id=\"summary\"><thead><tr><th>case</th><th>mean</th><th>RMSE</th><th>p99</th><th>max</th><th>FLIP</th>\
+         <th>missed</th><th>attenuated</th><th>spurious</th><th>specular share</th><th>Gouraud evaluations</th></tr></thead><tbody>\n",
+    );
+    for case in &summary.cases {
+        page.push_str(&case_row(case));
+        page.push('\n');
+    }
+    page.push_str("</tbody></table>\n<pre id=\"self-check\"></pre>\n");
+
+    for sweep in &summary.sweeps {
+        let _ = write!(page, "<section><h2>sweep <code>{}</code></h2>", escape(&sweep.name));
+        for a in &sweep.answers {
+            let series = a.series_value.map_or(String::new(), |v| format!(" (series value {v})"));
+            let _ = write!(page, "<p class=\"answer\">{}{series}</p>", escape(&a.answer.statement));
+        }
+        for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
+            let _ = write!(page, "<img src=\"plots/{0}\" alt=\"{0}\" width=\"540\">", escape(plot));
+        }
+        page.push_str("</section>\n");
+    }
+
+    for case in &summary.cases {
+        let id = escape(&case.id);
+        let _ = write!(page, "<section id=\"{}\"><h2>{id}</h2>", anchor(&case.id));
+        let Some(r) = &case.result else {
+            let _ = write!(
+                page,
+                "<p class=\"failed\">failed: {}</p></section>\n",
+                escape(case.error.as_deref().unwrap_or(""))
+            );
+            continue;
+        };
+        let _ = write!(
+            page,
+            "<div class=\"pictures\"><figure><img src=\"{id}/gouraud.png\" data-gouraud=\"{id}/gouraud.png\" \
+             data-phong=\"{id}/phong.png\" data-shown=\"gouraud\" alt=\"gouraud render\"><figcaption>\
+             <button class=\"flip\">showing gouraud (click to flip)</button></figcaption></figure>\
+             <figure><img src=\"{id}/phong.png\" alt=\"phong render\"><figcaption>Phong (reference)</figcaption></figure>\
+             <figure><img src=\"{id}/heatmap.png\" alt=\"heatmap\"><figcaption>max-channel error</figcaption></figure>\
+             <figure><img src=\"{id}/highlights.png\" alt=\"highlights\"><figcaption>highlights: missed red, attenuated \
+             orange, captured cyan, spurious magenta</figcaption></figure></div>"
+        );
+        let _ = write!(
+            page,
+            "<table><thead><tr><th>metric</th><th>value</th></tr></thead><tbody>\
+             <tr><td>mean</td><td>{}</td></tr><tr><td>RMSE</td><td>{}</td></tr><tr><td>p99</td><td>{}</td></tr>\
+             <tr><td>max</td><td>{}</td></tr><tr><td>FLIP mean</td><td>{}</td></tr>\
+             <tr><td>highlights missed / attenuated / captured / spurious</td><td>{} / {} / {} / {}</td></tr>\
+             <tr><td>specular share of Σe²</td><td>{}</td></tr></tbody></table>",
+            number(Some(r.mean), 5),
+            number(Some(r.rmse), 5),
+            number(Some(r.p99), 5),
+            number(Some(r.max), 5),
+            number(r.flip, 5),
+            r.highlights.missed,
+            r.highlights.attenuated,
+            r.highlights.captured,
+            r.highlights.spurious,
+            number(r.specular_share, 3),
+        );
+        let passes = timings.cases.iter().find(|t| t.id == case.id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
+        let gpu = |k: usize| number(passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median), 3);
+        let _ = write!(
+            page,
+            "<table><thead><tr><th>cost</th><th>Gouraud</th><th>Phong</th></tr></thead><tbody>\
+             <tr><td>lighting evaluations ({})</td><td>{}</td><td>{}</td></tr>\
+             <tr><td>GPU time, median ms</td><td>{}</td><td>{}</td></tr>\
+             <tr><td>vertices / triangles</td><td colspan=\"2\">{} / {}</td></tr>\
+             <tr><td>adapter</td><td colspan=\"2\">{}</td></tr></tbody></table></section>\n",
+            escape(&r.evaluations.source),
+            r.evaluations.gouraud,
+            r.evaluations.phong,
+            gpu(0),
+            gpu(1),
+            r.vertices,
+            r.triangles,
+            escape(&adapter),
+        );
+    }
+    let _ = write!(page, "<script>{SCRIPT}</script>\n</body></html>\n");
+    page
+}

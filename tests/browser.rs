@@ -1,0 +1,69 @@
+//! The report page in a real browser: Debian's Chromium, headless, loads index.html from
+//! the file system and the page's own self-check records what it found into the DOM.
+
+use std::path::Path;
+use std::process::Command as Process;
+
+use assert_cmd::Command;
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+
+fn chromium(profile: &Path) -> Process {
+    assert!(
+        Path::new(CHROMIUM).exists(),
+        "the browser test needs Debian's chromium at {CHROMIUM}: apt-get install chromium (.ci/run does)"
+    );
+    let mut command = Process::new(CHROMIUM);
+    command
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"])
+        .args(["--disable-component-update", "--disable-sync", "--no-first-run"])
+        .arg(format!("--user-data-dir={}", profile.display()));
+    command
+}
+
+#[test]
+fn the_index_page_loads_every_image_lists_every_case_and_flips_the_renders() {
+    let out = tempfile::tempdir().unwrap();
+    Command::cargo_bin("shading-study")
+        .unwrap()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "--suite", "quick", "--quiet", "--repetitions", "1", "--out"])
+        .arg(out.path())
+        .assert()
+        .success();
+    let page = out.path().join("index.html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(!html.contains("http://") && !html.contains("https://"), "the page must not reach a network");
+
+    let profile = tempfile::tempdir().unwrap();
+    let dom = chromium(profile.path())
+        .arg("--virtual-time-budget=10000")
+        .arg("--dump-dom")
+        .arg(format!("file://{}?selfcheck", page.display()))
+        .output()
+        .unwrap();
+    assert!(dom.status.success(), "chromium failed: {}", String::from_utf8_lossy(&dom.stderr));
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    let start = dom.find("<pre id=\"self-check\">").expect("the self-check element") + "<pre id=\"self-check\">".len();
+    let end = start + dom[start..].find("</pre>").unwrap();
+    let check: serde_json::Value = serde_json::from_str(&dom[start..end])
+        .unwrap_or_else(|e| panic!("the page's self-check did not run ({e}): {:?}", &dom[start..end]));
+    let images = check["images"].as_u64().unwrap();
+    // Six cases with four pictures each, and two plots for each of two sweeps.
+    assert_eq!(images, 6 * 4 + 2 * 2, "{check}");
+    assert_eq!(check["loaded"].as_u64(), Some(images), "some images did not load: {check}");
+    assert_eq!(check["rows"].as_u64(), Some(6), "{check}");
+    assert_eq!(check["cases"].as_u64(), Some(6), "{check}");
+    assert_eq!(check["toggled"], serde_json::Value::Bool(true), "the toggle did not swap the render: {check}");
+
+    let screenshot = out.path().join("index.png");
+    let shot = chromium(profile.path())
+        .arg("--window-size=1280,1600")
+        .arg(format!("--screenshot={}", screenshot.display()))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    assert!(shot.status.success(), "{}", String::from_utf8_lossy(&shot.stderr));
+    let image = image::open(&screenshot).unwrap();
+    assert_eq!((image.width(), image.height()), (1280, 1600));
+}
