@@ -200,3 +200,12 @@ fn degenerate_triangles_are_counted_not_fatal() {
     assert_eq!(mesh.triangle_count(), 3);
     assert_eq!(mesh.degenerate_triangle_count(), 2);
 }
+
+#[test]
+fn subdividing_huge_coordinates_stays_finite() {
+    // Found by reasoning about the OBJ fuzz target: (a + b) / 2 overflows near f32::MAX.
+    let text = "v 3e38 3e38 0\nv 3e38 -3e38 0\nv -3e38 3e38 0\nf 1 2 3\n";
+    let mesh = parse_obj(text, "huge.obj").unwrap();
+    subdivide(&mesh, 2).validate("huge.obj").unwrap();
+    assert!(subdivide(&mesh, 1).positions.contains(&[3e38, 0.0, 0.0]));
+}

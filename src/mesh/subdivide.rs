@@ -32,7 +32,8 @@ fn subdivide_once(mesh: &Mesh) -> Mesh {
             let (na, nb) = (Vec3::from(out.normals[a as usize]), Vec3::from(out.normals[b as usize]));
             // Opposite normals (a fold) average to nothing: keep one side's.
             let normal = (na + nb).try_normalize().unwrap_or(na);
-            out.positions.push((0.5 * (pa + pb)).to_array());
+            // Halves first: the sum of two huge coordinates would overflow.
+            out.positions.push((0.5 * pa + 0.5 * pb).to_array());
             out.normals.push(normal.to_array());
             (out.positions.len() - 1) as u32
         })
