@@ -170,22 +170,32 @@ fn gouraud_on_one_triangle_is_the_perspective_correct_interpolation_of_f64_verte
     assert!(spread > 0.2, "vertex colours barely differ ({spread})");
 }
 
+/// The exercise scene rendered both ways, once per test binary: (Gouraud, Phong).
+fn exercise_frames() -> &'static (Frame, Frame) {
+    static FRAMES: std::sync::OnceLock<(Frame, Frame)> = std::sync::OnceLock::new();
+    FRAMES.get_or_init(|| {
+        let scene = Scene::default();
+        let mesh = shading_study::load_mesh(&scene).unwrap();
+        let (_, renderer) = gpu();
+        let prepared = renderer.prepare(&scene, &mesh).unwrap();
+        (
+            renderer.render(&prepared, ShadingModel::Gouraud).unwrap(),
+            renderer.render(&prepared, ShadingModel::Phong).unwrap(),
+        )
+    })
+}
+
 #[test]
 fn default_scene_passes_share_coverage_and_differ_at_highlights() {
-    let scene = Scene::default();
-    let mesh = shading_study::load_mesh(&scene).unwrap();
-    let (_, renderer) = gpu();
-    let prepared = renderer.prepare(&scene, &mesh).unwrap();
-    let gouraud = renderer.render(&prepared, ShadingModel::Gouraud).unwrap();
-    let phong = renderer.render(&prepared, ShadingModel::Phong).unwrap();
+    let (gouraud, phong) = exercise_frames();
     assert_eq!((gouraud.width, gouraud.height), (512, 512));
     let coverage = |f: &Frame| (0..f.color.len()).map(|i| f.is_covered(i)).collect::<Vec<_>>();
     // The terms target's coverage channel agrees with the colour target's.
-    for f in [&gouraud, &phong] {
+    for f in [gouraud, phong] {
         let terms = f.terms.as_ref().unwrap();
         assert!((0..f.color.len()).all(|i| (terms[i][3] > 0.5) == f.is_covered(i)));
     }
-    assert_eq!(coverage(&gouraud), coverage(&phong), "the passes cover different pixels");
+    assert_eq!(coverage(gouraud), coverage(phong), "the passes cover different pixels");
     // Suzanne fills a good part of the frame: a 2-unit-wide head at 3.5 units, 45° fov.
     let covered = phong.covered_count();
     assert!(covered > 512 * 512 / 5, "only {covered} pixels covered");
@@ -207,14 +217,9 @@ fn default_scene_passes_share_coverage_and_differ_at_highlights() {
 
 #[test]
 fn default_scene_study_finds_missed_highlights_and_a_specular_dominated_error() {
-    let scene = Scene::default();
-    let mesh = shading_study::load_mesh(&scene).unwrap();
-    let (_, renderer) = gpu();
-    let prepared = renderer.prepare(&scene, &mesh).unwrap();
-    let gouraud = renderer.render(&prepared, ShadingModel::Gouraud).unwrap();
-    let phong = renderer.render(&prepared, ShadingModel::Phong).unwrap();
-    let weights = shading_study::TermWeights::from_params(&LightingParams::from_scene(&scene));
-    let d = shading_study::diff(&phong, &gouraud, &Default::default(), Some(weights)).unwrap();
+    let (gouraud, phong) = exercise_frames();
+    let weights = shading_study::TermWeights::from_params(&LightingParams::from_scene(&Scene::default()));
+    let d = shading_study::diff(phong, gouraud, &Default::default(), Some(weights)).unwrap();
     let totals = &d.highlights.as_ref().unwrap().highlights.totals;
     assert!(totals.missed + totals.attenuated >= 1, "{totals:?}");
     let attribution = d.attribution.as_ref().unwrap();

@@ -169,21 +169,9 @@ impl QueryReadback {
     pub fn read(&self, device: &wgpu::Device) -> Result<(Option<Vec<u64>>, Option<[u64; 3]>), GpuError> {
         let mut buffers = self.resolved.iter();
         let mut next = || -> Result<Vec<u64>, GpuError> {
-            let (_, read, _) = buffers.next().expect("a buffer per query set");
-            let slice = read.slice(..);
-            let (sender, receiver) = std::sync::mpsc::channel();
-            slice.map_async(wgpu::MapMode::Read, move |r| {
-                let _ = sender.send(r);
-            });
-            let fail = |e: String| GpuError::Device { what: "query readback", message: e };
-            device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| fail(e.to_string()))?;
-            receiver.recv().map_err(|e| fail(e.to_string()))?.map_err(|e| fail(e.to_string()))?;
-            let values = {
-                let view = slice.get_mapped_range().map_err(|e| fail(e.to_string()))?;
-                view.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes"))).collect()
-            };
-            read.unmap();
-            Ok(values)
+            let (_, read, values) = buffers.next().expect("a buffer per query set");
+            let bytes = super::readback::map_read(device, read, u64::from(*values) * 8, "query readback")?;
+            Ok(bytes.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes"))).collect())
         };
         let timestamps = if self.timestamps.is_some() { Some(next()?) } else { None };
         let statistics = if self.statistics.is_some() {

@@ -60,7 +60,6 @@ impl Probe {
     /// Runs `shade` on every input under `uniforms`.
     pub fn run(&self, uniforms: &SceneUniforms, inputs: &[ProbeInput]) -> Result<Vec<ProbeOutput>, GpuError> {
         let device = &self.device;
-        let fail = |message: String| GpuError::Device { what: "the probe", message };
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("probe uniforms"),
             contents: bytemuck::bytes_of(uniforms),
@@ -102,17 +101,8 @@ impl Probe {
         }
         encoder.copy_buffer_to_buffer(&output, 0, &read, 0, size);
         self.queue.submit([encoder.finish()]);
-        let slice = read.slice(..);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = sender.send(r);
-        });
-        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| fail(e.to_string()))?;
-        receiver.recv().map_err(|e| fail(e.to_string()))?.map_err(|e| fail(e.to_string()))?;
-        let outputs = bytemuck::pod_collect_to_vec::<u8, ProbeOutput>(
-            &slice.get_mapped_range().map_err(|e| fail(e.to_string()))?,
-        );
-        read.unmap();
+        let bytes = super::readback::map_read(device, &read, size, "the probe")?;
+        let outputs = bytemuck::pod_collect_to_vec::<u8, ProbeOutput>(&bytes);
         Ok(outputs)
     }
 }

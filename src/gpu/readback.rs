@@ -69,29 +69,34 @@ pub(crate) fn read_rgba32(
         );
         queue.submit([encoder.finish()]);
         let size = u64::from(padded) * u64::from(rows);
-        let slice = staging.slice(..size);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            let _ = sender.send(result);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?;
-        receiver
-            .recv()
-            .map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?
-            .map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?;
-        {
-            let view =
-                slice.get_mapped_range().map_err(|e| GpuError::Device { what: "readback", message: e.to_string() })?;
-            let bytes = unpad_rows(&view, (width * BYTES_PER_PIXEL) as usize, padded as usize, rows as usize);
-            pixels.extend(bytes.chunks_exact(16).map(|p| {
-                let channel = |k: usize| f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]));
-                [channel(0), channel(4), channel(8), channel(12)]
-            }));
-        }
-        staging.unmap();
+        let mapped = map_read(device, &staging, size, "readback")?;
+        let bytes = unpad_rows(&mapped, (width * BYTES_PER_PIXEL) as usize, padded as usize, rows as usize);
+        pixels.extend(bytes.chunks_exact(16).map(|p| {
+            let channel = |k: usize| f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]));
+            [channel(0), channel(4), channel(8), channel(12)]
+        }));
         first_row += rows;
     }
     Ok(pixels)
+}
+
+/// Maps the first `size` bytes of a MAP_READ buffer, waits for the GPU, copies them out
+/// and unmaps the buffer again.
+pub(crate) fn map_read(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    size: u64,
+    what: &'static str,
+) -> Result<Vec<u8>, GpuError> {
+    let fail = |message: String| GpuError::Device { what, message };
+    let slice = buffer.slice(..size);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |result| {
+        let _ = sender.send(result);
+    });
+    device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| fail(e.to_string()))?;
+    receiver.recv().map_err(|e| fail(e.to_string()))?.map_err(|e| fail(e.to_string()))?;
+    let bytes = slice.get_mapped_range().map_err(|e| fail(e.to_string()))?.to_vec();
+    buffer.unmap();
+    Ok(bytes)
 }
