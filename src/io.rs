@@ -102,6 +102,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     Ok(())
 }
 
+/// Copies a file atomically (see [`write_atomic`]).
+pub fn copy_atomic(from: &Path, to: &Path) -> Result<(), IoError> {
+    let bytes = fs::read(from).map_err(|cause| IoError::Read { path: from.to_owned(), cause, hint: "" })?;
+    write_atomic(to, &bytes)
+}
+
 /// Creates a folder and its parents.
 pub fn create_dir(path: &Path) -> Result<(), IoError> {
     fs::create_dir_all(path).map_err(|cause| IoError::Write { path: path.to_owned(), cause })

@@ -343,10 +343,9 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
     let stability = shading_study::stability(&probe, &ctx.report)?;
     // FINDINGS.md links figures/…, beside it here and in reports/ where its copy is kept.
     if let Some(exercise) = outcome.summary.cases.iter().find(|c| c.sweep == "exercise" && c.result.is_some()) {
-        let composite = std::fs::read(out.join(&exercise.id).join("composite.png"))
-            .with_context(|| format!("{}: the exercise's composite", out.display()))?;
         shading_study::create_dir(&out.join("figures"))?;
-        shading_study::write_atomic(&out.join("figures").join("exercise-composite.png"), &composite)?;
+        let figure = out.join("figures").join("exercise-composite.png");
+        shading_study::copy_atomic(&out.join(&exercise.id).join("composite.png"), &figure)?;
     }
     let findings = shading_study::findings(&outcome.summary, &outcome.timings, &stability, "figures");
     shading_study::write_atomic(&out.join("FINDINGS.md"), findings.as_bytes())?;
