@@ -260,8 +260,10 @@ pub struct TimingsReport {
 pub struct Stages {
     /// Loading the scene and building the mesh.
     pub load_ms: f64,
-    /// Drawing both models and reading their targets back.
+    /// Uploading the scene and drawing both models, up to the draws' completion.
     pub render_ms: f64,
+    /// Reading both models' targets back into frames.
+    pub readback_ms: f64,
     /// The measured repetitions (timestamps and statistics).
     pub measure_ms: f64,
     /// The diff.

@@ -201,6 +201,17 @@ impl Renderer {
         model: ShadingModel,
         specialization: Specialization,
     ) -> Result<Frame, GpuError> {
+        Ok(self.render_timed(prepared, model, specialization)?.0)
+    }
+
+    /// [`Renderer::render_specialized`], also returning how long the readback took (from
+    /// the draw's completion to the frame in memory).
+    pub fn render_timed(
+        &self,
+        prepared: &PreparedScene,
+        model: ShadingModel,
+        specialization: Specialization,
+    ) -> Result<(Frame, std::time::Duration), GpuError> {
         let device = &self.device;
         let targets = self.targets(prepared)?;
         checked(device, "the draw", || {
@@ -210,6 +221,10 @@ impl Renderer {
             self.encode_pass(&mut encoder, &targets, prepared, &pipeline, None);
             self.queue.submit([encoder.finish()]);
         })?;
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Device { what: "the draw", message: e.to_string() })?;
+        let readback = std::time::Instant::now();
         let mut color = read_rgba32(device, &self.queue, &targets.color, &self.adapter)?;
         let terms = read_rgba32(device, &self.queue, &targets.terms, &self.adapter)?;
         let [r, g, b] = prepared.background;
@@ -218,7 +233,8 @@ impl Renderer {
                 *c = [r, g, b, 0.0];
             }
         }
-        Ok(Frame { width: prepared.width, height: prepared.height, color, terms: Some(terms) })
+        let frame = Frame { width: prepared.width, height: prepared.height, color, terms: Some(terms) };
+        Ok((frame, readback.elapsed()))
     }
 
     /// Uploads and draws in one step.

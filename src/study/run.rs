@@ -123,6 +123,7 @@ pub fn run_suite(
     for t in &case_timings {
         stages.load_ms += t.stages.load_ms;
         stages.render_ms += t.stages.render_ms;
+        stages.readback_ms += t.stages.readback_ms;
         stages.measure_ms += t.stages.measure_ms;
         stages.diff_ms += t.stages.diff_ms;
         stages.images_ms += t.stages.images_ms;
@@ -175,13 +176,12 @@ fn render_case(
     stages.load_ms = millis(start);
     let start = Instant::now();
     let prepared = renderer.prepare(&scene, &mesh)?;
-    let gouraud = renderer.render_specialized(
-        &prepared,
-        ShadingModel::Gouraud,
-        options.gouraud_specialization.unwrap_or(prepared.specialization),
-    )?;
-    let phong = renderer.render(&prepared, ShadingModel::Phong)?;
-    stages.render_ms = millis(start);
+    let gouraud_specialization = options.gouraud_specialization.unwrap_or(prepared.specialization);
+    let (gouraud, gouraud_readback) =
+        renderer.render_timed(&prepared, ShadingModel::Gouraud, gouraud_specialization)?;
+    let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
+    stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
+    stages.render_ms = millis(start) - stages.readback_ms;
     let start = Instant::now();
     let costs = [
         renderer.measure(&prepared, ShadingModel::Gouraud, options.repetitions)?,
