@@ -108,6 +108,21 @@ pub fn copy_atomic(from: &Path, to: &Path) -> Result<(), IoError> {
     write_atomic(to, &bytes)
 }
 
+/// Memory the system can still give this process, in bytes (Linux's MemAvailable); `None`
+/// where it cannot be read.
+pub fn available_memory() -> Option<u64> {
+    let info = fs::read_to_string("/proc/meminfo").ok()?;
+    let kib: u64 = info
+        .lines()
+        .find_map(|l| l.strip_prefix("MemAvailable:"))?
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kib * 1024)
+}
+
 /// Creates a folder and its parents.
 pub fn create_dir(path: &Path) -> Result<(), IoError> {
     fs::create_dir_all(path).map_err(|cause| IoError::Write { path: path.to_owned(), cause })

@@ -243,7 +243,11 @@ fn render_loaded(
     models: &[ShadingModel],
 ) -> anyhow::Result<Vec<(ShadingModel, Frame)>> {
     let Loaded { path, scene, mesh } = loaded;
-    scene.check_image_limit(&path.display().to_string(), ctx.max_image_dimension(), &ctx.report.name)?;
+    let file = path.display().to_string();
+    scene.check_image_limit(&file, ctx.max_image_dimension(), &ctx.report.name)?;
+    if let Some(available) = shading_study::available_memory() {
+        scene.check_memory(&file, available, ctx.is_cpu())?;
+    }
     let prepared = renderer.prepare(scene, mesh).with_context(|| format!("{}", path.display()))?;
     models
         .iter()

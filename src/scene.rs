@@ -436,6 +436,35 @@ impl Scene {
         Ok(())
     }
 
+    /// Bytes one study of this image holds at once: two frames of f32 colour and terms
+    /// (32 bytes a pixel each) and, on a CPU adapter whose "GPU memory" is host memory, the
+    /// two Rgba32Uint targets and the depth buffer (36 bytes a pixel).
+    pub fn memory_needed(&self, cpu_adapter: bool) -> u64 {
+        let pixels = u64::from(self.image.width) * u64::from(self.image.height);
+        pixels * (64 + if cpu_adapter { 36 } else { 0 })
+    }
+
+    /// Rejects an image whose frames would not fit in `available` bytes.
+    pub fn check_memory(&self, file: &str, available: u64, cpu_adapter: bool) -> Result<(), SceneError> {
+        let needed = self.memory_needed(cpu_adapter);
+        if needed <= available {
+            return Ok(());
+        }
+        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+        Err(SceneError {
+            file: file.to_owned(),
+            field: "image".to_owned(),
+            message: format!(
+                "{} × {} needs about {:.1} GiB for its float frames{} but {:.1} GiB is available; use a smaller image",
+                self.image.width,
+                self.image.height,
+                gib(needed),
+                if cpu_adapter { " and the CPU adapter's targets" } else { "" },
+                gib(available)
+            ),
+        })
+    }
+
     /// Model matrix: translation · Rx · Ry · Rz · scale.
     pub fn model_matrix(&self) -> DMat4 {
         let t = &self.object.transform;

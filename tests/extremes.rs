@@ -123,3 +123,33 @@ fn degenerate_triangles_and_duplicate_vertices_render() {
     let (g, _, _) = sane(&scene, &mesh);
     assert!(g.covered_count() > 500);
 }
+
+#[test]
+fn the_largest_square_image_renders_or_fails_with_one_clear_line() {
+    let (ctx, _) = gpu();
+    let side = ctx.max_image_dimension();
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("largest.json");
+    std::fs::write(&scene, format!(r#"{{"image": {{"width": {side}, "height": {side}}}}}"#)).unwrap();
+    let output = assert_cmd::Command::cargo_bin("shading-study")
+        .unwrap()
+        .args(["render", "--model", "phong", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.contains("XDG_RUNTIME_DIR")).collect();
+    match output.status.code() {
+        // It fit: the PNG has the full size.
+        Some(0) => assert_eq!(image::image_dimensions(dir.path().join("phong.png")).unwrap(), (side, side)),
+        // It did not: one line that names the scene and says why (memory or the driver).
+        Some(2) => {
+            assert_eq!(lines.len(), 1, "{lines:?}");
+            assert!(lines[0].starts_with("Error: ") && lines[0].contains("largest.json"), "{lines:?}");
+            assert!(lines[0].contains("needs about") || lines[0].contains("GPU rejected"), "{lines:?}");
+        }
+        other => panic!("exit {other:?}: {lines:?}"),
+    }
+}

@@ -67,6 +67,12 @@ impl Context {
         Ok(Context { adapter, device, queue, report })
     }
 
+    /// Whether the adapter is a CPU implementation (lavapipe, llvmpipe), whose textures
+    /// live in host memory.
+    pub fn is_cpu(&self) -> bool {
+        self.adapter.get_info().device_type == wgpu::DeviceType::Cpu
+    }
+
     /// The largest image width or height this device renders.
     pub fn max_image_dimension(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d

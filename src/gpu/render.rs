@@ -292,7 +292,10 @@ fn checked<T>(device: &wgpu::Device, what: &'static str, f: impl FnOnce() -> T) 
     let value = f();
     let errors = pollster::block_on(async { (validation.pop().await, memory.pop().await) });
     match errors {
-        (Some(e), _) | (None, Some(e)) => Err(GpuError::Device { what, message: e.to_string() }),
+        // wgpu's messages span lines ("Caused by: …"): one line reads better after "Error:".
+        (Some(e), _) | (None, Some(e)) => {
+            Err(GpuError::Device { what, message: e.to_string().split_whitespace().collect::<Vec<_>>().join(" ") })
+        }
         (None, None) => Ok(value),
     }
 }

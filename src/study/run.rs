@@ -172,6 +172,9 @@ fn render_case(
     let start = Instant::now();
     let scene = case.scene.clone()?;
     scene.check_image_limit(&case.id, ctx.max_image_dimension(), &ctx.report.name)?;
+    if let Some(available) = crate::io::available_memory() {
+        scene.check_memory(&case.id, available, ctx.is_cpu())?;
+    }
     let mesh = crate::io::load_mesh(&scene)?;
     stages.load_ms = millis(start);
     let start = Instant::now();
