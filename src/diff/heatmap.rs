@@ -236,7 +236,7 @@ fn max_reduce(map: &ErrorMap, k: u32) -> ErrorMap {
 }
 
 /// test | reference | heatmap side by side, each under its caption, reduced by
-/// [`composite_factor`] when the frames are taller than [`COMPOSITE_MAX_HEIGHT`].
+/// ⌈height / [`COMPOSITE_MAX_HEIGHT`]⌉ when the frames are taller than that.
 pub fn composite(test: &Frame, reference: &Frame, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
     let k = composite_factor(test.height);
     let ((test, reference), heatmap) = rayon::join(
