@@ -72,6 +72,8 @@ fn main() {
     }
     let megapixels = f64::from(SIZE * SIZE) / 1e6;
     let kernel = time(RUNS, || ErrorMap::with_statistics(&reference, &test).unwrap());
+    let mut reused = ErrorMap::with_statistics(&reference, &test).unwrap().0;
+    let steady = time(RUNS, || reused.recompute(&reference, &test).unwrap());
     let peer = time(RUNS, || sort_based(&reference, &test));
     let rate = |d: Duration| megapixels / d.as_secs_f64();
     println!("statistics kernel, {SIZE}×{SIZE} frame pair, median of {RUNS}:");
@@ -79,6 +81,11 @@ fn main() {
         "  error map + statistics of both colour errors: {:>8.2} ms  {:>7.1} Mpixel/s",
         kernel.as_secs_f64() * 1e3,
         rate(kernel)
+    );
+    println!(
+        "  the same into reused maps (a sweep's steady state): {:>8.2} ms  {:>7.1} Mpixel/s",
+        steady.as_secs_f64() * 1e3,
+        rate(steady)
     );
     println!(
         "  peer (error map + sort of one error):         {:>8.2} ms  {:>7.1} Mpixel/s",

@@ -71,15 +71,24 @@ impl ErrorMap {
     /// The error map and the statistics of its max-channel and Euclidean errors, in one
     /// pass over the frames.
     pub fn with_statistics(reference: &Frame, test: &Frame) -> Result<(ErrorMap, Statistics, Statistics), DiffError> {
+        let mut map =
+            ErrorMap { width: 0, height: 0, mask: Vec::new(), max_channel: Vec::new(), euclidean: Vec::new() };
+        let (max_channel, euclidean) = map.recompute(reference, test)?;
+        Ok((map, max_channel, euclidean))
+    }
+
+    /// Recomputes this map for another frame pair, reusing its buffers (a sweep of
+    /// same-size diffs then allocates once), and returns the statistics of both errors.
+    pub fn recompute(&mut self, reference: &Frame, test: &Frame) -> Result<(Statistics, Statistics), DiffError> {
         check_sizes(reference, test)?;
         let n = reference.color.len();
-        let mut map = ErrorMap {
-            width: reference.width,
-            height: reference.height,
-            mask: vec![false; n],
-            max_channel: vec![0.0; n],
-            euclidean: vec![0.0; n],
-        };
+        self.width = reference.width;
+        self.height = reference.height;
+        for buffer in [&mut self.max_channel, &mut self.euclidean] {
+            buffer.resize(n, 0.0);
+        }
+        self.mask.resize(n, false);
+        let map = self;
         let inputs = reference.color.par_chunks(CHUNK).zip(test.color.par_chunks(CHUNK));
         let outputs = map
             .mask
@@ -118,6 +127,6 @@ impl ErrorMap {
         let (max_parts, euclidean_parts): (Vec<Accumulator>, Vec<Accumulator>) = partials.into_iter().unzip();
         let max_channel = finish(&max_parts, &map.max_channel, &map.mask, map.width);
         let euclidean = finish(&euclidean_parts, &map.euclidean, &map.mask, map.width);
-        Ok((map, max_channel, euclidean))
+        Ok((max_channel, euclidean))
     }
 }
