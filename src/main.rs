@@ -177,6 +177,15 @@ impl ModelChoice {
     }
 }
 
+/// `run`'s arguments with every default clap gives them, plus `extra` flags.
+fn run_args<I: IntoIterator<Item = std::ffi::OsString>>(extra: I) -> RunArgs {
+    let argv = ["shading-study".into(), "run".into()].into_iter().chain(extra);
+    match Cli::parse_from(argv).command {
+        Some(Command::Run(args)) => args,
+        _ => unreachable!("parsed a run command"),
+    }
+}
+
 /// How a command ended, beyond errors.
 enum Outcome {
     Success,
@@ -193,10 +202,7 @@ fn main() -> ExitCode {
         Some(Command::Diff { reference, test, out, diff, fail_above }) => {
             diff_files(&reference, &test, &out, diff, &fail_above)
         }
-        None => Cli::parse_from(["shading-study", "run"]).command.map_or(Ok(Outcome::Success), |c| match c {
-            Command::Run(args) => run(&args),
-            _ => unreachable!("parsed a run command"),
-        }),
+        None => run(&run_args(Vec::<std::ffi::OsString>::new())),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
@@ -421,16 +427,9 @@ fn check(args: &CheckArgs) -> anyhow::Result<Outcome> {
         Some(path) => load_summary(path)?,
         None => {
             let scratch = tempfile::tempdir().context("a scratch folder for the check's run")?;
-            let run = RunArgs {
-                suite: args.suite.clone(),
-                out: scratch.path().to_owned(),
-                quiet: true,
-                repetitions: 2,
-                budget_p99: 2.0 / 255.0,
-                budget_missed: 0,
-                diff: DiffArgs { scale: 0.25, threshold: 0.1, no_flip: false },
-            };
-            run_to(&run, scratch.path())?.summary
+            let suite = std::ffi::OsString::from(&args.suite);
+            let extra = ["--quiet".into(), "--repetitions".into(), "2".into(), "--suite".into(), suite];
+            run_to(&run_args(extra), scratch.path())?.summary
         }
     };
     if args.bless {

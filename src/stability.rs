@@ -84,22 +84,27 @@ fn specular_tolerance(m: f64) -> f64 {
     2e-6 + 2f64.powi(-21) * m.max(1.0)
 }
 
+/// Points whose view vector makes r·v = 1 − e for each e of [`BELOW_ONE`], with n = +z
+/// and the base light, whose reflection r lies 30° to the other side of the normal.
+fn around_reflection() -> Vec<(DVec3, DVec3)> {
+    let r = tilted(-30f64.to_radians());
+    BELOW_ONE
+        .iter()
+        .map(|&e| {
+            let delta = (1.0 - e).clamp(-1.0, 1.0).acos();
+            let v = DVec3::new(r.x * delta.cos() - r.z * delta.sin(), 0.0, r.x * delta.sin() + r.z * delta.cos());
+            (-DISTANCE * v, DVec3::Z)
+        })
+        .collect()
+}
+
 fn specs() -> Vec<Spec> {
     let mut out = Vec::new();
     let n = DVec3::Z;
-    let r = tilted(-30f64.to_radians());
     for m in [0.0, 1e-3, 1.0, 60.0, 1e3, 1e4, 1e5, 1e6] {
         let mut scene = base();
         scene.material.shininess = m;
-        let inputs = BELOW_ONE
-            .iter()
-            .map(|&e| {
-                // v at the angle from r whose cosine is 1 − e.
-                let delta = (1.0 - e).clamp(-1.0, 1.0).acos();
-                let v = DVec3::new(r.x * delta.cos() - r.z * delta.sin(), 0.0, r.x * delta.sin() + r.z * delta.cos());
-                (-DISTANCE * v, n)
-            })
-            .collect();
+        let inputs = around_reflection();
         out.push(Spec {
             name: format!("shininess {m:e}"),
             what: format!("m = {m}, r·v from 1 down to −0.5, including 1 − 1e-7"),
@@ -147,7 +152,7 @@ fn specs() -> Vec<Spec> {
         name: "black light".into(),
         what: "uLightColor = 0: only the ambient term remains".into(),
         scene: black,
-        inputs: BELOW_ONE.iter().map(|&e| (-DISTANCE * tilted(-30f64.to_radians() + (1.0 - e).acos()), n)).collect(),
+        inputs: around_reflection(),
         tolerance: specular_tolerance(60.0),
     });
     let mut dark = base();
@@ -157,7 +162,7 @@ fn specs() -> Vec<Spec> {
         name: "kd = ks = 0".into(),
         what: "no diffuse and no specular contribution".into(),
         scene: dark,
-        inputs: BELOW_ONE.iter().map(|&e| (-DISTANCE * tilted(-30f64.to_radians() + (1.0 - e).acos()), n)).collect(),
+        inputs: around_reflection(),
         tolerance: specular_tolerance(60.0),
     });
     out.push(Spec {
