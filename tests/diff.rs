@@ -113,6 +113,72 @@ fn percentiles_equal_the_nearest_rank_of_a_sorted_copy() {
 }
 
 #[test]
+fn error_map_matches_a_per_pixel_computation_in_f64() {
+    // 301 × 223 pixels: more than one work chunk and a last block of 3 pixels; channels
+    // include NaN, infinities, negatives, over-exposure and near-equal pairs.
+    let (width, height) = (301u32, 223u32);
+    let n = (width * height) as usize;
+    let mut state = 0x9e37_79b9_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let special = [f32::NAN, f32::INFINITY, -f32::INFINITY, -0.5, 1.5, 0.0, 1.0, 1e-20];
+    let channel = |next: &mut dyn FnMut() -> u64| match next() % 10 {
+        0 => special[(next() % 8) as usize],
+        _ => (next() % 1_000_000) as f32 / 1_000_000.0,
+    };
+    let mut reference = Frame { width, height, color: vec![[0.0; 4]; n], terms: None };
+    let mut test = reference.clone();
+    for i in 0..n {
+        for c in 0..3 {
+            reference.color[i][c] = channel(&mut next);
+            // Mostly near the reference, as a render pair is.
+            test.color[i][c] = if next() % 3 == 0 { channel(&mut next) } else { reference.color[i][c] + 1e-4 };
+        }
+        reference.color[i][3] = (next() % 4 != 0) as u32 as f32;
+        test.color[i][3] = (next() % 4 != 0) as u32 as f32;
+    }
+    let (map, max_stats, euclidean_stats) = ErrorMap::with_statistics(&reference, &test).unwrap();
+    let shown = |v: f32| if v.is_nan() { 0.0 } else { f64::from(v).clamp(0.0, 1.0) };
+    let (mut sum, mut sum_sq, mut count) = (0f64, 0f64, 0u64);
+    for i in 0..n {
+        let on = reference.color[i][3] > 0.5 || test.color[i][3] > 0.5;
+        assert_eq!(map.mask[i], on, "pixel {i}");
+        let d: Vec<f64> = (0..3)
+            .map(|c| (shown(test.color[i][c]) - shown(reference.color[i][c])).abs())
+            .map(|d| if on && d >= 1e-15 { d } else { 0.0 })
+            .collect();
+        let largest = d.iter().copied().fold(0.0, f64::max);
+        let distance = d.iter().map(|d| d * d).sum::<f64>().sqrt();
+        assert!((f64::from(map.max_channel[i]) - largest).abs() <= 1e-7 * largest.max(1e-30), "pixel {i}");
+        assert!((f64::from(map.euclidean[i]) - distance).abs() <= 1e-6 * distance.max(1e-30), "pixel {i}");
+        if on {
+            count += 1;
+            sum += largest;
+            sum_sq += largest * largest;
+        }
+    }
+    assert_eq!(max_stats.count, count);
+    assert!((max_stats.mean - sum / count as f64).abs() < 1e-9);
+    assert!((max_stats.rmse - (sum_sq / count as f64).sqrt()).abs() < 1e-9);
+    // The fused kernel's statistics are those of its own map, percentiles exactly.
+    assert_eq!(max_stats, statistics(&map.max_channel, &map.mask, width));
+    assert_eq!(euclidean_stats, statistics(&map.euclidean, &map.mask, width));
+    let mut sorted: Vec<f32> = map.max_channel.iter().zip(&map.mask).filter(|(_, &m)| m).map(|(&v, _)| v).collect();
+    sorted.sort_by(f32::total_cmp);
+    let rank = |p: f64| f64::from(sorted[((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1]);
+    assert_eq!([max_stats.p50, max_stats.p90, max_stats.p99, max_stats.p999], [rank(0.5), rank(0.9), rank(0.99), rank(0.999)]);
+    // Recomputing into the same buffers gives the same map and statistics.
+    let mut reused = map.clone();
+    reused.max_channel.iter_mut().for_each(|v| *v = 9.0);
+    assert_eq!(reused.recompute(&reference, &test).unwrap(), (max_stats, euclidean_stats));
+    assert_eq!(reused, map);
+}
+
+#[test]
 fn mismatched_sizes_are_an_error() {
     let message = diff(&flat(4, 4, 0.0), &flat(4, 5, 0.0), &DiffOptions::default(), None).err().unwrap().to_string();
     assert!(message.contains("4×4") && message.contains("4×5"), "{message}");

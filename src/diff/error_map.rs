@@ -4,7 +4,8 @@ use rayon::prelude::*;
 
 use crate::frame::Frame;
 
-use super::stats::{finish, Accumulator, Statistics, CHUNK};
+use super::lanes::F32x4;
+use super::stats::{finish, Accumulator, Statistics, BLOCK, CHUNK};
 use super::DiffError;
 
 /// Per-pixel errors of a test frame against a reference, on displayed values (each channel
@@ -28,26 +29,57 @@ pub struct ErrorMap {
 /// subnormal, which x86 computes two orders of magnitude slower, for no visible effect.
 const NEGLIGIBLE: f32 = 1e-15;
 
-/// A displayed channel: clamped to 0..1, NaN as 0 (what conversion to an 8-bit UNORM
-/// framebuffer gives). Compare-and-select compiles to plain min/max instructions, where
-/// f32::clamp's NaN rules make this loop several times slower.
+/// The errors of four pixels, channel by channel across the pixels: which are compared
+/// (bit k for pixel k), the max-channel errors and the Euclidean ones. A displayed channel
+/// is max(0, ·) then min(·, 1), which also shows NaN as 0.
 #[inline(always)]
-fn displayed(value: f32) -> f32 {
-    let low = if value > 0.0 { value } else { 0.0 };
-    if low < 1.0 {
-        low
-    } else {
-        1.0
+fn quad_errors(reference: &[[f32; 4]; 4], test: &[[f32; 4]; 4]) -> (u32, F32x4, F32x4) {
+    let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
+    let (r, t) = (F32x4::transpose(reference), F32x4::transpose(test));
+    let half = F32x4::splat(0.5);
+    let on = r[3].gt(half).or(t[3].gt(half));
+    let (mut largest, mut squares) = (zero, zero);
+    for c in 0..3 {
+        let d = t[c].max(zero).min(one).sub(r[c].max(zero).min(one)).abs();
+        let d = d.select(d.ge(F32x4::splat(NEGLIGIBLE)).and(on));
+        largest = largest.max(d);
+        squares = squares.add(d.mul(d));
     }
+    (on.bits(), largest, squares.sqrt())
 }
 
-#[inline(always)]
-fn larger(a: f32, b: f32) -> f32 {
-    if a > b {
-        a
-    } else {
-        b
+/// The mask entries of each 4-bit compared set.
+const MASKS: [[bool; 4]; 16] = {
+    let mut table = [[false; 4]; 16];
+    let mut bits = 0;
+    while bits < 16 {
+        let mut k = 0;
+        while k < 4 {
+            table[bits][k] = bits >> k & 1 != 0;
+            k += 1;
+        }
+        bits += 1;
     }
+    table
+};
+
+/// A zeroed buffer for a whole map. Large ones are backed by transparent huge pages where
+/// the system offers them: a fresh 2048² map otherwise costs thousands of page faults,
+/// which took a third of a diff's time.
+fn zeroed<T: bytemuck::Zeroable + Clone>(n: usize) -> Vec<T> {
+    let buffer = vec![T::zeroed(); n]; // calloc: pages are only mapped when first written
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let (start, bytes) = (buffer.as_ptr() as usize, n * std::mem::size_of::<T>());
+        let (first, end) = (start.next_multiple_of(HUGE), (start + bytes) / HUGE * HUGE);
+        if end > first {
+            // SAFETY: the range lies inside the buffer's allocation, and MADV_HUGEPAGE
+            // changes only how its pages are backed, never their contents.
+            unsafe { libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE) };
+        }
+    }
+    buffer
 }
 
 /// Checks that two frames can be compared pixel for pixel.
@@ -71,8 +103,10 @@ impl ErrorMap {
     /// The error map and the statistics of its max-channel and Euclidean errors, in one
     /// pass over the frames.
     pub fn with_statistics(reference: &Frame, test: &Frame) -> Result<(ErrorMap, Statistics, Statistics), DiffError> {
+        check_sizes(reference, test)?;
+        let n = reference.color.len();
         let mut map =
-            ErrorMap { width: 0, height: 0, mask: Vec::new(), max_channel: Vec::new(), euclidean: Vec::new() };
+            ErrorMap { width: 0, height: 0, mask: zeroed(n), max_channel: zeroed(n), euclidean: zeroed(n) };
         let (max_channel, euclidean) = map.recompute(reference, test)?;
         Ok((map, max_channel, euclidean))
     }
@@ -84,49 +118,70 @@ impl ErrorMap {
         let n = reference.color.len();
         self.width = reference.width;
         self.height = reference.height;
-        for buffer in [&mut self.max_channel, &mut self.euclidean] {
-            buffer.resize(n, 0.0);
+        if self.mask.len() != n {
+            *self = ErrorMap { width: self.width, height: self.height, mask: zeroed(n), max_channel: zeroed(n), euclidean: zeroed(n) };
         }
-        self.mask.resize(n, false);
-        let map = self;
         let inputs = reference.color.par_chunks(CHUNK).zip(test.color.par_chunks(CHUNK));
-        let outputs = map
+        let outputs = self
             .mask
             .par_chunks_mut(CHUNK)
-            .zip(map.max_channel.par_chunks_mut(CHUNK))
-            .zip(map.euclidean.par_chunks_mut(CHUNK));
+            .zip(self.max_channel.par_chunks_mut(CHUNK))
+            .zip(self.euclidean.par_chunks_mut(CHUNK));
         let partials: Vec<(Accumulator, Accumulator)> = inputs
             .zip(outputs)
             .map(|((reference, test), ((mask, max_channel), euclidean))| {
                 let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
-                let pixels = reference.iter().zip(test);
-                let outputs = mask.iter_mut().zip(max_channel.iter_mut()).zip(euclidean.iter_mut());
-                // Zipped iterators and a scalar channel loop: indexing and per-pixel arrays
-                // here measured three times slower.
-                for ((r, t), ((mask, max_channel), euclidean)) in pixels.zip(outputs) {
-                    let on = (r[3] > 0.5) | (t[3] > 0.5);
-                    let (mut largest, mut squares) = (0f32, 0f32);
-                    for c in 0..3 {
-                        let d = (displayed(t[c]) - displayed(r[c])).abs();
-                        let d = if (d >= NEGLIGIBLE) & on { d } else { 0.0 };
-                        largest = larger(largest, d);
-                        squares += d * d;
-                    }
-                    let distance = squares.sqrt();
-                    *mask = on;
-                    *max_channel = largest;
-                    *euclidean = distance;
-                    if on {
-                        max_stats.add(largest);
-                        euclidean_stats.add(distance);
-                    }
+                let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
+                let outputs = mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
+                for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
+                    let compared = errors_of_block(reference, test, mask, max_channel, euclidean);
+                    max_stats.add_block(max_channel, compared);
+                    euclidean_stats.add_block(euclidean, compared);
                 }
                 (max_stats, euclidean_stats)
             })
             .collect();
         let (max_parts, euclidean_parts): (Vec<Accumulator>, Vec<Accumulator>) = partials.into_iter().unzip();
-        let max_channel = finish(&max_parts, &map.max_channel, &map.mask, map.width);
-        let euclidean = finish(&euclidean_parts, &map.euclidean, &map.mask, map.width);
+        let max_channel = finish(&max_parts, &self.max_channel, &self.mask, self.width);
+        let euclidean = finish(&euclidean_parts, &self.euclidean, &self.mask, self.width);
         Ok((max_channel, euclidean))
     }
+}
+
+/// Writes the errors of one block of pixels and returns how many are compared.
+fn errors_of_block(
+    reference: &[[f32; 4]],
+    test: &[[f32; 4]],
+    mask: &mut [bool],
+    max_channel: &mut [f32],
+    euclidean: &mut [f32],
+) -> u32 {
+    let mut compared = 0;
+    let (reference_quads, reference_rest) = reference.as_chunks::<4>();
+    let (test_quads, test_rest) = test.as_chunks::<4>();
+    let (mask_quads, mask_rest) = mask.as_chunks_mut::<4>();
+    let (max_quads, max_rest) = max_channel.as_chunks_mut::<4>();
+    let (euclidean_quads, euclidean_rest) = euclidean.as_chunks_mut::<4>();
+    let inputs = reference_quads.iter().zip(test_quads);
+    let outputs = mask_quads.iter_mut().zip(max_quads.iter_mut()).zip(euclidean_quads.iter_mut());
+    for ((reference, test), ((mask, max_channel), euclidean)) in inputs.zip(outputs) {
+        let (on, largest, distance) = quad_errors(reference, test);
+        *mask = MASKS[on as usize];
+        *max_channel = largest.to_array();
+        *euclidean = distance.to_array();
+        compared += on.count_ones();
+    }
+    if !reference_rest.is_empty() {
+        // The frame's last pixels, padded with uncovered ones.
+        let len = reference_rest.len();
+        let (mut reference, mut test) = ([[0f32; 4]; 4], [[0f32; 4]; 4]);
+        reference[..len].copy_from_slice(reference_rest);
+        test[..len].copy_from_slice(test_rest);
+        let (on, largest, distance) = quad_errors(&reference, &test);
+        mask_rest.copy_from_slice(&MASKS[on as usize][..len]);
+        max_rest.copy_from_slice(&largest.to_array()[..len]);
+        euclidean_rest.copy_from_slice(&distance.to_array()[..len]);
+        compared += on.count_ones(); // padding is never compared
+    }
+    compared
 }

@@ -5,6 +5,7 @@
 mod error_map;
 mod heatmap;
 mod highlights;
+mod lanes;
 mod stats;
 
 use error_map::check_sizes;

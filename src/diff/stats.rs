@@ -4,6 +4,8 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::lanes::{Counts, F32x4};
+
 /// Summary of one per-pixel error over the compared pixels. Every value is in the error's
 /// own units (0..1 of full scale for colours and factors); with no compared pixels every
 /// value is 0 and `max_at` and `psnr_db` are null.
@@ -78,24 +80,38 @@ pub const PERCENTILES: [f64; 4] = [0.50, 0.90, 0.99, 0.999];
 const THRESHOLD_SLACK: f32 = 1e-6;
 /// Values per work item; fixed, so sums are combined in the same order on any machine.
 pub(crate) const CHUNK: usize = 1 << 16;
-/// Histogram buckets are the top 12 bits of a non-negative f32 (exponent and 3 mantissa
-/// bits): 16 KiB of counts, resident in L1 while a chunk is counted.
-const BUCKET_SHIFT: u32 = 20;
-const BUCKETS: usize = 1 << (32 - BUCKET_SHIFT);
+/// Values per block: the unit the accumulators take, small enough to stay in L1.
+pub(crate) const BLOCK: usize = 256;
+
+/// Histogram buckets, in order of value: 0 holds exact zeros, 1 the values below 2^-50,
+/// then one per eighth of an octave (an f32's top 12 bits) up to 2, and the last every
+/// value ≥ 2 (colour errors are at most √3).
+const BUCKET_SHIFT: i32 = 20;
+const OFFSET: i32 = 2 - (0x2680_0000 >> BUCKET_SHIFT); // 2^-50 → bucket 2
+const TOP: i32 = (0x4000_0000 >> BUCKET_SHIFT) + OFFSET; // 2.0 and above
+const BUCKETS: usize = TOP as usize + 1;
+/// Interleaved copies of the histogram, so that runs of one bucket (smooth images) do not
+/// all wait on one counter.
+const COPIES: usize = 4;
 
 fn bucket(value: f32) -> usize {
-    (value.to_bits() >> BUCKET_SHIFT) as usize
+    F32x4::splat(value).buckets::<BUCKET_SHIFT>(OFFSET, TOP)[0] as usize
+}
+
+fn thresholds() -> [F32x4; 4] {
+    LEVEL_THRESHOLDS.map(|k| F32x4::splat(k as f32 / 255.0 + THRESHOLD_SLACK))
 }
 
 /// Running statistics of one chunk of compared values; chunks merge in order.
 pub(crate) struct Accumulator {
     count: u64,
-    sum: f64,
-    sum_sq: f64,
+    /// Sums by lane (value index mod 4), so that the SIMD and plain builds add alike.
+    sum: [f64; 4],
+    sum_sq: [f64; 4],
     /// Largest value added, 0 when none.
     max: f32,
     above: [u64; 4],
-    thresholds: [f32; 4],
+    /// `COPIES` histograms, one after another.
     histogram: Vec<u32>,
 }
 
@@ -103,27 +119,65 @@ impl Accumulator {
     pub(crate) fn new() -> Self {
         Accumulator {
             count: 0,
-            sum: 0.0,
-            sum_sq: 0.0,
+            sum: [0.0; 4],
+            sum_sq: [0.0; 4],
             max: 0.0,
             above: [0; 4],
-            thresholds: LEVEL_THRESHOLDS.map(|k| k as f32 / 255.0 + THRESHOLD_SLACK),
-            histogram: vec![0; BUCKETS],
+            histogram: vec![0; COPIES * BUCKETS],
         }
     }
 
-    /// Adds one compared value (≥ 0, not NaN).
-    #[inline(always)]
-    pub(crate) fn add(&mut self, value: f32) {
-        self.count += 1;
-        let wide = f64::from(value);
-        self.sum += wide;
-        self.sum_sq += wide * wide;
-        self.max = if value > self.max { value } else { self.max };
-        for (a, t) in self.above.iter_mut().zip(self.thresholds) {
-            *a += u64::from(value > t);
+    /// Adds a block of at most [`BLOCK`] values (≥ 0, not NaN) of which `compared` are
+    /// compared; the uncompared ones must be 0.
+    pub(crate) fn add_block(&mut self, values: &[f32], compared: u32) {
+        debug_assert!(values.len() <= BLOCK);
+        self.count += u64::from(compared);
+        if compared == 0 {
+            return; // all zeros: nothing to add
         }
-        self.histogram[bucket(value)] += 1;
+        let thresholds = thresholds();
+        let (mut sum, mut sum_sq) = ([[0f64; 2]; 2], [[0f64; 2]; 2]);
+        let mut max = F32x4::splat(0.0);
+        let mut above = [Counts::zero(); 4];
+        let histogram = &mut self.histogram[..];
+        let mut add = |v: F32x4| {
+            for (half, wide) in v.widen().into_iter().enumerate() {
+                for k in 0..2 {
+                    sum[half][k] += wide[k];
+                    sum_sq[half][k] += wide[k] * wide[k];
+                }
+            }
+            max = max.max(v);
+            for (count, threshold) in above.iter_mut().zip(thresholds) {
+                *count = count.count(v.gt(threshold));
+            }
+            for (copy, b) in v.buckets::<BUCKET_SHIFT>(OFFSET, TOP).into_iter().enumerate() {
+                histogram[copy * BUCKETS + b as usize] += 1;
+            }
+        };
+        let (quads, rest) = values.as_chunks::<4>();
+        for &quad in quads {
+            add(F32x4::new(quad));
+        }
+        if !rest.is_empty() {
+            let mut last = [0f32; 4];
+            last[..rest.len()].copy_from_slice(rest);
+            add(F32x4::new(last));
+        }
+        self.max = max.to_array().into_iter().fold(self.max, larger);
+        for k in 0..4 {
+            self.sum[k] += sum[k / 2][k % 2];
+            self.sum_sq[k] += sum_sq[k / 2][k % 2];
+            self.above[k] += above[k].to_array().iter().map(|&n| u64::from(n)).sum::<u64>();
+        }
+    }
+}
+
+fn larger(a: f32, b: f32) -> f32 {
+    if b > a {
+        b
+    } else {
+        a
     }
 }
 
@@ -135,8 +189,8 @@ pub(crate) fn finish(chunks: &[Accumulator], values: &[f32], mask: &[bool], widt
     let mut max_chunk = None;
     for (k, p) in chunks.iter().enumerate() {
         total.count += p.count;
-        total.sum += p.sum;
-        total.sum_sq += p.sum_sq;
+        total.sum += p.sum.iter().sum::<f64>();
+        total.sum_sq += p.sum_sq.iter().sum::<f64>();
         if p.count > 0 && (max_chunk.is_none() || p.max > total.max) {
             total.max = p.max;
             max_chunk = Some(k);
@@ -144,10 +198,14 @@ pub(crate) fn finish(chunks: &[Accumulator], values: &[f32], mask: &[bool], widt
         for k in 0..4 {
             total.above[k] += p.above[k];
         }
-        for (h, &n) in histogram.iter_mut().zip(&p.histogram) {
-            *h += u64::from(n);
+        for copy in p.histogram.chunks_exact(BUCKETS) {
+            for (h, &n) in histogram.iter_mut().zip(copy) {
+                *h += u64::from(n);
+            }
         }
     }
+    // Bucket 0 also counted uncompared zeros: the compared ones are what the rest leave.
+    histogram[0] = total.count - histogram[1..].iter().sum::<u64>();
     // The first compared pixel holding the maximum, in the first chunk that has it.
     if let Some(k) = max_chunk {
         let start = k * CHUNK;
@@ -170,10 +228,14 @@ pub fn statistics(values: &[f32], mask: &[bool], width: u32) -> Statistics {
         .zip(mask.par_chunks(CHUNK))
         .map(|(values, mask)| {
             let mut acc = Accumulator::new();
-            for (&v, &on) in values.iter().zip(mask) {
-                if on {
-                    acc.add(v);
+            let mut block = [0f32; BLOCK];
+            for (values, mask) in values.chunks(BLOCK).zip(mask.chunks(BLOCK)) {
+                let mut compared = 0;
+                for ((b, &v), &on) in block.iter_mut().zip(values).zip(mask) {
+                    *b = if on { v } else { 0.0 };
+                    compared += u32::from(on);
                 }
+                acc.add_block(&block[..values.len()], compared);
             }
             acc
         })
@@ -199,54 +261,80 @@ fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u64], count: u64) ->
     }
     // 1-based ranks, then (bucket, rank within the bucket).
     let ranks = PERCENTILES.map(|p| ((p * count as f64).ceil() as u64).clamp(1, count));
-    let mut targets = [(0usize, 0u64); 4];
-    for (target, &rank) in targets.iter_mut().zip(&ranks) {
+    let targets = ranks.map(|rank| {
         let mut seen = 0u64;
         for (b, &n) in histogram.iter().enumerate() {
             if seen + n >= rank {
-                *target = (b, rank - seen);
-                break;
+                return (b, rank - seen);
             }
             seen += n;
         }
-    }
-    // Slot of each bucket among the wanted ones (targets sharing a bucket share a slot).
-    let mut slot_of = vec![u8::MAX; BUCKETS];
-    let mut slots = 0u8;
-    for (b, _) in targets {
-        if slot_of[b] == u8::MAX {
-            slot_of[b] = slots;
-            slots += 1;
+        unreachable!("the histogram holds every compared value")
+    });
+    // The buckets to gather; bucket 0 holds only zeros and needs none.
+    let mut wanted: Vec<usize> = targets.iter().map(|&(b, _)| b).filter(|&b| b != 0).collect();
+    wanted.sort_unstable();
+    wanted.dedup();
+    let gathered = gather(values, mask, &wanted);
+    targets.map(|(b, rank)| {
+        if b == 0 {
+            return 0.0;
         }
+        let mut in_bucket = gathered[wanted.binary_search(&b).expect("a wanted bucket")].clone();
+        let (_, nth, _) = in_bucket.select_nth_unstable_by((rank - 1) as usize, f32::total_cmp);
+        f64::from(*nth)
+    })
+}
+
+/// The compared values of each `wanted` bucket (the order within one does not change a
+/// rank's value).
+fn gather(values: &[f32], mask: &[bool], wanted: &[usize]) -> Vec<Vec<f32>> {
+    if wanted.is_empty() {
+        return Vec::new();
     }
-    // Each wanted bucket's values; the order of gathering does not change a rank's value.
-    // Exact zeros are not gathered: they are the smallest values of bucket 0, and often
-    // most of it (pixels where the two models agree), so their count stands in for them.
-    let gathered: Vec<[Vec<f32>; 4]> = values
+    const NONE: u8 = u8::MAX;
+    // A power-of-two table, so that indexing it with a masked bucket needs no bounds check.
+    const SLOTS: usize = BUCKETS.next_power_of_two();
+    let mut slot_of = [NONE; SLOTS];
+    for (k, &b) in wanted.iter().enumerate() {
+        slot_of[b] = k as u8;
+    }
+    let parts: Vec<Vec<Vec<f32>>> = values
         .par_chunks(CHUNK)
         .zip(mask.par_chunks(CHUNK))
         .map(|(values, mask)| {
-            let mut out: [Vec<f32>; 4] = Default::default();
-            for (&value, &on) in values.iter().zip(mask) {
-                let slot = slot_of[bucket(value)];
-                if slot != u8::MAX && on && value != 0.0 {
-                    out[slot as usize].push(value);
+            let mut out = vec![Vec::new(); wanted.len()];
+            let mut take = |slots: [u8; 4], quad: [f32; 4], mask: &[bool]| {
+                for k in 0..mask.len() {
+                    if slots[k] != NONE && mask[k] {
+                        out[slots[k] as usize].push(quad[k]);
+                    }
                 }
+            };
+            let (quads, rest) = values.as_chunks::<4>();
+            let (mask_quads, mask_rest) = mask.as_chunks::<4>();
+            for (&quad, mask) in quads.iter().zip(mask_quads) {
+                let slots = F32x4::new(quad).buckets::<BUCKET_SHIFT>(OFFSET, TOP).map(|b| slot_of[b as usize & (SLOTS - 1)]);
+                // Most quads hold no wanted value: one test skips them.
+                if slots.iter().fold(NONE, |a, &b| a & b) != NONE {
+                    take(slots, quad, mask);
+                }
+            }
+            if !rest.is_empty() {
+                let mut last = [0f32; 4];
+                last[..rest.len()].copy_from_slice(rest);
+                take(last.map(|v| slot_of[bucket(v)]), last, mask_rest);
             }
             out
         })
         .collect();
-    std::array::from_fn(|k| {
-        let (b, rank) = targets[k];
-        let slot = slot_of[b] as usize;
-        let mut in_bucket: Vec<f32> = gathered.iter().flat_map(|g| g[slot].iter().copied()).collect();
-        let zeros = histogram[b] - in_bucket.len() as u64;
-        if rank <= zeros {
-            return 0.0;
+    let mut gathered = vec![Vec::new(); wanted.len()];
+    for part in parts {
+        for (all, some) in gathered.iter_mut().zip(part) {
+            all.extend(some);
         }
-        let (_, nth, _) = in_bucket.select_nth_unstable_by((rank - zeros - 1) as usize, f32::total_cmp);
-        f64::from(*nth)
-    })
+    }
+    gathered
 }
 
 fn build(m: &Moments, [p50, p90, p99, p999]: [f64; 4], width: u32) -> Statistics {
