@@ -6,6 +6,10 @@ use std::time::{Duration, Instant};
 
 use shading_study::{diff, images, DiffOptions, ErrorMap, Frame, TermWeights};
 
+/// Whole frames and maps in huge pages: far fewer page faults.
+#[global_allocator]
+static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
+
 const SIZE: u32 = 2048;
 const RUNS: usize = 15;
 

@@ -7,6 +7,10 @@ use std::time::Instant;
 
 use shading_study::{diff, load_mesh, Context, DiffOptions, Renderer, Scene, ShadingModel};
 
+/// Whole frames and maps in huge pages: far fewer page faults.
+#[global_allocator]
+static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
+
 /// Peak resident set size of this process so far, MiB (Linux).
 fn peak_rss_mib() -> f64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();

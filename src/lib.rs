@@ -24,6 +24,7 @@
 //! and [`check()`] compares a suite's [`SummaryReport`] with a baseline.
 #![warn(missing_docs)]
 
+mod buffer;
 mod check;
 mod diff;
 mod findings;
@@ -39,6 +40,7 @@ mod stability;
 mod study;
 mod uniforms;
 
+pub use buffer::HugePages;
 pub use check::{
     check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict, CHECKED_METRICS,
 };

@@ -192,6 +192,10 @@ enum Outcome {
     CheckFailed,
 }
 
+/// Whole frames and maps in huge pages: far fewer page faults.
+#[global_allocator]
+static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {

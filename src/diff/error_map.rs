@@ -63,25 +63,6 @@ const MASKS: [[bool; 4]; 16] = {
     table
 };
 
-/// A zeroed buffer for a whole map. Large ones are backed by transparent huge pages where
-/// the system offers them: a fresh 2048² map otherwise costs thousands of page faults,
-/// which took a third of a diff's time.
-fn zeroed<T: bytemuck::Zeroable + Clone>(n: usize) -> Vec<T> {
-    let buffer = vec![T::zeroed(); n]; // calloc: pages are only mapped when first written
-    #[cfg(target_os = "linux")]
-    {
-        const HUGE: usize = 2 << 20;
-        let (start, bytes) = (buffer.as_ptr() as usize, n * std::mem::size_of::<T>());
-        let (first, end) = (start.next_multiple_of(HUGE), (start + bytes) / HUGE * HUGE);
-        if end > first {
-            // SAFETY: the range lies inside the buffer's allocation, and MADV_HUGEPAGE
-            // changes only how its pages are backed, never their contents.
-            unsafe { libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE) };
-        }
-    }
-    buffer
-}
-
 /// Checks that two frames can be compared pixel for pixel.
 pub(crate) fn check_sizes(reference: &Frame, test: &Frame) -> Result<(), DiffError> {
     if (reference.width, reference.height) != (test.width, test.height) {
@@ -106,7 +87,7 @@ impl ErrorMap {
         check_sizes(reference, test)?;
         let n = reference.color.len();
         let mut map =
-            ErrorMap { width: 0, height: 0, mask: zeroed(n), max_channel: zeroed(n), euclidean: zeroed(n) };
+            ErrorMap { width: 0, height: 0, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
         let (max_channel, euclidean) = map.recompute(reference, test)?;
         Ok((map, max_channel, euclidean))
     }
@@ -119,7 +100,7 @@ impl ErrorMap {
         self.width = reference.width;
         self.height = reference.height;
         if self.mask.len() != n {
-            *self = ErrorMap { width: self.width, height: self.height, mask: zeroed(n), max_channel: zeroed(n), euclidean: zeroed(n) };
+            *self = ErrorMap { width: self.width, height: self.height, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
         }
         let inputs = reference.color.par_chunks(CHUNK).zip(test.color.par_chunks(CHUNK));
         let outputs = self

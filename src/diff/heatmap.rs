@@ -9,8 +9,9 @@ use imageproc::drawing::{draw_filled_rect_mut, draw_text_mut, text_size};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
+use super::lanes::F32x4;
 use super::{ErrorMap, HighlightAnalysis, Verdict};
-use crate::frame::Frame;
+use crate::frame::{to_level, Frame};
 
 /// Uncompared (background) pixels of a heatmap: an 8-pixel grey checkerboard, outside the
 /// colormap's hues so "no data" never reads as "no error".
@@ -74,15 +75,14 @@ pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
     let table: Vec<[u8; 3]> = (0..TABLE).map(|k| error_color(scale * k as f32 / (TABLE - 1) as f32, scale)).collect();
     let to_entry = |e: f32| {
         let t = if scale > 0.0 { e / scale } else { 1.0 };
-        ((t * (TABLE - 1) as f32).round() as usize).min(TABLE - 1)
+        ((t * (TABLE - 1) as f32 + 0.5) as usize).min(TABLE - 1) // t ≥ 0: rounds to nearest
     };
     let row_bytes = (w + BAR_PANEL) as usize * 3;
-    image.par_chunks_mut(row_bytes).take(h as usize).enumerate().for_each(|(y, row)| {
-        for x in 0..w as usize {
-            let i = y * w as usize + x;
-            let color =
-                if map.mask[i] { table[to_entry(map.max_channel[i])] } else { BACKGROUND_CHECKER[(x / 8 + y / 8) % 2] };
-            row[3 * x..3 * x + 3].copy_from_slice(&color);
+    let rows = map.mask.par_chunks(w as usize).zip(map.max_channel.par_chunks(w as usize));
+    image.par_chunks_mut(row_bytes).zip(rows).enumerate().for_each(|(y, (row, (mask, errors)))| {
+        let pixels = row.as_chunks_mut::<3>().0.iter_mut().zip(mask.iter().zip(errors));
+        for (x, (pixel, (&on, &e))) in pixels.enumerate() {
+            *pixel = if on { table[to_entry(e)] } else { BACKGROUND_CHECKER[(x / 8 + y / 8) % 2] };
         }
     });
     // The bar: top is `scale`, bottom 0.
@@ -184,25 +184,29 @@ fn composite_factor(height: u32) -> u32 {
     height.div_ceil(COMPOSITE_MAX_HEIGHT).max(1)
 }
 
-/// `image` reduced by `k`: each k × k block (clipped at the edges) becomes its mean.
-fn box_reduce(image: &RgbImage, k: u32) -> RgbImage {
+/// A frame's displayed colours reduced by `k`: each k × k block (clipped at the edges)
+/// becomes its mean displayed colour, in 8-bit levels.
+fn reduced_frame_image(frame: &Frame, k: u32) -> RgbImage {
     if k == 1 {
-        return image.clone();
+        return frame_image(frame);
     }
-    let (w, h) = (image.width().div_ceil(k), image.height().div_ceil(k));
-    let source_row = image.width() as usize * 3;
+    let (w, h) = (frame.width.div_ceil(k), frame.height.div_ceil(k));
+    let (k, source_width) = (k as usize, frame.width as usize);
+    let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
     let mut out = RgbImage::new(w, h);
     out.par_chunks_mut(w as usize * 3).enumerate().for_each(|(y, row)| {
-        let mut sums = vec![[0u32; 4]; w as usize];
-        for source in image.chunks(source_row).skip(y * k as usize).take(k as usize) {
-            for (x, p) in source.chunks_exact(3).enumerate() {
-                let s = &mut sums[x / k as usize];
-                (0..3).for_each(|c| s[c] += u32::from(p[c]));
-                s[3] += 1;
+        let mut sums = vec![(zero, 0u32); w as usize];
+        for source in frame.color.chunks(source_width).skip(y * k).take(k) {
+            for ((sum, count), block) in sums.iter_mut().zip(source.chunks(k)) {
+                for &pixel in block {
+                    *sum = sum.add(F32x4::new(pixel).max(zero).min(one));
+                }
+                *count += block.len() as u32;
             }
         }
-        for (o, s) in row.chunks_exact_mut(3).zip(&sums) {
-            o.copy_from_slice(&[0, 1, 2].map(|c| ((s[c] + s[3] / 2) / s[3]) as u8));
+        for (o, (sum, count)) in row.as_chunks_mut::<3>().0.iter_mut().zip(&sums) {
+            let mean = sum.to_array().map(|c| c / *count as f32);
+            *o = [to_level(mean[0]), to_level(mean[1]), to_level(mean[2])];
         }
     });
     out
@@ -215,19 +219,24 @@ fn max_reduce(map: &ErrorMap, k: u32) -> ErrorMap {
     let n = (w * h) as usize;
     let mut out =
         ErrorMap { width: w, height: h, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
+    let (k, source_width) = (k as usize, map.width as usize);
     let rows = out
         .mask
         .par_chunks_mut(w as usize)
         .zip(out.max_channel.par_chunks_mut(w as usize))
         .zip(out.euclidean.par_chunks_mut(w as usize));
     rows.enumerate().for_each(|(y, ((mask, max_channel), euclidean))| {
-        for sy in y as u32 * k..((y as u32 + 1) * k).min(map.height) {
-            for sx in 0..map.width {
-                let (i, o) = ((sy * map.width + sx) as usize, (sx / k) as usize);
-                if map.mask[i] {
-                    mask[o] = true;
-                    max_channel[o] = max_channel[o].max(map.max_channel[i]);
-                    euclidean[o] = euclidean[o].max(map.euclidean[i]);
+        let sources =
+            map.mask.chunks(source_width).zip(map.max_channel.chunks(source_width)).zip(map.euclidean.chunks(source_width));
+        for ((source_mask, source_max), source_euclidean) in sources.skip(y * k).take(k) {
+            let blocks = source_mask.chunks(k).zip(source_max.chunks(k)).zip(source_euclidean.chunks(k));
+            let outputs = mask.iter_mut().zip(max_channel.iter_mut()).zip(euclidean.iter_mut());
+            for (((block_mask, block_max), block_euclidean), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
+                for ((&on, &m), &e) in block_mask.iter().zip(block_max).zip(block_euclidean) {
+                    // Uncompared pixels hold 0, so taking the max over all of them is exact.
+                    *mask |= on;
+                    *max_channel = max_channel.max(m);
+                    *euclidean = euclidean.max(e);
                 }
             }
         }
@@ -240,7 +249,7 @@ fn max_reduce(map: &ErrorMap, k: u32) -> ErrorMap {
 pub fn composite(test: &Frame, reference: &Frame, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
     let k = composite_factor(test.height);
     let ((test, reference), heatmap) = rayon::join(
-        || rayon::join(|| box_reduce(&frame_image(test), k), || box_reduce(&frame_image(reference), k)),
+        || rayon::join(|| reduced_frame_image(test, k), || reduced_frame_image(reference, k)),
         || if k == 1 { heatmap_image(map, scale) } else { heatmap_image(&max_reduce(map, k), scale) },
     );
     let panels = [&test, &reference, &heatmap];

@@ -228,10 +228,15 @@ pub fn frame_from_rgb8(width: u32, height: u32, rgb: &[u8], alpha: Option<&[u8]>
     let mut color = vec![[0f32; 4]; rgb.len() / 3];
     const ROWS: usize = 1 << 14;
     color.par_chunks_mut(ROWS).enumerate().for_each(|(k, out)| {
-        let start = k * ROWS;
-        for (j, (o, p)) in out.iter_mut().zip(rgb[3 * start..].chunks_exact(3)).enumerate() {
-            let covered = alpha.is_none_or(|a| a[start + j] > 0);
-            *o = [levels[p[0] as usize], levels[p[1] as usize], levels[p[2] as usize], f32::from(u8::from(covered))];
+        let (start, pixels) = (k * ROWS, rgb[3 * k * ROWS..].as_chunks::<3>().0);
+        let level = |p: &[u8; 3], covered: bool| {
+            [levels[p[0] as usize], levels[p[1] as usize], levels[p[2] as usize], f32::from(u8::from(covered))]
+        };
+        match alpha {
+            None => out.iter_mut().zip(pixels).for_each(|(o, p)| *o = level(p, true)),
+            Some(alpha) => {
+                out.iter_mut().zip(pixels).zip(&alpha[start..]).for_each(|((o, p), &a)| *o = level(p, a > 0))
+            }
         }
     });
     Frame { width, height, color, terms: None }
