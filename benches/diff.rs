@@ -38,22 +38,20 @@ fn frames() -> (Frame, Frame) {
     (reference, test)
 }
 
-fn median(mut samples: Vec<Duration>) -> Duration {
+/// Median and fastest of `runs` timings after a warm-up. This machine is shared, so other
+/// load only ever adds time: the fastest run is the kernel's own speed, the median what a
+/// user sees on a busy machine.
+fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, Duration) {
+    std::hint::black_box(f());
+    let mut samples: Vec<Duration> = (0..runs)
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(f());
+            start.elapsed()
+        })
+        .collect();
     samples.sort();
-    samples[samples.len() / 2]
-}
-
-fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
-    std::hint::black_box(f()); // warm-up
-    median(
-        (0..runs)
-            .map(|_| {
-                let start = Instant::now();
-                std::hint::black_box(f());
-                start.elapsed()
-            })
-            .collect(),
-    )
+    (samples[samples.len() / 2], samples[0])
 }
 
 /// The peer: the same error map, then percentiles by sorting a copy of the compared values.
@@ -69,7 +67,7 @@ fn main() {
     let (reference, test) = frames();
     if std::env::args().any(|a| a == "--kernel-only") {
         // For profilers: the kernel alone, repeated.
-        for _ in 0..40 {
+        for _ in 0..std::env::var("KERNEL_RUNS").map_or(40, |v| v.parse().unwrap()) {
             std::hint::black_box(ErrorMap::with_statistics(&reference, &test).unwrap());
         }
         return;
@@ -79,33 +77,32 @@ fn main() {
     let mut reused = ErrorMap::with_statistics(&reference, &test).unwrap().0;
     let steady = time(RUNS, || reused.recompute(&reference, &test).unwrap());
     let peer = time(RUNS, || sort_based(&reference, &test));
-    let rate = |d: Duration| megapixels / d.as_secs_f64();
-    println!("statistics kernel, {SIZE}×{SIZE} frame pair, median of {RUNS}:");
+    let line = |name: &str, (median, fastest): (Duration, Duration)| {
+        let rate = |d: Duration| megapixels / d.as_secs_f64();
+        println!(
+            "  {name:<52} median {:>7.2} ms {:>6.1} Mpixel/s   fastest {:>7.2} ms {:>6.1} Mpixel/s",
+            median.as_secs_f64() * 1e3,
+            rate(median),
+            fastest.as_secs_f64() * 1e3,
+            rate(fastest)
+        );
+    };
+    println!("statistics kernel, {SIZE}×{SIZE} frame pair, {RUNS} runs (target: ≥ 150 Mpixel/s):");
+    line("error map + statistics of both colour errors", kernel);
+    line("the same into reused maps (a sweep's steady state)", steady);
+    line("peer: error map + sort of one error", peer);
     println!(
-        "  error map + statistics of both colour errors: {:>8.2} ms  {:>7.1} Mpixel/s",
-        kernel.as_secs_f64() * 1e3,
-        rate(kernel)
-    );
-    println!(
-        "  the same into reused maps (a sweep's steady state): {:>8.2} ms  {:>7.1} Mpixel/s",
-        steady.as_secs_f64() * 1e3,
-        rate(steady)
-    );
-    println!(
-        "  peer (error map + sort of one error):         {:>8.2} ms  {:>7.1} Mpixel/s",
-        peer.as_secs_f64() * 1e3,
-        rate(peer)
-    );
-    println!(
-        "  ratio: kernel is {:.2}× the peer's throughput (target: ≥ 150 Mpixel/s)",
-        peer.as_secs_f64() / kernel.as_secs_f64()
+        "  ratio: the kernel has {:.2}× the peer's throughput (medians)",
+        peer.0.as_secs_f64() / kernel.0.as_secs_f64()
     );
 
-    let options = DiffOptions::default();
     let weights = Some(TermWeights { diffuse: [0.0, 0.7, 0.0], specular: [0.7; 3] });
-    let full = time(3, || diff(&reference, &test, &options, weights).unwrap());
-    let result = diff(&reference, &test, &options, weights).unwrap();
-    let pictures = time(3, || images(&result, &reference, &test, 0.25, ["gouraud", "phong"]));
-    println!("whole diff (kernel, FLIP, attribution, highlights): {:>8.1} ms", full.as_secs_f64() * 1e3);
-    println!("drawing the heatmap, overlay and composite:         {:>8.1} ms", pictures.as_secs_f64() * 1e3);
+    let no_flip = DiffOptions { flip: false, ..DiffOptions::default() };
+    let without = time(3, || diff(&reference, &test, &no_flip, weights).unwrap()).0;
+    let full = time(3, || diff(&reference, &test, &DiffOptions::default(), weights).unwrap()).0;
+    let result = diff(&reference, &test, &no_flip, weights).unwrap();
+    let pictures = time(3, || images(&result, &reference, &test, 0.25, ["gouraud", "phong"])).0;
+    println!("whole diff (kernel, attribution, highlights): {:>8.1} ms", without.as_secs_f64() * 1e3);
+    println!("the same with FLIP:                           {:>8.1} ms", full.as_secs_f64() * 1e3);
+    println!("drawing the heatmap, overlay and composite:   {:>8.1} ms", pictures.as_secs_f64() * 1e3);
 }

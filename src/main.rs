@@ -70,6 +70,10 @@ enum Command {
         out: PathBuf,
         #[command(flatten)]
         diff: DiffArgs,
+        /// Also compute FLIP (NVIDIA's perceptual metric) into diff.json: about ten times the
+        /// rest of the diff's time on large images. Implied by --fail-above flip=….
+        #[arg(long)]
+        flip: bool,
         /// Exit 1 when a metric exceeds a limit, e.g. p99=0.0078 (repeatable). Metrics:
         /// mean, rmse, max, p50, p90, p99, p999, flip.
         #[arg(long, value_name = "METRIC=VALUE", value_parser = parse_limit)]
@@ -121,6 +125,9 @@ struct RunArgs {
     budget_missed: u32,
     #[command(flatten)]
     diff: DiffArgs,
+    /// Skip FLIP (the perceptual metric), the slowest part of a diff on large images.
+    #[arg(long)]
+    no_flip: bool,
 }
 
 #[derive(clap::Args, Clone, Copy)]
@@ -131,14 +138,11 @@ struct DiffArgs {
     /// Specular factor at and above which a pixel counts as highlighted.
     #[arg(long, default_value_t = 0.1, value_parser = parse_positive)]
     threshold: f64,
-    /// Skip FLIP (the perceptual metric), the slowest part of a diff on large images.
-    #[arg(long)]
-    no_flip: bool,
 }
 
 impl DiffArgs {
-    fn options(self) -> DiffOptions {
-        DiffOptions { threshold: self.threshold, flip: !self.no_flip, ..DiffOptions::default() }
+    fn options(self, flip: bool) -> DiffOptions {
+        DiffOptions { threshold: self.threshold, flip, ..DiffOptions::default() }
     }
 }
 
@@ -203,8 +207,9 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run(&args),
         Some(Command::Check(args)) => check(&args),
         Some(Command::Stability { out }) => stability(&out),
-        Some(Command::Diff { reference, test, out, diff, fail_above }) => {
-            diff_files(&reference, &test, &out, diff, &fail_above)
+        Some(Command::Diff { reference, test, out, diff, flip, fail_above }) => {
+            let flip = flip || fail_above.iter().any(|(metric, _)| metric == "flip");
+            diff_files(&reference, &test, &out, diff.options(flip), diff.scale, &fail_above)
         }
         None => run(&run_args(Vec::<std::ffi::OsString>::new())),
     };
@@ -320,7 +325,7 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
     );
     bar.set_message(format!("on {}", ctx.report.name));
     let options = shading_study::StudyOptions {
-        diff: args.diff.options(),
+        diff: args.diff.options(!args.no_flip),
         heatmap_scale: args.diff.scale,
         repetitions: args.repetitions,
         budget: shading_study::Budget { p99: args.budget_p99, missed: args.budget_missed },
@@ -483,23 +488,23 @@ fn diff_files(
     reference: &Path,
     test: &Path,
     out: &Path,
-    args: DiffArgs,
+    options: DiffOptions,
+    scale: f64,
     fail_above: &[(String, f64)],
 ) -> anyhow::Result<Outcome> {
     let (reference_frame, test_frame) =
         rayon::join(|| shading_study::load_png_frame(reference), || shading_study::load_png_frame(test));
     let (reference_frame, test_frame) = (reference_frame?, test_frame?);
-    let options = args.options();
     let diff = shading_study::diff(&reference_frame, &test_frame, &options, None)
         .with_context(|| format!("{} vs {}", reference.display(), test.display()))?;
     let names = [test.display().to_string(), reference.display().to_string()];
-    let report = DiffReport::new(&diff, &names[1], &names[0], &options, args.scale);
-    let images = shading_study::images(&diff, &reference_frame, &test_frame, args.scale, [&names[0], &names[1]]);
+    let report = DiffReport::new(&diff, &names[1], &names[0], &options, scale);
+    let images = shading_study::images(&diff, &reference_frame, &test_frame, scale, [&names[0], &names[1]]);
     shading_study::write_diff_outputs(out, &report, &images)?;
     let mut failed = false;
     for (metric, limit) in fail_above {
         let Some(value) = report.metric(metric) else {
-            anyhow::bail!("--fail-above {metric}: the report has no {metric} (FLIP is off with --no-flip)");
+            anyhow::bail!("--fail-above {metric}: the report has no {metric}");
         };
         if value > *limit {
             eprintln!("check failed: {metric} = {value} exceeds {limit}");

@@ -246,6 +246,30 @@ fn diff_fail_above_exits_1_when_exceeded() {
 }
 
 #[test]
+fn diff_computes_flip_on_request_or_for_a_flip_gate() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, out) = (dir.path().join("a.png"), dir.path().join("b.png"), dir.path().join("out"));
+    write_png(&a, 16, 16, |_, _| [90, 90, 90]);
+    write_png(&b, 16, 16, |x, _| if x < 8 { [90, 90, 90] } else { [200, 90, 90] });
+    let flip = |out: &Path| -> serde_json::Value {
+        let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("diff.json")).unwrap()).unwrap();
+        report["flip"].clone()
+    };
+    diff_command(&a, &b, &out).assert().success();
+    assert!(flip(&out).is_null(), "FLIP is off by default");
+    // FLIP of an image against itself is 0 everywhere.
+    diff_command(&a, &a, &out).arg("--flip").assert().success();
+    assert_eq!(flip(&out)["mean"].as_f64(), Some(0.0));
+    diff_command(&a, &b, &out).arg("--flip").assert().success();
+    let mean = flip(&out)["mean"].as_f64().unwrap();
+    assert!(mean > 0.0 && mean < 1.0, "{mean}");
+    // A FLIP gate turns FLIP on by itself and fails on the differing half.
+    let output = diff_command(&a, &b, &out).args(["--fail-above", "flip=0.001"]).output().unwrap();
+    assert_eq!(output.status.code(), Some(1), "{:?}", messages(&output.stderr));
+    assert_eq!(flip(&out)["mean"].as_f64(), Some(mean));
+}
+
+#[test]
 fn diff_bad_inputs_exit_2_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -82,6 +82,8 @@ const THRESHOLD_SLACK: f32 = 1e-6;
 pub(crate) const CHUNK: usize = 1 << 16;
 /// Values per block: the unit the accumulators take, small enough to stay in L1.
 pub(crate) const BLOCK: usize = 256;
+/// Values per recorded value range (a multiple of 4, dividing [`BLOCK`]).
+const SPAN: usize = 64;
 
 /// Histogram buckets, in order of value: 0 holds exact zeros, 1 the values below 2^-50,
 /// then one per eighth of an octave (an f32's top 12 bits) up to 2, and the last every
@@ -113,6 +115,10 @@ pub(crate) struct Accumulator {
     above: [u64; 4],
     /// `COPIES` histograms, one after another.
     histogram: Vec<u32>,
+    /// Smallest and largest value of each [`SPAN`] values added (uncompared zeros
+    /// included), so that the percentile gather can skip the spans that hold none of the
+    /// buckets it wants.
+    ranges: Vec<[f32; 2]>,
 }
 
 impl Accumulator {
@@ -124,6 +130,7 @@ impl Accumulator {
             max: 0.0,
             above: [0; 4],
             histogram: vec![0; COPIES * BUCKETS],
+            ranges: Vec::with_capacity(CHUNK / SPAN),
         }
     }
 
@@ -133,11 +140,12 @@ impl Accumulator {
         debug_assert!(values.len() <= BLOCK);
         self.count += u64::from(compared);
         if compared == 0 {
-            return; // all zeros: nothing to add
+            // All zeros: nothing to add.
+            self.ranges.extend(std::iter::repeat_n([0.0; 2], values.len().div_ceil(SPAN)));
+            return;
         }
         let thresholds = thresholds();
         let (mut sum, mut sum_sq) = ([[0f64; 2]; 2], [[0f64; 2]; 2]);
-        let mut max = F32x4::splat(0.0);
         let mut above = [Counts::zero(); 4];
         let histogram = &mut self.histogram[..];
         let mut add = |v: F32x4| {
@@ -147,7 +155,6 @@ impl Accumulator {
                     sum_sq[half][k] += wide[k] * wide[k];
                 }
             }
-            max = max.max(v);
             for (count, threshold) in above.iter_mut().zip(thresholds) {
                 *count = count.count(v.gt(threshold));
             }
@@ -155,16 +162,25 @@ impl Accumulator {
                 histogram[copy * BUCKETS + b as usize] += 1;
             }
         };
-        let (quads, rest) = values.as_chunks::<4>();
-        for &quad in quads {
-            add(F32x4::new(quad));
+        for span in values.chunks(SPAN) {
+            let (mut min, mut max) = (F32x4::splat(f32::INFINITY), F32x4::splat(0.0));
+            let mut add_quad = |quad: [f32; 4]| {
+                let v = F32x4::new(quad);
+                (min, max) = (min.min(v), max.max(v));
+                add(v);
+            };
+            let (quads, rest) = span.as_chunks::<4>();
+            quads.iter().for_each(|&quad| add_quad(quad));
+            if !rest.is_empty() {
+                let mut last = [0f32; 4];
+                last[..rest.len()].copy_from_slice(rest);
+                add_quad(last);
+            }
+            let (min, max) = (min.to_array(), max.to_array());
+            let span_max = max.into_iter().fold(0.0, larger);
+            self.ranges.push([min.into_iter().fold(f32::INFINITY, |a, b| if b < a { b } else { a }), span_max]);
+            self.max = larger(self.max, span_max);
         }
-        if !rest.is_empty() {
-            let mut last = [0f32; 4];
-            last[..rest.len()].copy_from_slice(rest);
-            add(F32x4::new(last));
-        }
-        self.max = max.to_array().into_iter().fold(self.max, larger);
         for k in 0..4 {
             self.sum[k] += sum[k / 2][k % 2];
             self.sum_sq[k] += sum_sq[k / 2][k % 2];
@@ -212,7 +228,7 @@ pub(crate) fn finish(chunks: &[Accumulator], values: &[f32], mask: &[bool], widt
         let end = (start + CHUNK).min(values.len());
         total.max_index = (start..end).find(|&i| mask[i] && values[i] == total.max).expect("the chunk holds its max");
     }
-    let percentiles = select_ranks(values, mask, &histogram, total.count);
+    let percentiles = select_ranks(values, mask, chunks, &histogram, total.count);
     build(&total, percentiles, width)
 }
 
@@ -255,7 +271,7 @@ struct Moments {
 
 /// The nearest-rank percentiles: for each, the bucket holding its rank from the
 /// histogram, then an exact selection among that bucket's values.
-fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u64], count: u64) -> [f64; 4] {
+fn select_ranks(values: &[f32], mask: &[bool], chunks: &[Accumulator], histogram: &[u64], count: u64) -> [f64; 4] {
     if count == 0 {
         return [0.0; 4];
     }
@@ -275,7 +291,7 @@ fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u64], count: u64) ->
     let mut wanted: Vec<usize> = targets.iter().map(|&(b, _)| b).filter(|&b| b != 0).collect();
     wanted.sort_unstable();
     wanted.dedup();
-    let gathered = gather(values, mask, &wanted);
+    let gathered = gather(values, mask, chunks, &wanted);
     targets.map(|(b, rank)| {
         if b == 0 {
             return 0.0;
@@ -286,12 +302,25 @@ fn select_ranks(values: &[f32], mask: &[bool], histogram: &[u64], count: u64) ->
     })
 }
 
+/// The f32 bit patterns of a bucket's values: `start..end`.
+fn bucket_bits(b: usize) -> std::ops::Range<u32> {
+    let first = |b: i32| ((b - OFFSET) as u32) << BUCKET_SHIFT;
+    match b as i32 {
+        0 => 0..1,
+        1 => 1..first(2),
+        TOP => first(TOP)..u32::MAX,
+        b => first(b)..first(b + 1),
+    }
+}
+
 /// The compared values of each `wanted` bucket (the order within one does not change a
-/// rank's value).
-fn gather(values: &[f32], mask: &[bool], wanted: &[usize]) -> Vec<Vec<f32>> {
+/// rank's value), from the blocks whose value range meets one of them.
+fn gather(values: &[f32], mask: &[bool], chunks: &[Accumulator], wanted: &[usize]) -> Vec<Vec<f32>> {
     if wanted.is_empty() {
         return Vec::new();
     }
+    let wanted_bits: Vec<std::ops::Range<u32>> = wanted.iter().map(|&b| bucket_bits(b)).collect();
+    let meets = |[min, max]: [f32; 2]| wanted_bits.iter().any(|r| max.to_bits() >= r.start && min.to_bits() < r.end);
     const NONE: u8 = u8::MAX;
     // A power-of-two table, so that indexing it with a masked bucket needs no bounds check.
     const SLOTS: usize = BUCKETS.next_power_of_two();
@@ -302,7 +331,8 @@ fn gather(values: &[f32], mask: &[bool], wanted: &[usize]) -> Vec<Vec<f32>> {
     let parts: Vec<Vec<Vec<f32>>> = values
         .par_chunks(CHUNK)
         .zip(mask.par_chunks(CHUNK))
-        .map(|(values, mask)| {
+        .zip(chunks)
+        .map(|((values, mask), chunk)| {
             let mut out = vec![Vec::new(); wanted.len()];
             let mut take = |slots: [u8; 4], quad: [f32; 4], mask: &[bool]| {
                 for k in 0..mask.len() {
@@ -311,19 +341,24 @@ fn gather(values: &[f32], mask: &[bool], wanted: &[usize]) -> Vec<Vec<f32>> {
                     }
                 }
             };
-            let (quads, rest) = values.as_chunks::<4>();
-            let (mask_quads, mask_rest) = mask.as_chunks::<4>();
-            for (&quad, mask) in quads.iter().zip(mask_quads) {
-                let slots = F32x4::new(quad).buckets::<BUCKET_SHIFT>(OFFSET, TOP).map(|b| slot_of[b as usize & (SLOTS - 1)]);
-                // Most quads hold no wanted value: one test skips them.
-                if slots.iter().fold(NONE, |a, &b| a & b) != NONE {
-                    take(slots, quad, mask);
+            debug_assert_eq!(chunk.ranges.len(), values.len().div_ceil(SPAN), "one range per span");
+            let blocks = values.chunks(SPAN).zip(mask.chunks(SPAN)).zip(&chunk.ranges);
+            for ((values, mask), _) in blocks.filter(|(_, &range)| meets(range)) {
+                let (quads, rest) = values.as_chunks::<4>();
+                let (mask_quads, mask_rest) = mask.as_chunks::<4>();
+                for (&quad, mask) in quads.iter().zip(mask_quads) {
+                    let slots =
+                        F32x4::new(quad).buckets::<BUCKET_SHIFT>(OFFSET, TOP).map(|b| slot_of[b as usize & (SLOTS - 1)]);
+                    // Most quads hold no wanted value: one test skips them.
+                    if slots.iter().fold(NONE, |a, &b| a & b) != NONE {
+                        take(slots, quad, mask);
+                    }
                 }
-            }
-            if !rest.is_empty() {
-                let mut last = [0f32; 4];
-                last[..rest.len()].copy_from_slice(rest);
-                take(last.map(|v| slot_of[bucket(v)]), last, mask_rest);
+                if !rest.is_empty() {
+                    let mut last = [0f32; 4];
+                    last[..rest.len()].copy_from_slice(rest);
+                    take(last.map(|v| slot_of[bucket(v)]), last, mask_rest);
+                }
             }
             out
         })
