@@ -26,7 +26,8 @@ pub struct DiffReport {
     pub settings: DiffSettings,
     /// Colour error on displayed values (clamped to 0..1).
     pub color: ColorError,
-    /// FLIP, the perceptual companion metric; null when turned off (`--no-flip`).
+    /// FLIP, the perceptual companion metric; null when not computed (`run --no-flip`, or
+    /// `diff` without `--flip`).
     pub flip: Option<FlipSummary>,
     /// Error per lighting term; null when the inputs have no terms (plain images).
     pub attribution: Option<Attribution>,
