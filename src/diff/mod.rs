@@ -103,10 +103,14 @@ pub struct Flip {
     pub mean: f64,
 }
 
+/// Rows per band of a banded FLIP: enough that the margins add little.
+const FLIP_BAND_ROWS: u32 = 256;
+
 /// FLIP of two frames over the compared pixels of `mask`.
 fn flip(reference: &Frame, test: &Frame, mask: &[bool], pixels_per_degree: f64) -> Flip {
-    let rgb8 = |frame: &Frame| nv_flip::FlipImageRgb8::with_data(frame.width, frame.height, &frame.to_rgb8());
-    let map = nv_flip::flip(rgb8(reference), rgb8(test), pixels_per_degree as f32).to_vec();
+    let (reference_rgb, test_rgb) = rayon::join(|| reference.to_rgb8(), || test.to_rgb8());
+    let map =
+        flip_map(&reference_rgb, &test_rgb, reference.width, reference.height, pixels_per_degree, FLIP_BAND_ROWS);
     let (mut sum, mut count) = (0f64, 0u64);
     for (&f, &m) in map.iter().zip(mask) {
         if m {
@@ -115,6 +119,30 @@ fn flip(reference: &Frame, test: &Frame, mask: &[bool], pixels_per_degree: f64) 
         }
     }
     Flip { map, mean: if count == 0 { 0.0 } else { sum / count as f64 } }
+}
+
+/// FLIP's error map of two 8-bit RGB images, computed on bands of `band` rows in parallel
+/// (nv-flip runs on one core). FLIP's separable filters reach ⌈0.135 · ppd⌉ rows (its
+/// spatial filter; the feature filter ⌈0.123 · ppd⌉), so each band is computed with a wider
+/// margin of rows around it and keeps its own rows: exactly the whole-image values.
+fn flip_map(reference: &[u8], test: &[u8], width: u32, height: u32, pixels_per_degree: f64, band: u32) -> Vec<f32> {
+    use rayon::prelude::*;
+    let margin = (0.2 * pixels_per_degree).ceil() as u32 + 2;
+    let row = width as usize * 3;
+    let bands: Vec<Vec<f32>> = (0..height.div_ceil(band))
+        .into_par_iter()
+        .map(|k| {
+            let (start, end) = (k * band, ((k + 1) * band).min(height));
+            let (top, bottom) = (start.saturating_sub(margin), (end + margin).min(height));
+            let rows = |rgb: &[u8]| {
+                nv_flip::FlipImageRgb8::with_data(width, bottom - top, &rgb[top as usize * row..bottom as usize * row])
+            };
+            let errors = nv_flip::flip(rows(reference), rows(test), pixels_per_degree as f32).to_vec();
+            let own = (start - top) as usize * width as usize..(end - top) as usize * width as usize;
+            errors[own].to_vec()
+        })
+        .collect();
+    bands.concat()
 }
 
 /// Everything a diff computes.
@@ -141,7 +169,7 @@ pub fn diff(
     weights: Option<TermWeights>,
 ) -> Result<Diff, DiffError> {
     check_sizes(reference, test)?;
-    // FLIP runs on one core while the rest of the diff runs on the others.
+    // FLIP's bands and the rest of the diff share the cores.
     let (kernel, flip) = rayon::join(
         || ErrorMap::with_statistics(reference, test),
         || {
@@ -263,4 +291,36 @@ pub fn images(diff: &Diff, reference: &Frame, test: &Frame, scale: f64, names: [
         [format!("test: {}", names[0]), format!("reference: {}", names[1]), format!("max-channel error, 0..{scale}")];
     let composite = composite(test, reference, &diff.error, scale as f32, [&captions[0], &captions[1], &captions[2]]);
     DiffImages { heatmap, highlights, composite }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::flip_map;
+
+    #[test]
+    fn banded_flip_equals_whole_image_flip() {
+        // Edges, a gradient and pseudo-random noise, so that both of FLIP's filters see
+        // structure near every band boundary.
+        let (width, height) = (48u32, 301u32);
+        let mut state = 0x1234_5678_u32;
+        let mut image = |shift: u32| -> Vec<u8> {
+            (0..width * height)
+                .flat_map(|i| {
+                    let (x, y) = (i % width, i / width);
+                    state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    let edge = if (x / 7 + y / 11 + shift) % 2 == 0 { 40 } else { 210 };
+                    [edge as u8, (x * 5 + y) as u8, (state >> 24) as u8]
+                })
+                .collect()
+        };
+        let (reference, test) = (image(0), image(1));
+        for ppd in [67.0, 20.0, 150.0] {
+            let whole = flip_map(&reference, &test, width, height, ppd, height);
+            assert!(whole.iter().any(|&e| e > 0.1), "the images differ");
+            for band in [1, 17, 64] {
+                let banded = flip_map(&reference, &test, width, height, ppd, band);
+                assert!(whole == banded, "ppd {ppd}, bands of {band} rows");
+            }
+        }
+    }
 }
