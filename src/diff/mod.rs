@@ -308,7 +308,7 @@ mod tests {
                 .flat_map(|i| {
                     let (x, y) = (i % width, i / width);
                     state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                    let edge = if (x / 7 + y / 11 + shift) % 2 == 0 { 40 } else { 210 };
+                    let edge = if (x / 7 + y / 11 + shift).is_multiple_of(2) { 40 } else { 210 };
                     [edge as u8, (x * 5 + y) as u8, (state >> 24) as u8]
                 })
                 .collect()
