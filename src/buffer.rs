@@ -55,3 +55,32 @@ unsafe impl GlobalAlloc for HugePages {
         block
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn large_blocks_are_ordinary_memory() {
+        let size = 9 << 20; // over ADVISED_FROM, several huge pages, not a multiple of them
+        let layout = Layout::from_size_align(size, 16).unwrap();
+        // SAFETY: the layout is non-zero; each block is used within its size and freed once.
+        unsafe {
+            let block = HugePages.alloc_zeroed(layout);
+            assert!(!block.is_null());
+            let bytes = std::slice::from_raw_parts_mut(block, size);
+            assert!(bytes.iter().all(|&b| b == 0), "zeroed");
+            for (i, b) in bytes.iter_mut().enumerate() {
+                *b = (i % 251) as u8;
+            }
+            let grown = HugePages.realloc(block, layout, size + (3 << 20));
+            assert!(!grown.is_null());
+            let kept = std::slice::from_raw_parts(grown, size);
+            assert!(kept.iter().enumerate().all(|(i, &b)| b == (i % 251) as u8), "realloc keeps the contents");
+            HugePages.dealloc(grown, Layout::from_size_align(size + (3 << 20), 16).unwrap());
+            let small = HugePages.alloc(Layout::from_size_align(64, 8).unwrap());
+            assert!(!small.is_null());
+            HugePages.dealloc(small, Layout::from_size_align(64, 8).unwrap());
+        }
+    }
+}

@@ -88,16 +88,20 @@ fn displayed_values_are_clamped_before_comparing() {
     assert_eq!(d.max_channel.max, 0.0);
 }
 
-#[test]
-fn percentiles_equal_the_nearest_rank_of_a_sorted_copy() {
-    // Pseudo-random values with many repeats and a random mask, against a sort.
-    let mut state = 0x2545_f491_u64;
-    let mut next = || {
+/// A xorshift64 pseudo-random sequence.
+fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+    move || {
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
         state
-    };
+    }
+}
+
+#[test]
+fn percentiles_equal_the_nearest_rank_of_a_sorted_copy() {
+    // Pseudo-random values with many repeats and a random mask, against a sort.
+    let mut next = xorshift(0x2545_f491_u64);
     for n in [1usize, 2, 7, 100, 1000, 70_001] {
         let values: Vec<f32> =
             (0..n).map(|_| if next() % 5 == 0 { 0.0 } else { (next() % 100_000) as f32 / 65_536.0 }).collect();
@@ -118,13 +122,7 @@ fn error_map_matches_a_per_pixel_computation_in_f64() {
     // include NaN, infinities, negatives, over-exposure and near-equal pairs.
     let (width, height) = (301u32, 223u32);
     let n = (width * height) as usize;
-    let mut state = 0x9e37_79b9_u64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut next = xorshift(0x9e37_79b9_u64);
     let special = [f32::NAN, f32::INFINITY, -f32::INFINITY, -0.5, 1.5, 0.0, 1.0, 1e-20];
     let channel = |next: &mut dyn FnMut() -> u64| match next() % 10 {
         0 => special[(next() % 8) as usize],
