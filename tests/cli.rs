@@ -252,7 +252,8 @@ fn diff_computes_flip_on_request_or_for_a_flip_gate() {
     write_png(&a, 16, 16, |_, _| [90, 90, 90]);
     write_png(&b, 16, 16, |x, _| if x < 8 { [90, 90, 90] } else { [200, 90, 90] });
     let flip = |out: &Path| -> serde_json::Value {
-        let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("diff.json")).unwrap()).unwrap();
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("diff.json")).unwrap()).unwrap();
         report["flip"].clone()
     };
     diff_command(&a, &b, &out).assert().success();

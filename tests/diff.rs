@@ -168,7 +168,10 @@ fn error_map_matches_a_per_pixel_computation_in_f64() {
     let mut sorted: Vec<f32> = map.max_channel.iter().zip(&map.mask).filter(|(_, &m)| m).map(|(&v, _)| v).collect();
     sorted.sort_by(f32::total_cmp);
     let rank = |p: f64| f64::from(sorted[((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1]);
-    assert_eq!([max_stats.p50, max_stats.p90, max_stats.p99, max_stats.p999], [rank(0.5), rank(0.9), rank(0.99), rank(0.999)]);
+    assert_eq!(
+        [max_stats.p50, max_stats.p90, max_stats.p99, max_stats.p999],
+        [rank(0.5), rank(0.9), rank(0.99), rank(0.999)]
+    );
     // Recomputing into the same buffers gives the same map and statistics.
     let mut reused = map.clone();
     reused.max_channel.iter_mut().for_each(|v| *v = 9.0);

@@ -99,8 +99,14 @@ impl ErrorMap {
         let n = reference.color.len();
         self.width = reference.width;
         self.height = reference.height;
-        if self.mask.len() != n {
-            *self = ErrorMap { width: self.width, height: self.height, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
+        if [self.mask.len(), self.max_channel.len(), self.euclidean.len()] != [n; 3] {
+            *self = ErrorMap {
+                width: self.width,
+                height: self.height,
+                mask: vec![false; n],
+                max_channel: vec![0.0; n],
+                euclidean: vec![0.0; n],
+            };
         }
         let inputs = reference.color.par_chunks(CHUNK).zip(test.color.par_chunks(CHUNK));
         let outputs = self
@@ -113,7 +119,8 @@ impl ErrorMap {
             .map(|((reference, test), ((mask, max_channel), euclidean))| {
                 let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
                 let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
-                let outputs = mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
+                let outputs =
+                    mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
                 for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
                     let compared = errors_of_block(reference, test, mask, max_channel, euclidean);
                     max_stats.add_block(max_channel, compared);

@@ -226,8 +226,11 @@ fn max_reduce(map: &ErrorMap, k: u32) -> ErrorMap {
         .zip(out.max_channel.par_chunks_mut(w as usize))
         .zip(out.euclidean.par_chunks_mut(w as usize));
     rows.enumerate().for_each(|(y, ((mask, max_channel), euclidean))| {
-        let sources =
-            map.mask.chunks(source_width).zip(map.max_channel.chunks(source_width)).zip(map.euclidean.chunks(source_width));
+        let sources = map
+            .mask
+            .chunks(source_width)
+            .zip(map.max_channel.chunks(source_width))
+            .zip(map.euclidean.chunks(source_width));
         for ((source_mask, source_max), source_euclidean) in sources.skip(y * k).take(k) {
             let blocks = source_mask.chunks(k).zip(source_max.chunks(k)).zip(source_euclidean.chunks(k));
             let outputs = mask.iter_mut().zip(max_channel.iter_mut()).zip(euclidean.iter_mut());

@@ -2,10 +2,10 @@
 //! elsewhere. Each operation follows the SSE instruction's rule for NaN, so both give the
 //! same bits (a test holds them to it).
 
-#[cfg(target_arch = "x86_64")]
-pub use sse2::{Counts, F32x4};
 #[cfg(not(target_arch = "x86_64"))]
 pub use portable::{Counts, F32x4};
+#[cfg(target_arch = "x86_64")]
+pub use sse2::{Counts, F32x4};
 
 // SAFETY (every `unsafe` block below): the intrinsics need SSE and SSE2, which every x86-64
 // processor has and every x86-64 target enables; none of them touches memory.
@@ -170,7 +170,6 @@ mod sse2 {
         pub fn bits(self) -> u32 {
             (unsafe { _mm_movemask_ps(self.0) }) as u32
         }
-
     }
 }
 
@@ -356,7 +355,10 @@ mod tests {
             for (plain, simd) in pairs {
                 // Any NaN result must be NaN in both; other results bit for bit.
                 for (p, s) in plain.iter().zip(&simd) {
-                    assert!(p.to_bits() == s.to_bits() || (p.is_nan() && s.is_nan()), "{a:?} {b:?}: {plain:?} vs {simd:?}");
+                    assert!(
+                        p.to_bits() == s.to_bits() || (p.is_nan() && s.is_nan()),
+                        "{a:?} {b:?}: {plain:?} vs {simd:?}"
+                    );
                 }
             }
             let sqrt = (pa.abs().sqrt().to_array(), sa.abs().sqrt().to_array());
@@ -365,10 +367,17 @@ mod tests {
             assert_eq!(pa.ge(pb).bits(), sa.ge(sb).bits(), "{a:?} >= {b:?}");
             assert_eq!(pa.gt(pb).or(pa.ge(pb)).bits(), sa.gt(sb).or(sa.ge(sb)).bits());
             assert_eq!(pa.gt(pb).and(pb.ge(pa)).bits(), sa.gt(sb).and(sb.ge(sa)).bits());
-            let counts = (portable::Counts::zero().count(pa.gt(pb)).count(pa.ge(pb)), sse2::Counts::zero().count(sa.gt(sb)).count(sa.ge(sb)));
+            let counts = (
+                portable::Counts::zero().count(pa.gt(pb)).count(pa.ge(pb)),
+                sse2::Counts::zero().count(sa.gt(sb)).count(sa.ge(sb)),
+            );
             assert_eq!(counts.0.to_array(), counts.1.to_array());
             let (pw, sw) = (pa.abs().widen(), sa.abs().widen());
-            assert!(pw.iter().flatten().zip(sw.iter().flatten()).all(|(p, s)| p.to_bits() == s.to_bits() || (p.is_nan() && s.is_nan())));
+            assert!(pw
+                .iter()
+                .flatten()
+                .zip(sw.iter().flatten())
+                .all(|(p, s)| p.to_bits() == s.to_bits() || (p.is_nan() && s.is_nan())));
             let finite = a.map(|v| if v.is_finite() { v.abs() } else { 0.0 });
             assert_eq!(P::new(finite).buckets::<20>(-600, 500), S::new(finite).buckets::<20>(-600, 500), "{finite:?}");
         }

@@ -109,8 +109,7 @@ const FLIP_BAND_ROWS: u32 = 256;
 /// FLIP of two frames over the compared pixels of `mask`.
 fn flip(reference: &Frame, test: &Frame, mask: &[bool], pixels_per_degree: f64) -> Flip {
     let (reference_rgb, test_rgb) = rayon::join(|| reference.to_rgb8(), || test.to_rgb8());
-    let map =
-        flip_map(&reference_rgb, &test_rgb, reference.width, reference.height, pixels_per_degree, FLIP_BAND_ROWS);
+    let map = flip_map(&reference_rgb, &test_rgb, reference.width, reference.height, pixels_per_degree, FLIP_BAND_ROWS);
     let (mut sum, mut count) = (0f64, 0u64);
     for (&f, &m) in map.iter().zip(mask) {
         if m {

@@ -314,7 +314,7 @@ fn bucket_bits(b: usize) -> std::ops::Range<u32> {
 }
 
 /// The compared values of each `wanted` bucket (the order within one does not change a
-/// rank's value), from the blocks whose value range meets one of them.
+/// rank's value), from the spans whose value range meets one of them.
 fn gather(values: &[f32], mask: &[bool], chunks: &[Accumulator], wanted: &[usize]) -> Vec<Vec<f32>> {
     if wanted.is_empty() {
         return Vec::new();
@@ -342,13 +342,14 @@ fn gather(values: &[f32], mask: &[bool], chunks: &[Accumulator], wanted: &[usize
                 }
             };
             debug_assert_eq!(chunk.ranges.len(), values.len().div_ceil(SPAN), "one range per span");
-            let blocks = values.chunks(SPAN).zip(mask.chunks(SPAN)).zip(&chunk.ranges);
-            for ((values, mask), _) in blocks.filter(|(_, &range)| meets(range)) {
+            let spans = values.chunks(SPAN).zip(mask.chunks(SPAN)).zip(&chunk.ranges);
+            for ((values, mask), _) in spans.filter(|(_, &range)| meets(range)) {
                 let (quads, rest) = values.as_chunks::<4>();
                 let (mask_quads, mask_rest) = mask.as_chunks::<4>();
                 for (&quad, mask) in quads.iter().zip(mask_quads) {
-                    let slots =
-                        F32x4::new(quad).buckets::<BUCKET_SHIFT>(OFFSET, TOP).map(|b| slot_of[b as usize & (SLOTS - 1)]);
+                    let slots = F32x4::new(quad)
+                        .buckets::<BUCKET_SHIFT>(OFFSET, TOP)
+                        .map(|b| slot_of[b as usize & (SLOTS - 1)]);
                     // Most quads hold no wanted value: one test skips them.
                     if slots.iter().fold(NONE, |a, &b| a & b) != NONE {
                         take(slots, quad, mask);
