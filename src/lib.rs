@@ -24,7 +24,7 @@
 //! and [`check()`] compares a suite's [`SummaryReport`] with a baseline.
 #![warn(missing_docs)]
 
-mod buffer;
+mod allocator;
 mod check;
 mod diff;
 mod findings;
@@ -40,7 +40,7 @@ mod stability;
 mod study;
 mod uniforms;
 
-pub use buffer::HugePages;
+pub use allocator::HugePages;
 pub use check::{
     check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict, CHECKED_METRICS,
 };

@@ -106,10 +106,14 @@ pub struct Flip {
 /// Rows per band of a banded FLIP: enough that the margins add little.
 const FLIP_BAND_ROWS: u32 = 256;
 
-/// FLIP of two frames over the compared pixels of `mask`.
-fn flip(reference: &Frame, test: &Frame, mask: &[bool], pixels_per_degree: f64) -> Flip {
+/// FLIP's error map of two frames' displayed 8-bit colours.
+fn flip_of_frames(reference: &Frame, test: &Frame, pixels_per_degree: f64) -> Vec<f32> {
     let (reference_rgb, test_rgb) = rayon::join(|| reference.to_rgb8(), || test.to_rgb8());
-    let map = flip_map(&reference_rgb, &test_rgb, reference.width, reference.height, pixels_per_degree, FLIP_BAND_ROWS);
+    flip_map(&reference_rgb, &test_rgb, reference.width, reference.height, pixels_per_degree, FLIP_BAND_ROWS)
+}
+
+/// FLIP's map with its mean over the compared pixels of `mask`.
+fn flip_with_mean(map: Vec<f32>, mask: &[bool]) -> Flip {
     let (mut sum, mut count) = (0f64, 0u64);
     for (&f, &m) in map.iter().zip(mask) {
         if m {
@@ -169,17 +173,12 @@ pub fn diff(
 ) -> Result<Diff, DiffError> {
     check_sizes(reference, test)?;
     // FLIP's bands and the rest of the diff share the cores.
-    let (kernel, flip) = rayon::join(
+    let (kernel, flip_map) = rayon::join(
         || ErrorMap::with_statistics(reference, test),
-        || {
-            options.flip.then(|| {
-                let mask: Vec<bool> =
-                    reference.color.iter().zip(&test.color).map(|(r, t)| r[3] > 0.5 || t[3] > 0.5).collect();
-                flip(reference, test, &mask, options.pixels_per_degree)
-            })
-        },
+        || options.flip.then(|| flip_of_frames(reference, test, options.pixels_per_degree)),
     );
     let (error, max_channel, euclidean) = kernel?;
+    let flip = flip_map.map(|map| flip_with_mean(map, &error.mask));
     let (width, height) = (error.width, error.height);
 
     let (attribution, highlights) = match (&reference.terms, &test.terms) {
