@@ -1,5 +1,7 @@
 // Phong shading: the per-fragment reference. Camera-space position and normal are
 // interpolated (perspective correct); the unit vertex normal is renormalized inside shade().
+// fs_main writes the instrumented targets (exact colour and terms); fs_shipped is what a
+// user would ship: colour only, into one 8-bit target. Both share vs_main.
 
 struct PhongVarying {
     @builtin(position) clip_position: vec4<f32>,
@@ -19,4 +21,9 @@ fn vs_main(vertex: VertexInput) -> PhongVarying {
 fn fs_main(interpolated: PhongVarying) -> Targets {
     let s = shade(interpolated.position, interpolated.normal);
     return write_targets(s.color, vec3(s.diffuse, s.specular, s.n_dot_l));
+}
+
+@fragment
+fn fs_shipped(interpolated: PhongVarying) -> @location(0) vec4<f32> {
+    return vec4(shade(interpolated.position, interpolated.normal).color, 1.0);
 }

@@ -29,7 +29,7 @@ impl Tolerance {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tolerances {
-    /// Per metric: `p99`, `rmse`, `mean`, `max`, `flip`.
+    /// Per metric: `p99`, `rmse`, `mean`, `max`, `highlight_max`, `flip`.
     pub metrics: BTreeMap<String, Tolerance>,
 }
 
@@ -57,7 +57,7 @@ impl Tolerances {
 }
 
 /// The error metrics a check compares, all "lower is better".
-pub const CHECKED_METRICS: [&str; 5] = ["p99", "rmse", "mean", "max", "flip"];
+pub const CHECKED_METRICS: [&str; 6] = ["p99", "rmse", "mean", "max", "highlight_max", "flip"];
 
 impl Default for Tolerances {
     fn default() -> Self {
@@ -70,6 +70,7 @@ impl Default for Tolerances {
         metrics.insert("rmse".to_owned(), t(0.1 / 255.0));
         metrics.insert("mean".to_owned(), t(0.1 / 255.0));
         metrics.insert("max".to_owned(), t(2.0 / 255.0));
+        metrics.insert("highlight_max".to_owned(), t(2.0 / 255.0));
         metrics.insert("flip".to_owned(), t(0.002));
         Tolerances { metrics }
     }
@@ -176,6 +177,7 @@ fn metric(case: &CaseSummary, name: &str) -> Option<f64> {
         "rmse" => Some(r.rmse),
         "mean" => Some(r.mean),
         "max" => Some(r.max),
+        "highlight_max" => Some(r.highlight_max),
         "flip" => r.flip,
         _ => None,
     }
@@ -240,8 +242,9 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
             } else {
                 Verdict::Same
             };
-            let show =
-                |t: &crate::diff::Totals| format!("{}m {}a {}c {}s", t.missed, t.attenuated, t.captured, t.spurious);
+            let show = |t: &crate::diff::Totals| {
+                format!("{}m {}a {}d {}c {}s", t.missed, t.attenuated, t.distorted, t.captured, t.spurious)
+            };
             rows.push(Row {
                 case: b.id.clone(),
                 metric: "highlights".to_owned(),

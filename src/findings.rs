@@ -2,8 +2,55 @@
 
 use std::fmt::Write as _;
 
-use crate::report::{SummaryReport, TimingsReport};
+use crate::report::{Budget, SummaryReport, TimedAnswer, TimingsReport};
 use crate::stability::StabilityReport;
+use crate::study::{power_law, required_edge_angles, show};
+
+/// The budget in words: "p99 ≤ 2/255, highlight error ≤ 8/255, …".
+pub fn budget_text(b: &Budget) -> String {
+    let levels = |v: f64| {
+        let l = v * 255.0;
+        if (l - l.round()).abs() < 1e-6 {
+            format!("{}/255", l.round())
+        } else {
+            format!("{v:.4}")
+        }
+    };
+    format!(
+        "p99 ≤ {} over the compared pixels, error ≤ {} at every pixel of every reference highlight, at most {} \
+         missed, {} attenuated, {} distorted and {} spurious highlights, and coverage mismatch ≤ {} %",
+        levels(b.p99),
+        levels(b.highlight_max),
+        b.missed,
+        b.attenuated,
+        b.distorted,
+        b.spurious,
+        b.coverage_mismatch * 100.0
+    )
+}
+
+/// Phong's cost over Gouraud's on the chosen mesh (or the case itself): GPU time and
+/// evaluations ratios, as text.
+fn ratios(summary: &SummaryReport, timings: &TimingsReport, answer: &TimedAnswer) -> (String, String) {
+    let case_id = answer.chosen.first().map(|c| c.choice.case.clone()).or_else(|| {
+        summary
+            .cases
+            .iter()
+            .find(|c| c.sweep == answer.sweep && c.series_value == answer.series_value)
+            .map(|c| c.id.clone())
+    });
+    let Some(id) = case_id else { return ("—".into(), "—".into()) };
+    let metrics = summary.cases.iter().find(|c| c.id == id).and_then(|c| c.result.as_ref());
+    let passes = timings.cases.iter().find(|t| t.id == id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
+    let time = |k: usize| passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median);
+    let time_ratio = match (time(0), time(1)) {
+        (Some(g), Some(p)) if g > 0.0 => format!("{:.2}×", p / g),
+        _ => "—".into(),
+    };
+    let evaluation_ratio = metrics
+        .map_or("—".into(), |r| format!("{:.0}×", r.evaluations.phong as f64 / r.evaluations.gouraud.max(1) as f64));
+    (time_ratio, evaluation_ratio)
+}
 
 /// The findings of a run, as Markdown. `figures` is the folder (relative to the page) that
 /// holds `exercise-composite.png`.
@@ -33,16 +80,20 @@ pub fn findings(
             let _ = writeln!(
                 md,
                 "Per-vertex lighting of Suzanne (967 triangles) against per-fragment lighting: p99 of the \
-                 max-channel error {:.3} ({:.0} levels of 255), RMSE {:.4}, maximum {:.3}, FLIP {}. Of the \
-                 reference's highlights, {} are missed, {} attenuated and {} captured; {} are spurious. The \
-                 specular term explains {} of the squared error.\n",
+                 max-channel error {:.3} ({:.0} levels of 255), RMSE {:.4}, maximum {:.3}, largest error inside a \
+                 highlight {:.3} ({:.0} levels), FLIP {}. Of the reference's highlights, {} are missed, {} \
+                 attenuated, {} distorted and {} captured; {} are spurious. The specular term explains {} of the \
+                 squared error.\n",
                 r.p99,
                 r.p99 * 255.0,
                 r.rmse,
                 r.max,
+                r.highlight_max,
+                r.highlight_max * 255.0,
                 r.flip.map_or("off".to_owned(), |f| format!("{f:.3}")),
                 r.highlights.missed,
                 r.highlights.attenuated,
+                r.highlights.distorted,
                 r.highlights.captured,
                 r.highlights.spurious,
                 r.specular_share.map_or("—".to_owned(), |s| format!("{:.0} %", s * 100.0)),
@@ -51,7 +102,10 @@ pub fn findings(
             let gpu: Vec<Option<f64>> = passes.iter().map(|p| p.gpu_time_ms.as_ref().map(|t| t.median)).collect();
             let time = match (gpu.first().copied().flatten(), gpu.get(1).copied().flatten()) {
                 (Some(g), Some(p)) => {
-                    format!("; its GPU pass takes {p:.2} ms against Gouraud's {g:.2} ms ({:.2}×)", p / g)
+                    format!(
+                        "; on the shipped pipelines its GPU pass takes {p:.2} ms against Gouraud's {g:.2} ms ({:.2}×)",
+                        p / g
+                    )
                 }
                 _ => String::new(),
             };
@@ -65,22 +119,53 @@ pub fn findings(
             );
         }
     }
+    let _ = writeln!(md, "## What each scene requires\n");
     let _ = writeln!(
         md,
-        "## What each scene requires\n\nUnder the budget p99 ≤ {:.4} ({:.0} levels) and at most {} missed highlights:\n",
-        summary.budget.p99,
-        summary.budget.p99 * 255.0,
-        summary.budget.missed
+        "Every configuration — Gouraud and Phong at every value — is judged against its sweep's reference under the \
+         budget: {}. A sweep that changes the mesh has one reference per series (Phong on the mesh as authored, or \
+         on the finest tessellation); a sweep that changes the scene has Phong at each value as that value's \
+         reference. Answers rank the configurations that meet the budget by {}. The last two columns are \
+         Phong's cost over Gouraud's on the chosen configuration's mesh.\n",
+        budget_text(&summary.budget),
+        timings.answers.first().map_or("GPU time", |t| t.ranked_by.as_str())
     );
-    let _ = writeln!(md, "| sweep | answer |\n|---|---|");
+    let _ = writeln!(md, "| sweep | reference | answer | Phong / Gouraud GPU time | Phong / Gouraud evaluations |");
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    for answer in &timings.answers {
+        let sweep = summary.sweeps.iter().find(|s| s.name == answer.sweep);
+        let name = match answer.series_value {
+            Some(v) => format!("{} ({} {})", answer.sweep, series_name(summary, &answer.sweep), show(v)),
+            None => answer.sweep.clone(),
+        };
+        let reference = match sweep.and_then(|s| s.reference_value.map(|v| (s, v))) {
+            Some((s, v)) => {
+                let p = s.parameter.as_deref().map_or("", |p| p.rsplit('.').next().unwrap_or(p));
+                format!("Phong at {p} {}", show(v))
+            }
+            None => "Phong at each value".to_owned(),
+        };
+        let (time, evaluations) = ratios(summary, timings, answer);
+        let _ = writeln!(md, "| {name} | {reference} | {} | {time} | {evaluations} |", answer.statement);
+    }
     for sweep in &summary.sweeps {
-        for answer in &sweep.answers {
-            let name = match answer.series_value {
-                Some(v) => format!("{} (series {v})", sweep.name),
-                None => sweep.name.clone(),
-            };
-            let _ = writeln!(md, "| {name} | {} |", answer.answer.statement);
-        }
+        let points = required_edge_angles(summary, sweep);
+        let Some((k, c)) = power_law(&points) else { continue };
+        let all: Vec<f64> = sweep.answers.iter().filter_map(|a| a.series_value).collect();
+        let none: Vec<String> = all.iter().filter(|m| !points.iter().any(|p| p.0 == **m)).map(|m| show(*m)).collect();
+        let _ = writeln!(
+            md,
+            "\n**The law ({}).** The mean edge angle of the coarsest mesh on which Gouraud meets the budget falls \
+             with shininess m as **{c:.1}° · m^{k:.2}** (least squares in log–log over m = {}; theory: a \
+             highlight's angular width goes as 1/√m, exponent −0.5).{}",
+            sweep.name,
+            points.iter().map(|p| show(p.0)).collect::<Vec<_>>().join(", "),
+            if none.is_empty() {
+                String::new()
+            } else {
+                format!(" At m = {} no level in the sweep is fine enough.", none.join(", "))
+            }
+        );
     }
     let _ = writeln!(md, "\n## Numerical stability\n");
     let _ = writeln!(md, "The shared lighting function on the GPU against f64 (`shading-study stability`):\n");
@@ -103,4 +188,13 @@ pub fn findings(
          produces NaN or infinity."
     );
     md
+}
+
+fn series_name(summary: &SummaryReport, sweep: &str) -> String {
+    summary
+        .cases
+        .iter()
+        .find(|c| c.sweep == sweep)
+        .and_then(|c| c.series_parameter.as_deref())
+        .map_or(String::new(), |p| p.rsplit('.').next().unwrap_or(p).to_owned())
 }

@@ -4,6 +4,7 @@
 
 use std::fmt::Write as _;
 
+use crate::findings::budget_text;
 use crate::report::{CaseSummary, SummaryReport, TimingsReport};
 
 /// Escapes text for HTML content and attribute values.
@@ -74,16 +75,18 @@ if (location.search.includes('selfcheck')) {
 fn case_row(case: &CaseSummary) -> String {
     let link = format!("<a href=\"#{}\">{}</a>", anchor(&case.id), escape(&case.id));
     match &case.result {
-        None => format!("<tr><td>{link}</td><td class=\"failed\" colspan=\"10\">failed: {}</td></tr>", escape(case.error.as_deref().unwrap_or(""))),
+        None => format!("<tr><td>{link}</td><td class=\"failed\" colspan=\"12\">failed: {}</td></tr>", escape(case.error.as_deref().unwrap_or(""))),
         Some(r) => format!(
-            "<tr><td>{link}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{link}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             number(Some(r.mean), 4),
             number(Some(r.rmse), 4),
             number(Some(r.p99), 4),
             number(Some(r.max), 4),
+            number(Some(r.highlight_max), 4),
             number(r.flip, 4),
             r.highlights.missed,
             r.highlights.attenuated,
+            r.highlights.distorted,
             r.highlights.spurious,
             number(r.specular_share, 2),
             r.evaluations.gouraud,
@@ -100,16 +103,16 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>shading-study: {suite}</title>\
          <style>{STYLE}</style></head>\n<body data-cases=\"{n}\"><h1>shading-study: suite <code>{suite}</code></h1>\
          <p>Gouraud (per vertex, the exercise) against Phong (per fragment, the reference) on {adapter}. Error budget: \
-         p99 ≤ {budget:.4} and at most {missed} missed highlights. Click a column header to sort.</p>\n",
+         {budget}. The table is each case's shading-only error (Gouraud against Phong on the same mesh); each sweep's \
+         answer judges both models against the sweep's reference. Click a column header to sort.</p>\n",
         suite = escape(&summary.suite),
         n = summary.cases.len(),
         adapter = escape(&adapter),
-        budget = summary.budget.p99,
-        missed = summary.budget.missed,
+        budget = escape(&budget_text(&summary.budget)),
     );
     page.push_str(
-        "<table id=\"summary\"><thead><tr><th>case</th><th>mean</th><th>RMSE</th><th>p99</th><th>max</th><th>FLIP</th>\
-         <th>missed</th><th>attenuated</th><th>spurious</th><th>specular share</th><th>Gouraud evaluations</th></tr></thead><tbody>\n",
+        "<table id=\"summary\"><thead><tr><th>case</th><th>mean</th><th>RMSE</th><th>p99</th><th>max</th><th>highlight error</th><th>FLIP</th>\
+         <th>missed</th><th>attenuated</th><th>distorted</th><th>spurious</th><th>specular share</th><th>Gouraud evaluations</th></tr></thead><tbody>\n",
     );
     for case in &summary.cases {
         page.push_str(&case_row(case));
@@ -119,9 +122,15 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
 
     for sweep in &summary.sweeps {
         let _ = write!(page, "<section><h2>sweep <code>{}</code></h2>", escape(&sweep.name));
-        for a in &sweep.answers {
-            let series = a.series_value.map_or(String::new(), |v| format!(" (series value {v})"));
-            let _ = write!(page, "<p class=\"answer\">{}{series}</p>", escape(&a.answer.statement));
+        let parameter = sweep.parameter.as_deref().map_or("", |p| p.rsplit('.').next().unwrap_or(p));
+        let reference = match sweep.reference_value {
+            Some(v) => format!("one reference: Phong at {parameter} {}", crate::study::show(v)),
+            None => "each value is its own reference (Phong there)".to_owned(),
+        };
+        let _ = write!(page, "<p>{}</p>", escape(&reference));
+        for a in timings.answers.iter().filter(|a| a.sweep == sweep.name) {
+            let series = a.series_value.map_or(String::new(), |v| format!("series {}: ", crate::study::show(v)));
+            let _ = write!(page, "<p class=\"answer\">{}{}</p>", escape(&series), escape(&a.statement));
         }
         for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
             let _ = write!(page, "<img src=\"plots/{0}\" alt=\"{0}\" width=\"540\">", escape(plot));
@@ -148,22 +157,25 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
              <figure><img src=\"{id}/phong.png\" alt=\"phong render\"><figcaption>Phong (reference)</figcaption></figure>\
              <figure><img src=\"{id}/heatmap.png\" alt=\"heatmap\"><figcaption>max-channel error</figcaption></figure>\
              <figure><img src=\"{id}/highlights.png\" alt=\"highlights\"><figcaption>highlights: missed red, attenuated \
-             orange, captured cyan, spurious magenta</figcaption></figure></div>"
+             orange, distorted yellow, captured cyan, spurious magenta</figcaption></figure></div>"
         );
         let _ = write!(
             page,
             "<table><thead><tr><th>metric</th><th>value</th></tr></thead><tbody>\
              <tr><td>mean</td><td>{}</td></tr><tr><td>RMSE</td><td>{}</td></tr><tr><td>p99</td><td>{}</td></tr>\
-             <tr><td>max</td><td>{}</td></tr><tr><td>FLIP mean</td><td>{}</td></tr>\
-             <tr><td>highlights missed / attenuated / captured / spurious</td><td>{} / {} / {} / {}</td></tr>\
+             <tr><td>max</td><td>{}</td></tr><tr><td>largest error inside a highlight</td><td>{}</td></tr>\
+             <tr><td>FLIP mean</td><td>{}</td></tr>\
+             <tr><td>highlights missed / attenuated / distorted / captured / spurious</td><td>{} / {} / {} / {} / {}</td></tr>\
              <tr><td>specular share of Σe²</td><td>{}</td></tr></tbody></table>",
             number(Some(r.mean), 5),
             number(Some(r.rmse), 5),
             number(Some(r.p99), 5),
             number(Some(r.max), 5),
+            number(Some(r.highlight_max), 5),
             number(r.flip, 5),
             r.highlights.missed,
             r.highlights.attenuated,
+            r.highlights.distorted,
             r.highlights.captured,
             r.highlights.spurious,
             number(r.specular_share, 3),
@@ -174,7 +186,7 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
             page,
             "<table><thead><tr><th>cost</th><th>Gouraud</th><th>Phong</th></tr></thead><tbody>\
              <tr><td>lighting evaluations ({})</td><td>{}</td><td>{}</td></tr>\
-             <tr><td>GPU time, median ms</td><td>{}</td><td>{}</td></tr>\
+             <tr><td>GPU time of the shipped pipeline, median ms</td><td>{}</td><td>{}</td></tr>\
              <tr><td>vertices / triangles</td><td colspan=\"2\">{} / {}</td></tr>\
              <tr><td>adapter</td><td colspan=\"2\">{}</td></tr></tbody></table></section>\n",
             escape(&r.evaluations.source),

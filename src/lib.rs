@@ -45,16 +45,17 @@ pub use check::{
     check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict, CHECKED_METRICS,
 };
 pub use diff::{
-    analyze, composite, diff, error_color, frame_from_rgb8, heatmap_image, highlight_overlay, images, statistics,
-    verdict_color, Attribution, Diff, DiffError, DiffImages, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis,
-    Highlights, InLevels, Region, Statistics, TermWeights, Totals, Verdict, ATTENUATED_BELOW, BACKGROUND_CHECKER,
-    COMPOSITE_MAX_HEIGHT, DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS, MISSED_BELOW, PERCENTILES,
+    analyze, composite, diff, error_color, frame_from_rgb8, heatmap_image, heatmap_thumbnail, highlight_overlay,
+    images, place_labels, statistics, verdict_color, Attribution, Compared, Coverage, Diff, DiffError, DiffImages,
+    DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis, Highlights, InLevels, Region, Statistics, TermWeights,
+    Totals, Verdict, ATTENUATED_BELOW, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT, DEFAULT_PIXELS_PER_DEGREE,
+    LEVEL_THRESHOLDS, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
 };
 pub use findings::findings;
 pub use frame::{to_level, Frame};
 pub use gpu::{
     padded_bytes_per_row, probe_source, shader_source, unpad_rows, AdapterReport, Context, GpuError, PassCost,
-    PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing, SHADER_FILES,
+    PipelineKind, PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing, SHADER_FILES,
 };
 pub use html::index;
 pub use io::{
@@ -63,9 +64,9 @@ pub use io::{
 };
 pub use mesh::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError};
 pub use report::{
-    to_json, CaseMetrics, CaseSummary, CaseTimings, ColorError, DiffReport, DiffSettings, Evaluations, FlipSummary,
-    SeriesAnswer, Stages, SummaryReport, SweepSummary, TimingsReport, DIFF_SCHEMA, METRICS, SUMMARY_SCHEMA,
-    TIMINGS_SCHEMA,
+    to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, ColorError, DiffReport,
+    DiffSettings, Evaluations, Failure, FlipSummary, Judged, Measured, SeriesAnswer, Stages, SummaryReport,
+    SweepSummary, TimedAnswer, TimedChoice, TimingsReport, DIFF_SCHEMA, METRICS, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
@@ -73,8 +74,9 @@ pub use scene::{
 pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
 pub use stability::{stability, StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use study::{
-    answer, plots, run_suite, Answer, Budget, CaseArtifacts, CaseSpec, Choice, Plot, Point, SceneSource, Series, Study,
-    StudyOptions, SuiteFile, SuiteOutcome, Sweep,
+    answer, changes_mesh, describe, failures, plots, power_law, required_edge_angles, run_suite, timed_answer,
+    Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, ReferencePer, SceneSource, Series, Study, StudyOptions,
+    SuiteFile, SuiteOutcome, Sweep,
 };
 pub use uniforms::SceneUniforms;
 

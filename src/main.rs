@@ -117,17 +117,56 @@ struct RunArgs {
     /// Measured repetitions per pass, after two warm-up passes.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
     repetitions: u32,
-    /// Error budget: largest acceptable p99 of the max-channel error (default 2/255).
-    #[arg(long, default_value_t = 2.0 / 255.0, value_parser = parse_positive)]
-    budget_p99: f64,
-    /// Error budget: largest acceptable number of missed highlights.
-    #[arg(long, default_value_t = 0)]
-    budget_missed: u32,
+    #[command(flatten)]
+    budget: BudgetArgs,
     #[command(flatten)]
     diff: DiffArgs,
     /// Skip FLIP (the perceptual metric), the slowest part of a diff on large images.
     #[arg(long)]
     no_flip: bool,
+}
+
+/// The error budget a configuration must meet against its reference. Each flag overrides
+/// the suite's `budget` field, which overrides the default.
+#[derive(clap::Args, Clone, Copy, Default)]
+struct BudgetArgs {
+    /// Largest acceptable p99 of the max-channel error [default: 2/255 = 0.0078].
+    #[arg(long, value_name = "ERROR", value_parser = parse_positive)]
+    budget_p99: Option<f64>,
+    /// Largest acceptable max-channel error inside any reference highlight [default: 8/255 = 0.031].
+    #[arg(long, value_name = "ERROR", value_parser = parse_positive)]
+    budget_highlight_max: Option<f64>,
+    /// Largest acceptable number of missed highlights [default: 0].
+    #[arg(long, value_name = "COUNT")]
+    budget_missed: Option<u32>,
+    /// Largest acceptable number of attenuated highlights [default: 0].
+    #[arg(long, value_name = "COUNT")]
+    budget_attenuated: Option<u32>,
+    /// Largest acceptable number of distorted highlights [default: 0].
+    #[arg(long, value_name = "COUNT")]
+    budget_distorted: Option<u32>,
+    /// Largest acceptable number of spurious highlights [default: 0].
+    #[arg(long, value_name = "COUNT")]
+    budget_spurious: Option<u32>,
+    /// Largest acceptable fraction of the reference's covered pixels that only one frame
+    /// covers [default: 0.005].
+    #[arg(long, value_name = "FRACTION", value_parser = parse_positive)]
+    budget_coverage_mismatch: Option<f64>,
+}
+
+impl BudgetArgs {
+    /// `base` with every flag given replacing its field.
+    fn over(self, base: shading_study::Budget) -> shading_study::Budget {
+        shading_study::Budget {
+            p99: self.budget_p99.unwrap_or(base.p99),
+            highlight_max: self.budget_highlight_max.unwrap_or(base.highlight_max),
+            missed: self.budget_missed.unwrap_or(base.missed),
+            attenuated: self.budget_attenuated.unwrap_or(base.attenuated),
+            distorted: self.budget_distorted.unwrap_or(base.distorted),
+            spurious: self.budget_spurious.unwrap_or(base.spurious),
+            coverage_mismatch: self.budget_coverage_mismatch.unwrap_or(base.coverage_mismatch),
+        }
+    }
 }
 
 #[derive(clap::Args, Clone, Copy)]
@@ -328,7 +367,7 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
         diff: args.diff.options(!args.no_flip),
         heatmap_scale: args.diff.scale,
         repetitions: args.repetitions,
-        budget: shading_study::Budget { p99: args.budget_p99, missed: args.budget_missed },
+        budget: args.budget.over(suite.budget),
         gouraud_specialization: None,
     };
     let write = |case: &shading_study::CaseArtifacts| -> Result<(), shading_study::Error> {
@@ -350,10 +389,11 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
     shading_study::write_atomic(&out.join("summary.json"), shading_study::to_json(&outcome.summary).as_bytes())?;
     shading_study::write_atomic(&out.join("timings.json"), shading_study::to_json(&outcome.timings).as_bytes())?;
     let mut plot_files = Vec::new();
-    for plot in shading_study::plots(&outcome.summary) {
+    let figures = shading_study::plots(&outcome.summary).into_iter().map(|p| (p.file, p.image));
+    for (file, image) in figures.chain(outcome.filmstrips.iter().map(|f| (f.file.clone(), f.image.clone()))) {
         shading_study::create_dir(&out.join("plots"))?;
-        shading_study::write_png(&out.join("plots").join(&plot.file), &plot.image)?;
-        plot_files.push(plot.file);
+        shading_study::write_png(&out.join("plots").join(&file), &image)?;
+        plot_files.push(file);
     }
     let page = shading_study::index(&outcome.summary, &outcome.timings, &plot_files);
     shading_study::write_atomic(&out.join("index.html"), page.as_bytes())?;
@@ -377,11 +417,9 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
 fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
     let outcome = run_to(args, &args.out)?;
     if !args.quiet {
-        for sweep in &outcome.summary.sweeps {
-            for a in &sweep.answers {
-                let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
-                eprintln!("{}{series}: {}", sweep.name, a.answer.statement);
-            }
+        for a in &outcome.timings.answers {
+            let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
+            eprintln!("{}{series}: {}", a.sweep, a.statement);
         }
         let n = outcome.summary.cases.len();
         eprintln!("wrote {n} cases, summary.json and timings.json to {}", args.out.display());

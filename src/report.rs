@@ -2,10 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::diff::{Attribution, Diff, DiffOptions, Highlights, Statistics};
+use crate::diff::{Attribution, Coverage, Diff, DiffOptions, Highlights, Statistics, Totals};
 
 /// Schema id of [`DiffReport`]; bump the number on any incompatible change.
-pub const DIFF_SCHEMA: &str = "shading-study/diff/1";
+pub const DIFF_SCHEMA: &str = "shading-study/diff/2";
 
 /// The diff of a test image against a reference: `diff.json`. Every field is documented
 /// in `docs/report-format.md`; colours and errors are in 0..1 of full scale.
@@ -24,7 +24,11 @@ pub struct DiffReport {
     pub height: u32,
     /// The settings the numbers depend on.
     pub settings: DiffSettings,
-    /// Colour error on displayed values (clamped to 0..1).
+    /// Which pixels are compared: `either` frame covers them, or `both` do.
+    pub compared: String,
+    /// Pixels each frame covers and pixels only one covers.
+    pub coverage: Coverage,
+    /// Colour error on displayed values (clamped to 0..1), over the compared pixels.
     pub color: ColorError,
     /// FLIP, the perceptual companion metric; null when not computed (`run --no-flip`, or
     /// `diff` without `--flip`).
@@ -80,6 +84,12 @@ impl DiffReport {
                 pixels_per_degree: options.pixels_per_degree,
                 heatmap_scale,
             },
+            compared: match options.compared {
+                crate::diff::Compared::Either => "either",
+                crate::diff::Compared::Both => "both",
+            }
+            .to_owned(),
+            coverage: diff.coverage,
             color: ColorError { max_channel: diff.max_channel.clone(), euclidean: diff.euclidean.clone() },
             flip: diff.flip.as_ref().map(|f| FlipSummary { mean: f.mean }),
             attribution: diff.attribution.clone(),
@@ -96,8 +106,21 @@ pub fn to_json<T: Serialize>(report: &T) -> String {
 }
 
 /// The metrics `--fail-above` and regression checks read off a [`DiffReport`], by name.
-pub const METRICS: [&str; 11] =
-    ["mean", "rmse", "max", "p50", "p90", "p99", "p999", "flip", "missed", "attenuated", "spurious"];
+pub const METRICS: [&str; 13] = [
+    "mean",
+    "rmse",
+    "max",
+    "p50",
+    "p90",
+    "p99",
+    "p999",
+    "flip",
+    "highlight_max",
+    "missed",
+    "attenuated",
+    "distorted",
+    "spurious",
+];
 
 impl DiffReport {
     /// A metric by name (see [`METRICS`]): the max-channel colour statistics, FLIP's mean,
@@ -115,8 +138,10 @@ impl DiffReport {
             "p99" => s.p99,
             "p999" => s.p999,
             "flip" => self.flip.as_ref()?.mean,
+            "highlight_max" => self.highlights.as_ref()?.max_error,
             "missed" => f64::from(totals?.missed),
             "attenuated" => f64::from(totals?.attenuated),
+            "distorted" => f64::from(totals?.distorted),
             "spurious" => f64::from(totals?.spurious),
             _ => return None,
         })
@@ -124,12 +149,101 @@ impl DiffReport {
 }
 
 /// Schema id of [`SummaryReport`].
-pub const SUMMARY_SCHEMA: &str = "shading-study/summary/1";
+pub const SUMMARY_SCHEMA: &str = "shading-study/summary/2";
 /// Schema id of [`TimingsReport`].
-pub const TIMINGS_SCHEMA: &str = "shading-study/timings/1";
+pub const TIMINGS_SCHEMA: &str = "shading-study/timings/2";
 
-/// A suite's metrics and answers: `summary.json`. Deterministic: timings live in
-/// [`TimingsReport`].
+/// The error a configuration may have against its reference to count as good enough.
+/// Every criterion must hold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Budget {
+    /// Largest accepted p99 of the max-channel colour error over the compared pixels
+    /// (default 2/255).
+    pub p99: f64,
+    /// Largest accepted max-channel error at any pixel of any reference highlight region
+    /// (default 8/255): p99 over the whole object cannot see a highlight that covers under
+    /// 1 % of it.
+    pub highlight_max: f64,
+    /// Largest accepted number of missed highlights (default 0).
+    pub missed: u32,
+    /// Largest accepted number of attenuated highlights (default 0).
+    pub attenuated: u32,
+    /// Largest accepted number of distorted highlights (default 0).
+    pub distorted: u32,
+    /// Largest accepted number of spurious highlights (default 0).
+    pub spurious: u32,
+    /// Largest accepted fraction of the reference's covered pixels that only one of the
+    /// two frames covers (default 0.005): a coarser mesh's silhouette.
+    pub coverage_mismatch: f64,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            p99: 2.0 / 255.0,
+            highlight_max: 8.0 / 255.0,
+            missed: 0,
+            attenuated: 0,
+            distorted: 0,
+            spurious: 0,
+            coverage_mismatch: 0.005,
+        }
+    }
+}
+
+/// A configuration's error against its reference: what the budget reads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measured {
+    /// p99 of the max-channel colour error over the pixels both cover.
+    pub p99: f64,
+    /// Its maximum.
+    pub max: f64,
+    /// Largest max-channel error inside any reference highlight region.
+    pub highlight_max: f64,
+    /// Pixels only one of the two covers, as a fraction of the reference's covered pixels.
+    pub coverage_mismatch: f64,
+    /// Highlight verdicts against the reference's highlights.
+    pub highlights: Totals,
+}
+
+impl Measured {
+    /// A configuration measured against itself.
+    pub fn exact() -> Measured {
+        Measured { p99: 0.0, max: 0.0, highlight_max: 0.0, coverage_mismatch: 0.0, highlights: Totals::default() }
+    }
+
+    /// The numbers of a diff against the reference (`test` being the configuration).
+    pub fn of(diff: &Diff) -> Measured {
+        let highlights = diff.highlights.as_ref().map(|h| &h.highlights);
+        Measured {
+            p99: diff.max_channel.p99,
+            max: diff.max_channel.max,
+            highlight_max: highlights.map_or(0.0, |h| h.max_error),
+            coverage_mismatch: diff.coverage.mismatch_fraction(),
+            highlights: highlights.map(|h| h.totals.clone()).unwrap_or_default(),
+        }
+    }
+}
+
+/// A criterion of the budget that a configuration breaks, and by how much.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Failure {
+    /// The [`Budget`] field: `p99`, `highlight_max`, `missed`, `attenuated`, `distorted`,
+    /// `spurious` or `coverage_mismatch`.
+    pub criterion: String,
+    /// The configuration's value.
+    pub value: f64,
+    /// The budget's limit.
+    pub limit: f64,
+    /// `value − limit`: by how much it fails.
+    pub excess: f64,
+}
+
+/// A suite's metrics and answers: `summary.json`. Deterministic: timings (and the answers
+/// ranked by them) live in [`TimingsReport`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SummaryReport {
@@ -140,7 +254,7 @@ pub struct SummaryReport {
     /// The adapter the suite ran on.
     pub adapter: crate::gpu::AdapterReport,
     /// The error budget the answers use.
-    pub budget: crate::study::Budget,
+    pub budget: Budget,
     /// Every case, in suite order.
     pub cases: Vec<CaseSummary>,
     /// Every sweep's answer.
@@ -181,11 +295,15 @@ pub struct CaseMetrics {
     pub triangles: u32,
     /// Triangles with zero area.
     pub degenerate_triangles: u32,
+    /// Mean angle between the unit normals at the two ends of each edge, in degrees: how
+    /// far apart per-vertex lighting samples the normal field.
+    pub edge_angle_deg: f64,
     /// Pixels the object covers.
     pub covered_pixels: u64,
     /// The terms the pipelines evaluate.
     pub specialization: crate::shading::Specialization,
-    /// Gouraud's max-channel error against Phong: p99.
+    /// Gouraud's max-channel error against Phong on the same mesh (the shading-only
+    /// error, what the case's heatmap shows): p99.
     pub p99: f64,
     /// RMSE.
     pub rmse: f64,
@@ -193,14 +311,31 @@ pub struct CaseMetrics {
     pub mean: f64,
     /// Maximum.
     pub max: f64,
+    /// Largest error inside any of Phong's highlight regions.
+    pub highlight_max: f64,
     /// Mean FLIP; null with FLIP off.
     pub flip: Option<f64>,
     /// Highlight verdict totals.
-    pub highlights: crate::diff::Totals,
+    pub highlights: Totals,
     /// Fraction of the squared error the specular term explains.
     pub specular_share: Option<f64>,
     /// Lighting evaluations per model.
     pub evaluations: Evaluations,
+    /// Both models against the sweep's reference: what the answer is judged on.
+    pub against_reference: AgainstReference,
+}
+
+/// Both models of a case measured against the reference of its sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgainstReference {
+    /// Id of the case whose Phong frame is the reference (this case itself where every
+    /// value of the sweep is its own reference).
+    pub reference: String,
+    /// Gouraud on this case's mesh.
+    pub gouraud: Measured,
+    /// Phong on this case's mesh.
+    pub phong: Measured,
 }
 
 /// Lighting evaluations of both models.
@@ -224,6 +359,12 @@ pub struct SweepSummary {
     pub name: String,
     /// Dotted path of the swept parameter.
     pub parameter: Option<String>,
+    /// `sweep`: the parameter changes the mesh, and each series has one reference (Phong at
+    /// the reference value); `value`: the parameter changes what the scene looks like, and
+    /// Phong at each value is that value's reference.
+    pub reference_per: String,
+    /// The reference value of a `sweep` reference; null for `value`.
+    pub reference_value: Option<f64>,
     /// The answers: one, or one per series value.
     pub answers: Vec<SeriesAnswer>,
 }
@@ -236,7 +377,54 @@ pub struct SeriesAnswer {
     pub series_value: Option<f64>,
     /// The answer.
     #[serde(flatten)]
-    pub answer: crate::study::Answer,
+    pub answer: Answer,
+}
+
+/// A configuration: a model at a case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Choice {
+    /// Case id.
+    pub case: String,
+    /// The swept parameter's value there (null for a single case).
+    pub value: Option<f64>,
+    /// `gouraud` or `phong`.
+    pub model: crate::shading::ShadingModel,
+    /// Its lighting evaluations.
+    pub evaluations: u64,
+}
+
+/// A configuration judged against its reference under the budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Judged {
+    /// The configuration.
+    #[serde(flatten)]
+    pub choice: Choice,
+    /// Id of the case whose Phong frame it is measured against.
+    pub reference: String,
+    /// Whether every criterion of the budget holds.
+    pub meets_budget: bool,
+    /// The criteria it breaks, and by how much; empty when it meets the budget.
+    pub failures: Vec<Failure>,
+}
+
+/// What a sweep (or one series of it) requires, ranked by lighting evaluations (the
+/// deterministic cost; [`TimedAnswer`] ranks the same configurations by GPU time).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Answer {
+    /// Every configuration, Gouraud and Phong at every value, judged.
+    pub configurations: Vec<Judged>,
+    /// The smallest value at which Gouraud meets the budget (for a tessellation sweep, the
+    /// coarsest mesh per-vertex lighting needs); null when it meets it nowhere.
+    pub gouraud_required: Option<f64>,
+    /// The cheapest configuration that meets the budget: one per sweep with one
+    /// reference, one per value where each value is its own reference. Empty when nothing
+    /// meets it.
+    pub chosen: Vec<Choice>,
+    /// The answer in words.
+    pub statement: String,
 }
 
 /// A suite's timings: `timings.json`, apart from the deterministic metrics.
@@ -253,6 +441,37 @@ pub struct TimingsReport {
     pub stages: Stages,
     /// Per case.
     pub cases: Vec<CaseTimings>,
+    /// Every sweep's answers ranked by measured GPU time (by evaluations where the adapter
+    /// has no timestamps), one per series value, in summary order.
+    pub answers: Vec<TimedAnswer>,
+}
+
+/// A sweep's (or series') answer ranked by what the shipped pipelines cost: the answer the
+/// study states.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimedAnswer {
+    /// Sweep name.
+    pub sweep: String,
+    /// The series value (null without a series).
+    pub series_value: Option<f64>,
+    /// `gpu time` (median of the measured passes) or `evaluations`.
+    pub ranked_by: String,
+    /// The chosen configurations, as in [`Answer::chosen`], with their GPU time.
+    pub chosen: Vec<TimedChoice>,
+    /// The answer in words, with both costs.
+    pub statement: String,
+}
+
+/// A configuration with both its costs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimedChoice {
+    /// The configuration.
+    #[serde(flatten)]
+    pub choice: Choice,
+    /// Median GPU time of its shipped pipeline's pass, ms; null without timestamps.
+    pub gpu_time_ms: Option<f64>,
 }
 
 /// Time per stage, ms.

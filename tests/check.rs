@@ -120,7 +120,7 @@ fn a_schema_mismatch_exits_2_and_names_both_versions() {
     let output = check_files(&save(dir.path(), "old.json", &old), Path::new(BASELINE));
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(stderr.contains("shading-study/summary/0") && stderr.contains("shading-study/summary/1"), "{stderr}");
+    assert!(stderr.contains("shading-study/summary/0") && stderr.contains("shading-study/summary/2"), "{stderr}");
     let output = check_files(&dir.path().join("absent.json"), Path::new(BASELINE));
     assert_eq!(output.status.code(), Some(2));
 }

@@ -294,3 +294,45 @@ fn diff_bad_inputs_exit_2_with_one_line() {
         }
     }
 }
+
+#[test]
+fn run_takes_the_budget_from_flags_over_the_suite_over_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("budget.json");
+    std::fs::write(
+        &suite,
+        r#"{"budget": {"p99": 0.02, "missed": 3, "coverage_mismatch": 0.01},
+            "sweeps": [{"name": "small", "scene": {"image": {"width": 16, "height": 16}}}]}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("latest");
+    study()
+        .args([
+            "run",
+            "--quiet",
+            "--no-flip",
+            "--repetitions",
+            "1",
+            "--budget-missed",
+            "1",
+            "--budget-highlight-max",
+            "0.1",
+        ])
+        .arg("--suite")
+        .arg(&suite)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let summary: shading_study::SummaryReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let expected = shading_study::Budget {
+        p99: 0.02,               // the suite's
+        highlight_max: 0.1,      // the flag's
+        missed: 1,               // the flag's over the suite's 3
+        coverage_mismatch: 0.01, // the suite's
+        ..shading_study::Budget::default()
+    };
+    assert_eq!(summary.budget, expected);
+    assert_eq!((expected.attenuated, expected.spurious), (0, 0), "the defaults fill the rest");
+}

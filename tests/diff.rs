@@ -208,7 +208,8 @@ fn in_square(x: u32, y: u32, x0: u32, y0: u32, side: u32) -> bool {
 #[test]
 fn synthetic_highlights_are_missed_attenuated_captured_and_spurious() {
     // Four 5×5 blobs of specular 0.8 in the reference at x = 2, 12, 22 (and one only in the
-    // test at x = 32): the test drops the first, halves the second, keeps the third.
+    // test at x = 32): the test drops the first, halves the second (peak ratio 0.5), keeps
+    // the third.
     let reference =
         with_specular(48, 12, |x, y| if [2, 12, 22].iter().any(|&x0| in_square(x, y, x0, 3, 5)) { 0.8 } else { 0.0 });
     let test = with_specular(48, 12, |x, y| {
@@ -225,9 +226,19 @@ fn synthetic_highlights_are_missed_attenuated_captured_and_spurious() {
     assert_eq!(h.regions.len(), 3);
     let verdicts: Vec<Option<Verdict>> = h.regions.iter().map(|r| r.verdict).collect();
     assert_eq!(verdicts, [Some(Verdict::Missed), Some(Verdict::Attenuated), Some(Verdict::Captured)]);
-    let captured: Vec<f64> = h.regions.iter().map(|r| r.captured.unwrap()).collect();
-    assert_eq!(captured[0], 0.0);
-    assert!(close(captured[1], 0.5) && close(captured[2], 1.0), "{captured:?}");
+    let energy: Vec<f64> = h.regions.iter().map(|r| r.energy_ratio.unwrap()).collect();
+    assert_eq!(energy[0], 0.0);
+    assert!(close(energy[1], 0.5) && close(energy[2], 1.0), "{energy:?}");
+    let ratios: Vec<f64> = h.regions.iter().map(|r| r.peak_ratio.unwrap()).collect();
+    assert!(ratios[0] == 0.0 && close(ratios[1], 0.5) && ratios[2] == 1.0, "{ratios:?}");
+    // Errors: 0.7 × the specular difference, in every channel (f32 arithmetic, so 1e-6).
+    let region_errors: Vec<f64> = h.regions.iter().map(|r| r.max_error).collect();
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-6;
+    assert!(
+        near(region_errors[0], 0.56) && near(region_errors[1], 0.28) && region_errors[2] == 0.0,
+        "{region_errors:?}"
+    );
+    assert!(near(h.max_error, 0.56), "{}", h.max_error);
     let second = &h.regions[1];
     assert_eq!((second.id, second.area, second.bbox), (2, 25, [12, 3, 16, 7]));
     // Centroid of pixel centres 12.5..16.5 and 3.5..7.5.
@@ -235,9 +246,9 @@ fn synthetic_highlights_are_missed_attenuated_captured_and_spurious() {
     assert!(close(second.reference_peak, f64::from(0.8f32)) && close(second.test_peak, f64::from(0.4f32)));
     assert_eq!(second.reference_peak_at, [12, 3]);
     assert_eq!(h.spurious.len(), 1);
-    assert_eq!((h.spurious[0].bbox, h.spurious[0].verdict, h.spurious[0].captured), ([32, 3, 36, 7], None, None));
+    assert_eq!((h.spurious[0].bbox, h.spurious[0].verdict, h.spurious[0].energy_ratio), ([32, 3, 36, 7], None, None));
     let t = &h.totals;
-    assert_eq!((t.missed, t.attenuated, t.captured, t.spurious), (1, 1, 1, 1));
+    assert_eq!((t.missed, t.attenuated, t.distorted, t.captured, t.spurious), (1, 1, 0, 1, 1));
     let a = d.attribution.as_ref().unwrap();
     assert_eq!(a.specular_share, None, "no weights were given");
     assert_eq!(a.diffuse.max, 0.0);
@@ -250,7 +261,7 @@ fn diagonal_neighbours_join_one_region_and_threshold_is_inclusive() {
         with_specular(8, 8, |x, y| if in_square(x, y, 1, 1, 2) || in_square(x, y, 3, 3, 2) { 0.25 } else { 0.0 });
     let covered = vec![true; 64];
     let spec: Vec<f32> = reference.terms.as_ref().unwrap().iter().map(|t| t[1]).collect();
-    let analysis = analyze(&spec, &spec, &covered, 8, 8, 0.25);
+    let analysis = analyze(&spec, &spec, &covered, &[0.0; 64], 8, 8, 0.25);
     assert_eq!(analysis.highlights.regions.len(), 1);
     assert_eq!(analysis.highlights.regions[0].area, 8);
     assert_eq!(analysis.reference_labels.iter().filter(|&&l| l == 1).count(), 8);
@@ -356,7 +367,7 @@ fn report_json_is_deterministic_and_its_schema_is_locked() {
     assert_eq!(first, second);
     // Every struct denies unknown fields, so this fails on any field the docs do not know.
     let parsed: DiffReport = serde_json::from_str(&first).unwrap();
-    assert_eq!(parsed.schema, "shading-study/diff/1");
+    assert_eq!(parsed.schema, "shading-study/diff/2");
     assert_eq!(to_json(&parsed), first);
     let value: serde_json::Value = serde_json::from_str(&first).unwrap();
     let docs = include_str!("../docs/report-format.md");
@@ -416,4 +427,94 @@ fn tall_composites_are_reduced_to_fit() {
     // The full-resolution heatmap keeps every row.
     assert_eq!(image.heatmap.height(), 2050);
     assert!(d.flip.is_none());
+}
+
+/// A Gaussian highlight exp(−r² / 2σ²) · peak centred on pixel (48, 48) of a 97 × 97 frame.
+fn gaussian(peak: f64, sigma: f64) -> impl Fn(u32, u32) -> f32 {
+    move |x, y| {
+        let r2 = (f64::from(x) - 48.0).powi(2) + (f64::from(y) - 48.0).powi(2);
+        (peak * (-r2 / (2.0 * sigma * sigma)).exp()) as f32
+    }
+}
+
+fn only_region(test: impl Fn(u32, u32) -> f32) -> shading_study::Region {
+    let reference = with_specular(97, 97, gaussian(1.0, 6.0));
+    let test = with_specular(97, 97, test);
+    let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+    let h = d.highlights.unwrap().highlights;
+    assert_eq!(h.regions.len(), 1, "one reference highlight");
+    h.regions[0].clone()
+}
+
+#[test]
+fn a_highlight_is_captured_only_when_its_peak_and_its_extent_are_reproduced() {
+    // Reproduced exactly: peak ratio 1, overlap 1.
+    let exact = only_region(gaussian(1.0, 6.0));
+    assert_eq!((exact.verdict, exact.peak_ratio, exact.overlap), (Some(Verdict::Captured), Some(1.0), Some(1.0)));
+
+    // The same energy spread over twice the width: 2D Gaussian energy is 2π·peak·σ², so a
+    // quarter of the peak at 2σ has all of it. Energy alone would call it captured.
+    let spread = gaussian(0.25, 12.0);
+    let energy = |f: &dyn Fn(u32, u32) -> f32| (0..97 * 97).map(|i| f64::from(f(i % 97, i / 97))).sum::<f64>();
+    let ratio = energy(&spread) / energy(&gaussian(1.0, 6.0));
+    assert!((ratio - 1.0).abs() < 0.02, "same energy: {ratio}");
+    let smeared = only_region(spread);
+    assert_ne!(smeared.verdict, Some(Verdict::Captured));
+    assert_eq!(smeared.peak_ratio, Some(0.25));
+    assert_eq!(smeared.verdict, Some(Verdict::Attenuated), "a quarter of the peak is attenuated, not missed");
+
+    // A peak at 40 % is attenuated; no highlight at all is missed.
+    let dim = only_region(gaussian(0.4, 6.0));
+    assert_eq!(dim.verdict, Some(Verdict::Attenuated));
+    assert!((dim.peak_ratio.unwrap() - 0.4).abs() < 1e-7, "{:?}", dim.peak_ratio);
+    let none = only_region(|_, _| 0.0);
+    assert_eq!((none.verdict, none.peak_ratio, none.overlap), (Some(Verdict::Missed), Some(0.0), Some(0.0)));
+
+    // The peak kept but twice the width: the extent fails. At τ = 0.1 the reference's
+    // region has radius σ·√(2 ln 10) and the test's 2σ·√(2 ln 10), so the overlap is
+    // (1/2)² = 1/4 (up to the pixel grid).
+    let wide = only_region(gaussian(1.0, 12.0));
+    assert_eq!(wide.verdict, Some(Verdict::Distorted));
+    assert!((wide.overlap.unwrap() - 0.25).abs() < 0.02, "overlap {:?}", wide.overlap);
+
+    // Scaled to 80 %: the extent is compared at 80 % of τ, so the shape matches exactly and
+    // the highlight is captured.
+    let scaled = only_region(gaussian(0.8, 6.0));
+    assert_eq!(scaled.verdict, Some(Verdict::Captured));
+    assert!(scaled.overlap.unwrap() > 0.97, "overlap {:?}", scaled.overlap);
+
+    // Overshooting the peak by half distorts it.
+    let bright = only_region(gaussian(1.5, 6.0));
+    assert_eq!(bright.verdict, Some(Verdict::Distorted));
+}
+
+#[test]
+fn the_region_error_is_the_largest_colour_error_inside_the_reference_highlight() {
+    // Test at 40 % of the peak: the colour is 0.1 + 0.7·s in each channel, so the error at
+    // the peak (r = 0) is 0.7 × 0.6 = 0.42, and nowhere in the region larger.
+    let region = only_region(gaussian(0.4, 6.0));
+    assert!((region.max_error - 0.42).abs() < 1e-6, "{}", region.max_error);
+}
+
+#[test]
+fn crowded_labels_are_placed_apart_or_left_out() {
+    // Forty regions stacked on one spot of a 64 × 64 image: every label that fits goes to
+    // its own spot, and the rest are left out rather than drawn over another.
+    let boxes = vec![[30, 30, 33, 33]; 40];
+    let sizes = vec![(12, 10); 40];
+    let placed = shading_study::place_labels(&boxes, &sizes, 64, 64);
+    let rects: Vec<_> = placed.iter().flatten().collect();
+    assert!(rects.len() >= 10, "only {} placed", rects.len());
+    for (i, a) in rects.iter().enumerate() {
+        assert!(a.left() >= 0 && a.top() >= 0 && a.right() < 64 && a.bottom() < 64, "{a:?} leaves the image");
+        for b in &rects[i + 1..] {
+            let overlap =
+                a.left() <= b.right() && b.left() <= a.right() && a.top() <= b.bottom() && b.top() <= a.bottom();
+            assert!(!overlap, "{a:?} and {b:?} overlap");
+        }
+    }
+    // Disjoint 12 × 10 labels in 64² number at most 5 × 6 = 30: ten or more are left out.
+    assert!(placed.iter().filter(|p| p.is_none()).count() >= 10);
+    // A label larger than the image is never placed.
+    assert_eq!(shading_study::place_labels(&[[0, 0, 1, 1]], &[(100, 10)], 64, 64), [None]);
 }

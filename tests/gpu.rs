@@ -230,3 +230,59 @@ fn default_scene_study_finds_missed_highlights_and_a_specular_dominated_error() 
     // Gouraud's error is large somewhere (a missed highlight) and FLIP sees it.
     assert!(d.max_channel.max > 0.5 && d.flip.as_ref().unwrap().mean > 0.0);
 }
+
+#[test]
+fn the_shipped_pipelines_output_the_instrumented_colour_rounded_to_8_bits() {
+    // Costs are measured on the shipped pipelines, which write colour only, into one
+    // Rgba8Unorm target; the study reads the exact f32 colour of the instrumented ones.
+    // The shipped output must be that colour clamped and rounded: within one level (unorm
+    // conversion may round either way near a half level, and the pipelines are compiled
+    // separately).
+    let (_, renderer) = gpu();
+    let mut sphere = Scene::default();
+    sphere.object.mesh = MeshSource::Icosphere { level: 3 };
+    sphere.image.background = shading_study::Rgb([0.2, 0.4, 0.6]);
+    for scene in [Scene::default(), sphere] {
+        let mesh = shading_study::load_mesh(&scene).unwrap();
+        let prepared = renderer.prepare(&scene, &mesh).unwrap();
+        for model in ShadingModel::ALL {
+            let exact = renderer.render(&prepared, model).unwrap();
+            let shipped = renderer.render_shipped(&prepared, model).unwrap();
+            assert_eq!(shipped.len(), exact.color.len());
+            let mut worst = 0;
+            let mut differing = 0usize;
+            for (s, e) in shipped.iter().zip(&exact.color) {
+                let expected = [0, 1, 2].map(|c| shading_study::to_level(e[c]));
+                let off = (0..3).map(|c| s[c].abs_diff(expected[c])).max().unwrap_or(0);
+                worst = worst.max(off);
+                differing += usize::from(off > 0);
+                assert_eq!(s[3], 255, "the shipped output is opaque");
+            }
+            assert!(worst <= 1, "{model}: {worst} levels off");
+            // Off by one only at the rare half-level ties, not systematically.
+            assert!(differing * 100 < shipped.len(), "{model}: {differing} pixels differ");
+        }
+    }
+}
+
+#[test]
+fn highlight_labels_on_the_exercise_overlay_never_overlap() {
+    let (gouraud, phong) = exercise_frames();
+    let d = shading_study::diff(phong, gouraud, &Default::default(), None).unwrap();
+    let h = &d.highlights.as_ref().unwrap().highlights;
+    let regions: Vec<&shading_study::Region> = h.regions.iter().chain(&h.spurious).collect();
+    assert!(regions.len() >= 10, "the exercise has many small highlights close together");
+    let boxes: Vec<[u32; 4]> = regions.iter().map(|r| r.bbox).collect();
+    // The labels' sizes: ids of one or two digits in the overlay's 13-pixel font.
+    let sizes: Vec<(u32, u32)> = regions.iter().map(|r| (if r.id < 10 { 8 } else { 16 }, 10)).collect();
+    let placed = shading_study::place_labels(&boxes, &sizes, 512, 512);
+    let rects: Vec<_> = placed.iter().map(|p| p.expect("room for every label on a 512² image")).collect();
+    for (i, a) in rects.iter().enumerate() {
+        assert!(a.left() >= 0 && a.top() >= 0 && a.right() < 512 && a.bottom() < 512);
+        for b in &rects[i + 1..] {
+            let overlap =
+                a.left() <= b.right() && b.left() <= a.right() && a.top() <= b.bottom() && b.top() <= a.bottom();
+            assert!(!overlap, "labels {a:?} and {b:?} overlap");
+        }
+    }
+}

@@ -145,6 +145,38 @@ fn subdivision_keeps_the_surface_and_averages_edge_normals() {
 }
 
 #[test]
+fn subdivided_vertices_take_the_original_triangles_interpolated_normal() {
+    // Three very different unit normals, so that renormalizing at every level (the old
+    // rule) and interpolating once differ by far more than the tolerance.
+    let normals = [DVec3::new(0.0, 0.0, 1.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 0.6, 0.8)];
+    let corners = [DVec3::new(0.0, 0.0, 0.0), DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0)];
+    let mesh = Mesh {
+        positions: corners.map(|c| c.as_vec3().to_array()).to_vec(),
+        normals: normals.map(|n| n.as_vec3().to_array()).to_vec(),
+        indices: vec![0, 1, 2],
+    };
+    for levels in 1..=4u32 {
+        let out = subdivide(&mesh, levels);
+        for (p, n) in out.positions.iter().zip(&out.normals) {
+            // Barycentric coordinates of the vertex in the original triangle, from its
+            // position (x = 4·b1, y = 4·b2).
+            let (b1, b2) = (f64::from(p[0]) / 4.0, f64::from(p[1]) / 4.0);
+            let expected = ((1.0 - b1 - b2) * normals[0] + b1 * normals[1] + b2 * normals[2]).normalize();
+            assert!((v(*n) - expected).length() < 1e-6, "level {levels} at {p:?}: {n:?} vs {expected}");
+        }
+    }
+    // The vertex at barycentric (1/4, 1/4, 1/2) appears at level 2, as the midpoint of two
+    // level-1 midpoints.
+    let out = subdivide(&mesh, 2);
+    let i = out.positions.iter().position(|p| *p == [1.0, 2.0, 0.0]).expect("the vertex at (1/4, 1/4, 1/2)");
+    let expected = (0.25 * normals[0] + 0.25 * normals[1] + 0.5 * normals[2]).normalize();
+    assert!((v(out.normals[i]) - expected).length() < 1e-6, "{:?} vs {expected}", out.normals[i]);
+    let renormalized_twice =
+        ((normals[0] + normals[2]).normalize() + (normals[1] + normals[2]).normalize()).normalize();
+    assert!((renormalized_twice - expected).length() > 1e-3, "the test tells the two rules apart");
+}
+
+#[test]
 fn obj_without_normals_gets_angle_weighted_ones() {
     let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n";
     let mesh = parse_obj(text, "square.obj").unwrap();

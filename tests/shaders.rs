@@ -4,7 +4,7 @@
 use std::mem::{offset_of, size_of};
 
 use naga::valid::{Capabilities, ValidationFlags, Validator};
-use shading_study::{shader_source, SceneUniforms, ShadingModel, SHADER_FILES};
+use shading_study::{shader_source, PipelineKind, SceneUniforms, ShadingModel, SHADER_FILES};
 
 fn parse_and_validate(name: &str, source: &str) -> naga::Module {
     let module = naga::front::wgsl::parse_str(source)
@@ -59,8 +59,11 @@ fn every_shader_file_validates_as_composed_into_its_pipeline() {
     }
     for model in ShadingModel::ALL {
         let module = parse_and_validate(model.name(), &shader_source(model));
-        for entry in ["vs_main", "fs_main"] {
-            assert!(module.entry_points.iter().any(|e| e.name == entry), "{model} lacks {entry}");
+        for kind in PipelineKind::ALL {
+            let (vertex, fragment) = kind.entry_points(model);
+            for entry in [vertex, fragment] {
+                assert!(module.entry_points.iter().any(|e| e.name == entry), "{model} {kind:?} lacks {entry}");
+            }
         }
     }
     let probe = parse_and_validate("probe", &shading_study::probe_source());

@@ -8,55 +8,201 @@ use std::path::Path;
 use assert_cmd::Command;
 use common::gpu;
 use shading_study::{
-    answer, diff, Budget, DiffOptions, MeshSource, Point, Scene, ShadingModel, Specialization, SuiteFile,
+    answer, diff, failures, run_suite, timed_answer, Budget, Candidate, CaseArtifacts, Choice, DiffOptions, Measured,
+    MeshSource, ReferencePer, Scene, ShadingModel, Specialization, StudyOptions, SuiteFile, Totals,
 };
 
-fn point(case: &str, value: f64, p99: f64, missed: u32, gouraud: u64, phong: u64) -> Point {
-    Point { case: case.into(), value, p99, missed, gouraud_evaluations: gouraud, phong_evaluations: phong }
+fn measured(p99: f64, highlight_max: f64, missed: u32, coverage_mismatch: f64) -> Measured {
+    Measured {
+        p99,
+        max: highlight_max.max(p99),
+        highlight_max,
+        coverage_mismatch,
+        highlights: Totals { missed, ..Totals::default() },
+    }
+}
+
+fn candidate(case: &str, value: f64, model: ShadingModel, evaluations: u64, gpu_ms: f64, m: Measured) -> Candidate {
+    Candidate {
+        choice: Choice { case: case.into(), value: Some(value), model, evaluations },
+        reference: "l4".into(),
+        measured: m,
+        gpu_time_ms: Some(gpu_ms),
+    }
+}
+
+use ShadingModel::{Gouraud, Phong};
+
+/// A level sweep against Phong at level 4. Phong on the coarse mesh fails (its silhouette
+/// and interpolated normals differ), Gouraud meets the budget from level 3.
+fn level_sweep() -> Vec<Candidate> {
+    vec![
+        candidate("l1", 1.0, Gouraud, 12, 1.0, measured(0.2, 0.6, 1, 0.02)),
+        candidate("l1", 1.0, Phong, 9000, 1.5, measured(0.02, 0.05, 0, 0.02)),
+        candidate("l2", 2.0, Gouraud, 42, 1.1, measured(0.009, 0.2, 0, 0.004)), // p99 and highlight over
+        candidate("l2", 2.0, Phong, 9500, 1.6, measured(0.003, 0.02, 0, 0.004)), // within every limit
+        candidate("l3", 3.0, Gouraud, 162, 1.2, measured(0.006, 0.03, 0, 0.001)),
+        candidate("l3", 3.0, Phong, 9800, 1.7, measured(0.001, 0.01, 0, 0.001)),
+        candidate("l4", 4.0, Gouraud, 642, 1.4, measured(0.002, 0.01, 0, 0.0)),
+        candidate("l4", 4.0, Phong, 9900, 1.8, Measured::exact()),
+    ]
 }
 
 #[test]
-fn the_cheapest_gouraud_level_within_budget_is_the_answer() {
-    let budget = Budget { p99: 0.01, missed: 0 };
-    let points = [
-        point("l1", 1.0, 0.2, 1, 12, 9000),
-        point("l2", 2.0, 0.009, 1, 42, 9500),  // within p99 but misses a highlight
-        point("l3", 3.0, 0.008, 0, 162, 9800), // the first that meets both
-        point("l4", 4.0, 0.002, 0, 642, 9900),
-    ];
-    let a = answer("level", &points, &budget);
-    assert_eq!(a.gouraud_meets_budget, ["l3", "l4"]);
-    let cheapest = a.cheapest.unwrap();
-    assert_eq!((cheapest.case.as_str(), cheapest.model.as_str(), cheapest.evaluations), ("l3", "gouraud", 162));
-    assert_eq!(a.statement, "Gouraud at level 3 is enough, with 162 evaluations vs 9800 for Phong");
+fn failures_name_each_broken_criterion_and_by_how_much() {
+    let budget = Budget::default();
+    let m = Measured {
+        p99: 3.0 / 255.0,
+        max: 0.5,
+        highlight_max: 10.0 / 255.0,
+        coverage_mismatch: 0.01,
+        highlights: Totals { missed: 2, attenuated: 1, distorted: 0, captured: 3, spurious: 4 },
+    };
+    let f = failures(&m, &budget);
+    let names: Vec<&str> = f.iter().map(|f| f.criterion.as_str()).collect();
+    assert_eq!(names, ["p99", "highlight_max", "missed", "attenuated", "spurious", "coverage_mismatch"]);
+    assert!((f[0].excess - 1.0 / 255.0).abs() < 1e-12 && (f[1].excess - 2.0 / 255.0).abs() < 1e-12);
+    assert_eq!((f[2].value, f[2].limit, f[2].excess), (2.0, 0.0, 2.0));
+    assert!((f[5].excess - 0.005).abs() < 1e-12);
+    assert!(failures(&Measured::exact(), &budget).is_empty());
+    // Exactly at a limit still meets it.
+    let at_limit = Measured { p99: budget.p99, highlight_max: budget.highlight_max, ..Measured::exact() };
+    assert!(failures(&at_limit, &budget).is_empty());
 }
 
 #[test]
-fn a_sweep_where_gouraud_never_meets_the_budget_requires_per_fragment_lighting() {
-    let points = [point("q1", 1.0, 0.6, 1, 4, 8000), point("q4", 4.0, 0.3, 1, 25, 8100)];
-    let a = answer("quads", &points, &Budget::default());
-    assert!(a.gouraud_meets_budget.is_empty());
-    let cheapest = a.cheapest.unwrap();
-    assert_eq!((cheapest.case.as_str(), cheapest.model.as_str()), ("q1", "phong"));
+fn phong_on_a_coarse_mesh_fails_and_gouraud_on_a_finer_one_is_cheapest() {
+    let a = answer("level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
+    let meets: Vec<(&str, ShadingModel)> =
+        a.configurations.iter().filter(|j| j.meets_budget).map(|j| (j.choice.case.as_str(), j.choice.model)).collect();
+    assert_eq!(meets, [("l2", Phong), ("l3", Gouraud), ("l3", Phong), ("l4", Gouraud), ("l4", Phong)]);
+    let phong_l1 = &a.configurations[1];
+    let criteria: Vec<&str> = phong_l1.failures.iter().map(|f| f.criterion.as_str()).collect();
+    assert_eq!(criteria, ["p99", "highlight_max", "coverage_mismatch"], "Phong at level 1 has a real error");
+    assert_eq!(a.gouraud_required, Some(3.0));
+    assert_eq!(a.chosen.len(), 1);
+    assert_eq!((a.chosen[0].case.as_str(), a.chosen[0].model, a.chosen[0].evaluations), ("l3", Gouraud, 162));
     assert_eq!(
         a.statement,
-        "no quads in the sweep is enough: per-fragment lighting is required (8000 evaluations at quads 1)"
+        "Gouraud at level 3 meets the budget against Phong at level 4 at the lowest cost: 162 evaluations (ranked by \
+         evaluations); the cheapest Phong that meets it, at level 2, takes 59× the evaluations"
+    );
+    // By GPU time the same configuration wins here, and the statement gives both costs.
+    let t = timed_answer("s", None, "level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
+    assert_eq!(t.ranked_by, "GPU time");
+    assert_eq!((t.chosen[0].choice.case.as_str(), t.chosen[0].gpu_time_ms), ("l3", Some(1.2)));
+    assert!(t.statement.contains("1.20 ms and 162 evaluations"), "{}", t.statement);
+    assert!(t.statement.contains("takes 1.33× the GPU time and 59× the evaluations"), "{}", t.statement);
+}
+
+#[test]
+fn ranking_by_gpu_time_can_choose_phong_where_evaluations_choose_gouraud() {
+    // Gouraud at level 3 has fewer evaluations but, measured, takes longer than Phong at
+    // level 2 (vertex work on a dense mesh): the two rankings disagree, on purpose.
+    let mut sweep = level_sweep();
+    sweep[4].gpu_time_ms = Some(2.0);
+    sweep[6].gpu_time_ms = Some(2.5);
+    let by_evaluations = answer("level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert_eq!((by_evaluations.chosen[0].case.as_str(), by_evaluations.chosen[0].model), ("l3", Gouraud));
+    let by_time = timed_answer("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert_eq!((by_time.chosen[0].choice.case.as_str(), by_time.chosen[0].choice.model), ("l2", Phong));
+    assert!(
+        by_time.statement.starts_with(
+            "Phong at level 2 meets the budget against Phong at level 4 at the lowest cost: \
+         1.60 ms and 9500 evaluations (ranked by GPU time); the cheapest Gouraud that meets it, at level 3, takes \
+         1.25× the GPU time"
+        ),
+        "{}",
+        by_time.statement
+    );
+    // Without timestamps on every configuration the ranking falls back to evaluations.
+    sweep[0].gpu_time_ms = None;
+    let fallback = timed_answer("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert_eq!((fallback.ranked_by.as_str(), fallback.chosen[0].choice.case.as_str()), ("evaluations", "l3"));
+}
+
+#[test]
+fn a_sweep_where_nothing_meets_the_budget_says_so_and_names_the_closest() {
+    // The reference itself is not among the configurations here, so nothing is exact.
+    let sweep: Vec<Candidate> = level_sweep().into_iter().take(4).collect();
+    let strict = Budget { highlight_max: 0.001, ..Budget::default() };
+    let a = answer("level", ReferencePer::Sweep, &sweep, &strict);
+    assert!(a.chosen.is_empty() && a.gouraud_required.is_none());
+    assert!(a.configurations.iter().all(|j| !j.meets_budget));
+    assert_eq!(
+        a.statement,
+        "nothing in the sweep meets the budget against the reference; closest: Phong at level 2 (highlight error \
+         5.1/255 > 0.26/255)"
     );
 }
 
 #[test]
-fn when_phong_is_cheaper_than_the_good_gouraud_level_the_answer_says_so() {
-    let points = [point("a", 1.0, 0.5, 1, 100, 5000), point("b", 2.0, 0.001, 0, 20000, 5200)];
-    let a = answer("subdivide", &points, &Budget::default());
-    assert_eq!(a.cheapest.unwrap().model, "phong");
-    assert!(a.statement.ends_with("; Phong at subdivide 1 is cheaper still, with 5000"), "{}", a.statement);
+fn when_only_the_reference_meets_the_budget_the_answer_is_the_reference() {
+    let sweep: Vec<Candidate> = level_sweep()
+        .into_iter()
+        .map(|mut c| {
+            if c.choice.case != "l4" || c.choice.model == Gouraud {
+                c.measured.highlight_max = 0.5;
+            }
+            c
+        })
+        .collect();
+    let a = answer("level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert_eq!((a.chosen[0].case.as_str(), a.chosen[0].model), ("l4", Phong));
+    assert!(
+        a.statement.starts_with("Phong at level 4 (the reference itself) meets the budget")
+            && a.statement.ends_with(
+                "; Gouraud meets it at no level in the sweep (Gouraud at level 4: highlight error 127.5/255 > 8/255)"
+            ),
+        "{}",
+        a.statement
+    );
 }
 
 #[test]
-fn a_sweep_at_constant_cost_lists_where_gouraud_is_enough() {
-    let points = [point("s1", 1.0, 0.001, 0, 500, 9000), point("s60", 60.0, 0.2, 2, 500, 9000)];
-    let a = answer("shininess", &points, &Budget::default());
-    assert_eq!(a.statement, "Gouraud is enough at shininess 1; per-fragment lighting is required at shininess 60");
+fn a_sweep_with_a_reference_per_value_lists_where_gouraud_is_enough() {
+    let pair = |case: &str, value: f64, gouraud: Measured| {
+        let mut g = candidate(case, value, Gouraud, 500, 1.0, gouraud);
+        let mut p = candidate(case, value, Phong, 9000, 2.5, Measured::exact());
+        g.reference = case.into();
+        p.reference = case.into();
+        [g, p]
+    };
+    let mut sweep = Vec::new();
+    sweep.extend(pair("s1", 1.0, measured(0.001, 0.01, 0, 0.0)));
+    sweep.extend(pair("s60", 60.0, measured(0.2, 0.5, 2, 0.0)));
+    sweep.extend(pair("s200", 200.0, measured(0.001, 0.5, 0, 0.0)));
+    let a = answer("shininess", ReferencePer::Value, &sweep, &Budget::default());
+    let chosen: Vec<(&str, ShadingModel)> = a.chosen.iter().map(|c| (c.case.as_str(), c.model)).collect();
+    assert_eq!(chosen, [("s1", Gouraud), ("s60", Phong), ("s200", Phong)]);
+    assert_eq!(
+        a.statement,
+        "Gouraud is enough at shininess 1; per-fragment lighting is required at shininess 60, 200 (Gouraud's first \
+         failing criterion: p99, highlight_max); Phong takes 18× Gouraud's evaluations"
+    );
+    let t = timed_answer("s", None, "shininess", ReferencePer::Value, &sweep, &Budget::default());
+    assert!(
+        t.statement.ends_with("; Phong takes 2.50× Gouraud's GPU time and 18× its evaluations (ranked by GPU time)"),
+        "{}",
+        t.statement
+    );
+}
+
+#[test]
+fn a_single_case_answers_whether_gouraud_is_enough() {
+    let mut g = candidate("exercise", 0.0, Gouraud, 1101, 3.0, measured(0.22, 0.7, 17, 0.0));
+    let mut p = candidate("exercise", 0.0, Phong, 202208, 6.0, Measured::exact());
+    for c in [&mut g, &mut p] {
+        c.choice.value = None;
+        c.reference = "exercise".into();
+    }
+    let t = timed_answer("exercise", None, "configuration", ReferencePer::Value, &[g, p], &Budget::default());
+    assert_eq!(
+        t.statement,
+        "Gouraud is not enough (p99 56.1/255 > 2/255, highlight error 178.5/255 > 8/255, 17 missed > 0): \
+         per-fragment lighting is required, taking 2.00× the GPU time and 184× the evaluations of Gouraud (ranked by \
+         GPU time)"
+    );
 }
 
 #[test]
@@ -88,6 +234,58 @@ fn suites_expand_sweeps_and_series_into_cases() {
     assert!(error.contains("material.kd"), "{error}");
     assert!(SuiteFile::from_json(r#"{"sweeps": [{"name": "x", "scene": {}, "values": [1]}]}"#, Path::new("s.json"))
         .is_err());
+}
+
+#[test]
+fn sweeps_that_change_the_mesh_have_one_reference_per_series() {
+    let parse = |sweep: &str| SuiteFile::from_json(&format!(r#"{{"sweeps": [{sweep}]}}"#), Path::new("s.json"));
+    let references = |sweep: &str| -> Vec<(String, String)> {
+        let suite = parse(sweep).unwrap();
+        suite.cases(Path::new("s.json"), |_| unreachable!()).into_iter().map(|c| (c.id, c.reference)).collect()
+    };
+    // A shape's tessellation: the last (finest) value, per series.
+    let levels = references(
+        r#"{"name": "ico", "scene": {}, "parameter": "object.mesh.icosphere.level", "values": [2, 3],
+            "series": {"parameter": "material.shininess", "values": [10, 60]}}"#,
+    );
+    assert_eq!(
+        levels,
+        [
+            ("ico/level-2_shininess-10".into(), "ico/level-3_shininess-10".into()),
+            ("ico/level-3_shininess-10".into(), "ico/level-3_shininess-10".into()),
+            ("ico/level-2_shininess-60".into(), "ico/level-3_shininess-60".into()),
+            ("ico/level-3_shininess-60".into(), "ico/level-3_shininess-60".into()),
+        ]
+    );
+    // Subdivision: the mesh as authored, or a declared value.
+    let subdivision =
+        references(r#"{"name": "sub", "scene": {}, "parameter": "object.subdivide", "values": [0, 1, 2]}"#);
+    assert!(subdivision.iter().all(|(_, r)| r == "sub/subdivide-0"), "{subdivision:?}");
+    let declared = references(
+        r#"{"name": "sub", "scene": {}, "parameter": "object.subdivide", "values": [0, 1, 2], "reference": 2}"#,
+    );
+    assert!(declared.iter().all(|(_, r)| r == "sub/subdivide-2"), "{declared:?}");
+    // A parameter that changes the scene: each value is its own reference.
+    let shininess = references(r#"{"name": "m", "scene": {}, "parameter": "material.shininess", "values": [1, 2]}"#);
+    assert!(shininess.iter().all(|(id, r)| id == r), "{shininess:?}");
+
+    for (sweep, expected) in [
+        (
+            r#"{"name": "m", "scene": {}, "parameter": "material.shininess", "values": [1, 2], "reference": 2}"#,
+            "sweeps[0] (m).reference: `material.shininess` changes what the scene looks like",
+        ),
+        (
+            r#"{"name": "sub", "scene": {}, "parameter": "object.subdivide", "values": [1, 2]}"#,
+            "sweeps[0] (sub).reference: the reference value 0 is not among `values`",
+        ),
+        (
+            r#"{"name": "ico", "scene": {}, "parameter": "object.mesh.icosphere.level", "values": [1, 2], "reference": 5}"#,
+            "sweeps[0] (ico).reference: the reference value 5 is not among `values`",
+        ),
+    ] {
+        let error = parse(sweep).unwrap_err().to_string();
+        assert!(error.contains(expected), "{error}");
+    }
 }
 
 fn small(mut scene: Scene) -> Scene {
@@ -229,7 +427,7 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
         serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
     let timings: shading_study::TimingsReport =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("timings.json")).unwrap()).unwrap();
-    assert_eq!(summary.schema, "shading-study/summary/1");
+    assert_eq!(summary.schema, "shading-study/summary/2");
     assert_eq!(summary.cases.len(), 6);
     assert_eq!(timings.cases.len(), 6);
     for case in &summary.cases {
@@ -244,4 +442,125 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
     let plane = summary.sweeps.iter().find(|s| s.name == "plane-grid").unwrap();
     assert_eq!(plane.answers.len(), 1);
     assert!(timings.wall_ms > 0.0 && timings.stages.render_ms > 0.0);
+}
+
+/// The largest max-channel error (displayed values) of `test` against `reference` over the
+/// pixels both cover where the reference's specular factor is at least τ = 0.1: the
+/// budget's highlight criterion, computed directly.
+fn highlight_error(reference: &shading_study::Frame, test: &shading_study::Frame) -> f64 {
+    let terms = reference.terms.as_ref().expect("rendered frames have terms");
+    let mut worst = 0f64;
+    for i in 0..reference.color.len() {
+        if reference.is_covered(i) && test.is_covered(i) && terms[i][1] >= 0.1 {
+            for c in 0..3 {
+                let d = (test.color[i][c].clamp(0.0, 1.0) - reference.color[i][c].clamp(0.0, 1.0)).abs();
+                worst = worst.max(f64::from(d));
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn subdivision_converges_to_phong_on_the_mesh_as_authored() {
+    let (_, renderer) = gpu();
+    let render = |levels: u32| {
+        let mut scene = Scene::default();
+        scene.object.subdivide = levels;
+        let mesh = shading_study::load_mesh(&scene).unwrap();
+        let prepared = renderer.prepare(&scene, &mesh).unwrap();
+        (
+            renderer.render(&prepared, ShadingModel::Gouraud).unwrap(),
+            renderer.render(&prepared, ShadingModel::Phong).unwrap(),
+        )
+    };
+    let reference = render(0).1;
+    let (mut gouraud_before, mut phong_before) = (f64::INFINITY, f64::INFINITY);
+    for levels in 1..=4 {
+        let (gouraud, phong) = render(levels);
+        let (g, p) = (highlight_error(&reference, &gouraud), highlight_error(&reference, &phong));
+        assert!(
+            g < gouraud_before,
+            "subdivide {levels}: Gouraud's highlight error {g} did not fall below {gouraud_before}"
+        );
+        assert!(p < phong_before, "subdivide {levels}: Phong's highlight error {p} did not fall below {phong_before}");
+        (gouraud_before, phong_before) = (g, p);
+    }
+    // Renormalizing at every level moved the normal field: Phong at subdivide 4 stayed
+    // 72/255 and Gouraud 73/255 off the authored mesh. Interpolating once converges.
+    assert!(
+        phong_before < 10.0 / 255.0 && gouraud_before < 50.0 / 255.0,
+        "Phong {phong_before}, Gouraud {gouraud_before}"
+    );
+}
+
+/// Mean angle in degrees between the normals at the ends of each edge (each edge once).
+fn mean_edge_angle(mesh: &shading_study::Mesh) -> f64 {
+    let mut edges = std::collections::BTreeSet::new();
+    for t in mesh.indices.chunks_exact(3) {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            edges.insert((a.min(b), a.max(b)));
+        }
+    }
+    let normal = |i: u32| glam::DVec3::from(mesh.normals[i as usize].map(f64::from)).normalize();
+    let sum: f64 = edges.iter().map(|&(a, b)| normal(a).dot(normal(b)).clamp(-1.0, 1.0).acos()).sum();
+    (sum / edges.len() as f64).to_degrees()
+}
+
+#[test]
+fn the_icosphere_sweep_requires_finer_meshes_for_sharper_highlights_as_one_over_root_m() {
+    // The default suite's icosphere sweep (levels 3–8 × shininess 10…5000) as it ships.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let suite_path = root.join("assets/suites/default.json");
+    let mut suite = SuiteFile::from_json(&std::fs::read_to_string(&suite_path).unwrap(), &suite_path).unwrap();
+    suite.sweeps.retain(|s| s.name == "icosphere-level");
+    let cases = suite.cases(&suite_path, |p| std::fs::read_to_string(p).map_err(|e| e.to_string()));
+    assert_eq!(cases.len(), 30);
+    let (ctx, renderer) = gpu();
+    let options =
+        StudyOptions { diff: DiffOptions { flip: false, ..Default::default() }, repetitions: 1, ..Default::default() };
+    // Every Gouraud frame and the references' Phong frames, for the direct check below.
+    let frames = std::sync::Mutex::new(std::collections::HashMap::new());
+    let write = |a: &CaseArtifacts| {
+        let mut frames = frames.lock().unwrap();
+        frames.insert((a.id.to_owned(), ShadingModel::Gouraud), a.gouraud.clone());
+        if a.id.starts_with("icosphere-level/level-8_") {
+            frames.insert((a.id.to_owned(), ShadingModel::Phong), a.phong.clone());
+        }
+        Ok(())
+    };
+    let outcome = run_suite(ctx, renderer, "default", &cases, &options, &write, &|_, _| {});
+    assert_eq!(outcome.failed, 0);
+    let frames = frames.into_inner().unwrap();
+    let sweep = &outcome.summary.sweeps[0];
+    assert_eq!((sweep.reference_per.as_str(), sweep.reference_value), ("sweep", Some(8.0)));
+    let budget = Budget::default();
+
+    let mut required_before = 0.0;
+    let mut points = Vec::new();
+    for answer in &sweep.answers {
+        let m = answer.series_value.unwrap();
+        let required = answer.answer.gouraud_required.unwrap_or(f64::INFINITY);
+        assert!(required >= required_before, "shininess {m} requires level {required}, below {required_before}");
+        required_before = required;
+        let Some(level) = answer.answer.gouraud_required else { continue };
+        // At the chosen level no pixel of any reference highlight is off by more than the
+        // budget; one level coarser some pixel is (or another criterion fails).
+        let id = |l: f64| format!("icosphere-level/level-{l}_shininess-{m}");
+        let reference = &frames[&(id(8.0), ShadingModel::Phong)];
+        let error = highlight_error(reference, &frames[&(id(level), ShadingModel::Gouraud)]);
+        assert!(error <= budget.highlight_max, "shininess {m}, level {level}: highlight error {error}");
+        points.push((m, mean_edge_angle(&shading_study::icosphere(level as u32))));
+    }
+    assert!(points.len() >= 4, "Gouraud meets the budget for most shininess values: {points:?}");
+    // Least squares of ln(angle) on ln(m), in f64 by hand.
+    let n = points.len() as f64;
+    let (x, y): (Vec<f64>, Vec<f64>) = points.iter().map(|(m, a)| (m.ln(), a.ln())).unzip();
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let slope = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum::<f64>()
+        / x.iter().map(|a| (a - mx).powi(2)).sum::<f64>();
+    assert!((slope + 0.5).abs() <= 0.2, "required edge angle ∝ m^{slope}; theory −0.5");
+    // The study's own fit (what FINDINGS.md states) is the same law.
+    let fitted = shading_study::power_law(&shading_study::required_edge_angles(&outcome.summary, sweep)).unwrap();
+    assert!((fitted.0 - slope).abs() < 1e-6, "study fit {} vs {slope}", fitted.0);
 }

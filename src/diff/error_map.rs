@@ -8,6 +8,18 @@ use super::lanes::F32x4;
 use super::stats::{finish, Accumulator, Statistics, BLOCK, CHUNK};
 use super::DiffError;
 
+/// Which pixels a diff compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Compared {
+    /// Those covered in either frame, so coverage differences count as error: two renders
+    /// of one mesh (whose coverage is identical), or two images.
+    #[default]
+    Either,
+    /// Those covered in both: renders of different meshes of one surface, whose
+    /// silhouettes differ by geometry, not shading (measured apart as coverage mismatch).
+    Both,
+}
+
 /// Per-pixel errors of a test frame against a reference, on displayed values (each channel
 /// clamped to 0..1 and NaN shown as 0, as an 8-bit framebuffer shows them; differences
 /// below 1e-15 count as 0). Uncompared pixels hold 0 and are excluded by `mask`.
@@ -17,7 +29,7 @@ pub struct ErrorMap {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// Whether a pixel is compared: covered in either frame.
+    /// Whether a pixel is compared: covered in either frame, or in both ([`Compared`]).
     pub mask: Vec<bool>,
     /// max over R, G, B of |test − reference|, in 0..1.
     pub max_channel: Vec<f32>,
@@ -33,11 +45,11 @@ const NEGLIGIBLE: f32 = 1e-15;
 /// (bit k for pixel k), the max-channel errors and the Euclidean ones. A displayed channel
 /// is max(0, ·) then min(·, 1), which also shows NaN as 0.
 #[inline(always)]
-fn quad_errors(reference: &[[f32; 4]; 4], test: &[[f32; 4]; 4]) -> (u32, F32x4, F32x4) {
+fn quad_errors<const BOTH: bool>(reference: &[[f32; 4]; 4], test: &[[f32; 4]; 4]) -> (u32, F32x4, F32x4) {
     let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
     let (r, t) = (F32x4::transpose(reference), F32x4::transpose(test));
     let half = F32x4::splat(0.5);
-    let on = r[3].gt(half).or(t[3].gt(half));
+    let on = if BOTH { r[3].gt(half).and(t[3].gt(half)) } else { r[3].gt(half).or(t[3].gt(half)) };
     let (mut largest, mut squares) = (zero, zero);
     for c in 0..3 {
         let d = t[c].max(zero).min(one).sub(r[c].max(zero).min(one)).abs();
@@ -84,17 +96,36 @@ impl ErrorMap {
     /// The error map and the statistics of its max-channel and Euclidean errors, in one
     /// pass over the frames.
     pub fn with_statistics(reference: &Frame, test: &Frame) -> Result<(ErrorMap, Statistics, Statistics), DiffError> {
+        Self::with_statistics_over(reference, test, Compared::Either)
+    }
+
+    /// [`ErrorMap::with_statistics`] over the chosen pixels.
+    pub fn with_statistics_over(
+        reference: &Frame,
+        test: &Frame,
+        compared: Compared,
+    ) -> Result<(ErrorMap, Statistics, Statistics), DiffError> {
         check_sizes(reference, test)?;
         let n = reference.color.len();
         let mut map =
             ErrorMap { width: 0, height: 0, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
-        let (max_channel, euclidean) = map.recompute(reference, test)?;
+        let (max_channel, euclidean) = map.recompute_over(reference, test, compared)?;
         Ok((map, max_channel, euclidean))
     }
 
     /// Recomputes this map for another frame pair, reusing its buffers (a sweep of
     /// same-size diffs then allocates once), and returns the statistics of both errors.
     pub fn recompute(&mut self, reference: &Frame, test: &Frame) -> Result<(Statistics, Statistics), DiffError> {
+        self.recompute_over(reference, test, Compared::Either)
+    }
+
+    /// [`ErrorMap::recompute`] over the chosen pixels.
+    pub fn recompute_over(
+        &mut self,
+        reference: &Frame,
+        test: &Frame,
+        compared: Compared,
+    ) -> Result<(Statistics, Statistics), DiffError> {
         check_sizes(reference, test)?;
         let n = reference.color.len();
         self.width = reference.width;
@@ -122,9 +153,12 @@ impl ErrorMap {
                 let outputs =
                     mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
                 for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
-                    let compared = errors_of_block(reference, test, mask, max_channel, euclidean);
-                    max_stats.add_block(max_channel, compared);
-                    euclidean_stats.add_block(euclidean, compared);
+                    let count = match compared {
+                        Compared::Either => errors_of_block::<false>(reference, test, mask, max_channel, euclidean),
+                        Compared::Both => errors_of_block::<true>(reference, test, mask, max_channel, euclidean),
+                    };
+                    max_stats.add_block(max_channel, count);
+                    euclidean_stats.add_block(euclidean, count);
                 }
                 (max_stats, euclidean_stats)
             })
@@ -137,7 +171,7 @@ impl ErrorMap {
 }
 
 /// Writes the errors of one block of pixels and returns how many are compared.
-fn errors_of_block(
+fn errors_of_block<const BOTH: bool>(
     reference: &[[f32; 4]],
     test: &[[f32; 4]],
     mask: &mut [bool],
@@ -153,7 +187,7 @@ fn errors_of_block(
     let inputs = reference_quads.iter().zip(test_quads);
     let outputs = mask_quads.iter_mut().zip(max_quads.iter_mut()).zip(euclidean_quads.iter_mut());
     for ((reference, test), ((mask, max_channel), euclidean)) in inputs.zip(outputs) {
-        let (on, largest, distance) = quad_errors(reference, test);
+        let (on, largest, distance) = quad_errors::<BOTH>(reference, test);
         *mask = MASKS[on as usize];
         *max_channel = largest.to_array();
         *euclidean = distance.to_array();
@@ -165,7 +199,7 @@ fn errors_of_block(
         let (mut reference, mut test) = ([[0f32; 4]; 4], [[0f32; 4]; 4]);
         reference[..len].copy_from_slice(reference_rest);
         test[..len].copy_from_slice(test_rest);
-        let (on, largest, distance) = quad_errors(&reference, &test);
+        let (on, largest, distance) = quad_errors::<BOTH>(&reference, &test);
         mask_rest.copy_from_slice(&MASKS[on as usize][..len]);
         max_rest.copy_from_slice(&largest.to_array()[..len]);
         euclidean_rest.copy_from_slice(&distance.to_array()[..len]);

@@ -5,7 +5,7 @@ use std::sync::OnceLock;
 
 use ab_glyph::{FontRef, PxScale};
 use image::{Rgb, RgbImage};
-use imageproc::drawing::{draw_filled_rect_mut, draw_text_mut, text_size};
+use imageproc::drawing::{draw_filled_rect_mut, draw_line_segment_mut, draw_text_mut, text_size};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
@@ -23,13 +23,18 @@ const BAR_PANEL: u32 = 84;
 const MIN_PANEL_HEIGHT: u32 = 160;
 const CAPTION_HEIGHT: u32 = 20;
 
-fn font() -> &'static FontRef<'static> {
+pub(crate) fn font() -> &'static FontRef<'static> {
     static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
     FONT.get_or_init(|| FontRef::try_from_slice(dejavu::sans::regular()).expect("DejaVu Sans parses"))
 }
 
-fn text(image: &mut RgbImage, color: Rgb<u8>, x: i32, y: i32, label: &str) {
+pub(crate) fn text(image: &mut RgbImage, color: Rgb<u8>, x: i32, y: i32, label: &str) {
     draw_text_mut(image, color, x, y, PxScale::from(TEXT_SIZE), font(), label);
+}
+
+/// The width and height `label` takes when drawn by [`text`].
+pub(crate) fn text_extent(label: &str) -> (u32, u32) {
+    text_size(PxScale::from(TEXT_SIZE), font(), label)
 }
 
 /// The magma colour of error `e` on the scale 0..`scale`: 0 is magma's dark end, `scale`
@@ -45,6 +50,7 @@ pub fn verdict_color(verdict: Option<Verdict>) -> [u8; 3] {
     match verdict {
         Some(Verdict::Missed) => [255, 40, 40],
         Some(Verdict::Attenuated) => [255, 170, 0],
+        Some(Verdict::Distorted) => [255, 240, 0],
         Some(Verdict::Captured) => [0, 200, 255],
         None => [255, 0, 255],
     }
@@ -64,12 +70,11 @@ fn tick_label(value: f32, step: f32) -> String {
 /// Entries of the colour table the heatmap is drawn from: finer than 8-bit output needs.
 const TABLE: usize = 4096;
 
-/// The max-channel error as magma on 0..`scale`, compared pixels only, with a colour bar
-/// and six numeric ticks to the right.
-pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
+/// The max-channel error as magma on 0..`scale`, compared pixels only, uncompared ones as
+/// the grey checkerboard.
+fn error_image(map: &ErrorMap, scale: f32, extra_width: u32, height: u32) -> RgbImage {
     let (w, h) = (map.width, map.height);
-    let height = h.max(MIN_PANEL_HEIGHT);
-    let mut image = RgbImage::from_pixel(w + BAR_PANEL, height, PAPER);
+    let mut image = RgbImage::from_pixel(w + extra_width, height.max(h), PAPER);
     // Evaluating the colormap per pixel dominated drawing; a table of its values at
     // k/(TABLE − 1) of the scale keeps both ends exact.
     let table: Vec<[u8; 3]> = (0..TABLE).map(|k| error_color(scale * k as f32 / (TABLE - 1) as f32, scale)).collect();
@@ -77,7 +82,7 @@ pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
         let t = if scale > 0.0 { e / scale } else { 1.0 };
         ((t * (TABLE - 1) as f32 + 0.5) as usize).min(TABLE - 1) // t ≥ 0: rounds to nearest
     };
-    let row_bytes = (w + BAR_PANEL) as usize * 3;
+    let row_bytes = (w + extra_width) as usize * 3;
     let rows = map.mask.par_chunks(w as usize).zip(map.max_channel.par_chunks(w as usize));
     image.par_chunks_mut(row_bytes).zip(rows).enumerate().for_each(|(y, (row, (mask, errors)))| {
         let pixels = row.as_chunks_mut::<3>().0.iter_mut().zip(mask.iter().zip(errors));
@@ -85,22 +90,53 @@ pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
             *pixel = if on { table[to_entry(e)] } else { BACKGROUND_CHECKER[(x / 8 + y / 8) % 2] };
         }
     });
-    // The bar: top is `scale`, bottom 0.
-    let (bar_x, bar_top, bar_bottom) = (w + 8, 8u32, height - 9);
-    let span = (bar_bottom - bar_top) as f32;
-    for y in bar_top..=bar_bottom {
-        let e = scale * (bar_bottom - y) as f32 / span;
-        draw_filled_rect_mut(&mut image, Rect::at(bar_x as i32, y as i32).of_size(14, 1), Rgb(error_color(e, scale)));
+    image
+}
+
+/// The max-channel error as magma on 0..`scale`, compared pixels only, with a colour bar
+/// and six numeric ticks to the right.
+pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
+    let height = map.height.max(MIN_PANEL_HEIGHT);
+    let mut image = error_image(map, scale, BAR_PANEL, height);
+    draw_color_bar(&mut image, map.width + 8, 8, height - 9, scale, tick_label);
+    image
+}
+
+/// A colour bar at `x` from `top` (the scale) to `bottom` (0) with six ticks labelled by
+/// `label(value, step)`.
+pub(crate) fn draw_color_bar(
+    image: &mut RgbImage,
+    x: u32,
+    top: u32,
+    bottom: u32,
+    scale: f32,
+    label: impl Fn(f32, f32) -> String,
+) {
+    let span = (bottom - top) as f32;
+    for y in top..=bottom {
+        let e = scale * (bottom - y) as f32 / span;
+        draw_filled_rect_mut(image, Rect::at(x as i32, y as i32).of_size(14, 1), Rgb(error_color(e, scale)));
     }
     let step = scale / 5.0;
     for k in 0..=5 {
         let value = step * k as f32;
-        let y = bar_bottom as f32 - span * k as f32 / 5.0;
-        draw_filled_rect_mut(&mut image, Rect::at(bar_x as i32 + 14, y as i32).of_size(4, 1), INK);
-        let label = if k == 5 { format!("≥{}", tick_label(value, step)) } else { tick_label(value, step) };
-        text(&mut image, INK, bar_x as i32 + 21, y as i32 - 7, &label);
+        let y = bottom as f32 - span * k as f32 / 5.0;
+        draw_filled_rect_mut(image, Rect::at(x as i32 + 14, y as i32).of_size(4, 1), INK);
+        let text_label = if k == 5 { format!("≥{}", label(value, step)) } else { label(value, step) };
+        text(image, INK, x as i32 + 21, y as i32 - 7, &text_label);
     }
-    image
+}
+
+/// A small heatmap without colour bar, at most `side` pixels tall: reduced by an integer
+/// factor, each block keeping its largest error so small misses stay visible.
+pub fn heatmap_thumbnail(map: &ErrorMap, scale: f32, side: u32) -> RgbImage {
+    let k = map.height.div_ceil(side.max(1)).max(1);
+    if k == 1 {
+        error_image(map, scale, 0, 0)
+    } else {
+        let reduced = max_reduce(map, k);
+        error_image(&reduced, scale, 0, 0)
+    }
 }
 
 /// A frame's displayed colours as an image.
@@ -136,19 +172,39 @@ pub fn highlight_overlay(reference: &Frame, analysis: &HighlightAnalysis) -> Rgb
                 }
             }
         }
-        for region in regions.iter() {
-            let color = Rgb(verdict_color(region.verdict));
-            let label = region_label(region.id, region.verdict.is_none());
-            let (tw, th) = text_size(PxScale::from(TEXT_SIZE), font(), &label);
-            let x = (i64::from(region.bbox[2]) + 2).min(i64::from(w) - i64::from(tw)).max(0);
-            let y = (i64::from(region.bbox[1]) - i64::from(th)).max(0);
-            text(&mut image, color, x as i32, y as i32, &label);
+    }
+    let all: Vec<&super::Region> = highlights.regions.iter().chain(&highlights.spurious).collect();
+    let labels: Vec<(String, (u32, u32))> = all
+        .iter()
+        .map(|r| {
+            let label = region_label(r.id, r.verdict.is_none());
+            let size = text_size(PxScale::from(TEXT_SIZE), font(), &label);
+            (label, size)
+        })
+        .collect();
+    let boxes: Vec<[u32; 4]> = all.iter().map(|r| r.bbox).collect();
+    let sizes: Vec<(u32, u32)> = labels.iter().map(|l| l.1).collect();
+    for ((region, (label, _)), place) in all.iter().zip(&labels).zip(place_labels(&boxes, &sizes, w, h)) {
+        let Some(rect) = place else { continue };
+        let color = Rgb(verdict_color(region.verdict));
+        let b = region.bbox;
+        let touching = rect.left() <= b[2] as i32 + 3
+            && rect.right() >= b[0] as i32 - 3
+            && rect.top() <= b[3] as i32 + 3
+            && rect.bottom() >= b[1] as i32 - 3;
+        if !touching {
+            // A label pushed away by its neighbours points back at its region.
+            let from = ((rect.left() + rect.right()) as f32 / 2.0, (rect.top() + rect.bottom()) as f32 / 2.0);
+            let to = (region.centroid[0] as f32, region.centroid[1] as f32);
+            draw_line_segment_mut(&mut image, from, to, color);
         }
+        text(&mut image, color, rect.left(), rect.top(), label);
     }
     let mut x = 4;
     for (name, verdict) in [
         ("missed", Some(Verdict::Missed)),
         ("attenuated", Some(Verdict::Attenuated)),
+        ("distorted", Some(Verdict::Distorted)),
         ("captured", Some(Verdict::Captured)),
         ("spurious (s)", None),
     ] {
@@ -157,6 +213,58 @@ pub fn highlight_overlay(reference: &Frame, analysis: &HighlightAnalysis) -> Rgb
         x += 20 + text_size(PxScale::from(TEXT_SIZE), font(), name).0 as i32 + 10;
     }
     image
+}
+
+/// Where each region's label goes: `sizes[k]` is label k's text size, `boxes[k]` its
+/// region's inclusive bounding box. Labels never overlap one another and stay inside the
+/// `width` × `height` image: each takes the first free spot beside its region (right, left,
+/// above, below), then spots further out; a label with no free spot within the image is
+/// left out (`None`). Deterministic: regions in order.
+pub fn place_labels(boxes: &[[u32; 4]], sizes: &[(u32, u32)], width: u32, height: u32) -> Vec<Option<Rect>> {
+    let mut placed: Vec<Rect> = Vec::new();
+    let overlaps = |a: &Rect, b: &Rect| {
+        a.left() <= b.right() && b.left() <= a.right() && a.top() <= b.bottom() && b.top() <= a.bottom()
+    };
+    let step = TEXT_SIZE as i32;
+    boxes
+        .iter()
+        .zip(sizes)
+        .map(|(b, &(tw, th))| {
+            let (tw, th) = (tw.max(1), th.max(1));
+            if tw > width || th > height {
+                return None;
+            }
+            let (x0, y0, x1, y1) = (b[0] as i32, b[1] as i32, b[2] as i32, b[3] as i32);
+            let (tw_i, th_i) = (tw as i32, th as i32);
+            let fits = |x: i32, y: i32| x >= 0 && y >= 0 && x + tw_i <= width as i32 && y + th_i <= height as i32;
+            let reach = width.max(height) as i32;
+            let mut ring = 0;
+            while ring * step <= reach {
+                let d = ring * step;
+                let spots = [
+                    (x1 + 2 + d, y0 - th_i),
+                    (x0 - 2 - tw_i - d, y0 - th_i),
+                    (x1 + 2 + d, y1 + 1),
+                    (x0 - 2 - tw_i - d, y1 + 1),
+                    (x0, y0 - th_i - 1 - d),
+                    (x0, y1 + 2 + d),
+                    (x1 + 2 + d, y0 - th_i - d),
+                    (x0 - 2 - tw_i - d, y1 + 1 + d),
+                ];
+                for (x, y) in spots {
+                    // Clamped into the image, then checked against every placed label.
+                    let (x, y) = (x.clamp(0, width as i32 - tw_i), y.clamp(0, height as i32 - th_i));
+                    let rect = Rect::at(x, y).of_size(tw, th);
+                    if fits(x, y) && !placed.iter().any(|p| overlaps(p, &rect)) {
+                        placed.push(rect);
+                        return Some(rect);
+                    }
+                }
+                ring += 1;
+            }
+            None
+        })
+        .collect()
 }
 
 fn region_label(id: u32, spurious: bool) -> String {
@@ -168,7 +276,7 @@ fn region_label(id: u32, spurious: bool) -> String {
 }
 
 /// Copies `panel` into `canvas` with its top-left corner at (x, y), row by row.
-fn paste(canvas: &mut RgbImage, panel: &RgbImage, x: u32, y: u32) {
+pub(crate) fn paste(canvas: &mut RgbImage, panel: &RgbImage, x: u32, y: u32) {
     let (canvas_row, panel_row) = (canvas.width() as usize * 3, panel.width() as usize * 3);
     let offset = x as usize * 3;
     let rows = canvas.par_chunks_mut(canvas_row).skip(y as usize).zip(panel.par_chunks(panel_row));

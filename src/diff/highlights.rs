@@ -1,34 +1,47 @@
 //! Specular highlights of the reference and what the test made of each: captured,
-//! attenuated or missed, plus highlights only the test has (spurious).
+//! distorted, attenuated or missed, plus highlights only the test has (spurious).
+//!
+//! A highlight is captured only when the test reproduces both its peak and its extent:
+//! energy alone would call a highlight captured when the test smears the same energy over
+//! a wider, dimmer blob.
 
 use image::{GrayImage, Luma};
 use imageproc::region_labelling::{connected_components, Connectivity};
 use serde::{Deserialize, Serialize};
 
-/// Captured energy below this is a missed highlight.
+/// A peak ratio (test at the reference peak ÷ the peak) below this is a missed highlight.
 pub const MISSED_BELOW: f64 = 0.25;
-/// Captured energy below this (and ≥ [`MISSED_BELOW`]) is an attenuated highlight.
+/// A peak ratio below this (and ≥ [`MISSED_BELOW`]) is an attenuated highlight.
 pub const ATTENUATED_BELOW: f64 = 0.75;
+/// A peak ratio above this overshoots: the highlight is distorted.
+pub const OVERSHOOT_ABOVE: f64 = 1.25;
+/// An extent overlap below this (with the peak reproduced) is a distorted highlight.
+pub const OVERLAP_AT_LEAST: f64 = 0.5;
 
 /// What the test did with a reference highlight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
-    /// Captured energy < 0.25.
+    /// The peak ratio is below 0.25: the test shows almost nothing at the peak.
     Missed,
-    /// 0.25 ≤ captured energy < 0.75.
+    /// The peak ratio is in 0.25..0.75: the peak is visibly dimmer.
     Attenuated,
-    /// Captured energy ≥ 0.75.
+    /// The peak is reproduced (ratio 0.75..1.25) but the extent is not (overlap < 0.5),
+    /// or the peak overshoots (ratio > 1.25).
+    Distorted,
+    /// Peak ratio in 0.75..=1.25 and overlap ≥ 0.5: peak and extent reproduced.
     Captured,
 }
 
 impl Verdict {
-    /// The verdict for a captured-energy ratio.
-    pub fn of(captured: f64) -> Verdict {
-        if captured < MISSED_BELOW {
+    /// The verdict for a peak ratio and an extent overlap (see [`Region`]).
+    pub fn of(peak_ratio: f64, overlap: f64) -> Verdict {
+        if peak_ratio < MISSED_BELOW {
             Verdict::Missed
-        } else if captured < ATTENUATED_BELOW {
+        } else if peak_ratio < ATTENUATED_BELOW {
             Verdict::Attenuated
+        } else if peak_ratio > OVERSHOOT_ABOVE || overlap < OVERLAP_AT_LEAST {
+            Verdict::Distorted
         } else {
             Verdict::Captured
         }
@@ -55,10 +68,21 @@ pub struct Region {
     pub test_at_reference_peak: f64,
     /// Largest test specular factor in the region.
     pub test_peak: f64,
-    /// Σ test specular / Σ reference specular over the region; null where the reference
-    /// has no specular at all there (possible only for spurious regions).
-    pub captured: Option<f64>,
-    /// missed (< 0.25), attenuated (< 0.75) or captured; null for spurious regions.
+    /// `test_at_reference_peak / reference_peak`: how much of the peak the test shows where
+    /// the reference has it. Null for spurious regions.
+    pub peak_ratio: Option<f64>,
+    /// Extent overlap: the intersection over union of the region and the test's highlight
+    /// there, the test thresholded at τ · clamp(peak_ratio, 0.25, 4) (its pixels
+    /// 8-connected to the region), so a test that is the reference scaled by any factor
+    /// overlaps fully and only a change of shape lowers it. Null for spurious regions.
+    pub overlap: Option<f64>,
+    /// Σ test specular / Σ reference specular over the region (the energy ratio, reported
+    /// but not part of the verdict); null where the reference has no specular there
+    /// (possible only for spurious regions).
+    pub energy_ratio: Option<f64>,
+    /// Largest max-channel colour error inside the region.
+    pub max_error: f64,
+    /// missed, attenuated, distorted or captured; null for spurious regions.
     pub verdict: Option<Verdict>,
 }
 
@@ -75,18 +99,23 @@ pub struct Highlights {
     /// reference highlight pixel: highlights Gouraud made up, e.g. a vertex highlight
     /// smeared across its triangles. Their `verdict` is null.
     pub spurious: Vec<Region>,
+    /// The largest max-channel colour error inside any reference highlight region (0 when
+    /// there is none): what the budget's `highlight_max` bounds.
+    pub max_error: f64,
     /// Regions per verdict.
     pub totals: Totals,
 }
 
 /// Regions per verdict.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Totals {
     /// Reference highlights the test missed.
     pub missed: u32,
     /// Reference highlights the test attenuated.
     pub attenuated: u32,
+    /// Reference highlights whose peak the test reproduced but not their extent.
+    pub distorted: u32,
     /// Reference highlights the test captured.
     pub captured: u32,
     /// Test highlights the reference does not have.
@@ -109,9 +138,20 @@ fn label(mask: &[bool], width: u32, height: u32) -> Vec<u32> {
     connected_components(&image, Connectivity::Eight, Luma([0u8])).into_raw()
 }
 
-/// Builds one region per label from the per-pixel `primary` (whose peak locates the region)
-/// and `other` specular factors; `captured` = Σ numerator / Σ denominator.
-fn regions(labels: &[u32], width: u32, primary: &[f32], other: &[f32], primary_is_reference: bool) -> Vec<Region> {
+/// The per-pixel inputs of an analysis.
+struct Inputs<'a> {
+    reference: &'a [f32],
+    test: &'a [f32],
+    covered: &'a [bool],
+    error: &'a [f32],
+    width: u32,
+    height: u32,
+    threshold: f64,
+}
+
+/// Builds one region per label: of the reference's highlights (with verdicts) or of the
+/// spurious ones.
+fn regions(labels: &[u32], inputs: &Inputs, of_reference: bool) -> Vec<Region> {
     let count = labels.iter().copied().max().unwrap_or(0) as usize;
     let mut out: Vec<Region> = (1..=count as u32)
         .map(|id| Region {
@@ -123,22 +163,22 @@ fn regions(labels: &[u32], width: u32, primary: &[f32], other: &[f32], primary_i
             reference_peak_at: [0, 0],
             test_at_reference_peak: 0.0,
             test_peak: f64::NEG_INFINITY,
-            captured: None,
+            peak_ratio: None,
+            overlap: None,
+            energy_ratio: None,
+            max_error: 0.0,
             verdict: None,
         })
         .collect();
     let mut sums = vec![(0f64, 0f64); count];
+    let width = inputs.width;
     for (i, &id) in labels.iter().enumerate() {
         if id == 0 {
             continue;
         }
         let (x, y) = ((i as u32) % width, (i as u32) / width);
         let region = &mut out[id as usize - 1];
-        let (reference, test) = if primary_is_reference {
-            (f64::from(primary[i]), f64::from(other[i]))
-        } else {
-            (f64::from(other[i]), f64::from(primary[i]))
-        };
+        let (reference, test) = (f64::from(inputs.reference[i]), f64::from(inputs.test[i]));
         region.bbox = [region.bbox[0].min(x), region.bbox[1].min(y), region.bbox[2].max(x), region.bbox[3].max(y)];
         region.centroid[0] += f64::from(x) + 0.5;
         region.centroid[1] += f64::from(y) + 0.5;
@@ -149,34 +189,98 @@ fn regions(labels: &[u32], width: u32, primary: &[f32], other: &[f32], primary_i
             region.test_at_reference_peak = test;
         }
         region.test_peak = region.test_peak.max(test);
+        region.max_error = region.max_error.max(f64::from(inputs.error[i]));
         sums[id as usize - 1].0 += test;
         sums[id as usize - 1].1 += reference;
     }
     for (region, (test, reference)) in out.iter_mut().zip(sums) {
         let area = region.area as f64;
         region.centroid = [region.centroid[0] / area, region.centroid[1] / area];
-        region.captured = (reference > 0.0).then(|| test / reference);
-        if primary_is_reference {
-            region.verdict = region.captured.map(Verdict::of);
+        region.energy_ratio = (reference > 0.0).then(|| test / reference);
+    }
+    if of_reference {
+        let overlaps = overlaps(labels, &out, inputs);
+        for (region, overlap) in out.iter_mut().zip(overlaps) {
+            let ratio = region.test_at_reference_peak / region.reference_peak;
+            region.peak_ratio = Some(ratio);
+            region.overlap = Some(overlap);
+            region.verdict = Some(Verdict::of(ratio, overlap));
         }
     }
     out
 }
 
+/// Each reference region's extent overlap (see [`Region::overlap`]): the test's pixels at
+/// or above the region's level, flood-filled (8-connected, covered pixels) from those
+/// inside the region, against the region's own pixels.
+fn overlaps(labels: &[u32], regions: &[Region], inputs: &Inputs) -> Vec<f64> {
+    let (w, h) = (inputs.width as i64, inputs.height as i64);
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); regions.len()];
+    for (i, &id) in labels.iter().enumerate() {
+        if id != 0 {
+            members[id as usize - 1].push(i as u32);
+        }
+    }
+    // Which region's fill last visited a pixel: one array serves every fill.
+    let mut visited = vec![0u32; labels.len()];
+    let mut stack = Vec::new();
+    regions
+        .iter()
+        .zip(&members)
+        .map(|(region, pixels)| {
+            let threshold = inputs.threshold_for(region);
+            let id = region.id;
+            let (mut test_area, mut both) = (0u64, 0u64);
+            for &i in pixels {
+                if inputs.test[i as usize] >= threshold && visited[i as usize] != id {
+                    visited[i as usize] = id;
+                    stack.push(i);
+                }
+            }
+            while let Some(i) = stack.pop() {
+                test_area += 1;
+                both += u64::from(labels[i as usize] == id);
+                let (x, y) = (i64::from(i) % w, i64::from(i) / w);
+                for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                        continue;
+                    }
+                    let j = (ny * w + nx) as usize;
+                    if visited[j] != id && inputs.covered[j] && inputs.test[j] >= threshold {
+                        visited[j] = id;
+                        stack.push(j as u32);
+                    }
+                }
+            }
+            both as f64 / (region.area + test_area - both) as f64
+        })
+        .collect()
+}
+
+impl Inputs<'_> {
+    /// τ · clamp(peak ratio, 0.25, 4), as f32 like the factors it is compared with.
+    fn threshold_for(&self, region: &Region) -> f32 {
+        (self.threshold * (region.test_at_reference_peak / region.reference_peak).clamp(0.25, 4.0)) as f32
+    }
+}
+
 /// Compares highlights. `reference` and `test` are per-pixel specular factors, `covered`
-/// the pixels the object covers in both.
+/// the pixels the object covers in both, `error` the per-pixel max-channel colour error.
 pub fn analyze(
     reference: &[f32],
     test: &[f32],
     covered: &[bool],
+    error: &[f32],
     width: u32,
     height: u32,
     threshold: f64,
 ) -> HighlightAnalysis {
     let tau = threshold as f32;
+    let inputs = Inputs { reference, test, covered, error, width, height, threshold };
     let reference_mask: Vec<bool> = reference.iter().zip(covered).map(|(&s, &c)| c && s >= tau).collect();
     let reference_labels = label(&reference_mask, width, height);
-    let regions_found = regions(&reference_labels, width, reference, test, true);
+    let regions_found = regions(&reference_labels, &inputs, true);
 
     let test_mask: Vec<bool> = test.iter().zip(covered).map(|(&s, &c)| c && s >= tau).collect();
     let test_labels = label(&test_mask, width, height);
@@ -195,16 +299,18 @@ pub fn analyze(
         }
     }
     let spurious_labels: Vec<u32> = test_labels.iter().map(|&id| renumber[id as usize]).collect();
-    let spurious = regions(&spurious_labels, width, test, reference, false);
+    let spurious = regions(&spurious_labels, &inputs, false);
     let count = |v: Verdict| regions_found.iter().filter(|r| r.verdict == Some(v)).count() as u32;
     let totals = Totals {
         missed: count(Verdict::Missed),
         attenuated: count(Verdict::Attenuated),
+        distorted: count(Verdict::Distorted),
         captured: count(Verdict::Captured),
         spurious: spurious.len() as u32,
     };
+    let max_error = regions_found.iter().map(|r| r.max_error).fold(0.0, f64::max);
     HighlightAnalysis {
-        highlights: Highlights { threshold, regions: regions_found, spurious, totals },
+        highlights: Highlights { threshold, regions: regions_found, spurious, max_error, totals },
         reference_labels,
         spurious_labels,
     }

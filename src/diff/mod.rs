@@ -9,11 +9,16 @@ mod lanes;
 mod stats;
 
 use error_map::check_sizes;
-pub use error_map::ErrorMap;
+pub use error_map::{Compared, ErrorMap};
 pub use heatmap::{
-    composite, error_color, heatmap_image, highlight_overlay, verdict_color, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+    composite, error_color, heatmap_image, heatmap_thumbnail, highlight_overlay, place_labels, verdict_color,
+    BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
-pub use highlights::{analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW};
+pub(crate) use heatmap::{draw_color_bar, paste, text, text_extent};
+pub use highlights::{
+    analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW, OVERLAP_AT_LEAST,
+    OVERSHOOT_ABOVE,
+};
 pub use stats::{statistics, FractionAbove, InLevels, Statistics, LEVEL_THRESHOLDS, PERCENTILES};
 
 use serde::{Deserialize, Serialize};
@@ -34,11 +39,50 @@ pub struct DiffOptions {
     pub pixels_per_degree: f64,
     /// Whether to compute FLIP, by far the slowest part of a diff on large images.
     pub flip: bool,
+    /// Which pixels are compared.
+    pub compared: Compared,
 }
 
 impl Default for DiffOptions {
     fn default() -> Self {
-        DiffOptions { threshold: 0.1, pixels_per_degree: DEFAULT_PIXELS_PER_DEGREE, flip: true }
+        DiffOptions {
+            threshold: 0.1,
+            pixels_per_degree: DEFAULT_PIXELS_PER_DEGREE,
+            flip: true,
+            compared: Compared::Either,
+        }
+    }
+}
+
+/// How the two frames' coverage compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coverage {
+    /// Pixels the reference covers.
+    pub reference: u64,
+    /// Pixels the test covers.
+    pub test: u64,
+    /// Pixels exactly one of them covers.
+    pub mismatched: u64,
+}
+
+impl Coverage {
+    /// Of two frames.
+    pub fn of(reference: &Frame, test: &Frame) -> Coverage {
+        let (mut r, mut t, mut mismatched) = (0u64, 0u64, 0u64);
+        for (a, b) in reference.color.iter().zip(&test.color) {
+            let (a, b) = (a[3] > 0.5, b[3] > 0.5);
+            r += u64::from(a);
+            t += u64::from(b);
+            mismatched += u64::from(a != b);
+        }
+        Coverage { reference: r, test: t, mismatched }
+    }
+
+    /// `mismatched` as a fraction of the reference's covered pixels (of one pixel when the
+    /// reference covers none).
+    pub fn mismatch_fraction(&self) -> f64 {
+        self.mismatched as f64 / self.reference.max(1) as f64
     }
 }
 
@@ -156,6 +200,8 @@ pub struct Diff {
     pub max_channel: Statistics,
     /// Statistics of the Euclidean RGB error.
     pub euclidean: Statistics,
+    /// Both frames' coverage.
+    pub coverage: Coverage,
     /// FLIP, unless the options turned it off.
     pub flip: Option<Flip>,
     /// Error per lighting term; only when both frames carry terms.
@@ -174,12 +220,13 @@ pub fn diff(
     check_sizes(reference, test)?;
     // FLIP's bands and the rest of the diff share the cores.
     let (kernel, flip_map) = rayon::join(
-        || ErrorMap::with_statistics(reference, test),
+        || ErrorMap::with_statistics_over(reference, test, options.compared),
         || options.flip.then(|| flip_of_frames(reference, test, options.pixels_per_degree)),
     );
     let (error, max_channel, euclidean) = kernel?;
     let flip = flip_map.map(|map| flip_with_mean(map, &error.mask));
     let (width, height) = (error.width, error.height);
+    let coverage = Coverage::of(reference, test);
 
     let (attribution, highlights) = match (&reference.terms, &test.terms) {
         (Some(reference_terms), Some(test_terms)) => {
@@ -203,6 +250,7 @@ pub fn diff(
                 &specular(reference_terms),
                 &specular(test_terms),
                 &both_covered,
+                &error.max_channel,
                 width,
                 height,
                 options.threshold,
@@ -211,7 +259,7 @@ pub fn diff(
         }
         _ => (None, None),
     };
-    Ok(Diff { error, max_channel, euclidean, flip, attribution, highlights })
+    Ok(Diff { error, max_channel, euclidean, coverage, flip, attribution, highlights })
 }
 
 /// The specular fractions of Σ e² and of Σ e; see [`Attribution`]. Factor errors are

@@ -1,5 +1,6 @@
 //! One pipeline builder over one shared layout: the Gouraud and Phong pipelines differ
-//! only in their shader module.
+//! only in their shader module, the instrumented and shipped ones only in their entry
+//! points and targets.
 
 use std::collections::HashMap;
 use std::mem::size_of;
@@ -35,8 +36,42 @@ pub fn shader_source(model: ShadingModel) -> String {
     format!("{LIGHTING_WGSL}\n{own}")
 }
 
-/// Both render targets: f32 bit patterns in Rgba32Uint (exact, and renderable on GL).
+/// Both instrumented targets: f32 bit patterns in Rgba32Uint (exact, and renderable on GL).
 pub(crate) const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// The shipped pipelines' one target: what the exercise's framebuffer holds.
+pub(crate) const SHIPPED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Which of a model's two pipelines: the study's instrumented one or the one a user ships.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PipelineKind {
+    /// Exact f32 colour and the lighting terms, two `Rgba32Uint` targets: what the diff reads.
+    Instrumented,
+    /// The exercise's output, colour only into one `Rgba8Unorm` target: what costs are
+    /// measured on.
+    Shipped,
+}
+
+impl PipelineKind {
+    /// Both kinds.
+    pub const ALL: [PipelineKind; 2] = [PipelineKind::Instrumented, PipelineKind::Shipped];
+
+    /// The (vertex, fragment) entry points of `model`'s pipeline of this kind.
+    pub fn entry_points(self, model: ShadingModel) -> (&'static str, &'static str) {
+        match (self, model) {
+            (PipelineKind::Instrumented, _) => ("vs_main", "fs_main"),
+            (PipelineKind::Shipped, ShadingModel::Gouraud) => ("vs_shipped", "fs_shipped"),
+            // Phong's vertex stage carries no terms: both kinds share it.
+            (PipelineKind::Shipped, ShadingModel::Phong) => ("vs_main", "fs_shipped"),
+        }
+    }
+
+    fn targets(self) -> &'static [wgpu::TextureFormat] {
+        match self {
+            PipelineKind::Instrumented => &[TARGET_FORMAT, TARGET_FORMAT],
+            PipelineKind::Shipped => &[SHIPPED_FORMAT],
+        }
+    }
+}
 pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Interleaved position and normal, three f32 each.
 pub(crate) const VERTEX_STRIDE: u64 = 24;
@@ -47,7 +82,7 @@ pub(crate) struct Pipelines {
     pub bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     modules: [wgpu::ShaderModule; 2],
-    built: Mutex<HashMap<(ShadingModel, Specialization), wgpu::RenderPipeline>>,
+    built: Mutex<HashMap<(ShadingModel, PipelineKind, Specialization), wgpu::RenderPipeline>>,
 }
 
 impl Pipelines {
@@ -79,19 +114,20 @@ impl Pipelines {
         Pipelines { bind_group_layout, layout, modules, built: Mutex::new(HashMap::new()) }
     }
 
-    /// The pipeline of a model and specialization, building it the first time.
+    /// The pipeline of a model, kind and specialization, building it the first time.
     pub fn get(
         &self,
         device: &wgpu::Device,
         model: ShadingModel,
+        kind: PipelineKind,
         specialization: Specialization,
     ) -> wgpu::RenderPipeline {
         let mut built = self.built.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         built
-            .entry((model, specialization))
+            .entry((model, kind, specialization))
             .or_insert_with(|| {
                 let module = &self.modules[model as usize];
-                build_pipeline(device, &self.layout, module, model, &specialization.constants())
+                build_pipeline(device, &self.layout, module, model, kind, &specialization.constants())
             })
             .clone()
     }
@@ -102,17 +138,22 @@ fn build_pipeline(
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     model: ShadingModel,
+    kind: PipelineKind,
     constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
-    let target =
-        Some(wgpu::ColorTargetState { format: TARGET_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let targets: Vec<Option<wgpu::ColorTargetState>> = kind
+        .targets()
+        .iter()
+        .map(|&format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL }))
+        .collect();
+    let (vertex_entry, fragment_entry) = kind.entry_points(model);
     let compilation_options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(model.name()),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module,
-            entry_point: Some("vs_main"),
+            entry_point: Some(vertex_entry),
             compilation_options: compilation_options.clone(),
             buffers: &[Some(wgpu::VertexBufferLayout {
                 array_stride: VERTEX_STRIDE,
@@ -136,9 +177,9 @@ fn build_pipeline(
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
             module,
-            entry_point: Some("fs_main"),
+            entry_point: Some(fragment_entry),
             compilation_options,
-            targets: &[target.clone(), target],
+            targets: &targets,
         }),
         multiview_mask: None,
         cache: None,

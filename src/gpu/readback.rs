@@ -26,9 +26,42 @@ pub(crate) fn read_rgba32(
     texture: &wgpu::Texture,
     adapter: &str,
 ) -> Result<Vec<[f32; 4]>, GpuError> {
-    const BYTES_PER_PIXEL: u32 = 16;
+    let mut pixels = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
+    read_texture(device, queue, texture, 16, adapter, |bytes| {
+        pixels.extend(bytes.chunks_exact(16).map(|p| {
+            let channel = |k: usize| f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]));
+            [channel(0), channel(4), channel(8), channel(12)]
+        }));
+    })?;
+    Ok(pixels)
+}
+
+/// Reads a 4-byte-per-pixel texture (Rgba8Unorm) back as RGBA bytes.
+pub(crate) fn read_rgba8(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    adapter: &str,
+) -> Result<Vec<[u8; 4]>, GpuError> {
+    let mut pixels = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
+    read_texture(device, queue, texture, 4, adapter, |bytes| {
+        pixels.extend(bytes.as_chunks::<4>().0);
+    })?;
+    Ok(pixels)
+}
+
+/// Copies a texture back in bands of rows (as many as the largest buffer holds), handing
+/// each band's unpadded bytes to `band`, top band first.
+fn read_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    bytes_per_pixel: u32,
+    adapter: &str,
+    mut band: impl FnMut(&[u8]),
+) -> Result<(), GpuError> {
     let (width, height) = (texture.width(), texture.height());
-    let padded = padded_bytes_per_row(width, BYTES_PER_PIXEL);
+    let padded = padded_bytes_per_row(width, bytes_per_pixel);
     let max_buffer = device.limits().max_buffer_size;
     let band_rows = (max_buffer / u64::from(padded)).min(u64::from(height)) as u32;
     if band_rows == 0 {
@@ -45,7 +78,6 @@ pub(crate) fn read_rgba32(
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut pixels = Vec::with_capacity(width as usize * height as usize);
     let mut first_row = 0;
     while first_row < height {
         let rows = band_rows.min(height - first_row);
@@ -70,14 +102,10 @@ pub(crate) fn read_rgba32(
         queue.submit([encoder.finish()]);
         let size = u64::from(padded) * u64::from(rows);
         let mapped = map_read(device, &staging, size, "readback")?;
-        let bytes = unpad_rows(&mapped, (width * BYTES_PER_PIXEL) as usize, padded as usize, rows as usize);
-        pixels.extend(bytes.chunks_exact(16).map(|p| {
-            let channel = |k: usize| f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]));
-            [channel(0), channel(4), channel(8), channel(12)]
-        }));
+        band(&unpad_rows(&mapped, (width * bytes_per_pixel) as usize, padded as usize, rows as usize));
         first_row += rows;
     }
-    Ok(pixels)
+    Ok(())
 }
 
 /// Maps the first `size` bytes of a MAP_READ buffer, waits for the GPU, copies them out

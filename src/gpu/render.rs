@@ -4,8 +4,8 @@
 use wgpu::util::DeviceExt;
 
 use super::cost::{PassCost, PipelineStatistics, QueryReadback, Timing};
-use super::pipeline::{Pipelines, DEPTH_FORMAT, TARGET_FORMAT};
-use super::readback::read_rgba32;
+use super::pipeline::{PipelineKind, Pipelines, DEPTH_FORMAT, SHIPPED_FORMAT, TARGET_FORMAT};
+use super::readback::{read_rgba32, read_rgba8};
 use super::{Context, GpuError};
 use crate::frame::Frame;
 use crate::mesh::Mesh;
@@ -36,11 +36,12 @@ pub struct PreparedScene {
     pub specialization: Specialization,
 }
 
-/// The three attachments of a pass.
+/// The attachments of a pass: the colour targets of its pipeline kind, then depth.
 struct Targets {
-    color: wgpu::Texture,
-    terms: wgpu::Texture,
-    views: [wgpu::TextureView; 3],
+    kind: PipelineKind,
+    colors: Vec<wgpu::Texture>,
+    color_views: Vec<wgpu::TextureView>,
+    depth_view: wgpu::TextureView,
 }
 
 impl Renderer {
@@ -52,7 +53,7 @@ impl Renderer {
         // Build the general pipelines now, so shader errors surface here.
         for model in ShadingModel::ALL {
             checked(&renderer.device, "the shading pipelines", || {
-                renderer.pipelines.get(&renderer.device, model, Specialization::GENERAL)
+                renderer.pipelines.get(&renderer.device, model, PipelineKind::Instrumented, Specialization::GENERAL)
             })?;
         }
         Ok(renderer)
@@ -108,7 +109,7 @@ impl Renderer {
         })
     }
 
-    fn targets(&self, prepared: &PreparedScene) -> Result<Targets, GpuError> {
+    fn targets(&self, prepared: &PreparedScene, kind: PipelineKind) -> Result<Targets, GpuError> {
         let device = &self.device;
         let size = wgpu::Extent3d { width: prepared.width, height: prepared.height, depth_or_array_layers: 1 };
         let texture = |label: &str, format, usage| {
@@ -125,11 +126,15 @@ impl Renderer {
         };
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
         checked(device, "the render targets", || {
-            let color = texture("color", TARGET_FORMAT, usage);
-            let terms = texture("terms", TARGET_FORMAT, usage);
+            let colors: Vec<wgpu::Texture> = match kind {
+                PipelineKind::Instrumented => {
+                    vec![texture("color", TARGET_FORMAT, usage), texture("terms", TARGET_FORMAT, usage)]
+                }
+                PipelineKind::Shipped => vec![texture("output", SHIPPED_FORMAT, usage)],
+            };
             let depth = texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
-            let views = [&color, &terms, &depth].map(|t| t.create_view(&Default::default()));
-            Targets { color, terms, views }
+            let color_views = colors.iter().map(|t| t.create_view(&Default::default())).collect();
+            Targets { kind, colors, color_views, depth_view: depth.create_view(&Default::default()) }
         })
     }
 
@@ -143,18 +148,23 @@ impl Renderer {
         pipeline: &wgpu::RenderPipeline,
         queries: Option<(&QueryReadback, u32)>,
     ) {
+        let clear = match targets.kind {
+            // All-zero bits: 0.0 everywhere and coverage 0.
+            PipelineKind::Instrumented => wgpu::Color::TRANSPARENT,
+            PipelineKind::Shipped => {
+                let [r, g, b] = prepared.background.map(f64::from);
+                wgpu::Color { r, g, b, a: 1.0 }
+            }
+        };
         let attachment = |view| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
                 depth_slice: None,
                 resolve_target: None,
-                // All-zero bits: 0.0 everywhere and coverage 0.
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
             })
         };
+        let color_attachments: Vec<_> = targets.color_views.iter().map(attachment).collect();
         let timestamps = queries.and_then(|(q, k)| {
             q.timestamps.as_ref().map(|set| wgpu::RenderPassTimestampWrites {
                 query_set: set,
@@ -164,9 +174,9 @@ impl Renderer {
         });
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shading"),
-            color_attachments: &[attachment(&targets.views[0]), attachment(&targets.views[1])],
+            color_attachments: &color_attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.views[2],
+                view: &targets.depth_view,
                 depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
                 stencil_ops: None,
             }),
@@ -212,21 +222,10 @@ impl Renderer {
         model: ShadingModel,
         specialization: Specialization,
     ) -> Result<(Frame, std::time::Duration), GpuError> {
-        let device = &self.device;
-        let targets = self.targets(prepared)?;
-        checked(device, "the draw", || {
-            let pipeline = self.pipelines.get(device, model, specialization);
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
-            self.encode_pass(&mut encoder, &targets, prepared, &pipeline, None);
-            self.queue.submit([encoder.finish()]);
-        })?;
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Device { what: "the draw", message: e.to_string() })?;
+        let targets = self.draw(prepared, model, PipelineKind::Instrumented, specialization)?;
         let readback = std::time::Instant::now();
-        let mut color = read_rgba32(device, &self.queue, &targets.color, &self.adapter)?;
-        let terms = read_rgba32(device, &self.queue, &targets.terms, &self.adapter)?;
+        let mut color = read_rgba32(&self.device, &self.queue, &targets.colors[0], &self.adapter)?;
+        let terms = read_rgba32(&self.device, &self.queue, &targets.colors[1], &self.adapter)?;
         let [r, g, b] = prepared.background;
         for c in &mut color {
             if c[3] <= 0.5 {
@@ -237,13 +236,46 @@ impl Renderer {
         Ok((frame, readback.elapsed()))
     }
 
+    /// Draws with the pipeline a user would ship (one 8-bit colour target, specialized to
+    /// the scene) and reads its output back: RGBA, row-major, the background where nothing
+    /// is drawn.
+    pub fn render_shipped(&self, prepared: &PreparedScene, model: ShadingModel) -> Result<Vec<[u8; 4]>, GpuError> {
+        let targets = self.draw(prepared, model, PipelineKind::Shipped, prepared.specialization)?;
+        read_rgba8(&self.device, &self.queue, &targets.colors[0], &self.adapter)
+    }
+
+    /// One pass into fresh targets, waited for.
+    fn draw(
+        &self,
+        prepared: &PreparedScene,
+        model: ShadingModel,
+        kind: PipelineKind,
+        specialization: Specialization,
+    ) -> Result<Targets, GpuError> {
+        let device = &self.device;
+        let targets = self.targets(prepared, kind)?;
+        checked(device, "the draw", || {
+            let pipeline = self.pipelines.get(device, model, kind, specialization);
+            let mut encoder =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
+            self.encode_pass(&mut encoder, &targets, prepared, &pipeline, None);
+            self.queue.submit([encoder.finish()]);
+        })?;
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Device { what: "the draw", message: e.to_string() })?;
+        Ok(targets)
+    }
+
     /// Uploads and draws in one step.
     pub fn render_scene(&self, scene: &Scene, mesh: &Mesh, model: ShadingModel) -> Result<Frame, GpuError> {
         self.render(&self.prepare(scene, mesh)?, model)
     }
 
-    /// What one pass of `model` costs: after two warm-up passes, `repetitions` passes with
-    /// GPU timestamps around each and pipeline statistics, where the adapter supports them.
+    /// What one pass of `model` costs as a user would pay it, on the shipped pipeline (one
+    /// 8-bit target, specialized to the scene): after two warm-up passes, `repetitions`
+    /// passes with GPU timestamps around each and pipeline statistics, where the adapter
+    /// supports them.
     pub fn measure(
         &self,
         prepared: &PreparedScene,
@@ -252,8 +284,8 @@ impl Renderer {
     ) -> Result<PassCost, GpuError> {
         let repetitions = repetitions.max(1);
         let device = &self.device;
-        let targets = self.targets(prepared)?;
-        let pipeline = self.pipelines.get(device, model, prepared.specialization);
+        let targets = self.targets(prepared, PipelineKind::Shipped)?;
+        let pipeline = self.pipelines.get(device, model, PipelineKind::Shipped, prepared.specialization);
         let queries = QueryReadback::new(device, repetitions);
         checked(device, "the measured passes", || {
             let mut warm_up = device.create_command_encoder(&Default::default());

@@ -4,6 +4,7 @@
 mod normals;
 mod obj;
 mod shapes;
+mod split;
 mod subdivide;
 
 pub use normals::angle_weighted_normals;
@@ -62,6 +63,25 @@ impl Mesh {
                 t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || (b - a).cross(c - a).length_squared() == 0.0
             })
             .count()
+    }
+
+    /// Mean angle between the unit normals at the two ends of each triangle edge, in
+    /// degrees (an edge shared by two triangles counts twice): how far apart per-vertex
+    /// lighting samples the normal field. 0 for a mesh without triangles.
+    pub fn mean_edge_angle_deg(&self) -> f64 {
+        let normal = |i: u32| glam::Vec3::from(self.normals[i as usize]).as_dvec3().normalize_or_zero();
+        let (mut sum, mut count) = (0f64, 0u64);
+        for t in self.indices.chunks_exact(3) {
+            for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                sum += normal(a).angle_between(normal(b));
+                count += 1;
+            }
+        }
+        if count == 0 {
+            0.0
+        } else {
+            (sum / count as f64).to_degrees()
+        }
     }
 
     /// Checks the invariants the renderer relies on; `source` names the mesh in errors.

@@ -1,15 +1,20 @@
 //! The study: suites of sweeps declared in data, each case rendered both ways, measured
 //! and diffed, and the trade between error and cost answered per sweep.
 
+mod filmstrip;
+mod law;
 mod plots;
 mod run;
 mod suite;
 mod tradeoff;
 
+pub use filmstrip::Filmstrip;
+pub use law::{power_law, required_edge_angles};
 pub use plots::{plots, Plot};
 pub use run::{run_suite, CaseArtifacts, StudyOptions, SuiteOutcome};
-pub use suite::{CaseSpec, SceneSource, Series, SuiteFile, Sweep};
-pub use tradeoff::{answer, Answer, Budget, Choice, Point};
+pub use suite::{changes_mesh, CaseSpec, SceneSource, Series, SuiteFile, Sweep};
+pub(crate) use tradeoff::show;
+pub use tradeoff::{answer, describe, failures, timed_answer, Candidate, ReferencePer};
 
 use crate::diff::{diff, DiffOptions, TermWeights};
 use crate::gpu::{Context, Renderer};

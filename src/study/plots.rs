@@ -1,12 +1,14 @@
-//! The study's figures, drawn with plotters into image buffers: error against vertex count
-//! per series (log axes), and the error/cost Pareto front of both models.
+//! The study's figures, drawn with plotters into image buffers: for each tessellation
+//! sweep, the highlight error against the sweep's reference by vertex count (log axes), and
+//! the same error against lighting evaluations with the Pareto front of both models.
 
 use std::sync::Once;
 
 use image::RgbImage;
 use plotters::prelude::*;
 
-use crate::report::{CaseSummary, SummaryReport};
+use crate::report::{CaseSummary, SummaryReport, SweepSummary};
+use crate::study::tradeoff::show;
 
 /// One figure, ready to encode.
 pub struct Plot {
@@ -16,7 +18,9 @@ pub struct Plot {
     pub image: RgbImage,
 }
 
-const SIZE: (u32, u32) = (720, 480);
+const SIZE: (u32, u32) = (1000, 500);
+/// Width of the chart; the legend takes the rest, beside it rather than over the data.
+const CHART_WIDTH: u32 = 700;
 const SERIES_COLORS: [RGBColor; 5] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
@@ -24,6 +28,10 @@ const SERIES_COLORS: [RGBColor; 5] = [
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
 ];
+/// The metric both figures plot, named the same in title, axis and legend.
+const METRIC: &str = "highlight error";
+/// Errors below this many levels are drawn at it: log axes cannot show 0.
+const FLOOR_LEVELS: f64 = 0.1;
 
 fn register_font() {
     static FONT: Once = Once::new();
@@ -31,6 +39,27 @@ fn register_font() {
         plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
             .unwrap_or_else(|_| panic!("DejaVu Sans parses"));
     });
+}
+
+/// A log axis's tick label as a reader scans it: `100`, `1k`, `10k`, `1M`; between
+/// powers of ten, two significant digits.
+pub fn tick(value: f64) -> String {
+    let (scaled, suffix) = match value.abs() {
+        v if v >= 1e9 => (value / 1e9, "G"),
+        v if v >= 1e6 => (value / 1e6, "M"),
+        v if v >= 1e3 => (value / 1e3, "k"),
+        _ => (value, ""),
+    };
+    let digits = if scaled.abs() >= 10.0 || scaled.fract().abs() < 1e-9 {
+        0
+    } else if scaled.abs() >= 1.0 {
+        1
+    } else {
+        (-scaled.abs().log10().floor()) as usize + 1
+    };
+    let text = format!("{scaled:.digits$}");
+    let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_owned() } else { text };
+    format!("{text}{suffix}")
 }
 
 /// Figures for every sweep whose cases differ in vertex count (tessellation sweeps).
@@ -44,10 +73,11 @@ pub fn plots(summary: &SummaryReport) -> Vec<Plot> {
         if cases.len() < 2 || vertices.iter().all(|&v| v == vertices[0]) {
             continue;
         }
-        if let Some(image) = draw(|root| error_vs_vertices(root, &sweep.name, &cases)) {
+        let limit = summary.budget.highlight_max * 255.0;
+        if let Some(image) = draw(|root| error_vs_vertices(root, sweep, &cases, limit)) {
             out.push(Plot { file: format!("{}-error-vs-vertices.png", sweep.name), image });
         }
-        if let Some(image) = draw(|root| pareto(root, &sweep.name, &cases)) {
+        if let Some(image) = draw(|root| pareto(root, sweep, &cases, limit)) {
             out.push(Plot { file: format!("{}-pareto.png", sweep.name), image });
         }
     }
@@ -61,96 +91,219 @@ fn text(e: impl std::fmt::Display) -> String {
 
 type Root<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
-fn draw(f: impl FnOnce(&Root) -> Result<(), String>) -> Option<RgbImage> {
+/// One legend line: its text, colour, marker (filled for Gouraud, hollow for Phong) and
+/// line (dashed or solid), each optional.
+struct Entry {
+    label: String,
+    color: RGBColor,
+    marker: Option<bool>,
+    dashed: Option<bool>,
+}
+
+fn draw(f: impl FnOnce(&Root) -> Result<Vec<Entry>, String>) -> Option<RgbImage> {
     let mut buffer = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();
         root.fill(&WHITE).ok()?;
-        f(&root).ok()?;
+        let (chart, legend) = root.split_horizontally(CHART_WIDTH);
+        let entries = f(&chart).ok()?;
+        draw_legend(&legend, &entries).ok()?;
         root.present().ok()?;
     }
     RgbImage::from_raw(SIZE.0, SIZE.1, buffer)
 }
 
-fn series_label(case: &CaseSummary) -> String {
-    match (&case.series_parameter, case.series_value) {
-        (Some(p), Some(v)) => format!("{} {v}", p.rsplit('.').next().unwrap_or(p)),
-        _ => "Gouraud".to_owned(),
-    }
-}
-
-fn error_vs_vertices(root: &Root, name: &str, cases: &[&CaseSummary]) -> Result<(), String> {
-    let floor = 1e-5;
-    let points: Vec<(String, f64, f64)> = cases
-        .iter()
-        .filter_map(|c| c.result.as_ref().map(|r| (series_label(c), f64::from(r.vertices), r.rmse.max(floor))))
-        .collect();
-    let (x_min, x_max) = points.iter().fold((f64::MAX, 0f64), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
-    let (y_min, y_max) = points.iter().fold((f64::MAX, 0f64), |(lo, hi), p| (lo.min(p.2), hi.max(p.2)));
-    let mut chart = ChartBuilder::on(root)
-        .caption(format!("{name}: Gouraud RMSE vs vertex count"), ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d((x_min * 0.8..x_max * 1.25).log_scale(), (y_min * 0.8..y_max * 1.25).log_scale())
-        .map_err(text)?;
-    chart.configure_mesh().x_desc("vertices").y_desc("RMSE of max-channel error").draw().map_err(text)?;
-    let mut labels: Vec<String> = Vec::new();
-    for p in &points {
-        if !labels.contains(&p.0) {
-            labels.push(p.0.clone());
+fn draw_legend(area: &Root, entries: &[Entry]) -> Result<(), String> {
+    let style = ("sans-serif", 13).into_font().color(&BLACK);
+    for (k, e) in entries.iter().enumerate() {
+        let y = 50 + 20 * k as i32;
+        let line = e.color.stroke_width(if e.marker == Some(true) { 2 } else { 1 });
+        match e.dashed {
+            Some(true) => area
+                .draw(&plotters::element::DashedPathElement::new(vec![(8, y), (34, y)], 5, 3, line))
+                .map_err(text)?,
+            Some(false) => area.draw(&PathElement::new(vec![(8, y), (34, y)], line)).map_err(text)?,
+            None => {}
         }
+        if let Some(gouraud) = e.marker {
+            area.draw(&Circle::new((21, y), 4, marker_style(gouraud, e.color))).map_err(text)?;
+        }
+        area.draw(&Text::new(e.label.clone(), (42, y - 7), style.clone())).map_err(text)?;
     }
-    for (k, label) in labels.iter().enumerate() {
-        let color = SERIES_COLORS[k % SERIES_COLORS.len()];
-        let line: Vec<(f64, f64)> = points.iter().filter(|p| &p.0 == label).map(|p| (p.1, p.2)).collect();
-        chart
-            .draw_series(LineSeries::new(line.clone(), color.stroke_width(2)))
-            .map_err(text)?
-            .label(label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-        chart.draw_series(line.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(text)?;
-    }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(text)?;
     Ok(())
 }
 
-fn pareto(root: &Root, name: &str, cases: &[&CaseSummary]) -> Result<(), String> {
-    // (evaluations, p99, is Gouraud); Phong is the reference, so its error is 0.
-    let mut points: Vec<(f64, f64, bool)> = Vec::new();
-    for r in cases.iter().filter_map(|c| c.result.as_ref()) {
-        points.push((r.evaluations.gouraud as f64, r.p99, true));
-        points.push((r.evaluations.phong as f64, 0.0, false));
+fn series_label(case: &CaseSummary) -> Option<String> {
+    match (&case.series_parameter, case.series_value) {
+        (Some(p), Some(v)) => Some(format!("{} {}", p.rsplit('.').next().unwrap_or(p), show(v))),
+        _ => None,
     }
-    let (x_min, x_max) = points.iter().fold((f64::MAX, 0f64), |(lo, hi), p| (lo.min(p.0), hi.max(p.0)));
-    let y_max = points.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3);
+}
+
+fn reference_name(sweep: &SweepSummary) -> String {
+    let parameter = sweep.parameter.as_deref().map_or("", |p| p.rsplit('.').next().unwrap_or(p));
+    match sweep.reference_value {
+        Some(v) => format!("Phong at {parameter} {}", show(v)),
+        None => "Phong at each value".to_owned(),
+    }
+}
+
+/// (legend label, colour index, Gouraud?, x, error in levels) of every configuration.
+fn points(cases: &[&CaseSummary], x: impl Fn(&CaseSummary, bool) -> f64) -> Vec<(String, usize, bool, f64, f64)> {
+    let mut series: Vec<Option<String>> = Vec::new();
+    let mut out = Vec::new();
+    for case in cases {
+        let Some(r) = &case.result else { continue };
+        let label = series_label(case);
+        if !series.contains(&label) {
+            series.push(label.clone());
+        }
+        let k = series.iter().position(|s| *s == label).unwrap_or(0);
+        for (gouraud, measured) in [(true, &r.against_reference.gouraud), (false, &r.against_reference.phong)] {
+            let name = match &label {
+                Some(l) => format!("{}, {l}", if gouraud { "Gouraud" } else { "Phong" }),
+                None => (if gouraud { "Gouraud" } else { "Phong" }).to_owned(),
+            };
+            // Without series the two models get their own colours.
+            let colour = if label.is_none() && !gouraud { 1 } else { k };
+            out.push((name, colour, gouraud, x(case, gouraud), (measured.highlight_max * 255.0).max(FLOOR_LEVELS)));
+        }
+    }
+    out
+}
+
+fn range(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    values.fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v), hi.max(v)))
+}
+
+/// Gouraud's markers are filled, Phong's hollow.
+fn marker_style(gouraud: bool, color: RGBColor) -> ShapeStyle {
+    if gouraud {
+        color.filled()
+    } else {
+        color.stroke_width(2)
+    }
+}
+
+fn error_vs_vertices(
+    root: &Root,
+    sweep: &SweepSummary,
+    cases: &[&CaseSummary],
+    limit: f64,
+) -> Result<Vec<Entry>, String> {
+    let points = points(cases, |c, _| f64::from(c.result.as_ref().map_or(1, |r| r.vertices)));
+    let (x_min, x_max) = range(points.iter().map(|p| p.3));
+    let (_, y_max) = range(points.iter().map(|p| p.4));
+    let y_max = y_max.max(limit);
     let mut chart = ChartBuilder::on(root)
-        .caption(format!("{name}: error vs lighting evaluations"), ("sans-serif", 20))
+        .caption(format!("{}: {METRIC} against {}", sweep.name, reference_name(sweep)), ("sans-serif", 17))
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d((x_min.max(1.0) * 0.8..x_max * 1.25).log_scale(), 0.0..y_max * 1.1)
+        .build_cartesian_2d((x_min * 0.8..x_max * 1.25).log_scale(), (FLOOR_LEVELS * 0.8..y_max * 1.5).log_scale())
         .map_err(text)?;
-    chart.configure_mesh().x_desc("lighting evaluations").y_desc("p99 of max-channel error").draw().map_err(text)?;
+    chart
+        .configure_mesh()
+        .x_desc("vertices")
+        .y_desc(format!("{METRIC}, levels of 255"))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(text)?;
+    let mut entries = vec![budget_line(&mut chart, x_min * 0.8, x_max * 1.25, limit)?];
+    let mut labels: Vec<(String, usize, bool)> = Vec::new();
+    for p in &points {
+        if !labels.iter().any(|l| l.0 == p.0) {
+            labels.push((p.0.clone(), p.1, p.2));
+        }
+    }
+    for (label, k, gouraud) in labels {
+        let color = SERIES_COLORS[k % SERIES_COLORS.len()];
+        let line: Vec<(f64, f64)> = points.iter().filter(|p| p.0 == label).map(|p| (p.3, p.4)).collect();
+        let style = color.stroke_width(if gouraud { 2 } else { 1 });
+        if gouraud {
+            chart.draw_series(LineSeries::new(line.clone(), style)).map_err(text)?;
+        } else {
+            chart.draw_series(DashedLineSeries::new(line.clone(), 6, 4, style)).map_err(text)?;
+        }
+        chart.draw_series(line.iter().map(|&p| Circle::new(p, 4, marker_style(gouraud, color)))).map_err(text)?;
+        entries.push(Entry {
+            label: format!("{METRIC}: {label}"),
+            color,
+            marker: Some(gouraud),
+            dashed: Some(!gouraud),
+        });
+    }
+    Ok(entries)
+}
+
+/// The budget's highlight limit as a dashed horizontal line, and its legend entry.
+fn budget_line<DB: DrawingBackend, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<DB, Cartesian2d<X, Y>>,
+    x_min: f64,
+    x_max: f64,
+    limit: f64,
+) -> Result<Entry, String>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .draw_series(DashedLineSeries::new(vec![(x_min, limit), (x_max, limit)], 4, 4, BLACK.stroke_width(1)))
+        .map_err(text)?;
+    Ok(Entry {
+        label: format!("{METRIC}: budget, {} levels", tick(limit)),
+        color: BLACK,
+        marker: None,
+        dashed: Some(true),
+    })
+}
+
+fn pareto(root: &Root, sweep: &SweepSummary, cases: &[&CaseSummary], limit: f64) -> Result<Vec<Entry>, String> {
+    let points = points(cases, |c, gouraud| {
+        let e = &c.result.as_ref().expect("cases that ran").evaluations;
+        (if gouraud { e.gouraud } else { e.phong }).max(1) as f64
+    });
+    let (x_min, x_max) = range(points.iter().map(|p| p.3));
+    let (_, y_max) = range(points.iter().map(|p| p.4));
+    let y_max = y_max.max(limit);
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            format!("{}: {METRIC} against {} vs lighting evaluations", sweep.name, reference_name(sweep)),
+            ("sans-serif", 17),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d((x_min * 0.8..x_max * 1.25).log_scale(), (FLOOR_LEVELS * 0.8..y_max * 1.5).log_scale())
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .x_desc("lighting evaluations")
+        .y_desc(format!("{METRIC}, levels of 255"))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(text)?;
+    let mut entries = vec![budget_line(&mut chart, x_min * 0.8, x_max * 1.25, limit)?];
     // The front: points no other point beats on both cost and error.
     let mut front: Vec<(f64, f64)> = points
         .iter()
-        .filter(|a| !points.iter().any(|b| (b.0 <= a.0 && b.1 < a.1) || (b.0 < a.0 && b.1 <= a.1)))
-        .map(|p| (p.0, p.1))
+        .filter(|a| !points.iter().any(|b| (b.3 <= a.3 && b.4 < a.4) || (b.3 < a.3 && b.4 <= a.4)))
+        .map(|p| (p.3, p.4))
         .collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    chart
-        .draw_series(LineSeries::new(front, BLACK.stroke_width(1)))
-        .map_err(text)?
-        .label("Pareto front")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
+    chart.draw_series(LineSeries::new(front, BLACK.stroke_width(1))).map_err(text)?;
+    entries.push(Entry { label: format!("{METRIC}: Pareto front"), color: BLACK, marker: None, dashed: Some(false) });
     for (gouraud, label, color) in [(true, "Gouraud", SERIES_COLORS[0]), (false, "Phong", SERIES_COLORS[1])] {
         chart
-            .draw_series(points.iter().filter(|p| p.2 == gouraud).map(|p| Circle::new((p.0, p.1), 4, color.filled())))
-            .map_err(text)?
-            .label(label)
-            .legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+            .draw_series(
+                points
+                    .iter()
+                    .filter(|p| p.2 == gouraud)
+                    .map(|p| Circle::new((p.3, p.4), 4, marker_style(gouraud, color))),
+            )
+            .map_err(text)?;
+        entries.push(Entry { label: format!("{METRIC}: {label}"), color, marker: Some(gouraud), dashed: None });
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(text)?;
-    Ok(())
+    Ok(entries)
 }

@@ -1,19 +1,24 @@
-//! Running a suite: every case rendered both ways, measured and diffed; the diffs, images
-//! and writes of one case overlap the rendering of the next.
+//! Running a suite: every case rendered both ways, measured and diffed, against Phong on
+//! its own mesh and against its sweep's reference; the diffs, images and writes of one case
+//! overlap the rendering of the next.
 
-use std::sync::Mutex;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, RwLock};
 use std::time::Instant;
 
-use crate::diff::{diff, images, DiffImages, DiffOptions, TermWeights};
+use image::RgbImage;
+
+use crate::diff::{diff, heatmap_thumbnail, images, Compared, DiffImages, DiffOptions, TermWeights};
 use crate::frame::Frame;
 use crate::gpu::{Context, PassCost, Renderer};
 use crate::report::{
-    CaseMetrics, CaseSummary, CaseTimings, DiffReport, Evaluations, SeriesAnswer, Stages, SummaryReport, SweepSummary,
-    TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    AgainstReference, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, DiffReport, Evaluations, Measured,
+    SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 use crate::shading::{LightingParams, ShadingModel};
+use crate::study::filmstrip::{filmstrips, Filmstrip};
 use crate::study::suite::CaseSpec;
-use crate::study::tradeoff::{answer, Budget, Point};
+use crate::study::tradeoff::{answer, timed_answer, Candidate, ReferencePer};
 use crate::Error;
 
 /// Settings of a study run.
@@ -62,14 +67,53 @@ pub struct CaseArtifacts<'a> {
 pub struct SuiteOutcome {
     /// Metrics and answers (deterministic).
     pub summary: SummaryReport,
-    /// Timings.
+    /// Timings, and the answers ranked by them.
     pub timings: TimingsReport,
+    /// Each sweep's heatmaps against its reference across the swept values.
+    pub filmstrips: Vec<Filmstrip>,
     /// Number of failed cases.
     pub failed: usize,
 }
 
 fn millis(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
+}
+
+/// A finished case: its summary, timings and the filmstrip's thumbnails.
+type Finished = (CaseSummary, CaseTimings, Option<Thumbnails>);
+
+/// Heatmap thumbnails of both models against the case's reference.
+#[derive(Clone)]
+pub(crate) struct Thumbnails {
+    pub gouraud: RgbImage,
+    pub phong: RgbImage,
+}
+
+/// The filmstrip's colour scale: twice the budget's highlight limit, so the scale's
+/// middle is the limit and brighter pixels break it.
+pub(crate) fn filmstrip_scale(budget: &Budget) -> f32 {
+    (2.0 * budget.highlight_max) as f32
+}
+
+/// Tallest filmstrip thumbnail.
+const THUMBNAIL_SIDE: u32 = 128;
+
+/// The order cases are rendered in: sweep by sweep, each sweep's references first, so
+/// their Phong frames are at hand for the other cases and can go once the sweep is done.
+fn render_order(cases: &[CaseSpec]) -> Vec<usize> {
+    let mut order: Vec<usize> = Vec::with_capacity(cases.len());
+    let mut sweeps: Vec<&str> = Vec::new();
+    for case in cases {
+        if !sweeps.contains(&case.sweep.as_str()) {
+            sweeps.push(&case.sweep);
+        }
+    }
+    for sweep in sweeps {
+        let members = || (0..cases.len()).filter(|&i| cases[i].sweep == sweep);
+        order.extend(members().filter(|&i| cases[i].reference == cases[i].id));
+        order.extend(members().filter(|&i| cases[i].reference != cases[i].id));
+    }
+    order
 }
 
 /// Runs the cases. `write` stores a finished case's files; `progress` hears each case id
@@ -85,39 +129,71 @@ pub fn run_suite(
     progress: &(dyn Fn(&str, bool) + Sync),
 ) -> SuiteOutcome {
     let started = Instant::now();
-    let results: Mutex<Vec<Option<(CaseSummary, CaseTimings)>>> = Mutex::new(vec![None; cases.len()]);
-    let record = |index: usize, summary: CaseSummary, timings: CaseTimings| {
-        progress(&summary.id, summary.status == "ok");
-        results.lock().unwrap_or_else(|p| p.into_inner())[index] = Some((summary, timings));
+    let results: Mutex<Vec<Option<Finished>>> = Mutex::new(vec![None; cases.len()]);
+    let record = |index: usize, finished: Finished| {
+        progress(&finished.0.id, finished.0.status == "ok");
+        results.lock().unwrap_or_else(|p| p.into_inner())[index] = Some(finished);
     };
+    // Diffs of finished cases overlap the drawing of the next, but never its measured
+    // passes: on a CPU adapter they would share the cores and inflate its GPU times.
+    let measuring = RwLock::new(());
     rayon::scope(|scope| {
-        for (index, case) in cases.iter().enumerate() {
+        // The current sweep's reference frames, by case id; a failed reference is absent.
+        let mut references: HashMap<String, Arc<Frame>> = HashMap::new();
+        let mut sweep = "";
+        for index in render_order(cases) {
+            let case = &cases[index];
+            if case.sweep != sweep {
+                references.clear();
+                sweep = &case.sweep;
+            }
             let case_started = Instant::now();
             let mut stages = Stages::default();
-            let rendered = render_case(ctx, renderer, case, options, &mut stages);
+            let own_reference = case.reference == case.id;
+            let reference = if own_reference { None } else { references.get(&case.reference).cloned() };
+            let rendered = if !own_reference && reference.is_none() {
+                Err(format!("its reference case {} did not render", case.reference))
+            } else {
+                render_case(ctx, renderer, case, options, &measuring, &mut stages).map_err(|e| e.to_string())
+            };
             match rendered {
                 Err(err) => {
                     let timings =
                         CaseTimings { id: case.id.clone(), wall_ms: millis(case_started), stages, passes: vec![] };
-                    record(index, failed(case, &err), timings);
+                    record(index, (failed(case, err), timings, None));
                 }
                 Ok(rendered) => {
-                    let record = &record;
+                    if own_reference {
+                        references.insert(case.id.clone(), Arc::clone(&rendered.phong));
+                    }
+                    let (record, measuring) = (&record, &measuring);
                     scope.spawn(move |_| {
-                        let (summary, mut timings) = finish_case(case, rendered, options, write, stages);
+                        let finished = {
+                            let _diffing = measuring.read().unwrap_or_else(|p| p.into_inner());
+                            finish_case(case, rendered, reference, options, write, stages)
+                        };
+                        let (summary, mut timings, thumbnails) = finished;
                         timings.wall_ms = millis(case_started);
-                        record(index, summary, timings);
+                        record(index, (summary, timings, thumbnails));
                     });
                 }
             }
         }
     });
-    let (summaries, case_timings): (Vec<CaseSummary>, Vec<CaseTimings>) = results
+    let finished: Vec<Finished> = results
         .into_inner()
         .unwrap_or_else(|p| p.into_inner())
         .into_iter()
         .map(|r| r.expect("every case recorded"))
-        .unzip();
+        .collect();
+    let mut summaries = Vec::with_capacity(finished.len());
+    let mut case_timings = Vec::with_capacity(finished.len());
+    let mut thumbnails = Vec::with_capacity(finished.len());
+    for (summary, timings, thumbs) in finished {
+        summaries.push(summary);
+        case_timings.push(timings);
+        thumbnails.push(thumbs);
+    }
     let failed = summaries.iter().filter(|s| s.status != "ok").count();
     let mut stages = Stages::default();
     for t in &case_timings {
@@ -129,36 +205,41 @@ pub fn run_suite(
         stages.images_ms += t.stages.images_ms;
         stages.write_ms += t.stages.write_ms;
     }
-    let sweeps = answers(cases, &summaries, &options.budget);
+    let (sweeps, timed) = answers(cases, &summaries, &case_timings, &options.budget);
+    let summary = SummaryReport {
+        schema: SUMMARY_SCHEMA.to_owned(),
+        suite: suite.to_owned(),
+        adapter: ctx.report.clone(),
+        budget: options.budget,
+        cases: summaries,
+        sweeps,
+    };
+    let strips = filmstrips(&summary, &timed, &thumbnails, filmstrip_scale(&options.budget));
     SuiteOutcome {
-        summary: SummaryReport {
-            schema: SUMMARY_SCHEMA.to_owned(),
-            suite: suite.to_owned(),
-            adapter: ctx.report.clone(),
-            budget: options.budget,
-            cases: summaries,
-            sweeps,
-        },
         timings: TimingsReport {
             schema: TIMINGS_SCHEMA.to_owned(),
             adapter: ctx.report.clone(),
             wall_ms: millis(started),
             stages,
             cases: case_timings,
+            answers: timed,
         },
+        summary,
+        filmstrips: strips,
         failed,
     }
 }
 
-/// A case drawn and measured, waiting for its diff.
+/// A case drawn and measured, waiting for its diffs.
 struct Rendered {
     gouraud: Frame,
-    phong: Frame,
+    phong: Arc<Frame>,
     costs: [PassCost; 2],
     weights: TermWeights,
     vertices: u32,
     triangles: u32,
     degenerate: u32,
+    edge_angle_deg: f64,
     specialization: crate::shading::Specialization,
 }
 
@@ -167,6 +248,7 @@ fn render_case(
     renderer: &Renderer,
     case: &CaseSpec,
     options: &StudyOptions,
+    measuring: &RwLock<()>,
     stages: &mut Stages,
 ) -> Result<Rendered, Error> {
     let start = Instant::now();
@@ -185,6 +267,7 @@ fn render_case(
     let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
     stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
     stages.render_ms = millis(start) - stages.readback_ms;
+    let _alone = measuring.write().unwrap_or_else(|p| p.into_inner());
     let start = Instant::now();
     let costs = [
         renderer.measure(&prepared, ShadingModel::Gouraud, options.repetitions)?,
@@ -193,12 +276,13 @@ fn render_case(
     stages.measure_ms = millis(start);
     Ok(Rendered {
         gouraud,
-        phong,
+        phong: Arc::new(phong),
         costs,
         weights: TermWeights::from_params(&LightingParams::from_scene(&scene)),
         vertices: mesh.vertex_count() as u32,
         triangles: mesh.triangle_count() as u32,
         degenerate: mesh.degenerate_triangle_count() as u32,
+        edge_angle_deg: mesh.mean_edge_angle_deg(),
         specialization: prepared.specialization,
     })
 }
@@ -217,25 +301,63 @@ fn base_summary(case: &CaseSpec) -> CaseSummary {
     }
 }
 
-fn failed(case: &CaseSpec, err: &Error) -> CaseSummary {
-    CaseSummary { status: "failed".to_owned(), error: Some(err.to_string()), ..base_summary(case) }
+fn failed(case: &CaseSpec, error: String) -> CaseSummary {
+    CaseSummary { status: "failed".to_owned(), error: Some(error), ..base_summary(case) }
 }
 
+/// Diffs a case against Phong on its own mesh (the shading-only error, written with its
+/// pictures) and, where the sweep has one reference, both models against it on the pixels
+/// both cover.
 fn finish_case(
     case: &CaseSpec,
     r: Rendered,
+    reference: Option<Arc<Frame>>,
     options: &StudyOptions,
     write: &(dyn Fn(&CaseArtifacts) -> Result<(), Error> + Sync),
     mut stages: Stages,
-) -> (CaseSummary, CaseTimings) {
+) -> Finished {
     let timings =
         |stages: Stages, passes: Vec<PassCost>| CaseTimings { id: case.id.clone(), wall_ms: 0.0, stages, passes };
     let start = Instant::now();
     let d = match diff(&r.phong, &r.gouraud, &options.diff, Some(r.weights)) {
         Ok(d) => d,
-        Err(e) => return (failed(case, &e.into()), timings(stages, r.costs.to_vec())),
+        Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
     };
     let report = DiffReport::new(&d, "phong", "gouraud", &options.diff, options.heatmap_scale);
+    let scale = filmstrip_scale(&options.budget);
+    let against = match &reference {
+        None => Ok((
+            AgainstReference { reference: case.id.clone(), gouraud: Measured::of(&d), phong: Measured::exact() },
+            Thumbnails {
+                gouraud: heatmap_thumbnail(&d.error, scale, THUMBNAIL_SIDE),
+                phong: heatmap_thumbnail(&zero_map(&d.error), scale, THUMBNAIL_SIDE),
+            },
+        )),
+        Some(reference) => {
+            let options = DiffOptions { flip: false, compared: Compared::Both, ..options.diff };
+            diff(reference, &r.gouraud, &options, None).and_then(|g| {
+                let p = diff(reference, &r.phong, &options, None)?;
+                Ok((
+                    AgainstReference {
+                        reference: case.reference.clone(),
+                        gouraud: Measured::of(&g),
+                        phong: Measured::of(&p),
+                    },
+                    Thumbnails {
+                        gouraud: heatmap_thumbnail(&g.error, scale, THUMBNAIL_SIDE),
+                        phong: heatmap_thumbnail(&p.error, scale, THUMBNAIL_SIDE),
+                    },
+                ))
+            })
+        }
+    };
+    let (against_reference, thumbnails) = match against {
+        Ok(a) => a,
+        Err(e) => {
+            let message = format!("against its reference {}: {e}", case.reference);
+            return (failed(case, message), timings(stages, r.costs.to_vec()), None);
+        }
+    };
     stages.diff_ms = millis(start);
     let start = Instant::now();
     let pictures = images(&d, &r.phong, &r.gouraud, options.heatmap_scale, ["gouraud", "phong"]);
@@ -244,7 +366,7 @@ fn finish_case(
     let artifacts =
         CaseArtifacts { id: &case.id, gouraud: &r.gouraud, phong: &r.phong, report: &report, images: &pictures };
     if let Err(e) = write(&artifacts) {
-        return (failed(case, &e), timings(stages, r.costs.to_vec()));
+        return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None);
     }
     stages.write_ms = millis(start);
 
@@ -255,63 +377,104 @@ fn finish_case(
         None => Evaluations { gouraud: u64::from(r.vertices), phong: covered, source: "lower bound".into() },
     };
     let s = &report.color.max_channel;
-    let highlights = report.highlights.as_ref().map(|h| h.totals.clone()).expect("rendered frames have terms");
+    let highlights = report.highlights.as_ref().expect("rendered frames have terms");
     let metrics = CaseMetrics {
         vertices: r.vertices,
         triangles: r.triangles,
         degenerate_triangles: r.degenerate,
+        edge_angle_deg: r.edge_angle_deg,
         covered_pixels: covered,
         specialization: r.specialization,
         p99: s.p99,
         rmse: s.rmse,
         mean: s.mean,
         max: s.max,
+        highlight_max: highlights.max_error,
         flip: report.flip.as_ref().map(|f| f.mean),
-        highlights,
+        highlights: highlights.totals.clone(),
         specular_share: report.attribution.as_ref().and_then(|a| a.specular_share),
         evaluations,
+        against_reference,
     };
-    (CaseSummary { result: Some(metrics), ..base_summary(case) }, timings(stages, r.costs.to_vec()))
+    (CaseSummary { result: Some(metrics), ..base_summary(case) }, timings(stages, r.costs.to_vec()), Some(thumbnails))
 }
 
-/// Each sweep's answer, per series value, from the cases that ran.
-fn answers(cases: &[CaseSpec], summaries: &[CaseSummary], budget: &Budget) -> Vec<SweepSummary> {
+/// An error map of the same size and mask with no error: a reference against itself.
+fn zero_map(map: &crate::diff::ErrorMap) -> crate::diff::ErrorMap {
+    crate::diff::ErrorMap {
+        max_channel: vec![0.0; map.max_channel.len()],
+        euclidean: vec![0.0; map.euclidean.len()],
+        ..map.clone()
+    }
+}
+
+/// Each sweep's answers, per series value, from the cases that ran: ranked by evaluations
+/// for the summary and by GPU time for the timings.
+fn answers(
+    cases: &[CaseSpec],
+    summaries: &[CaseSummary],
+    timings: &[CaseTimings],
+    budget: &Budget,
+) -> (Vec<SweepSummary>, Vec<TimedAnswer>) {
     let mut sweeps: Vec<SweepSummary> = Vec::new();
+    let mut timed = Vec::new();
+    let mut kinds: Vec<ReferencePer> = Vec::new();
     for (case, summary) in cases.iter().zip(summaries) {
         if !sweeps.iter().any(|s| s.name == case.sweep) {
+            let per = case.reference_per;
+            let reference_value = match per {
+                ReferencePer::Sweep => cases
+                    .iter()
+                    .find(|c| c.sweep == case.sweep && c.id == c.reference)
+                    .and_then(|c| c.parameter.as_ref().map(|p| p.1)),
+                ReferencePer::Value => None,
+            };
+            kinds.push(per);
             sweeps.push(SweepSummary {
                 name: case.sweep.clone(),
                 parameter: summary.parameter.clone(),
+                reference_per: match per {
+                    ReferencePer::Sweep => "sweep",
+                    ReferencePer::Value => "value",
+                }
+                .to_owned(),
+                reference_value,
                 answers: vec![],
             });
         }
     }
-    for sweep in &mut sweeps {
-        let members: Vec<&CaseSummary> = summaries.iter().filter(|s| s.sweep == sweep.name).collect();
+    for (sweep, per) in sweeps.iter_mut().zip(&kinds) {
+        let members: Vec<(usize, &CaseSummary)> =
+            summaries.iter().enumerate().filter(|(_, s)| s.sweep == sweep.name).collect();
         let mut series: Vec<Option<f64>> = Vec::new();
-        for m in &members {
+        for (_, m) in &members {
             if !series.contains(&m.series_value) {
                 series.push(m.series_value);
             }
         }
         let name = sweep.parameter.as_deref().map_or("configuration", |p| p.rsplit('.').next().unwrap_or(p));
         for value in series {
-            let points: Vec<Point> = members
-                .iter()
-                .filter(|m| m.series_value == value)
-                .filter_map(|m| {
-                    m.result.as_ref().map(|r| Point {
-                        case: m.id.clone(),
-                        value: m.value.unwrap_or(0.0),
-                        p99: r.p99,
-                        missed: r.highlights.missed,
-                        gouraud_evaluations: r.evaluations.gouraud,
-                        phong_evaluations: r.evaluations.phong,
-                    })
-                })
-                .collect();
-            sweep.answers.push(SeriesAnswer { series_value: value, answer: answer(name, &points, budget) });
+            let mut candidates: Vec<Candidate> = Vec::new();
+            for &(k, m) in members.iter().filter(|(_, m)| m.series_value == value) {
+                let Some(r) = &m.result else { continue };
+                let gpu =
+                    |model: usize| timings[k].passes.get(model).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median);
+                let against = &r.against_reference;
+                for (model, evaluations, measured, time) in [
+                    (ShadingModel::Gouraud, r.evaluations.gouraud, &against.gouraud, gpu(0)),
+                    (ShadingModel::Phong, r.evaluations.phong, &against.phong, gpu(1)),
+                ] {
+                    candidates.push(Candidate {
+                        choice: Choice { case: m.id.clone(), value: m.value, model, evaluations },
+                        reference: against.reference.clone(),
+                        measured: measured.clone(),
+                        gpu_time_ms: time,
+                    });
+                }
+            }
+            sweep.answers.push(SeriesAnswer { series_value: value, answer: answer(name, *per, &candidates, budget) });
+            timed.push(timed_answer(&sweep.name, value, name, *per, &candidates, budget));
         }
     }
-    sweeps
+    (sweeps, timed)
 }

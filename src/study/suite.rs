@@ -6,12 +6,18 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::report::Budget;
 use crate::scene::{Scene, SceneError};
+use crate::study::tradeoff::{show, ReferencePer};
 
 /// A suite file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SuiteFile {
+    /// The error budget of the answers; fields left out keep their defaults, and `run`'s
+    /// `--budget-*` flags override fields given here.
+    #[serde(default)]
+    pub budget: Budget,
     /// The sweeps, run in order.
     pub sweeps: Vec<Sweep>,
 }
@@ -35,6 +41,38 @@ pub struct Sweep {
     /// A second parameter, crossed with the first.
     #[serde(default)]
     pub series: Option<Series>,
+    /// For a sweep that changes the mesh: the value whose Phong render is every
+    /// configuration's reference (default: `object.subdivide` 0, the mesh as authored; for a
+    /// shape's tessellation, the last value, the finest).
+    #[serde(default)]
+    pub reference: Option<f64>,
+}
+
+impl Sweep {
+    /// Whether every value has its own reference or the sweep (each series) has one.
+    pub fn reference_per(&self) -> ReferencePer {
+        match &self.parameter {
+            Some(p) if changes_mesh(p) => ReferencePer::Sweep,
+            _ => ReferencePer::Value,
+        }
+    }
+
+    /// The reference value of a sweep with one reference.
+    pub fn reference_value(&self) -> Option<f64> {
+        if self.reference_per() != ReferencePer::Sweep {
+            return None;
+        }
+        self.reference.or_else(|| match self.parameter.as_deref() {
+            Some("object.subdivide") => Some(0.0),
+            _ => self.values.last().copied(),
+        })
+    }
+}
+
+/// Whether a parameter changes the tessellation of one surface (subdivision, a shape's
+/// resolution) rather than what the scene looks like.
+pub fn changes_mesh(path: &str) -> bool {
+    path == "object.subdivide" || path.starts_with("object.mesh.")
 }
 
 /// The second parameter of a sweep.
@@ -70,19 +108,16 @@ pub struct CaseSpec {
     pub series: Option<(String, f64)>,
     /// The scene, or why it could not be built.
     pub scene: Result<Scene, SceneError>,
+    /// Id of the case whose Phong render is this case's reference: itself where each value
+    /// is its own reference.
+    pub reference: String,
+    /// Whether the sweep has one reference per series or one per value.
+    pub reference_per: ReferencePer,
 }
 
 /// The last part of a dotted path.
 fn leaf(path: &str) -> &str {
     path.rsplit('.').next().unwrap_or(path)
-}
-
-fn format_value(value: f64) -> String {
-    if value.fract() == 0.0 && value.abs() < 1e15 {
-        format!("{}", value as i64)
-    } else {
-        format!("{value}")
-    }
 }
 
 /// Sets `path` (dotted) in a JSON object to `value`, creating objects on the way. A whole
@@ -117,12 +152,36 @@ impl SuiteFile {
             message: e.to_string(),
         })?;
         for (k, sweep) in suite.sweeps.iter().enumerate() {
+            let error = |field: &str, message: String| SceneError {
+                file: file.display().to_string(),
+                field: format!("sweeps[{k}] ({}){field}", sweep.name),
+                message,
+            };
             if sweep.parameter.is_some() == sweep.values.is_empty() {
-                return Err(SceneError {
-                    file: file.display().to_string(),
-                    field: format!("sweeps[{k}] ({})", sweep.name),
-                    message: "give both `parameter` and `values`, or neither for a single case".into(),
-                });
+                return Err(error("", "give both `parameter` and `values`, or neither for a single case".into()));
+            }
+            match (sweep.reference_per(), sweep.reference, sweep.reference_value()) {
+                (ReferencePer::Value, Some(_), _) => {
+                    return Err(error(
+                        ".reference",
+                        format!(
+                            "`{}` changes what the scene looks like, so each value is its own reference; \
+                             remove `reference` (it applies to object.subdivide and object.mesh.… sweeps)",
+                            sweep.parameter.as_deref().unwrap_or("a single case")
+                        ),
+                    ))
+                }
+                (ReferencePer::Sweep, _, Some(value)) if !sweep.values.contains(&value) => {
+                    return Err(error(
+                        ".reference",
+                        format!(
+                            "the reference value {} is not among `values`; add it there or declare another \
+                             `reference`",
+                            show(value)
+                        ),
+                    ))
+                }
+                _ => {}
             }
         }
         Ok(suite)
@@ -150,18 +209,28 @@ impl SuiteFile {
                 Some(s) => s.values.iter().copied().map(Some).collect(),
                 None => vec![None],
             };
+            let id_of = |value: Option<f64>, series_value: Option<f64>| {
+                let parameter = sweep.parameter.clone().zip(value);
+                let series = sweep.series.as_ref().map(|s| s.parameter.clone()).zip(series_value);
+                let parts: Vec<String> = [&parameter, &series]
+                    .iter()
+                    .filter_map(|p| p.as_ref().map(|(path, v)| format!("{}-{}", leaf(path), show(*v))))
+                    .collect();
+                if parts.is_empty() {
+                    sweep.name.clone()
+                } else {
+                    format!("{}/{}", sweep.name, parts.join("_"))
+                }
+            };
             for &series_value in &series {
                 for &value in &values {
                     let parameter = sweep.parameter.clone().zip(value);
                     let series = sweep.series.as_ref().map(|s| s.parameter.clone()).zip(series_value);
-                    let mut id = sweep.name.clone();
-                    let parts: Vec<String> = [&parameter, &series]
-                        .iter()
-                        .filter_map(|p| p.as_ref().map(|(path, v)| format!("{}-{}", leaf(path), format_value(*v))))
-                        .collect();
-                    if !parts.is_empty() {
-                        id = format!("{id}/{}", parts.join("_"));
-                    }
+                    let id = id_of(value, series_value);
+                    let reference = match sweep.reference_value() {
+                        Some(reference) => id_of(Some(reference), series_value),
+                        None => id.clone(),
+                    };
                     let scene = match &base {
                         Ok(base) => {
                             let mut json = base.clone();
@@ -176,7 +245,15 @@ impl SuiteFile {
                             message: format!("cannot read the scene: {message}"),
                         }),
                     };
-                    cases.push(CaseSpec { id, sweep: sweep.name.clone(), parameter, series, scene });
+                    cases.push(CaseSpec {
+                        id,
+                        sweep: sweep.name.clone(),
+                        parameter,
+                        series,
+                        scene,
+                        reference,
+                        reference_per: sweep.reference_per(),
+                    });
                 }
             }
         }

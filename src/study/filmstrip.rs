@@ -1,0 +1,192 @@
+//! Filmstrips: for each sweep, the heatmaps of every configuration against the sweep's
+//! reference side by side across the swept values, the chosen configuration framed and
+//! each rejected one captioned with the criterion it breaks. The evidence for the answer.
+
+use image::{Rgb, RgbImage};
+use imageproc::drawing::draw_hollow_rect_mut;
+use imageproc::rect::Rect;
+
+use crate::diff::{draw_color_bar, paste, text, text_extent};
+use crate::report::{Failure, Judged, SummaryReport, TimedAnswer};
+use crate::shading::ShadingModel;
+use crate::study::run::Thumbnails;
+use crate::study::tradeoff::show;
+
+/// One sweep's filmstrip, ready to encode.
+pub struct Filmstrip {
+    /// File name, `<sweep>-filmstrip.png`.
+    pub file: String,
+    /// The picture.
+    pub image: RgbImage,
+}
+
+const PAPER: Rgb<u8> = Rgb([255, 255, 255]);
+const INK: Rgb<u8> = Rgb([0, 0, 0]);
+const CHOSEN: Rgb<u8> = Rgb([0, 150, 40]);
+const REFERENCE: Rgb<u8> = Rgb([40, 90, 220]);
+const FAILED: Rgb<u8> = Rgb([190, 0, 0]);
+const LINE: u32 = 15;
+const GAP: u32 = 10;
+const LABEL_WIDTH: u32 = 70;
+const BAR_WIDTH: u32 = 90;
+
+/// A failure in a few characters: errors in 8-bit levels.
+fn short(failure: &Failure) -> String {
+    let levels = |v: f64| {
+        let text = format!("{:.1}", v * 255.0);
+        text.trim_end_matches(".0").to_owned()
+    };
+    match failure.criterion.as_str() {
+        "p99" => format!("p99 {}>{}", levels(failure.value), levels(failure.limit)),
+        "highlight_max" => format!("peak err {}>{}", levels(failure.value), levels(failure.limit)),
+        "coverage_mismatch" => format!("cover {:.3}%>{}%", failure.value * 100.0, failure.limit * 100.0),
+        other => format!("{} {other}", failure.value),
+    }
+}
+
+/// One cell of a strip: a thumbnail and its caption lines.
+struct Cell<'a> {
+    thumbnail: &'a RgbImage,
+    lines: Vec<(String, Rgb<u8>)>,
+    frame: Option<Rgb<u8>>,
+}
+
+/// The filmstrips of every sweep with more than one case. `thumbnails[k]` belongs to
+/// `summary.cases[k]` (none for a failed case); `scale` is the heatmaps' colour scale.
+pub(crate) fn filmstrips(
+    summary: &SummaryReport,
+    timed: &[TimedAnswer],
+    thumbnails: &[Option<Thumbnails>],
+    scale: f32,
+) -> Vec<Filmstrip> {
+    let mut out = Vec::new();
+    for sweep in &summary.sweeps {
+        let members: Vec<usize> = (0..summary.cases.len()).filter(|&k| summary.cases[k].sweep == sweep.name).collect();
+        if members.len() < 2 {
+            continue;
+        }
+        let parameter = sweep.parameter.as_deref().map_or("case", |p| p.rsplit('.').next().unwrap_or(p));
+        let one_reference = sweep.reference_per == "sweep";
+        // Rows: per series, Gouraud, then Phong where the sweep has one reference.
+        let mut rows: Vec<(String, Vec<Cell>)> = Vec::new();
+        for series in &sweep.answers {
+            let chosen = timed
+                .iter()
+                .find(|t| t.sweep == sweep.name && t.series_value == series.series_value)
+                .map(|t| t.chosen.iter().map(|c| (c.choice.case.clone(), c.choice.model)).collect::<Vec<_>>())
+                .unwrap_or_default();
+            let series_name = match (&summary.cases[members[0]].series_parameter, series.series_value) {
+                (Some(p), Some(v)) => format!("{} {}", p.rsplit('.').next().unwrap_or(p), show(v)),
+                _ => String::new(),
+            };
+            let models: &[ShadingModel] = if one_reference { &ShadingModel::ALL } else { &[ShadingModel::Gouraud] };
+            for &model in models {
+                let mut cells = Vec::new();
+                for &k in &members {
+                    let case = &summary.cases[k];
+                    if case.series_value != series.series_value {
+                        continue;
+                    }
+                    let Some(thumbs) = &thumbnails[k] else { continue };
+                    let judged: Option<&Judged> = series
+                        .answer
+                        .configurations
+                        .iter()
+                        .find(|j| j.choice.case == case.id && j.choice.model == model);
+                    let thumbnail = match model {
+                        ShadingModel::Gouraud => &thumbs.gouraud,
+                        ShadingModel::Phong => &thumbs.phong,
+                    };
+                    let value = case.value.map_or(String::new(), |v| format!("{parameter} {}", show(v)));
+                    let mut lines = vec![(value, INK)];
+                    let is_chosen = chosen.contains(&(case.id.clone(), model));
+                    let is_reference = judged.is_some_and(|j| j.reference == case.id) && model == ShadingModel::Phong;
+                    let frame = if is_chosen {
+                        lines.push(("chosen".to_owned(), CHOSEN));
+                        Some(CHOSEN)
+                    } else if is_reference && one_reference {
+                        lines.push(("reference".to_owned(), REFERENCE));
+                        Some(REFERENCE)
+                    } else {
+                        None
+                    };
+                    match judged {
+                        Some(j) if j.meets_budget => {
+                            if frame.is_none() {
+                                lines.push(("meets budget".to_owned(), CHOSEN));
+                            }
+                        }
+                        Some(j) => {
+                            for f in j.failures.iter().take(2) {
+                                lines.push((short(f), FAILED));
+                            }
+                            if j.failures.len() > 2 {
+                                lines.push((format!("+{} more", j.failures.len() - 2), FAILED));
+                            }
+                        }
+                        None => {}
+                    }
+                    cells.push(Cell { thumbnail, lines, frame });
+                }
+                let model_name = match model {
+                    ShadingModel::Gouraud => "Gouraud",
+                    ShadingModel::Phong => "Phong",
+                };
+                let label =
+                    if series_name.is_empty() { model_name.to_owned() } else { format!("{model_name}, {series_name}") };
+                rows.push((label, cells));
+            }
+        }
+        let reference = if one_reference {
+            sweep.reference_value.map_or("its reference".to_owned(), |v| format!("Phong at {parameter} {}", show(v)))
+        } else {
+            "Phong at each value".to_owned()
+        };
+        let title = format!(
+            "{}: max-channel error against {reference}, on 0..{}/255 (the budget's highlight limit mid-scale)",
+            sweep.name,
+            (f64::from(scale) * 255.0).round()
+        );
+        out.push(Filmstrip { file: format!("{}-filmstrip.png", sweep.name), image: draw(&title, &rows, scale) });
+    }
+    out
+}
+
+fn draw(title: &str, rows: &[(String, Vec<Cell>)], scale: f32) -> RgbImage {
+    let thumb_width = rows.iter().flat_map(|r| &r.1).map(|c| c.thumbnail.width()).max().unwrap_or(0);
+    let thumb_height = rows.iter().flat_map(|r| &r.1).map(|c| c.thumbnail.height()).max().unwrap_or(0);
+    let lines = rows.iter().flat_map(|r| &r.1).map(|c| c.lines.len() as u32).max().unwrap_or(0);
+    let text_width =
+        rows.iter().flat_map(|r| &r.1).flat_map(|c| &c.lines).map(|l| text_extent(&l.0).0).max().unwrap_or(0);
+    let cell_width = thumb_width.max(text_width) + GAP;
+    let columns = rows.iter().map(|r| r.1.len() as u32).max().unwrap_or(0);
+    let label_width = rows.iter().map(|r| text_extent(&r.0).0 + GAP).max().unwrap_or(0).max(LABEL_WIDTH);
+    let row_height = thumb_height + lines * LINE + GAP;
+    let top = LINE + GAP;
+    let width = (label_width + columns * cell_width + BAR_WIDTH).max(text_extent(title).0 + 2 * GAP);
+    let height = top + rows.len() as u32 * row_height + GAP;
+    let mut image = RgbImage::from_pixel(width, height.max(200), PAPER);
+    text(&mut image, INK, GAP as i32 / 2, 4, title);
+    for (r, (label, cells)) in rows.iter().enumerate() {
+        let y = top + r as u32 * row_height;
+        text(&mut image, INK, 4, (y + thumb_height / 2) as i32 - 7, label);
+        for (c, cell) in cells.iter().enumerate() {
+            let x = label_width + c as u32 * cell_width;
+            paste(&mut image, cell.thumbnail, x, y);
+            if let Some(color) = cell.frame {
+                for inset in 0..3 {
+                    let rect = Rect::at(x as i32 + inset, y as i32 + inset)
+                        .of_size(cell.thumbnail.width() - 2 * inset as u32, cell.thumbnail.height() - 2 * inset as u32);
+                    draw_hollow_rect_mut(&mut image, rect, color);
+                }
+            }
+            for (k, (line, color)) in cell.lines.iter().enumerate() {
+                text(&mut image, *color, x as i32, (y + thumb_height + 1 + k as u32 * LINE) as i32, line);
+            }
+        }
+    }
+    let bar_x = label_width + columns * cell_width + 8;
+    let bar_bottom = (top + thumb_height.max(150)).min(image.height() - 9);
+    draw_color_bar(&mut image, bar_x, top, bar_bottom, scale, |v, _| format!("{:.0}", f64::from(v) * 255.0));
+    image
+}
