@@ -167,6 +167,57 @@ pub fn findings(
             }
         );
     }
+    for r in &summary.refinements {
+        let _ = writeln!(md, "\n## Refining `{}` where vertex lighting fails\n", r.name);
+        let timing = timings.refinements.iter().find(|t| t.name == r.name);
+        let _ = writeln!(
+            md,
+            "`shading-study refine` splits only the triangles that draw a pixel breaking the budget (against Phong on \
+             the original mesh), conformingly, with new vertices on the original triangles carrying their interpolated \
+             normal. {}.{}\n",
+            r.statement,
+            timing.map_or(String::new(), |t| format!(
+                " The adaptive loop took {:.1} s ({} meshes judged); the uniform comparison {:.1} s",
+                t.refine_ms / 1e3,
+                t.iterations,
+                t.uniform_ms / 1e3
+            ))
+        );
+        let _ = writeln!(
+            md,
+            "![the refined mesh's visible edges over its Gouraud render]({figures}/{}-refined-wireframe.png)\n",
+            r.name
+        );
+        let _ = writeln!(md, "| mesh | vertices | triangles | what fails |\n|---|---|---|---|");
+        let fails = |views: &[crate::report::ViewJudged]| {
+            let all: Vec<String> = views.iter().flat_map(|v| v.failures.iter().map(crate::study::describe)).collect();
+            if all.is_empty() {
+                "nothing: meets the budget".to_owned()
+            } else {
+                all.join(", ")
+            }
+        };
+        for i in &r.iterations {
+            let _ = writeln!(
+                md,
+                "| adaptive, round {} | {} | {} | {} |",
+                i.iteration,
+                i.mesh.vertices,
+                i.mesh.triangles,
+                fails(&i.views)
+            );
+        }
+        for u in &r.uniform {
+            let _ = writeln!(
+                md,
+                "| uniform, subdivide {} | {} | {} | {} |",
+                u.subdivide,
+                u.mesh.vertices,
+                u.mesh.triangles,
+                fails(&u.views)
+            );
+        }
+    }
     let _ = writeln!(md, "\n## Numerical stability\n");
     let _ = writeln!(md, "The shared lighting function on the GPU against f64 (`shading-study stability`):\n");
     let _ = writeln!(md, "| case | specular error | colour error | tolerance | passed |\n|---|---|---|---|---|");

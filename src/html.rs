@@ -133,9 +133,59 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
             let _ = write!(page, "<p class=\"answer\">{}{}</p>", escape(&series), escape(&a.statement));
         }
         for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
-            let _ = write!(page, "<img src=\"plots/{0}\" alt=\"{0}\" width=\"540\">", escape(plot));
+            // Filmstrips at their own size: their thumbnails are already small.
+            let width = if plot.ends_with("-filmstrip.png") { "" } else { " width=\"540\"" };
+            let _ = write!(page, "<img src=\"plots/{0}\" alt=\"{0}\"{width}>", escape(plot));
         }
         page.push_str("</section>\n");
+    }
+
+    for r in &summary.refinements {
+        let name = escape(&r.name);
+        let _ = write!(
+            page,
+            "<section id=\"refine-{name}\"><h2>refinement <code>{name}</code></h2><p class=\"answer\">{}</p>",
+            escape(&r.statement)
+        );
+        let several = r.views.len() > 1;
+        for (k, view) in r.views.iter().enumerate() {
+            let suffix = if several { format!("-{k}") } else { String::new() };
+            let _ = write!(
+                page,
+                "<p>view {}</p><div class=\"pictures\">\
+                 <figure><img src=\"refine/{name}/heatmap-before{suffix}.png\" alt=\"heatmap before\"><figcaption>Gouraud on \
+                 the original mesh ({} vertices) against Phong</figcaption></figure>\
+                 <figure><img src=\"refine/{name}/heatmap-after{suffix}.png\" alt=\"heatmap after\"><figcaption>Gouraud on \
+                 the refined mesh ({} vertices) against Phong</figcaption></figure>\
+                 <figure><img src=\"refine/{name}/wireframe{suffix}.png\" alt=\"refined wireframe\"><figcaption>the refined \
+                 mesh's visible edges over its render</figcaption></figure></div>",
+                escape(view),
+                r.original.vertices,
+                r.refined.vertices,
+            );
+        }
+        page.push_str("<table><thead><tr><th>mesh</th><th>vertices</th><th>triangles</th><th>meets budget</th></tr></thead><tbody>");
+        for i in &r.iterations {
+            let _ = write!(
+                page,
+                "<tr><td>adaptive, round {}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                i.iteration,
+                i.mesh.vertices,
+                i.mesh.triangles,
+                if i.meets_budget { "yes" } else { "no" }
+            );
+        }
+        for u in &r.uniform {
+            let _ = write!(
+                page,
+                "<tr><td>uniform, subdivide {}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                u.subdivide,
+                u.mesh.vertices,
+                u.mesh.triangles,
+                if u.meets_budget { "yes" } else { "no" }
+            );
+        }
+        page.push_str("</tbody></table></section>\n");
     }
 
     for case in &summary.cases {

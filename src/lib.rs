@@ -54,19 +54,24 @@ pub use diff::{
 pub use findings::findings;
 pub use frame::{to_level, Frame};
 pub use gpu::{
-    padded_bytes_per_row, probe_source, shader_source, unpad_rows, AdapterReport, Context, GpuError, PassCost,
-    PipelineKind, PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing, SHADER_FILES,
+    ids_source, padded_bytes_per_row, probe_source, shader_source, unpad_rows, AdapterReport, Context, GpuError,
+    PassCost, PipelineKind, PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing,
+    SHADER_FILES,
 };
 pub use html::index;
 pub use io::{
     available_memory, copy_atomic, create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic,
     write_diff_outputs, write_frame_png, write_png, IoError,
 };
-pub use mesh::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, MeshError};
+pub use mesh::{
+    angle_weighted_normals, icosphere, parse_obj, plane, subdivide, to_obj, uv_sphere, Conforming, Mesh, MeshError,
+    Refiner,
+};
 pub use report::{
     to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, ColorError, DiffReport,
-    DiffSettings, Evaluations, Failure, FlipSummary, Judged, Measured, SeriesAnswer, Stages, SummaryReport,
-    SweepSummary, TimedAnswer, TimedChoice, TimingsReport, DIFF_SCHEMA, METRICS, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    DiffSettings, Evaluations, Failure, FlipSummary, Judged, Measured, MeshSize, RefineIteration, RefineReport,
+    RefineTiming, SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice, TimingsReport,
+    UniformLevel, ViewJudged, DIFF_SCHEMA, METRICS, REFINE_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
@@ -74,9 +79,9 @@ pub use scene::{
 pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
 pub use stability::{stability, StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use study::{
-    answer, changes_mesh, describe, failures, plots, power_law, required_edge_angles, run_suite, timed_answer,
-    Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, ReferencePer, SceneSource, Series, Study, StudyOptions,
-    SuiteFile, SuiteOutcome, Sweep,
+    answer, changes_mesh, describe, failures, plots, power_law, refine, required_edge_angles, run_suite, timed_answer,
+    Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, ReferencePer, RefineOptions, RefineSpec, RefineTarget,
+    Refinement, SceneSource, Series, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, View, ViewPictures,
 };
 pub use uniforms::SceneUniforms;
 

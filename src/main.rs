@@ -46,6 +46,15 @@ enum Command {
     ///          shading-study check --current reports/latest/summary.json
     ///          shading-study check --bless    (rewrites reports/baseline/summary.json)
     Check(CheckArgs),
+    /// Refine a mesh only where vertex lighting fails: split the triangles whose pixels
+    /// break the budget (against Phong on the original mesh) until Gouraud meets it, and
+    /// compare with uniform subdivision. Writes refined.obj, refine.json, timings.json,
+    /// heatmaps before and after, and the refined wireframe; exits 1 when the budget is not
+    /// met.
+    ///
+    /// Example: shading-study refine --scene assets/scenes/exercise.json --out refined/
+    ///          shading-study refine --suite lights.json --sweep light-around --out refined/
+    Refine(RefineArgs),
     /// Probe the lighting function at the extremes on the GPU against the f64 reference;
     /// exit 1 when a case exceeds its tolerance or produces a non-finite value.
     ///
@@ -101,6 +110,37 @@ struct CheckArgs {
     /// Print every compared row, not only the changed ones.
     #[arg(long)]
     all: bool,
+}
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["scene", "suite"])))]
+struct RefineArgs {
+    /// The scene whose mesh is refined (one view).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// A suite (a name in assets/suites or a file) whose sweep gives the views.
+    #[arg(long, requires = "sweep")]
+    suite: Option<String>,
+    /// The sweep of --suite: every case (the light or camera moved around one mesh) must
+    /// meet the budget.
+    #[arg(long, requires = "suite")]
+    sweep: Option<String>,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// The most vertices the refined mesh may have.
+    #[arg(long, default_value_t = 1_000_000, value_parser = clap::value_parser!(u32).range(3..))]
+    max_vertices: u32,
+    /// The most levels of uniform subdivision to compare with.
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(0..=8))]
+    max_uniform_level: u32,
+    /// No progress lines.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    budget: BudgetArgs,
+    #[command(flatten)]
+    diff: DiffArgs,
 }
 
 #[derive(clap::Args)]
@@ -245,6 +285,7 @@ fn main() -> ExitCode {
         Some(Command::Render { scene, model, out }) => render(&scene, model.models(), &out).map(|()| Outcome::Success),
         Some(Command::Run(args)) => run(&args),
         Some(Command::Check(args)) => check(&args),
+        Some(Command::Refine(args)) => refine(&args),
         Some(Command::Stability { out }) => stability(&out),
         Some(Command::Diff { reference, test, out, diff, flip, fail_above }) => {
             let flip = flip || fail_above.iter().any(|(metric, _)| metric == "flip");
@@ -341,13 +382,27 @@ fn suite_path(suite: &str) -> PathBuf {
     }
 }
 
+/// A suite by name or path, parsed.
+fn load_suite(suite: &str) -> anyhow::Result<(PathBuf, shading_study::SuiteFile)> {
+    let path = suite_path(suite);
+    let text = shading_study::read_text(&path).with_context(|| {
+        format!("suite `{suite}`: name one in assets/suites (run from the repository root) or give a file")
+    })?;
+    let parsed = shading_study::SuiteFile::from_json(&text, &path)?;
+    Ok((path, parsed))
+}
+
 /// Runs a suite into `out` and writes summary.json, timings.json and the plots there.
 fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutcome> {
-    let path = suite_path(&args.suite);
-    let text = shading_study::read_text(&path).with_context(|| {
-        format!("suite `{}`: name one in assets/suites (run from the repository root) or give a file", args.suite)
-    })?;
-    let suite = shading_study::SuiteFile::from_json(&text, &path)?;
+    let (path, suite) = load_suite(&args.suite)?;
+    let refinements: Vec<(&shading_study::RefineSpec, Vec<(String, Scene)>)> = suite
+        .refine
+        .iter()
+        .map(|spec| {
+            let read = |p: &Path| shading_study::read_text(p).map_err(|e| e.to_string());
+            Ok((spec, suite.refine_views(spec, &path, read)?))
+        })
+        .collect::<anyhow::Result<_>>()?;
     let cases = suite.cases(&path, |p| shading_study::read_text(p).map_err(|e| e.to_string()));
     let name = path.file_stem().map_or("suite".to_owned(), |s| s.to_string_lossy().into_owned());
     let (ctx, renderer) = open_gpu()?;
@@ -384,8 +439,34 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
         }
         bar.inc(1);
     };
-    let outcome = shading_study::run_suite(&ctx, &renderer, &name, &cases, &options, &write, &progress);
+    let mut outcome = shading_study::run_suite(&ctx, &renderer, &name, &cases, &options, &write, &progress);
     bar.finish_and_clear();
+    for (spec, views) in refinements {
+        let refine_name = &spec.name;
+        let target = shading_study::RefineTarget {
+            name: refine_name.clone(),
+            source: format!("{} refine {refine_name}", path.display()),
+            mesh: shared_mesh(&views)?,
+            views: views.into_iter().map(|(name, scene)| shading_study::View { name, scene }).collect(),
+        };
+        let defaults = shading_study::RefineOptions::default();
+        let refine_options = shading_study::RefineOptions {
+            budget: options.budget,
+            max_vertices: spec.max_vertices.unwrap_or(defaults.max_vertices),
+            max_uniform_level: spec.max_uniform_level.unwrap_or(defaults.max_uniform_level),
+            threshold: options.diff.threshold,
+            heatmap_scale: options.heatmap_scale,
+            ..defaults
+        };
+        let refinement = shading_study::refine(&ctx, &renderer, &target, &refine_options, &|line: &str| {
+            if !args.quiet {
+                bar.println(format!("refine {refine_name}: {line}"));
+            }
+        })?;
+        write_refinement(&out.join("refine").join(refine_name), &refinement)?;
+        outcome.timings.refinements.push(refine_timing(refine_name, &refinement));
+        outcome.summary.refinements.push(refinement.report);
+    }
     shading_study::write_atomic(&out.join("summary.json"), shading_study::to_json(&outcome.summary).as_bytes())?;
     shading_study::write_atomic(&out.join("timings.json"), shading_study::to_json(&outcome.timings).as_bytes())?;
     let mut plot_files = Vec::new();
@@ -406,6 +487,12 @@ fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutc
         let figure = out.join("figures").join("exercise-composite.png");
         shading_study::copy_atomic(&out.join(&exercise.id).join("composite.png"), &figure)?;
     }
+    for r in &outcome.summary.refinements {
+        let several = if r.views.len() > 1 { "-0" } else { "" };
+        let wireframe = out.join("refine").join(&r.name).join(format!("wireframe{several}.png"));
+        shading_study::create_dir(&out.join("figures"))?;
+        shading_study::copy_atomic(&wireframe, &out.join("figures").join(format!("{}-refined-wireframe.png", r.name)))?;
+    }
     let findings = shading_study::findings(&outcome.summary, &outcome.timings, &stability, "figures");
     shading_study::write_atomic(&out.join("FINDINGS.md"), findings.as_bytes())?;
     for case in outcome.summary.cases.iter().filter(|c| c.status != "ok") {
@@ -421,10 +508,124 @@ fn run(args: &RunArgs) -> anyhow::Result<Outcome> {
             let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
             eprintln!("{}{series}: {}", a.sweep, a.statement);
         }
+        for r in &outcome.summary.refinements {
+            eprintln!("refine {}: {}", r.name, r.statement);
+        }
         let n = outcome.summary.cases.len();
         eprintln!("wrote {n} cases, summary.json and timings.json to {}", args.out.display());
     }
     Ok(if outcome.failed > 0 { Outcome::CheckFailed } else { Outcome::Success })
+}
+
+/// The mesh every view shares: views may differ in light, camera, material or placement,
+/// not in the mesh itself.
+fn shared_mesh(views: &[(String, Scene)]) -> anyhow::Result<Mesh> {
+    let (first_name, first) = views.first().ok_or_else(|| anyhow::anyhow!("no views to refine for"))?;
+    for (name, scene) in &views[1..] {
+        if scene.object.mesh != first.object.mesh || scene.object.subdivide != first.object.subdivide {
+            anyhow::bail!(
+                "{name}: its mesh differs from {first_name}'s; refine one mesh seen in several views (sweep the \
+                 light, the camera or the material, not object.mesh or object.subdivide)"
+            );
+        }
+    }
+    shading_study::load_mesh(first).with_context(|| format!("{first_name}: object.mesh"))
+}
+
+/// Writes a refinement's files into `dir`: refined.obj, refine.json and, per view,
+/// heatmap-before.png, heatmap-after.png and wireframe.png (suffixed -k for view k when
+/// there are several).
+fn write_refinement(dir: &Path, refinement: &shading_study::Refinement) -> anyhow::Result<()> {
+    shading_study::create_dir(dir)?;
+    let comment = format!(
+        "shading-study refine: {}\n{} vertices, {} triangles",
+        refinement.report.source, refinement.report.refined.vertices, refinement.report.refined.triangles
+    );
+    shading_study::write_atomic(
+        &dir.join("refined.obj"),
+        shading_study::to_obj(&refinement.mesh, &comment).as_bytes(),
+    )?;
+    shading_study::write_atomic(&dir.join("refine.json"), shading_study::to_json(&refinement.report).as_bytes())?;
+    let several = refinement.pictures.len() > 1;
+    for (k, view) in refinement.pictures.iter().enumerate() {
+        let suffix = if several { format!("-{k}") } else { String::new() };
+        shading_study::write_png(&dir.join(format!("heatmap-before{suffix}.png")), &view.before)?;
+        shading_study::write_png(&dir.join(format!("heatmap-after{suffix}.png")), &view.after)?;
+        shading_study::write_png(&dir.join(format!("wireframe{suffix}.png")), &view.wireframe)?;
+    }
+    Ok(())
+}
+
+fn refine_timing(name: &str, refinement: &shading_study::Refinement) -> shading_study::RefineTiming {
+    shading_study::RefineTiming {
+        name: name.to_owned(),
+        refine_ms: refinement.refine_ms,
+        uniform_ms: refinement.uniform_ms,
+        iterations: refinement.report.iterations.len() as u32,
+    }
+}
+
+fn refine(args: &RefineArgs) -> anyhow::Result<Outcome> {
+    // Bad input is reported before the GPU is opened.
+    let (source, views, base_budget) = match (&args.scene, &args.suite, &args.sweep) {
+        (Some(scene), _, _) => {
+            let loaded = load(scene)?;
+            (scene.display().to_string(), vec![("scene".to_owned(), loaded.scene)], shading_study::Budget::default())
+        }
+        (None, Some(suite), Some(sweep)) => {
+            let (path, parsed) = load_suite(suite)?;
+            let views = parsed.sweep_views(sweep, &path, |p| shading_study::read_text(p).map_err(|e| e.to_string()))?;
+            (format!("{} sweep {sweep}", path.display()), views, parsed.budget)
+        }
+        _ => unreachable!("clap requires --scene, or --suite with --sweep"),
+    };
+    let mesh = shared_mesh(&views)?;
+    let options = shading_study::RefineOptions {
+        budget: args.budget.over(base_budget),
+        max_vertices: args.max_vertices,
+        max_uniform_level: args.max_uniform_level,
+        threshold: args.diff.threshold,
+        heatmap_scale: args.diff.scale,
+        ..Default::default()
+    };
+    let (ctx, renderer) = open_gpu()?;
+    for (name, scene) in &views {
+        scene.check_image_limit(name, ctx.max_image_dimension(), &ctx.report.name)?;
+    }
+    shading_study::create_dir(&args.out)?;
+    let target = shading_study::RefineTarget {
+        name: "refine".to_owned(),
+        source,
+        views: views.into_iter().map(|(name, scene)| shading_study::View { name, scene }).collect(),
+        mesh,
+    };
+    let quiet = args.quiet;
+    let progress = |line: &str| {
+        if !quiet {
+            eprintln!("{line}");
+        }
+    };
+    let refinement = shading_study::refine(&ctx, &renderer, &target, &options, &progress)?;
+    write_refinement(&args.out, &refinement)?;
+    let timings = shading_study::TimingsReport {
+        schema: shading_study::TIMINGS_SCHEMA.to_owned(),
+        adapter: ctx.report.clone(),
+        wall_ms: refinement.refine_ms + refinement.uniform_ms,
+        stages: Default::default(),
+        cases: Vec::new(),
+        answers: Vec::new(),
+        refinements: vec![refine_timing("refine", &refinement)],
+    };
+    shading_study::write_atomic(&args.out.join("timings.json"), shading_study::to_json(&timings).as_bytes())?;
+    if !quiet {
+        eprintln!(
+            "refinement {:.1} s, uniform comparison {:.1} s; wrote refined.obj and refine.json to {}",
+            refinement.refine_ms / 1e3,
+            refinement.uniform_ms / 1e3,
+            args.out.display()
+        );
+    }
+    Ok(if refinement.report.meets_budget { Outcome::Success } else { Outcome::CheckFailed })
 }
 
 fn stability(out: &Path) -> anyhow::Result<Outcome> {

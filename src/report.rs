@@ -259,6 +259,8 @@ pub struct SummaryReport {
     pub cases: Vec<CaseSummary>,
     /// Every sweep's answer.
     pub sweeps: Vec<SweepSummary>,
+    /// The suite's refinements (its `refine` list), each as its `refine.json`.
+    pub refinements: Vec<RefineReport>,
 }
 
 /// One case's metrics.
@@ -444,6 +446,22 @@ pub struct TimingsReport {
     /// Every sweep's answers ranked by measured GPU time (by evaluations where the adapter
     /// has no timestamps), one per series value, in summary order.
     pub answers: Vec<TimedAnswer>,
+    /// Each refinement's wall time.
+    pub refinements: Vec<RefineTiming>,
+}
+
+/// How long a refinement took.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineTiming {
+    /// The refinement's name (or `refine` for the command).
+    pub name: String,
+    /// The adaptive loop, from the first render to the refined mesh's pictures, ms.
+    pub refine_ms: f64,
+    /// The uniform subdivisions it is compared with, ms.
+    pub uniform_ms: f64,
+    /// Meshes judged, the original included.
+    pub iterations: u32,
 }
 
 /// A sweep's (or series') answer ranked by what the shipped pipelines cost: the answer the
@@ -506,4 +524,103 @@ pub struct CaseTimings {
     pub stages: Stages,
     /// Measured cost of each model's pass (Gouraud, Phong); empty when the case failed.
     pub passes: Vec<crate::gpu::PassCost>,
+}
+
+/// Schema id of [`RefineReport`].
+pub const REFINE_SCHEMA: &str = "shading-study/refine/1";
+
+/// An adaptive refinement: `refine.json`. Deterministic: its wall time is written apart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineReport {
+    /// Always [`REFINE_SCHEMA`].
+    pub schema: String,
+    /// Its name: the folder under `refine/` of a suite run, `refine` for the command.
+    pub name: String,
+    /// What was refined: the scene file, or the suite and sweep.
+    pub source: String,
+    /// The adapter.
+    pub adapter: crate::gpu::AdapterReport,
+    /// The budget every view must meet.
+    pub budget: Budget,
+    /// The most vertices the refined mesh may have.
+    pub max_vertices: u32,
+    /// The views the mesh is refined for (case ids of a sweep, or `scene`); each is judged
+    /// against Phong on the original mesh in that view.
+    pub views: Vec<String>,
+    /// The mesh as given.
+    pub original: MeshSize,
+    /// Every mesh judged, the original first.
+    pub iterations: Vec<RefineIteration>,
+    /// `meets the budget`, `vertex cap reached` (the next split would pass
+    /// `max_vertices`), `nothing left to split` (what fails is not on any triangle, e.g.
+    /// coverage) or `iteration limit`.
+    pub verdict: String,
+    /// Whether the refined mesh meets the budget in every view.
+    pub meets_budget: bool,
+    /// The refined mesh: the last one judged.
+    pub refined: MeshSize,
+    /// Uniform subdivision of the same mesh under the same budget, from 0 levels up to the
+    /// first that meets it (or the most tried).
+    pub uniform: Vec<UniformLevel>,
+    /// The coarsest uniform subdivision that meets the budget; null when none tried does.
+    pub uniform_meeting: Option<u32>,
+    /// The refined mesh's vertices over those of the coarsest uniform subdivision that
+    /// meets the budget (or of the finest tried).
+    pub vertex_ratio: f64,
+    /// The outcome in words.
+    pub statement: String,
+}
+
+/// A mesh's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSize {
+    /// Vertices.
+    pub vertices: u32,
+    /// Triangles.
+    pub triangles: u32,
+}
+
+/// One mesh of a refinement, judged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineIteration {
+    /// 0 for the original mesh.
+    pub iteration: u32,
+    /// Its size.
+    pub mesh: MeshSize,
+    /// Gouraud on it in each view, against the view's reference.
+    pub views: Vec<ViewJudged>,
+    /// Whether every view meets the budget.
+    pub meets_budget: bool,
+    /// Triangles drawing a pixel that breaks the budget, marked for splitting (0 on the
+    /// last iteration).
+    pub marked: u32,
+}
+
+/// Gouraud in one view, judged against its reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewJudged {
+    /// The view's name.
+    pub view: String,
+    /// The error against the reference.
+    pub measured: Measured,
+    /// The criteria it breaks; empty when it meets the budget.
+    pub failures: Vec<Failure>,
+}
+
+/// One level of uniform subdivision, judged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformLevel {
+    /// Subdivision levels.
+    pub subdivide: u32,
+    /// Its size.
+    pub mesh: MeshSize,
+    /// Gouraud on it in each view.
+    pub views: Vec<ViewJudged>,
+    /// Whether every view meets the budget.
+    pub meets_budget: bool,
 }

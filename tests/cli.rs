@@ -336,3 +336,131 @@ fn run_takes_the_budget_from_flags_over_the_suite_over_the_defaults() {
     assert_eq!(summary.budget, expected);
     assert_eq!((expected.attenuated, expected.spurious), (0, 0), "the defaults fill the rest");
 }
+
+#[test]
+fn refine_writes_a_loadable_mesh_and_a_documented_deterministic_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("small.json");
+    std::fs::write(&scene, r#"{"image": {"width": 96, "height": 96}}"#).unwrap();
+    let out = dir.path().join("refined");
+    let run = |out: &Path, extra: &[&str]| {
+        study()
+            .args(["refine", "--quiet", "--max-uniform-level", "2", "--scene"])
+            .arg(&scene)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let output = run(&out, &[]);
+    assert_eq!(output.status.code(), Some(0), "{:?}", messages(&output.stderr));
+    for file in
+        ["refined.obj", "refine.json", "timings.json", "heatmap-before.png", "heatmap-after.png", "wireframe.png"]
+    {
+        assert!(out.join(file).exists(), "{file} missing");
+    }
+    let text = std::fs::read_to_string(out.join("refine.json")).unwrap();
+    // Every struct denies unknown fields: this fails on any field the docs do not know.
+    let report: shading_study::RefineReport = serde_json::from_str(&text).unwrap();
+    assert_eq!((report.schema.as_str(), report.verdict.as_str()), ("shading-study/refine/1", "meets the budget"));
+    assert!(report.meets_budget && report.refined.vertices > report.original.vertices);
+    let docs = include_str!("../docs/report-format.md");
+    let section = &docs[docs.find("## `refine.json`").unwrap()..];
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut keys = Vec::new();
+    collect_keys(&value, &mut keys);
+    let missing: Vec<&String> =
+        keys.iter().filter(|k| !section.contains(&format!("`{k}`")) && !docs.contains(&format!("`{k}`"))).collect();
+    assert!(missing.is_empty(), "docs/report-format.md does not describe {missing:?}");
+
+    // The same run again writes the same mesh and report, byte for byte.
+    let again = dir.path().join("again");
+    assert_eq!(run(&again, &[]).status.code(), Some(0));
+    for file in ["refined.obj", "refine.json"] {
+        assert_eq!(std::fs::read(out.join(file)).unwrap(), std::fs::read(again.join(file)).unwrap(), "{file}");
+    }
+
+    // `render` loads the refined mesh.
+    let refined_scene = dir.path().join("refined.json");
+    std::fs::write(
+        &refined_scene,
+        r#"{"object": {"mesh": {"obj": "refined/refined.obj"}}, "image": {"width": 96, "height": 96}}"#,
+    )
+    .unwrap();
+    study()
+        .args(["render", "--model", "gouraud", "--scene"])
+        .arg(&refined_scene)
+        .arg("--out")
+        .arg(dir.path().join("r"))
+        .assert()
+        .success();
+
+    // A cap below what the budget needs: the budget is not met, exit 1.
+    let capped = run(&dir.path().join("capped"), &["--max-vertices", "600"]);
+    assert_eq!(capped.status.code(), Some(1));
+    let report: shading_study::RefineReport =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("capped/refine.json")).unwrap()).unwrap();
+    assert_eq!(report.verdict, "vertex cap reached");
+}
+
+fn collect_keys(value: &serde_json::Value, keys: &mut Vec<String>) {
+    match value {
+        serde_json::Value::Object(map) => {
+            for (key, inner) in map {
+                keys.push(key.clone());
+                collect_keys(inner, keys);
+            }
+        }
+        serde_json::Value::Array(items) => items.iter().for_each(|v| collect_keys(v, keys)),
+        _ => {}
+    }
+}
+
+#[test]
+fn refine_over_a_sweep_of_lights_meets_the_budget_in_every_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("lights.json");
+    std::fs::write(
+        &suite,
+        r#"{"sweeps": [{"name": "light-around",
+            "scene": {"object": {"mesh": {"icosphere": {"level": 1}}}, "image": {"width": 64, "height": 64},
+                      "directional_light": {"direction": [0, 0.5, 1]}},
+            "parameter": "directional_light.direction.0", "values": [-1, 0, 1]},
+           {"name": "meshes", "scene": {}, "parameter": "object.subdivide", "values": [0, 1]}]}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("refined");
+    let output = study()
+        .args(["refine", "--quiet", "--max-uniform-level", "1", "--sweep", "light-around", "--suite"])
+        .arg(&suite)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(0), "{:?}", messages(&output.stderr));
+    let report: shading_study::RefineReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("refine.json")).unwrap()).unwrap();
+    assert_eq!(report.views.len(), 3);
+    let last = report.iterations.last().unwrap();
+    assert!(last.views.iter().all(|v| v.failures.is_empty()), "{:?}", last.views);
+    // The first mesh failed in at least one view: there was something to refine.
+    assert!(!report.iterations[0].meets_budget);
+    for k in 0..3 {
+        assert!(out.join(format!("wireframe-{k}.png")).exists());
+    }
+    // A sweep that changes the mesh has no one mesh to refine: exit 2, one line.
+    let bad = study()
+        .args(["refine", "--sweep", "meshes", "--suite"])
+        .arg(&suite)
+        .arg("--out")
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    let lines = messages(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{lines:?}");
+    assert!(
+        lines.len() == 1 && lines[0].contains("meshes/subdivide-1") && lines[0].contains("not object.mesh"),
+        "{lines:?}"
+    );
+}

@@ -58,14 +58,18 @@ fn every_shader_file_validates_as_composed_into_its_pipeline() {
         assert!(SHADER_FILES.iter().any(|(name, _)| name == file), "shaders/{file} is not validated");
     }
     for model in ShadingModel::ALL {
-        let module = parse_and_validate(model.name(), &shader_source(model));
         for kind in PipelineKind::ALL {
+            let module = parse_and_validate(model.name(), &kind.source(model));
             let (vertex, fragment) = kind.entry_points(model);
             for entry in [vertex, fragment] {
                 assert!(module.entry_points.iter().any(|e| e.name == entry), "{model} {kind:?} lacks {entry}");
             }
         }
     }
+    let ids = parse_and_validate("ids", &shading_study::ids_source());
+    let (vertex, fragment) = PipelineKind::TriangleIds.entry_points(ShadingModel::Gouraud);
+    assert!([vertex, fragment].iter().all(|entry| ids.entry_points.iter().any(|e| e.name == *entry)));
+    assert_eq!(uniform_binding(&ids), (0, 0, "SceneUniforms".to_string()), "the id pass binds the same uniforms");
     let probe = parse_and_validate("probe", &shading_study::probe_source());
     assert!(probe.entry_points.iter().any(|e| e.name == "cs_main"));
     assert_eq!(uniform_binding(&probe), (0, 0, "SceneUniforms".to_string()), "the probe binds the same uniforms");

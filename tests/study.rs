@@ -436,9 +436,22 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
             assert!(out.path().join(&case.id).join(file).exists(), "{}/{file} missing", case.id);
         }
     }
-    for plot in ["icosphere-level-error-vs-vertices.png", "icosphere-level-pareto.png", "plane-grid-pareto.png"] {
+    for plot in [
+        "icosphere-level-error-vs-vertices.png",
+        "icosphere-level-pareto.png",
+        "icosphere-level-filmstrip.png",
+        "plane-grid-pareto.png",
+        "plane-grid-filmstrip.png",
+    ] {
         assert!(out.path().join("plots").join(plot).exists(), "plots/{plot} missing");
     }
+    // The suite's refinement: its files, and its report in the summary.
+    for file in ["refined.obj", "refine.json", "heatmap-before.png", "heatmap-after.png", "wireframe.png"] {
+        assert!(out.path().join("refine/exercise").join(file).exists(), "refine/exercise/{file} missing");
+    }
+    assert_eq!(summary.refinements.len(), 1);
+    assert!(summary.refinements[0].meets_budget, "{}", summary.refinements[0].statement);
+    assert_eq!(timings.refinements[0].name, "exercise");
     let plane = summary.sweeps.iter().find(|s| s.name == "plane-grid").unwrap();
     assert_eq!(plane.answers.len(), 1);
     assert!(timings.wall_ms > 0.0 && timings.stages.render_ms > 0.0);

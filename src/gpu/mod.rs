@@ -10,7 +10,7 @@ mod render;
 
 pub use context::{AdapterReport, Context};
 pub use cost::{PassCost, PipelineStatistics, Timing};
-pub use pipeline::{probe_source, shader_source, PipelineKind, SHADER_FILES};
+pub use pipeline::{ids_source, probe_source, shader_source, PipelineKind, SHADER_FILES};
 pub use probe::{Probe, ProbeInput, ProbeOutput};
 pub use readback::{padded_bytes_per_row, unpad_rows};
 pub use render::{PreparedScene, Renderer};

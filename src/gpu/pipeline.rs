@@ -13,14 +13,22 @@ const LIGHTING_WGSL: &str = include_str!("../../shaders/lighting.wgsl");
 const GOURAUD_WGSL: &str = include_str!("../../shaders/gouraud.wgsl");
 const PHONG_WGSL: &str = include_str!("../../shaders/phong.wgsl");
 const PROBE_WGSL: &str = include_str!("../../shaders/probe.wgsl");
+const IDS_WGSL: &str = include_str!("../../shaders/ids.wgsl");
 
 /// Every file in `shaders/` with its text, for CPU validation.
-pub const SHADER_FILES: [(&str, &str); 4] = [
+pub const SHADER_FILES: [(&str, &str); 5] = [
     ("lighting.wgsl", LIGHTING_WGSL),
     ("gouraud.wgsl", GOURAUD_WGSL),
     ("phong.wgsl", PHONG_WGSL),
     ("probe.wgsl", PROBE_WGSL),
+    ("ids.wgsl", IDS_WGSL),
 ];
+
+/// The triangle-id module: the shared lighting file (uniforms, vertex input) followed by
+/// ids.wgsl.
+pub fn ids_source() -> String {
+    format!("{LIGHTING_WGSL}\n{IDS_WGSL}")
+}
 
 /// The probe's compute module: the shared lighting file followed by probe.wgsl.
 pub fn probe_source() -> String {
@@ -40,6 +48,8 @@ pub fn shader_source(model: ShadingModel) -> String {
 pub(crate) const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 /// The shipped pipelines' one target: what the exercise's framebuffer holds.
 pub(crate) const SHIPPED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The triangle-id target: triangle + 1 per pixel, 0 where nothing is drawn.
+pub(crate) const IDS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 /// Which of a model's two pipelines: the study's instrumented one or the one a user ships.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -49,11 +59,14 @@ pub enum PipelineKind {
     /// The exercise's output, colour only into one `Rgba8Unorm` target: what costs are
     /// measured on.
     Shipped,
+    /// No lighting: which triangle drew each pixel, into one `R32Uint` target, from a
+    /// de-indexed mesh. The same for both models.
+    TriangleIds,
 }
 
 impl PipelineKind {
-    /// Both kinds.
-    pub const ALL: [PipelineKind; 2] = [PipelineKind::Instrumented, PipelineKind::Shipped];
+    /// Every kind.
+    pub const ALL: [PipelineKind; 3] = [PipelineKind::Instrumented, PipelineKind::Shipped, PipelineKind::TriangleIds];
 
     /// The (vertex, fragment) entry points of `model`'s pipeline of this kind.
     pub fn entry_points(self, model: ShadingModel) -> (&'static str, &'static str) {
@@ -62,6 +75,15 @@ impl PipelineKind {
             (PipelineKind::Shipped, ShadingModel::Gouraud) => ("vs_shipped", "fs_shipped"),
             // Phong's vertex stage carries no terms: both kinds share it.
             (PipelineKind::Shipped, ShadingModel::Phong) => ("vs_main", "fs_shipped"),
+            (PipelineKind::TriangleIds, _) => ("vs_ids", "fs_ids"),
+        }
+    }
+
+    /// The WGSL module of `model`'s pipeline of this kind.
+    pub fn source(self, model: ShadingModel) -> String {
+        match self {
+            PipelineKind::TriangleIds => ids_source(),
+            _ => shader_source(model),
         }
     }
 
@@ -69,6 +91,7 @@ impl PipelineKind {
         match self {
             PipelineKind::Instrumented => &[TARGET_FORMAT, TARGET_FORMAT],
             PipelineKind::Shipped => &[SHIPPED_FORMAT],
+            PipelineKind::TriangleIds => &[IDS_FORMAT],
         }
     }
 }
@@ -82,6 +105,7 @@ pub(crate) struct Pipelines {
     pub bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     modules: [wgpu::ShaderModule; 2],
+    ids_module: wgpu::ShaderModule,
     built: Mutex<HashMap<(ShadingModel, PipelineKind, Specialization), wgpu::RenderPipeline>>,
 }
 
@@ -111,7 +135,11 @@ impl Pipelines {
                 source: wgpu::ShaderSource::Wgsl(shader_source(model).into()),
             })
         });
-        Pipelines { bind_group_layout, layout, modules, built: Mutex::new(HashMap::new()) }
+        let ids_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("triangle ids"),
+            source: wgpu::ShaderSource::Wgsl(ids_source().into()),
+        });
+        Pipelines { bind_group_layout, layout, modules, ids_module, built: Mutex::new(HashMap::new()) }
     }
 
     /// The pipeline of a model, kind and specialization, building it the first time.
@@ -122,11 +150,19 @@ impl Pipelines {
         kind: PipelineKind,
         specialization: Specialization,
     ) -> wgpu::RenderPipeline {
+        // The id pipeline lights nothing: one for every model and specialization.
+        let (model, specialization) = match kind {
+            PipelineKind::TriangleIds => (ShadingModel::Gouraud, Specialization::GENERAL),
+            _ => (model, specialization),
+        };
         let mut built = self.built.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         built
             .entry((model, kind, specialization))
             .or_insert_with(|| {
-                let module = &self.modules[model as usize];
+                let module = match kind {
+                    PipelineKind::TriangleIds => &self.ids_module,
+                    _ => &self.modules[model as usize],
+                };
                 build_pipeline(device, &self.layout, module, model, kind, &specialization.constants())
             })
             .clone()

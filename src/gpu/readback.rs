@@ -50,6 +50,20 @@ pub(crate) fn read_rgba8(
     Ok(pixels)
 }
 
+/// Reads a 4-byte-per-pixel texture of one u32 channel (R32Uint) back.
+pub(crate) fn read_r32(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    adapter: &str,
+) -> Result<Vec<u32>, GpuError> {
+    let mut values = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
+    read_texture(device, queue, texture, 4, adapter, |bytes| {
+        values.extend(bytes.as_chunks::<4>().0.iter().map(|b| u32::from_le_bytes(*b)));
+    })?;
+    Ok(values)
+}
+
 /// Copies a texture back in bands of rows (as many as the largest buffer holds), handing
 /// each band's unpadded bytes to `band`, top band first.
 fn read_texture(

@@ -4,8 +4,8 @@
 use wgpu::util::DeviceExt;
 
 use super::cost::{PassCost, PipelineStatistics, QueryReadback, Timing};
-use super::pipeline::{PipelineKind, Pipelines, DEPTH_FORMAT, SHIPPED_FORMAT, TARGET_FORMAT};
-use super::readback::{read_rgba32, read_rgba8};
+use super::pipeline::{PipelineKind, Pipelines, DEPTH_FORMAT, IDS_FORMAT, SHIPPED_FORMAT, TARGET_FORMAT};
+use super::readback::{read_r32, read_rgba32, read_rgba8};
 use super::{Context, GpuError};
 use crate::frame::Frame;
 use crate::mesh::Mesh;
@@ -131,6 +131,7 @@ impl Renderer {
                     vec![texture("color", TARGET_FORMAT, usage), texture("terms", TARGET_FORMAT, usage)]
                 }
                 PipelineKind::Shipped => vec![texture("output", SHIPPED_FORMAT, usage)],
+                PipelineKind::TriangleIds => vec![texture("triangle ids", IDS_FORMAT, usage)],
             };
             let depth = texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
             let color_views = colors.iter().map(|t| t.create_view(&Default::default())).collect();
@@ -149,8 +150,8 @@ impl Renderer {
         queries: Option<(&QueryReadback, u32)>,
     ) {
         let clear = match targets.kind {
-            // All-zero bits: 0.0 everywhere and coverage 0.
-            PipelineKind::Instrumented => wgpu::Color::TRANSPARENT,
+            // All-zero bits: 0.0 everywhere and coverage 0; no triangle.
+            PipelineKind::Instrumented | PipelineKind::TriangleIds => wgpu::Color::TRANSPARENT,
             PipelineKind::Shipped => {
                 let [r, g, b] = prepared.background.map(f64::from);
                 wgpu::Color { r, g, b, a: 1.0 }
@@ -242,6 +243,16 @@ impl Renderer {
     pub fn render_shipped(&self, prepared: &PreparedScene, model: ShadingModel) -> Result<Vec<[u8; 4]>, GpuError> {
         let targets = self.draw(prepared, model, PipelineKind::Shipped, prepared.specialization)?;
         read_rgba8(&self.device, &self.queue, &targets.colors[0], &self.adapter)
+    }
+
+    /// Which triangle of `mesh` each pixel of `scene` shows: triangle index + 1, 0 where
+    /// nothing is drawn; row-major, as frames are. Drawn with the shading pipelines'
+    /// geometry, depth test and culling, from a de-indexed copy of the mesh.
+    pub fn triangle_ids(&self, scene: &Scene, mesh: &Mesh) -> Result<Vec<u32>, GpuError> {
+        let prepared = self.prepare(scene, &mesh.deindexed())?;
+        let targets =
+            self.draw(&prepared, ShadingModel::Gouraud, PipelineKind::TriangleIds, Specialization::GENERAL)?;
+        read_r32(&self.device, &self.queue, &targets.colors[0], &self.adapter)
     }
 
     /// One pass into fresh targets, waited for.

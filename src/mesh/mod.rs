@@ -1,14 +1,16 @@
 //! Triangle meshes as plain data: positions, unit vertex normals and a single index list.
-//! Built from OBJ text, procedural shapes or subdivision; no GPU types here.
+//! Built from OBJ text, procedural shapes, subdivision or refinement; no GPU types here.
 
 mod normals;
 mod obj;
+mod refine;
 mod shapes;
 mod split;
 mod subdivide;
 
 pub use normals::angle_weighted_normals;
-pub use obj::parse_obj;
+pub use obj::{parse_obj, to_obj};
+pub use refine::{Conforming, Refiner};
 pub use shapes::{icosphere, plane, uv_sphere};
 pub use subdivide::subdivide;
 
@@ -63,6 +65,14 @@ impl Mesh {
                 t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || (b - a).cross(c - a).length_squared() == 0.0
             })
             .count()
+    }
+
+    /// The same triangles with three vertices of their own each (vertex 3k + i is corner i
+    /// of triangle k), so a vertex index tells its triangle.
+    pub fn deindexed(&self) -> Mesh {
+        let corner = |i: &u32| (self.positions[*i as usize], self.normals[*i as usize]);
+        let (positions, normals) = self.indices.iter().map(corner).unzip();
+        Mesh { positions, normals, indices: (0..self.indices.len() as u32).collect() }
     }
 
     /// Mean angle between the unit normals at the two ends of each triangle edge, in

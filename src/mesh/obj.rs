@@ -107,3 +107,26 @@ fn scan(text: &str, source: &str) -> Result<(), MeshError> {
     }
     Ok(())
 }
+
+/// The mesh as OBJ text: a `#` comment line per line of `comment`, then `v` positions,
+/// `vn` unit normals and `f a//a b//b c//c` faces (1-based, one normal per vertex).
+/// Numbers are written in the shortest form that reads back to the same f32, so the text
+/// is deterministic and [`parse_obj`] returns the same triangles.
+pub fn to_obj(mesh: &Mesh, comment: &str) -> String {
+    use std::fmt::Write as _;
+    let mut text = String::with_capacity(mesh.positions.len() * 60 + mesh.indices.len() * 8);
+    for line in comment.lines() {
+        let _ = writeln!(text, "# {line}");
+    }
+    for p in &mesh.positions {
+        let _ = writeln!(text, "v {} {} {}", p[0], p[1], p[2]);
+    }
+    for n in &mesh.normals {
+        let _ = writeln!(text, "vn {} {} {}", n[0], n[1], n[2]);
+    }
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0] + 1, t[1] + 1, t[2] + 1];
+        let _ = writeln!(text, "f {a}//{a} {b}//{b} {c}//{c}");
+    }
+    text
+}

@@ -111,11 +111,10 @@ pub(crate) fn filmstrips(
                         None
                     };
                     match judged {
-                        Some(j) if j.meets_budget => {
-                            if frame.is_none() {
-                                lines.push(("meets budget".to_owned(), CHOSEN));
-                            }
+                        Some(j) if j.meets_budget && frame.is_none() => {
+                            lines.push(("meets budget".to_owned(), CHOSEN));
                         }
+                        Some(j) if j.meets_budget => {}
                         Some(j) => {
                             for f in j.failures.iter().take(2) {
                                 lines.push((short(f), FAILED));

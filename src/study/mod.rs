@@ -4,6 +4,7 @@
 mod filmstrip;
 mod law;
 mod plots;
+mod refine;
 mod run;
 mod suite;
 mod tradeoff;
@@ -11,8 +12,9 @@ mod tradeoff;
 pub use filmstrip::Filmstrip;
 pub use law::{power_law, required_edge_angles};
 pub use plots::{plots, Plot};
+pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
 pub use run::{run_suite, CaseArtifacts, StudyOptions, SuiteOutcome};
-pub use suite::{changes_mesh, CaseSpec, SceneSource, Series, SuiteFile, Sweep};
+pub use suite::{changes_mesh, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep};
 pub(crate) use tradeoff::show;
 pub use tradeoff::{answer, describe, failures, timed_answer, Candidate, ReferencePer};
 

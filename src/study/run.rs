@@ -213,6 +213,7 @@ pub fn run_suite(
         budget: options.budget,
         cases: summaries,
         sweeps,
+        refinements: Vec::new(),
     };
     let strips = filmstrips(&summary, &timed, &thumbnails, filmstrip_scale(&options.budget));
     SuiteOutcome {
@@ -223,6 +224,7 @@ pub fn run_suite(
             stages,
             cases: case_timings,
             answers: timed,
+            refinements: Vec::new(),
         },
         summary,
         filmstrips: strips,

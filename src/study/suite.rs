@@ -20,6 +20,31 @@ pub struct SuiteFile {
     pub budget: Budget,
     /// The sweeps, run in order.
     pub sweeps: Vec<Sweep>,
+    /// Meshes to refine where vertex lighting fails, after the sweeps.
+    #[serde(default)]
+    pub refine: Vec<RefineSpec>,
+}
+
+/// A mesh to refine where vertex lighting fails (`shading-study refine`), as part of a
+/// suite's run: one scene, or every case of one of the suite's sweeps as views of one mesh.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineSpec {
+    /// Name: the output folder under `refine/`.
+    pub name: String,
+    /// The scene: a path relative to the suite file, or an inline scene object.
+    #[serde(default)]
+    pub scene: Option<SceneSource>,
+    /// Or a sweep of this suite, whose cases (the light or the camera moved around one
+    /// mesh) must all meet the budget.
+    #[serde(default)]
+    pub sweep: Option<String>,
+    /// The most vertices the refined mesh may have (default 1 000 000).
+    #[serde(default)]
+    pub max_vertices: Option<u32>,
+    /// The most levels of uniform subdivision to compare with (default 6).
+    #[serde(default)]
+    pub max_uniform_level: Option<u32>,
 }
 
 /// One sweep: a base scene and the values of one parameter (optionally crossed with a
@@ -115,32 +140,95 @@ pub struct CaseSpec {
     pub reference_per: ReferencePer,
 }
 
+/// A scene source's JSON object and the file that names it in errors (and anchors its
+/// relative paths): the scene file, or the suite for an inline scene.
+fn base_scene(
+    source: &SceneSource,
+    suite_file: &Path,
+    read: &impl Fn(&Path) -> Result<String, String>,
+) -> (Result<serde_json::Map<String, Value>, String>, PathBuf) {
+    match source {
+        SceneSource::File(path) => {
+            let path = suite_file.parent().unwrap_or(Path::new("")).join(path);
+            let base = read(&path).and_then(|text| {
+                serde_json::from_str::<serde_json::Map<String, Value>>(&text).map_err(|e| e.to_string())
+            });
+            (base, path)
+        }
+        SceneSource::Inline(map) => (Ok(map.clone()), suite_file.to_owned()),
+    }
+}
+
+fn scene_error(origin: &Path, message: String) -> SceneError {
+    SceneError {
+        file: origin.display().to_string(),
+        field: "scene".into(),
+        message: format!("cannot read the scene: {message}"),
+    }
+}
+
 /// The last part of a dotted path.
 fn leaf(path: &str) -> &str {
     path.rsplit('.').next().unwrap_or(path)
 }
 
-/// Sets `path` (dotted) in a JSON object to `value`, creating objects on the way. A whole
-/// number is written as an integer, so integer fields accept it.
-fn set_path(root: &mut serde_json::Map<String, Value>, path: &str, value: f64) {
+/// Sets `path` (dotted; a number indexes an array, as in `directional_light.direction.0`)
+/// in a scene's JSON object to `value`. A field the scene leaves out is filled from
+/// `defaults` (the default scene's JSON) on the way, so any field can be swept. A whole
+/// number is written as an integer, so integer fields accept it. The error says which part
+/// of the path does not name a field, and what would.
+fn set_path(root: &mut serde_json::Map<String, Value>, path: &str, value: f64, defaults: &Value) -> Result<(), String> {
     let number = if value.fract() == 0.0 && value.abs() < 9e15 {
         Value::from(value as i64)
     } else {
         serde_json::Number::from_f64(value).map_or(Value::Null, Value::Number)
     };
-    let mut parts = path.split('.').peekable();
-    let mut object = root;
-    while let Some(part) = parts.next() {
-        if parts.peek().is_none() {
-            object.insert(part.to_owned(), number);
-            return;
+    let parts: Vec<&str> = path.split('.').collect();
+    let mut current = root;
+    let mut default = Some(defaults);
+    for (k, part) in parts.iter().enumerate() {
+        let at = parts[..=k].join(".");
+        let accepted = |d: Option<&Value>| match d {
+            Some(Value::Object(fields)) => fields.keys().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(", "),
+            _ => String::new(),
+        };
+        let last = k + 1 == parts.len();
+        let child_default = default.and_then(|d| d.get(part));
+        if default.is_some_and(Value::is_object) && child_default.is_none() {
+            return Err(format!("`{at}` is not a scene field; expected one of {}", accepted(default)));
         }
-        let entry = object.entry(part.to_owned()).or_insert_with(|| Value::Object(Default::default()));
-        if !entry.is_object() {
-            *entry = Value::Object(Default::default());
+        if last {
+            current.insert((*part).to_owned(), number);
+            return Ok(());
         }
-        object = entry.as_object_mut().expect("just made an object");
+        let entry = current.entry((*part).to_owned()).or_insert_with(|| child_default.cloned().unwrap_or_default());
+        match entry {
+            Value::Object(_) => {}
+            Value::Array(items) => {
+                let next = parts[k + 1];
+                let index: usize =
+                    next.parse().map_err(|_| format!("`{at}` is a list; index it by position, e.g. `{at}.0`"))?;
+                if k + 2 != parts.len() {
+                    return Err(format!("`{at}.{next}` is a number; the path cannot go further"));
+                }
+                let len = items.len();
+                let slot = items
+                    .get_mut(index)
+                    .ok_or_else(|| format!("`{at}` has {len} elements; index {index} is past its end"))?;
+                *slot = number;
+                return Ok(());
+            }
+            other => {
+                return Err(format!(
+                    "`{at}` is {other} in the base scene, not a group of fields; write it out in the scene (e.g. \
+                     `{{\"icosphere\": {{\"level\": 3}}}}` for a mesh) to sweep a field inside it"
+                ))
+            }
+        }
+        current = entry.as_object_mut().expect("an object");
+        default = child_default;
     }
+    Ok(())
 }
 
 impl SuiteFile {
@@ -184,25 +272,71 @@ impl SuiteFile {
                 _ => {}
             }
         }
+        for (k, spec) in suite.refine.iter().enumerate() {
+            let error = |message: String| SceneError {
+                file: file.display().to_string(),
+                field: format!("refine[{k}] ({})", spec.name),
+                message,
+            };
+            match (&spec.scene, &spec.sweep) {
+                (Some(_), None) => {}
+                (None, Some(name)) if suite.sweeps.iter().any(|s| &s.name == name) => {}
+                (None, Some(name)) => {
+                    let names: Vec<&str> = suite.sweeps.iter().map(|s| s.name.as_str()).collect();
+                    return Err(error(format!("no sweep `{name}` in this suite; use one of {}", names.join(", "))));
+                }
+                _ => return Err(error("give either `scene` or `sweep`".into())),
+            }
+        }
         Ok(suite)
+    }
+
+    /// The views a refinement is judged in: its scene, or its sweep's cases, by name.
+    pub fn refine_views(
+        &self,
+        spec: &RefineSpec,
+        suite_file: &Path,
+        read: impl Fn(&Path) -> Result<String, String>,
+    ) -> Result<Vec<(String, Scene)>, SceneError> {
+        match (&spec.scene, &spec.sweep) {
+            (Some(source), _) => {
+                let (base, origin) = base_scene(source, suite_file, &read);
+                let scene = base
+                    .map_err(|message| scene_error(&origin, message))
+                    .and_then(|json| Scene::from_json(&Value::Object(json).to_string(), &origin))?;
+                Ok(vec![("scene".to_owned(), scene)])
+            }
+            (None, Some(sweep)) => self.sweep_views(sweep, suite_file, read),
+            (None, None) => Err(scene_error(suite_file, "the refinement names no scene and no sweep".into())),
+        }
+    }
+
+    /// Every case of the sweep `name` as a view: (case id, scene).
+    pub fn sweep_views(
+        &self,
+        name: &str,
+        suite_file: &Path,
+        read: impl Fn(&Path) -> Result<String, String>,
+    ) -> Result<Vec<(String, Scene)>, SceneError> {
+        let Some(sweep) = self.sweeps.iter().find(|s| s.name == name) else {
+            let names: Vec<&str> = self.sweeps.iter().map(|s| s.name.as_str()).collect();
+            return Err(SceneError {
+                file: suite_file.display().to_string(),
+                field: "sweeps".into(),
+                message: format!("no sweep `{name}`; use one of {}", names.join(", ")),
+            });
+        };
+        let one = SuiteFile { budget: self.budget, sweeps: vec![sweep.clone()], refine: Vec::new() };
+        one.cases(suite_file, read).into_iter().map(|c| c.scene.map(|scene| (c.id, scene))).collect()
     }
 
     /// The cases, in order; `read` loads a scene file's text. A case whose scene cannot be
     /// built carries the error, so the rest of the suite still runs.
     pub fn cases(&self, suite_file: &Path, read: impl Fn(&Path) -> Result<String, String>) -> Vec<CaseSpec> {
-        let folder = suite_file.parent().unwrap_or(Path::new(""));
+        let defaults = serde_json::to_value(Scene::default()).expect("the default scene serializes");
         let mut cases = Vec::new();
         for sweep in &self.sweeps {
-            let (base, origin) = match &sweep.scene {
-                SceneSource::File(path) => {
-                    let path = folder.join(path);
-                    let base = read(&path).and_then(|text| {
-                        serde_json::from_str::<serde_json::Map<String, Value>>(&text).map_err(|e| e.to_string())
-                    });
-                    (base, path)
-                }
-                SceneSource::Inline(map) => (Ok(map.clone()), suite_file.to_owned()),
-            };
+            let (base, origin) = base_scene(&sweep.scene, suite_file, &read);
             let values: Vec<Option<f64>> =
                 if sweep.values.is_empty() { vec![None] } else { sweep.values.iter().copied().map(Some).collect() };
             let series: Vec<Option<f64>> = match &sweep.series {
@@ -234,16 +368,16 @@ impl SuiteFile {
                     let scene = match &base {
                         Ok(base) => {
                             let mut json = base.clone();
-                            for (path, v) in parameter.iter().chain(series.iter()) {
-                                set_path(&mut json, path, *v);
-                            }
-                            Scene::from_json(&Value::Object(json).to_string(), &origin)
+                            let set = parameter.iter().chain(series.iter()).try_for_each(|(path, v)| {
+                                set_path(&mut json, path, *v, &defaults).map_err(|message| SceneError {
+                                    file: origin.display().to_string(),
+                                    field: path.clone(),
+                                    message,
+                                })
+                            });
+                            set.and_then(|()| Scene::from_json(&Value::Object(json).to_string(), &origin))
                         }
-                        Err(message) => Err(SceneError {
-                            file: origin.display().to_string(),
-                            field: "scene".into(),
-                            message: format!("cannot read the scene: {message}"),
-                        }),
+                        Err(message) => Err(scene_error(&origin, message.clone())),
                     };
                     cases.push(CaseSpec {
                         id,

@@ -1,0 +1,144 @@
+//! Adaptive refinement: split chosen triangles of a mesh and only those, conformingly (red–
+//! green: a split triangle becomes four at its edge midpoints, and a neighbour left with one
+//! split edge is closed by halving it), so every edge is shared by the same triangles on both
+//! sides and the rasterizer leaves no cracks. New vertices sit on the original flat
+//! triangles and carry the original triangle's interpolated normal, as in [`super::subdivide`].
+
+use std::collections::{HashMap, HashSet};
+
+use super::split::SplitMesh;
+use super::Mesh;
+
+/// A mesh under refinement: the red-split triangles ("leaves", which may have a split
+/// neighbour across an edge) and the midpoints made so far.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refiner {
+    split: SplitMesh,
+    leaves: Vec<[u32; 3]>,
+    /// The original triangle each leaf lies in.
+    origins: Vec<u32>,
+    midpoints: HashMap<(u32, u32), u32>,
+}
+
+/// The conforming mesh of a [`Refiner`] and where each of its triangles comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Conforming {
+    /// The mesh: leaves, and leaves with one split edge halved.
+    pub mesh: Mesh,
+    /// Per triangle, the leaf it is (or is half of): what [`Refiner::split`] takes.
+    pub leaf: Vec<u32>,
+    /// Per triangle, the original triangle it lies in.
+    pub origin: Vec<u32>,
+}
+
+fn edge(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
+
+impl Refiner {
+    /// Starts from `mesh`, every triangle a leaf.
+    pub fn new(mesh: &Mesh) -> Refiner {
+        let mut split = SplitMesh::new(mesh);
+        let leaves = std::mem::take(&mut split.indices).chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        let origins = (0..mesh.triangle_count() as u32).collect();
+        Refiner { split, leaves, origins, midpoints: HashMap::new() }
+    }
+
+    /// Number of leaves.
+    pub fn leaf_count(&self) -> usize {
+        self.leaves.len()
+    }
+
+    /// Number of vertices, original and new.
+    pub fn vertex_count(&self) -> usize {
+        self.split.positions.len()
+    }
+
+    /// The midpoint vertex of edge (a, b), if that edge has been split.
+    pub fn midpoint_of(&self, a: u32, b: u32) -> Option<u32> {
+        self.midpoints.get(&edge(a, b)).copied()
+    }
+
+    /// The conforming mesh: each leaf as it is, or halved at its one split edge (the
+    /// closure in [`Refiner::split`] leaves at most one).
+    pub fn conforming(&self) -> Conforming {
+        let mut indices = Vec::with_capacity(self.leaves.len() * 3);
+        let (mut leaf, mut origin) = (Vec::with_capacity(self.leaves.len()), Vec::with_capacity(self.leaves.len()));
+        for (k, &[a, b, c]) in self.leaves.iter().enumerate() {
+            // Rotated so the split edge, if any, comes first; the winding is kept.
+            let rotations = [[a, b, c], [b, c, a], [c, a, b]];
+            let split = rotations.iter().find_map(|&[p, q, r]| self.midpoint_of(p, q).map(|m| (p, q, r, m)));
+            match split {
+                None => indices.extend_from_slice(&[a, b, c]),
+                Some((p, q, r, m)) => indices.extend_from_slice(&[p, m, r, m, q, r]),
+            }
+            let halves = if split.is_some() { 2 } else { 1 };
+            leaf.extend(std::iter::repeat_n(k as u32, halves));
+            origin.extend(std::iter::repeat_n(self.origins[k], halves));
+        }
+        let mut mesh = self.split.to_mesh();
+        mesh.indices = indices;
+        Conforming { mesh, leaf, origin }
+    }
+
+    /// Splits the marked leaves (`marked[k]` for leaf k) into four, and as many others as
+    /// conformity needs: a leaf that would have two or three split edges, or an edge split
+    /// twice, is split too, until none is left. Leaves keep their order; a split leaf's
+    /// four children take its place, so splitting every leaf once is exactly one level of
+    /// [`super::subdivide`].
+    pub fn split(&mut self, marked: &[bool]) {
+        let mut red: Vec<bool> = (0..self.leaves.len()).map(|k| marked.get(k).copied().unwrap_or(false)).collect();
+        loop {
+            // Edges that are split already or will be by a red leaf.
+            let mut splitting: HashSet<(u32, u32)> = HashSet::new();
+            for (k, &[a, b, c]) in self.leaves.iter().enumerate() {
+                if red[k] {
+                    splitting.extend([edge(a, b), edge(b, c), edge(c, a)]);
+                }
+            }
+            let is_split = |a: u32, b: u32| self.midpoints.contains_key(&edge(a, b)) || splitting.contains(&edge(a, b));
+            let mut changed = false;
+            for (k, &[a, b, c]) in self.leaves.iter().enumerate() {
+                if red[k] {
+                    continue;
+                }
+                let edges = [(a, b), (b, c), (c, a)];
+                let split_edges = edges.iter().filter(|(p, q)| is_split(*p, *q)).count();
+                let twice = edges
+                    .iter()
+                    .any(|&(p, q)| self.midpoint_of(p, q).is_some_and(|m| is_split(p, m) || is_split(m, q)));
+                if split_edges >= 2 || twice {
+                    red[k] = true;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let mut leaves = Vec::with_capacity(self.leaves.len() + 3 * red.iter().filter(|&&r| r).count());
+        let mut origins = Vec::with_capacity(leaves.capacity());
+        for (k, &[a, b, c]) in self.leaves.iter().enumerate() {
+            if !red[k] {
+                leaves.push([a, b, c]);
+                origins.push(self.origins[k]);
+                continue;
+            }
+            let mut midpoint = |p: u32, q: u32| -> u32 {
+                match self.midpoints.get(&edge(p, q)) {
+                    Some(&m) => m,
+                    None => {
+                        let m = self.split.midpoint(p, q);
+                        self.midpoints.insert(edge(p, q), m);
+                        m
+                    }
+                }
+            };
+            let (ab, bc, ca) = (midpoint(a, b), midpoint(b, c), midpoint(c, a));
+            leaves.extend_from_slice(&[[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+            origins.extend(std::iter::repeat_n(self.origins[k], 4));
+        }
+        self.leaves = leaves;
+        self.origins = origins;
+    }
+}
