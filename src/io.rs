@@ -13,6 +13,55 @@ use crate::scene::{MeshSource, Scene};
 /// Suzanne, built in so `{}` renders without files.
 const SUZANNE_OBJ: &str = include_str!("../assets/suzanne.obj");
 
+/// The suites built into the binary, by name, so the main job runs wherever the user
+/// stands; their scenes are built in too.
+const BUILTIN_SUITES: [(&str, &str); 2] = [
+    ("default", include_str!("../assets/suites/default.json")),
+    ("quick", include_str!("../assets/suites/quick.json")),
+];
+const BUILTIN_SCENES: [(&str, &str); 5] = [
+    ("exercise.json", include_str!("../assets/scenes/exercise.json")),
+    ("sphere.json", include_str!("../assets/scenes/sphere.json")),
+    ("sphere-small.json", include_str!("../assets/scenes/sphere-small.json")),
+    ("plane.json", include_str!("../assets/scenes/plane.json")),
+    ("plane-small.json", include_str!("../assets/scenes/plane-small.json")),
+];
+
+/// Where a built-in suite sits among the built-in assets: its scene paths
+/// (`../scenes/…`) resolve against it, to [`builtin_scene`].
+pub fn builtin_suite(name: &str) -> Option<(PathBuf, &'static str)> {
+    BUILTIN_SUITES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| (Path::new("assets/suites").join(format!("{n}.json")), *text))
+}
+
+/// The names of the built-in suites.
+pub fn builtin_suite_names() -> Vec<&'static str> {
+    BUILTIN_SUITES.iter().map(|(n, _)| *n).collect()
+}
+
+/// A built-in scene by its path as a built-in suite names it (`assets/suites/../scenes/X`,
+/// or `assets/scenes/X`).
+pub fn builtin_scene(path: &Path) -> Option<&'static str> {
+    let mut parts: Vec<&std::ffi::OsStr> = Vec::new();
+    for component in path.components() {
+        match component {
+            std::path::Component::ParentDir => {
+                parts.pop();
+            }
+            std::path::Component::Normal(part) => parts.push(part),
+            _ => {}
+        }
+    }
+    match parts.as_slice() {
+        [assets, scenes, file] if *assets == "assets" && *scenes == "scenes" => {
+            BUILTIN_SCENES.iter().find(|(n, _)| std::ffi::OsStr::new(n) == *file).map(|(_, text)| *text)
+        }
+        _ => None,
+    }
+}
+
 /// A file could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {

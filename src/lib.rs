@@ -60,8 +60,8 @@ pub use gpu::{
 };
 pub use html::index;
 pub use io::{
-    available_memory, copy_atomic, create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic,
-    write_diff_outputs, write_frame_png, write_png, IoError,
+    available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, create_dir, load_mesh,
+    load_png_frame, load_scene, read_text, write_atomic, write_diff_outputs, write_frame_png, write_png, IoError,
 };
 pub use mesh::{
     angle_weighted_normals, icosphere, parse_obj, plane, subdivide, to_obj, uv_sphere, Conforming, Mesh, MeshError,

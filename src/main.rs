@@ -279,7 +279,23 @@ enum Outcome {
 #[global_allocator]
 static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
 
+/// Mesa's drivers probe for a Wayland display and, where `XDG_RUNTIME_DIR` is unset or not
+/// an absolute path, print "error: XDG_RUNTIME_DIR is invalid…" — harmless for a headless
+/// tool, and the first thing a user would read. A private runtime folder for this process
+/// (owner-only, removed on exit) gives the probe what it looks for.
+fn private_runtime_dir() -> Option<tempfile::TempDir> {
+    let usable = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| Path::new(&d).is_absolute());
+    if usable {
+        return None;
+    }
+    let dir = tempfile::Builder::new().prefix("shading-study-runtime-").tempdir().ok()?;
+    // Set before any thread starts: nothing else reads the environment concurrently.
+    std::env::set_var("XDG_RUNTIME_DIR", dir.path());
+    Some(dir)
+}
+
 fn main() -> ExitCode {
+    let _runtime = private_runtime_dir();
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Render { scene, model, out }) => render(&scene, model.models(), &out).map(|()| Outcome::Success),
@@ -373,37 +389,75 @@ fn render(scene: &Path, models: &[ShadingModel], out: &Path) -> anyhow::Result<(
     Ok(())
 }
 
-fn suite_path(suite: &str) -> PathBuf {
-    let named = Path::new("assets/suites").join(format!("{suite}.json"));
-    if suite.ends_with(".json") || !named.exists() {
-        PathBuf::from(suite)
-    } else {
-        named
+/// A parsed suite, where it is, and how to read the scene files it names: built-in suites
+/// read built-in scenes, suite files read files relative to themselves.
+struct LoadedSuite {
+    path: PathBuf,
+    suite: shading_study::SuiteFile,
+    builtin: bool,
+}
+
+impl LoadedSuite {
+    fn read(&self, path: &Path) -> Result<String, String> {
+        if self.builtin {
+            shading_study::builtin_scene(path)
+                .map(str::to_owned)
+                .ok_or_else(|| format!("{} is not a built-in scene", path.display()))
+        } else {
+            shading_study::read_text(path).map_err(|e| e.to_string())
+        }
     }
 }
 
-/// A suite by name or path, parsed.
-fn load_suite(suite: &str) -> anyhow::Result<(PathBuf, shading_study::SuiteFile)> {
-    let path = suite_path(suite);
-    let text = shading_study::read_text(&path).with_context(|| {
-        format!("suite `{suite}`: name one in assets/suites (run from the repository root) or give a file")
-    })?;
+/// A suite by name (built in: `default`, `quick`) or by path to a suite file.
+fn load_suite(suite: &str) -> anyhow::Result<LoadedSuite> {
+    let file = Path::new(suite);
+    let (path, text, builtin) = match shading_study::builtin_suite(suite) {
+        Some((path, text)) if !file.is_file() => (path, text.to_owned(), true),
+        _ => {
+            let text = shading_study::read_text(file).with_context(|| {
+                format!(
+                    "suite `{suite}`: not a built-in suite ({}) nor a suite file",
+                    shading_study::builtin_suite_names().join(", ")
+                )
+            })?;
+            (file.to_owned(), text, false)
+        }
+    };
     let parsed = shading_study::SuiteFile::from_json(&text, &path)?;
-    Ok((path, parsed))
+    Ok(LoadedSuite { path, suite: parsed, builtin })
+}
+
+/// A suite is input: every case's scene must build before anything renders.
+fn check_cases(path: &Path, cases: &[shading_study::CaseSpec]) -> anyhow::Result<()> {
+    for case in cases {
+        if let Err(e) = &case.scene {
+            let scene =
+                if e.file == path.display().to_string() { String::new() } else { format!(" (scene {})", e.file) };
+            anyhow::bail!(
+                "{}: sweep `{}`, case {}{scene}: {}: {}",
+                path.display(),
+                case.sweep,
+                case.id,
+                e.field,
+                e.message
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Runs a suite into `out` and writes summary.json, timings.json and the plots there.
 fn run_to(args: &RunArgs, out: &Path) -> anyhow::Result<shading_study::SuiteOutcome> {
-    let (path, suite) = load_suite(&args.suite)?;
+    let loaded = load_suite(&args.suite)?;
+    let (path, suite) = (&loaded.path, &loaded.suite);
     let refinements: Vec<(&shading_study::RefineSpec, Vec<(String, Scene)>)> = suite
         .refine
         .iter()
-        .map(|spec| {
-            let read = |p: &Path| shading_study::read_text(p).map_err(|e| e.to_string());
-            Ok((spec, suite.refine_views(spec, &path, read)?))
-        })
+        .map(|spec| Ok((spec, suite.refine_views(spec, path, |p| loaded.read(p))?)))
         .collect::<anyhow::Result<_>>()?;
-    let cases = suite.cases(&path, |p| shading_study::read_text(p).map_err(|e| e.to_string()));
+    let cases = suite.cases(path, |p| loaded.read(p));
+    check_cases(path, &cases)?;
     let name = path.file_stem().map_or("suite".to_owned(), |s| s.to_string_lossy().into_owned());
     let (ctx, renderer) = open_gpu()?;
     shading_study::create_dir(out)?;
@@ -573,9 +627,9 @@ fn refine(args: &RefineArgs) -> anyhow::Result<Outcome> {
             (scene.display().to_string(), vec![("scene".to_owned(), loaded.scene)], shading_study::Budget::default())
         }
         (None, Some(suite), Some(sweep)) => {
-            let (path, parsed) = load_suite(suite)?;
-            let views = parsed.sweep_views(sweep, &path, |p| shading_study::read_text(p).map_err(|e| e.to_string()))?;
-            (format!("{} sweep {sweep}", path.display()), views, parsed.budget)
+            let loaded = load_suite(suite)?;
+            let views = loaded.suite.sweep_views(sweep, &loaded.path, |p| loaded.read(p))?;
+            (format!("{} sweep {sweep}", loaded.path.display()), views, loaded.suite.budget)
         }
         _ => unreachable!("clap requires --scene, or --suite with --sweep"),
     };

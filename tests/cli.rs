@@ -9,9 +9,9 @@ fn study() -> Command {
     Command::cargo_bin("shading-study").unwrap()
 }
 
-/// stderr without the Mesa driver's harmless XDG_RUNTIME_DIR notice.
+/// stderr's lines.
 fn messages(stderr: &[u8]) -> Vec<String> {
-    String::from_utf8_lossy(stderr).lines().filter(|l| !l.contains("XDG_RUNTIME_DIR")).map(str::to_owned).collect()
+    String::from_utf8_lossy(stderr).lines().map(str::to_owned).collect()
 }
 
 /// Runs `render` on a scene and expects exit 2 with exactly one error line containing
@@ -86,12 +86,14 @@ fn missing_or_folder_scene_exits_2() {
 
 #[test]
 fn no_adapter_exits_2_and_names_the_driver_to_install() {
-    // This build has no Metal backend, so restricting wgpu to it leaves no adapter.
+    // Vulkan only, with the Vulkan loader pointed at no driver: no adapter.
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("s.json");
     std::fs::write(&scene, "{}").unwrap();
     let output = study()
-        .env("WGPU_BACKEND", "metal")
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
         .args(["render", "--scene"])
         .arg(&scene)
         .arg("--out")
@@ -152,13 +154,20 @@ fn render_writes_the_chosen_models() {
 #[test]
 fn run_writes_every_case_of_a_suite_file_and_reports_failed_cases() {
     let dir = tempfile::tempdir().unwrap();
+    // A mesh whose every triangle is degenerate: it loads, and draws nothing.
+    std::fs::write(
+        dir.path().join("flat.obj"),
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 1//1 3//1 2//1\n",
+    )
+    .unwrap();
     let suite = dir.path().join("mine.json");
     std::fs::write(
         &suite,
         r#"{"sweeps": [
             {"name": "small", "scene": {"image": {"width": 24, "height": 24}}},
             {"name": "sphere", "scene": {"object": {"mesh": {"icosphere": {"level": 2}}}, "image": {"width": 20, "height": 20}},
-             "parameter": "material.shininess", "values": [10, -5]}
+             "parameter": "material.shininess", "values": [10]},
+            {"name": "flat", "scene": {"object": {"mesh": {"obj": "flat.obj"}}, "image": {"width": 20, "height": 20}}}
         ]}"#,
     )
     .unwrap();
@@ -170,11 +179,12 @@ fn run_writes_every_case_of_a_suite_file_and_reports_failed_cases() {
         .arg(&out)
         .output()
         .unwrap();
-    // One case has a negative shininess: it fails, the others complete, the run exits 1.
+    // One case's mesh draws nothing: it fails with that reason, the others complete, the
+    // run exits 1.
     assert_eq!(output.status.code(), Some(1), "{:?}", messages(&output.stderr));
     let lines = messages(&output.stderr);
     assert!(
-        lines.iter().any(|l| l.contains("sphere/shininess--5 failed") && l.contains("material.shininess")),
+        lines.iter().any(|l| l.contains("case flat failed") && l.contains("draws nothing") && l.contains("degenerate")),
         "{lines:?}"
     );
     for (case, width) in [("small", 24), ("sphere/shininess-10", 20)] {
@@ -189,6 +199,130 @@ fn run_writes_every_case_of_a_suite_file_and_reports_failed_cases() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let statuses: Vec<&str> = summary.cases.iter().map(|c| c.status.as_str()).collect();
     assert_eq!(statuses, ["ok", "ok", "failed"]);
+    let error = summary.cases[2].error.as_deref().unwrap();
+    assert!(error.contains("all 2 of its triangles are degenerate"), "{error}");
+}
+
+#[test]
+fn a_clean_render_writes_nothing_to_stderr() {
+    // Mesa's window-system probe complains when XDG_RUNTIME_DIR is unset; the tool gives
+    // it a private runtime folder, so a user reads nothing that looks like an error.
+    let dir = tempfile::tempdir().unwrap();
+    let output = study()
+        .env_remove("XDG_RUNTIME_DIR")
+        .args(["render", "--scene", concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/exercise.json"), "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    assert_eq!(String::from_utf8_lossy(&output.stderr), "", "stderr of a clean render");
+    assert!(dir.path().join("phong.png").exists());
+}
+
+#[test]
+fn a_bad_suite_exits_2_before_anything_renders_or_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            r#"{"name": "typo", "scene": {}, "parameter": "material.shinyness", "values": [10]}"#,
+            vec!["sweep `typo`", "material.shinyness", "`color`, `kd`, `ks`, `shininess`"],
+        ),
+        (
+            r#"{"name": "negative", "scene": {}, "parameter": "material.shininess", "values": [10, -5]}"#,
+            vec!["sweep `negative`", "negative/shininess--5", "material.shininess", "-5 is negative"],
+        ),
+        (
+            r#"{"name": "fraction", "scene": {}, "parameter": "object.subdivide", "values": [0, 1.5]}"#,
+            vec!["sweep `fraction`", "object.subdivide", "1.5"],
+        ),
+        (
+            r#"{"name": "series", "scene": {}, "parameter": "material.kd", "values": [0.5],
+                "series": {"parameter": "camera.fov", "values": [30]}}"#,
+            vec!["sweep `series`", "camera.fov", "`fov_y_deg`"],
+        ),
+        (
+            r#"{"name": "index", "scene": {}, "parameter": "directional_light.direction.3", "values": [1]}"#,
+            vec!["sweep `index`", "directional_light.direction", "3 elements"],
+        ),
+    ];
+    for (sweep, expected) in cases {
+        let suite = dir.path().join("bad-suite.json");
+        std::fs::write(&suite, format!(r#"{{"sweeps": [{{"name": "fine", "scene": {{}}}}, {sweep}]}}"#)).unwrap();
+        let out = dir.path().join("never");
+        // An adapter name that matches nothing: the suite must be rejected before the GPU
+        // is even opened.
+        let output = study()
+            .env("WGPU_ADAPTER_NAME", "no such adapter")
+            .args(["run", "--suite"])
+            .arg(&suite)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let lines = messages(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{lines:?}");
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        for part in &expected {
+            assert!(lines[0].contains(part), "{part:?} missing from {lines:?}");
+        }
+        assert!(!out.exists(), "the output folder was created");
+    }
+}
+
+#[test]
+fn the_built_in_suites_run_from_any_folder() {
+    let elsewhere = tempfile::tempdir().unwrap();
+    study()
+        .current_dir(elsewhere.path())
+        .args(["run", "--suite", "quick", "--quiet", "--no-flip", "--repetitions", "1", "--out", "latest"])
+        .assert()
+        .success();
+    let summary: shading_study::SummaryReport =
+        serde_json::from_str(&std::fs::read_to_string(elsewhere.path().join("latest/summary.json")).unwrap()).unwrap();
+    assert_eq!((summary.suite.as_str(), summary.cases.len()), ("quick", 6));
+    assert!(summary.cases.iter().all(|c| c.status == "ok"));
+    // A name that is neither built in nor a file: exit 2, naming the built-in ones.
+    let output = study().current_dir(elsewhere.path()).args(["run", "--suite", "defualt"]).output().unwrap();
+    let lines = messages(&output.stderr);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(lines.len() == 1 && lines[0].contains("defualt") && lines[0].contains("default, quick"), "{lines:?}");
+}
+
+#[test]
+fn wgpu_variables_that_name_nothing_here_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let render = |variable: &str, value: &str| {
+        study()
+            .env(variable, value)
+            .args(["render", "--scene", concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/exercise.json"), "--out"])
+            .arg(dir.path())
+            .output()
+            .unwrap()
+    };
+    for (variable, value, expected) in [
+        (
+            "WGPU_ADAPTER_NAME",
+            "nvidia",
+            vec!["WGPU_ADAPTER_NAME=nvidia", "matches none of the adapters here", "llvmpipe"],
+        ),
+        (
+            "WGPU_BACKEND",
+            "bogus",
+            vec!["WGPU_BACKEND=bogus", "`bogus` is not a backend", "use vulkan or gl", "llvmpipe"],
+        ),
+        ("WGPU_BACKEND", "metal", vec!["WGPU_BACKEND=metal", "not built into shading-study"]),
+        ("WGPU_POWER_PREF", "turbo", vec!["WGPU_POWER_PREF=turbo", "low, high or none"]),
+    ] {
+        let output = render(variable, value);
+        let lines = messages(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{variable}: {lines:?}");
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        for part in &expected {
+            assert!(lines[0].contains(part), "{part:?} missing from {lines:?}");
+        }
+    }
+    // A name that matches picks that adapter.
+    assert!(render("WGPU_ADAPTER_NAME", "LLVMPIPE").status.success());
 }
 
 #[test]

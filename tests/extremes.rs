@@ -140,7 +140,7 @@ fn the_largest_square_image_renders_or_fails_with_one_clear_line() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    let lines: Vec<&str> = stderr.lines().filter(|l| !l.contains("XDG_RUNTIME_DIR")).collect();
+    let lines: Vec<&str> = stderr.lines().collect();
     match output.status.code() {
         // It fit: the PNG has the full size.
         Some(0) => assert_eq!(image::image_dimensions(dir.path().join("phong.png")).unwrap(), (side, side)),

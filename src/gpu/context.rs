@@ -41,10 +41,34 @@ impl Context {
     }
 
     async fn new_async() -> Result<Context, GpuError> {
+        check_backend_variable().await?;
+        check_power_variable()?;
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = wgpu::util::initialize_adapter_from_env_or_default(&instance, None)
-            .await
-            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
+            // wgpu's own helper panics when the name matches nothing.
+            Ok(wanted) => {
+                let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
+                let lower = wanted.to_lowercase();
+                let names = adapter_names(&adapters);
+                adapters.into_iter().find(|a| a.get_info().name.to_lowercase().contains(&lower)).ok_or_else(|| {
+                    GpuError::BadEnvironment {
+                        variable: "WGPU_ADAPTER_NAME",
+                        value: wanted,
+                        message: format!(
+                            "matches none of the adapters here ({}); unset it or give part of one of their names",
+                            if names.is_empty() { "there are none".to_owned() } else { names }
+                        ),
+                    }
+                })?
+            }
+            Err(_) => instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+        };
         let info = adapter.get_info();
         let report = AdapterReport {
             name: info.name.clone(),
@@ -76,5 +100,58 @@ impl Context {
     /// The largest image width or height this device renders.
     pub fn max_image_dimension(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d
+    }
+}
+
+/// The backends this build can use, by the names `WGPU_BACKEND` takes.
+const BUILT_BACKENDS: [(&str, wgpu::Backends); 2] = [("vulkan", wgpu::Backends::VULKAN), ("gl", wgpu::Backends::GL)];
+
+/// "llvmpipe (…) on vulkan, llvmpipe (…) on gl".
+fn adapter_names(adapters: &[wgpu::Adapter]) -> String {
+    let names: Vec<String> =
+        adapters.iter().map(|a| a.get_info()).map(|i| format!("{} on {}", i.name, i.backend.to_str())).collect();
+    names.join(", ")
+}
+
+/// Rejects a `WGPU_BACKEND` naming no backend this build has (wgpu would ignore the name
+/// and then find no adapter), saying which backends have an adapter here.
+async fn check_backend_variable() -> Result<(), GpuError> {
+    let Ok(value) = std::env::var("WGPU_BACKEND") else { return Ok(()) };
+    let known = |part: &str| match part {
+        "vulkan" | "vk" => Some(true),
+        "opengl" | "gles" | "gl" => Some(true),
+        "dx12" | "d3d12" | "metal" | "mtl" | "webgpu" | "noop" => Some(false),
+        _ => None,
+    };
+    let parts: Vec<String> = value.to_lowercase().split(',').map(|p| p.trim().to_owned()).collect();
+    let Some(bad) = parts.iter().find(|p| known(p) != Some(true)) else { return Ok(()) };
+    let mut present = Vec::new();
+    for (_, backends) in BUILT_BACKENDS {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
+        present.extend(instance.enumerate_adapters(backends).await);
+    }
+    let here = if present.is_empty() { "no adapter on either".to_owned() } else { adapter_names(&present) };
+    let what = if known(bad) == Some(false) { "is not built into shading-study" } else { "is not a backend" };
+    Err(GpuError::BadEnvironment {
+        variable: "WGPU_BACKEND",
+        value,
+        message: format!("`{bad}` {what}; use vulkan or gl (here: {here}), or unset it"),
+    })
+}
+
+/// Rejects a `WGPU_POWER_PREF` wgpu would silently ignore.
+fn check_power_variable() -> Result<(), GpuError> {
+    match std::env::var("WGPU_POWER_PREF") {
+        Ok(value) if wgpu::PowerPreference::from_env().is_none() && !value.trim().is_empty() => {
+            Err(GpuError::BadEnvironment {
+                variable: "WGPU_POWER_PREF",
+                value,
+                message: "is not a power preference; use low, high or none, or unset it".to_owned(),
+            })
+        }
+        _ => Ok(()),
     }
 }

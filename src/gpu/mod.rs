@@ -24,6 +24,16 @@ pub enum GpuError {
          for lavapipe, or pick another backend with WGPU_BACKEND=vulkan|gl"
     )]
     NoAdapter(String),
+    /// A wgpu environment variable names no backend or adapter that exists here.
+    #[error("{variable}={value}: {message}")]
+    BadEnvironment {
+        /// The variable.
+        variable: &'static str,
+        /// Its value.
+        value: String,
+        /// What exists here instead, and the fix.
+        message: String,
+    },
     /// The adapter refused to create a device.
     #[error("the adapter {adapter} could not create a device: {message}")]
     RequestDevice {

@@ -307,3 +307,28 @@ fn pareto(root: &Root, sweep: &SweepSummary, cases: &[&CaseSummary], limit: f64)
     }
     Ok(entries)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn log_axis_ticks_read_as_a_person_writes_them() {
+        let cases = [
+            (100.0, "100"),
+            (1000.0, "1k"),
+            (10_000.0, "10k"),
+            (2500.0, "2.5k"),
+            (1e6, "1M"),
+            (3e9, "3G"),
+            (1.0, "1"),
+            (20.0, "20"),
+            (0.1, "0.1"),
+            (0.05, "0.05"),
+            (0.25, "0.25"),
+        ];
+        for (value, expected) in cases {
+            assert_eq!(tick(value), expected, "tick({value})");
+        }
+    }
+}

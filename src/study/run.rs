@@ -260,6 +260,17 @@ fn render_case(
         scene.check_memory(&case.id, available, ctx.is_cpu())?;
     }
     let mesh = crate::io::load_mesh(&scene)?;
+    let degenerate = mesh.degenerate_triangle_count();
+    if degenerate == mesh.triangle_count() {
+        return Err(crate::mesh::MeshError::new(
+            &case.id,
+            String::new(),
+            format!(
+                "draws nothing: all {degenerate} of its triangles are degenerate (zero area); give a mesh with area"
+            ),
+        )
+        .into());
+    }
     stages.load_ms = millis(start);
     let start = Instant::now();
     let prepared = renderer.prepare(&scene, &mesh)?;
@@ -267,6 +278,14 @@ fn render_case(
     let (gouraud, gouraud_readback) =
         renderer.render_timed(&prepared, ShadingModel::Gouraud, gouraud_specialization)?;
     let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
+    if phong.covered_count() == 0 {
+        return Err(crate::scene::SceneError {
+            file: case.id.clone(),
+            field: "camera".into(),
+            message: "draws nothing: the object covers no pixel; aim the camera at it or move it into view".into(),
+        }
+        .into());
+    }
     stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
     stages.render_ms = millis(start) - stages.readback_ms;
     let _alone = measuring.write().unwrap_or_else(|p| p.into_inner());
