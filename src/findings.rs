@@ -197,25 +197,8 @@ pub fn findings(
                 all.join(", ")
             }
         };
-        for i in &r.iterations {
-            let _ = writeln!(
-                md,
-                "| adaptive, round {} | {} | {} | {} |",
-                i.iteration,
-                i.mesh.vertices,
-                i.mesh.triangles,
-                fails(&i.views)
-            );
-        }
-        for u in &r.uniform {
-            let _ = writeln!(
-                md,
-                "| uniform, subdivide {} | {} | {} | {} |",
-                u.subdivide,
-                u.mesh.vertices,
-                u.mesh.triangles,
-                fails(&u.views)
-            );
+        for m in r.meshes() {
+            let _ = writeln!(md, "| {} | {} | {} | {} |", m.label, m.mesh.vertices, m.mesh.triangles, fails(m.views));
         }
     }
     let _ = writeln!(md, "\n## Numerical stability\n");

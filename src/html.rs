@@ -165,24 +165,14 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
             );
         }
         page.push_str("<table><thead><tr><th>mesh</th><th>vertices</th><th>triangles</th><th>meets budget</th></tr></thead><tbody>");
-        for i in &r.iterations {
+        for m in r.meshes() {
             let _ = write!(
                 page,
-                "<tr><td>adaptive, round {}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                i.iteration,
-                i.mesh.vertices,
-                i.mesh.triangles,
-                if i.meets_budget { "yes" } else { "no" }
-            );
-        }
-        for u in &r.uniform {
-            let _ = write!(
-                page,
-                "<tr><td>uniform, subdivide {}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                u.subdivide,
-                u.mesh.vertices,
-                u.mesh.triangles,
-                if u.meets_budget { "yes" } else { "no" }
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                m.label,
+                m.mesh.vertices,
+                m.mesh.triangles,
+                if m.meets_budget { "yes" } else { "no" }
             );
         }
         page.push_str("</tbody></table></section>\n");

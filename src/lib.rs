@@ -69,9 +69,9 @@ pub use mesh::{
 };
 pub use report::{
     to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, ColorError, DiffReport,
-    DiffSettings, Evaluations, Failure, FlipSummary, Judged, Measured, MeshSize, RefineIteration, RefineReport,
-    RefineTiming, SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice, TimingsReport,
-    UniformLevel, ViewJudged, DIFF_SCHEMA, METRICS, REFINE_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    DiffSettings, Evaluations, Failure, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, RefineIteration,
+    RefineReport, RefineTiming, SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice,
+    TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, METRICS, REFINE_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,

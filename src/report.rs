@@ -572,6 +572,38 @@ pub struct RefineReport {
     pub statement: String,
 }
 
+/// One mesh a refinement judged, adaptive or uniform: its label, size, whether it meets
+/// the budget, and each view's verdict.
+pub struct JudgedMesh<'a> {
+    /// `adaptive, round k` or `uniform, subdivide k`.
+    pub label: String,
+    /// Its size.
+    pub mesh: MeshSize,
+    /// Whether every view meets the budget.
+    pub meets_budget: bool,
+    /// Each view's verdict.
+    pub views: &'a [ViewJudged],
+}
+
+impl RefineReport {
+    /// Every mesh judged: the adaptive rounds, then the uniform levels.
+    pub fn meshes(&self) -> Vec<JudgedMesh<'_>> {
+        let adaptive = self.iterations.iter().map(|i| JudgedMesh {
+            label: format!("adaptive, round {}", i.iteration),
+            mesh: i.mesh,
+            meets_budget: i.meets_budget,
+            views: &i.views,
+        });
+        let uniform = self.uniform.iter().map(|u| JudgedMesh {
+            label: format!("uniform, subdivide {}", u.subdivide),
+            mesh: u.mesh,
+            meets_budget: u.meets_budget,
+            views: &u.views,
+        });
+        adaptive.chain(uniform).collect()
+    }
+}
+
 /// A mesh's size.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -16,8 +16,8 @@ use crate::frame::{to_level, Frame};
 /// Uncompared (background) pixels of a heatmap: an 8-pixel grey checkerboard, outside the
 /// colormap's hues so "no data" never reads as "no error".
 pub const BACKGROUND_CHECKER: [[u8; 3]; 2] = [[72, 72, 72], [104, 104, 104]];
-const PAPER: Rgb<u8> = Rgb([255, 255, 255]);
-const INK: Rgb<u8> = Rgb([0, 0, 0]);
+pub(crate) const PAPER: Rgb<u8> = Rgb([255, 255, 255]);
+pub(crate) const INK: Rgb<u8> = Rgb([0, 0, 0]);
 const TEXT_SIZE: f32 = 13.0;
 const BAR_PANEL: u32 = 84;
 const MIN_PANEL_HEIGHT: u32 = 160;

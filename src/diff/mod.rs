@@ -14,7 +14,7 @@ pub use heatmap::{
     composite, error_color, heatmap_image, heatmap_thumbnail, highlight_overlay, place_labels, verdict_color,
     BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
-pub(crate) use heatmap::{draw_color_bar, paste, text, text_extent};
+pub(crate) use heatmap::{draw_color_bar, paste, text, text_extent, INK, PAPER};
 pub use highlights::{
     analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW, OVERLAP_AT_LEAST,
     OVERSHOOT_ABOVE,

@@ -26,14 +26,10 @@ pub(crate) fn read_rgba32(
     texture: &wgpu::Texture,
     adapter: &str,
 ) -> Result<Vec<[f32; 4]>, GpuError> {
-    let mut pixels = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
-    read_texture(device, queue, texture, 16, adapter, |bytes| {
-        pixels.extend(bytes.chunks_exact(16).map(|p| {
-            let channel = |k: usize| f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]));
-            [channel(0), channel(4), channel(8), channel(12)]
-        }));
-    })?;
-    Ok(pixels)
+    read_pixels(device, queue, texture, adapter, |p: &[u8; 16]| {
+        let channel = |k: usize| f32::from_bits(u32::from_le_bytes([p[k], p[k + 1], p[k + 2], p[k + 3]]));
+        [channel(0), channel(4), channel(8), channel(12)]
+    })
 }
 
 /// Reads a 4-byte-per-pixel texture (Rgba8Unorm) back as RGBA bytes.
@@ -43,11 +39,7 @@ pub(crate) fn read_rgba8(
     texture: &wgpu::Texture,
     adapter: &str,
 ) -> Result<Vec<[u8; 4]>, GpuError> {
-    let mut pixels = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
-    read_texture(device, queue, texture, 4, adapter, |bytes| {
-        pixels.extend(bytes.as_chunks::<4>().0);
-    })?;
-    Ok(pixels)
+    read_pixels(device, queue, texture, adapter, |p: &[u8; 4]| *p)
 }
 
 /// Reads a 4-byte-per-pixel texture of one u32 channel (R32Uint) back.
@@ -57,11 +49,22 @@ pub(crate) fn read_r32(
     texture: &wgpu::Texture,
     adapter: &str,
 ) -> Result<Vec<u32>, GpuError> {
-    let mut values = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
-    read_texture(device, queue, texture, 4, adapter, |bytes| {
-        values.extend(bytes.as_chunks::<4>().0.iter().map(|b| u32::from_le_bytes(*b)));
+    read_pixels(device, queue, texture, adapter, |p: &[u8; 4]| u32::from_le_bytes(*p))
+}
+
+/// Reads a texture of `N` bytes per pixel back, each pixel through `decode`, row-major.
+fn read_pixels<T, const N: usize>(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    adapter: &str,
+    decode: impl Fn(&[u8; N]) -> T,
+) -> Result<Vec<T>, GpuError> {
+    let mut pixels = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
+    read_texture(device, queue, texture, N as u32, adapter, |bytes| {
+        pixels.extend(bytes.as_chunks::<N>().0.iter().map(&decode));
     })?;
-    Ok(values)
+    Ok(pixels)
 }
 
 /// Copies a texture back in bands of rows (as many as the largest buffer holds), handing

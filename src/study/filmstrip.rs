@@ -6,7 +6,7 @@ use image::{Rgb, RgbImage};
 use imageproc::drawing::draw_hollow_rect_mut;
 use imageproc::rect::Rect;
 
-use crate::diff::{draw_color_bar, paste, text, text_extent};
+use crate::diff::{draw_color_bar, paste, text, text_extent, INK, PAPER};
 use crate::report::{Failure, Judged, SummaryReport, TimedAnswer};
 use crate::shading::ShadingModel;
 use crate::study::run::Thumbnails;
@@ -20,8 +20,6 @@ pub struct Filmstrip {
     pub image: RgbImage,
 }
 
-const PAPER: Rgb<u8> = Rgb([255, 255, 255]);
-const INK: Rgb<u8> = Rgb([0, 0, 0]);
 const CHOSEN: Rgb<u8> = Rgb([0, 150, 40]);
 const REFERENCE: Rgb<u8> = Rgb([40, 90, 220]);
 const FAILED: Rgb<u8> = Rgb([190, 0, 0]);

@@ -194,22 +194,8 @@ fn error_vs_vertices(
     let points = points(cases, |c, _| f64::from(c.result.as_ref().map_or(1, |r| r.vertices)));
     let (x_min, x_max) = range(points.iter().map(|p| p.3));
     let (_, y_max) = range(points.iter().map(|p| p.4));
-    let y_max = y_max.max(limit);
-    let mut chart = ChartBuilder::on(root)
-        .caption(format!("{}: {METRIC} against {}", sweep.name, reference_name(sweep)), ("sans-serif", 17))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d((x_min * 0.8..x_max * 1.25).log_scale(), (FLOOR_LEVELS * 0.8..y_max * 1.5).log_scale())
-        .map_err(text)?;
-    chart
-        .configure_mesh()
-        .x_desc("vertices")
-        .y_desc(format!("{METRIC}, levels of 255"))
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()
-        .map_err(text)?;
+    let caption = format!("{}: {METRIC} against {}", sweep.name, reference_name(sweep));
+    let mut chart = log_log_chart(root, &caption, "vertices", (x_min, x_max), y_max.max(limit))?;
     let mut entries = vec![budget_line(&mut chart, x_min * 0.8, x_max * 1.25, limit)?];
     let mut labels: Vec<(String, usize, bool)> = Vec::new();
     for p in &points {
@@ -235,6 +221,39 @@ fn error_vs_vertices(
         });
     }
     Ok(entries)
+}
+
+type LogLog<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::combinators::LogCoord<f64>, plotters::coord::combinators::LogCoord<f64>>,
+>;
+
+/// A chart with log axes over `x` (padded) and errors up to `y_max` (from the floor), its
+/// y axis the metric in levels and its ticks as a reader scans them.
+fn log_log_chart<'a, 'b>(
+    root: &'a Root<'b>,
+    caption: &str,
+    x_desc: &str,
+    (x_min, x_max): (f64, f64),
+    y_max: f64,
+) -> Result<LogLog<'a, 'b>, String> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d((x_min * 0.8..x_max * 1.25).log_scale(), (FLOOR_LEVELS * 0.8..y_max * 1.5).log_scale())
+        .map_err(text)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(format!("{METRIC}, levels of 255"))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(text)?;
+    Ok(chart)
 }
 
 /// The budget's highlight limit as a dashed horizontal line, and its legend entry.
@@ -265,25 +284,8 @@ fn pareto(root: &Root, sweep: &SweepSummary, cases: &[&CaseSummary], limit: f64)
     });
     let (x_min, x_max) = range(points.iter().map(|p| p.3));
     let (_, y_max) = range(points.iter().map(|p| p.4));
-    let y_max = y_max.max(limit);
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            format!("{}: {METRIC} against {} vs lighting evaluations", sweep.name, reference_name(sweep)),
-            ("sans-serif", 17),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d((x_min * 0.8..x_max * 1.25).log_scale(), (FLOOR_LEVELS * 0.8..y_max * 1.5).log_scale())
-        .map_err(text)?;
-    chart
-        .configure_mesh()
-        .x_desc("lighting evaluations")
-        .y_desc(format!("{METRIC}, levels of 255"))
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()
-        .map_err(text)?;
+    let caption = format!("{}: {METRIC} against {} vs lighting evaluations", sweep.name, reference_name(sweep));
+    let mut chart = log_log_chart(root, &caption, "lighting evaluations", (x_min, x_max), y_max.max(limit))?;
     let mut entries = vec![budget_line(&mut chart, x_min * 0.8, x_max * 1.25, limit)?];
     // The front: points no other point beats on both cost and error.
     let mut front: Vec<(f64, f64)> = points

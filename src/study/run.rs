@@ -2,15 +2,15 @@
 //! its own mesh and against its sweep's reference; the diffs, images and writes of one case
 //! overlap the rendering of the next.
 
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, RwLock};
+use std::collections::{HashMap, HashSet};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use image::RgbImage;
 
 use crate::diff::{diff, heatmap_thumbnail, images, Compared, DiffImages, DiffOptions, TermWeights};
 use crate::frame::Frame;
-use crate::gpu::{Context, PassCost, Renderer};
+use crate::gpu::{Context, PassCost, PreparedScene, Renderer};
 use crate::report::{
     AgainstReference, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, DiffReport, Evaluations, Measured,
     SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
@@ -79,6 +79,15 @@ fn millis(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
+/// A case drawn and measured, waiting for its diffs.
+struct Waiting {
+    index: usize,
+    rendered: Rendered,
+    reference: Option<Arc<Frame>>,
+    stages: Stages,
+    started: Instant,
+}
+
 /// A finished case: its summary, timings and the filmstrip's thumbnails.
 type Finished = (CaseSummary, CaseTimings, Option<Thumbnails>);
 
@@ -134,52 +143,68 @@ pub fn run_suite(
         progress(&finished.0.id, finished.0.status == "ok");
         results.lock().unwrap_or_else(|p| p.into_inner())[index] = Some(finished);
     };
-    // Diffs of finished cases overlap the drawing of the next, but never its measured
-    // passes: on a CPU adapter they would share the cores and inflate its GPU times.
-    let measuring = RwLock::new(());
-    rayon::scope(|scope| {
-        // The current sweep's reference frames, by case id; a failed reference is absent.
-        let mut references: HashMap<String, Arc<Frame>> = HashMap::new();
-        let mut sweep = "";
-        for index in render_order(cases) {
-            let case = &cases[index];
-            if case.sweep != sweep {
-                references.clear();
-                sweep = &case.sweep;
+    let finish = |p: Waiting| {
+        let (summary, mut timings, thumbnails) =
+            finish_case(&cases[p.index], p.rendered, p.reference, options, write, p.stages);
+        timings.wall_ms = millis(p.started);
+        record(p.index, (summary, timings, thumbnails));
+    };
+    let referenced: HashSet<&str> =
+        cases.iter().filter(|c| c.reference != c.id).map(|c| c.reference.as_str()).collect();
+    // The current sweep's reference frames, by case id; a failed reference is absent.
+    let mut references: HashMap<String, Arc<Frame>> = HashMap::new();
+    let mut sweep = "";
+    // A case's diffs run while the next case is drawn, never while a case is measured: on
+    // a CPU adapter they would share its cores and inflate the measured GPU times.
+    let mut pending: Option<Waiting> = None;
+    for index in render_order(cases) {
+        let case = &cases[index];
+        if case.sweep != sweep {
+            references.clear();
+            sweep = &case.sweep;
+        }
+        let case_started = Instant::now();
+        let mut stages = Stages::default();
+        let own_reference = case.reference == case.id;
+        let reference = if own_reference { None } else { references.get(&case.reference).cloned() };
+        let previous = pending.take();
+        let drawn = rayon::scope(|scope| {
+            if let Some(previous) = previous {
+                scope.spawn(|_| finish(previous));
             }
-            let case_started = Instant::now();
-            let mut stages = Stages::default();
-            let own_reference = case.reference == case.id;
-            let reference = if own_reference { None } else { references.get(&case.reference).cloned() };
-            let rendered = if !own_reference && reference.is_none() {
+            if !own_reference && reference.is_none() {
                 Err(format!("its reference case {} did not render", case.reference))
             } else {
-                render_case(ctx, renderer, case, options, &measuring, &mut stages).map_err(|e| e.to_string())
-            };
-            match rendered {
-                Err(err) => {
-                    let timings =
-                        CaseTimings { id: case.id.clone(), wall_ms: millis(case_started), stages, passes: vec![] };
-                    record(index, (failed(case, err), timings, None));
+                draw_case(ctx, renderer, case, options, &mut stages).map_err(|e| e.to_string())
+            }
+        });
+        let measured = drawn.and_then(|(mut rendered, prepared)| {
+            let start = Instant::now();
+            rendered.costs = ShadingModel::ALL
+                .iter()
+                .map(|&model| renderer.measure(&prepared, model, options.repetitions))
+                .collect::<Result<_, _>>()
+                .map_err(|e| e.to_string())?;
+            stages.measure_ms = millis(start);
+            Ok(rendered)
+        });
+        match measured {
+            Err(err) => {
+                let timings =
+                    CaseTimings { id: case.id.clone(), wall_ms: millis(case_started), stages, passes: vec![] };
+                record(index, (failed(case, err), timings, None));
+            }
+            Ok(rendered) => {
+                if referenced.contains(case.id.as_str()) {
+                    references.insert(case.id.clone(), Arc::clone(&rendered.phong));
                 }
-                Ok(rendered) => {
-                    if own_reference {
-                        references.insert(case.id.clone(), Arc::clone(&rendered.phong));
-                    }
-                    let (record, measuring) = (&record, &measuring);
-                    scope.spawn(move |_| {
-                        let finished = {
-                            let _diffing = measuring.read().unwrap_or_else(|p| p.into_inner());
-                            finish_case(case, rendered, reference, options, write, stages)
-                        };
-                        let (summary, mut timings, thumbnails) = finished;
-                        timings.wall_ms = millis(case_started);
-                        record(index, (summary, timings, thumbnails));
-                    });
-                }
+                pending = Some(Waiting { index, rendered, reference, stages, started: case_started });
             }
         }
-    });
+    }
+    if let Some(last) = pending {
+        finish(last);
+    }
     let finished: Vec<Finished> = results
         .into_inner()
         .unwrap_or_else(|p| p.into_inner())
@@ -232,11 +257,12 @@ pub fn run_suite(
     }
 }
 
-/// A case drawn and measured, waiting for its diffs.
+/// A case drawn (and, once `costs` is filled, measured), waiting for its diffs.
 struct Rendered {
     gouraud: Frame,
     phong: Arc<Frame>,
-    costs: [PassCost; 2],
+    /// Gouraud's and Phong's pass costs; empty until measured.
+    costs: Vec<PassCost>,
     weights: TermWeights,
     vertices: u32,
     triangles: u32,
@@ -245,14 +271,14 @@ struct Rendered {
     specialization: crate::shading::Specialization,
 }
 
-fn render_case(
+/// Loads a case's mesh and draws it both ways; the prepared scene is for measuring.
+fn draw_case(
     ctx: &Context,
     renderer: &Renderer,
     case: &CaseSpec,
     options: &StudyOptions,
-    measuring: &RwLock<()>,
     stages: &mut Stages,
-) -> Result<Rendered, Error> {
+) -> Result<(Rendered, PreparedScene), Error> {
     let start = Instant::now();
     let scene = case.scene.clone()?;
     scene.check_image_limit(&case.id, ctx.max_image_dimension(), &ctx.report.name)?;
@@ -288,24 +314,18 @@ fn render_case(
     }
     stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
     stages.render_ms = millis(start) - stages.readback_ms;
-    let _alone = measuring.write().unwrap_or_else(|p| p.into_inner());
-    let start = Instant::now();
-    let costs = [
-        renderer.measure(&prepared, ShadingModel::Gouraud, options.repetitions)?,
-        renderer.measure(&prepared, ShadingModel::Phong, options.repetitions)?,
-    ];
-    stages.measure_ms = millis(start);
-    Ok(Rendered {
+    let rendered = Rendered {
         gouraud,
         phong: Arc::new(phong),
-        costs,
+        costs: Vec::new(),
         weights: TermWeights::from_params(&LightingParams::from_scene(&scene)),
         vertices: mesh.vertex_count() as u32,
         triangles: mesh.triangle_count() as u32,
         degenerate: mesh.degenerate_triangle_count() as u32,
         edge_angle_deg: mesh.mean_edge_angle_deg(),
         specialization: prepared.specialization,
-    })
+    };
+    Ok((rendered, prepared))
 }
 
 fn base_summary(case: &CaseSpec) -> CaseSummary {
