@@ -140,7 +140,7 @@ pub fn findings(
         };
         let reference = match sweep.and_then(|s| s.reference_value.map(|v| (s, v))) {
             Some((s, v)) => {
-                let p = s.parameter.as_deref().map_or("", |p| p.rsplit('.').next().unwrap_or(p));
+                let p = s.parameter.as_deref().map_or("", crate::study::parameter_name);
                 format!("Phong at {p} {}", show(v))
             }
             None => "Phong at each value".to_owned(),
@@ -230,5 +230,5 @@ fn series_name(summary: &SummaryReport, sweep: &str) -> String {
         .iter()
         .find(|c| c.sweep == sweep)
         .and_then(|c| c.series_parameter.as_deref())
-        .map_or(String::new(), |p| p.rsplit('.').next().unwrap_or(p).to_owned())
+        .map_or(String::new(), |p| crate::study::parameter_name(p).to_owned())
 }

@@ -122,7 +122,7 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
 
     for sweep in &summary.sweeps {
         let _ = write!(page, "<section><h2>sweep <code>{}</code></h2>", escape(&sweep.name));
-        let parameter = sweep.parameter.as_deref().map_or("", |p| p.rsplit('.').next().unwrap_or(p));
+        let parameter = sweep.parameter.as_deref().map_or("", crate::study::parameter_name);
         let reference = match sweep.reference_value {
             Some(v) => format!("one reference: Phong at {parameter} {}", crate::study::show(v)),
             None => "each value is its own reference (Phong there)".to_owned(),

@@ -79,9 +79,10 @@ pub use scene::{
 pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
 pub use stability::{stability, StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use study::{
-    answer, changes_mesh, describe, failures, plots, power_law, refine, required_edge_angles, run_suite, timed_answer,
-    Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, ReferencePer, RefineOptions, RefineSpec, RefineTarget,
-    Refinement, SceneSource, Series, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, View, ViewPictures,
+    answer, changes_mesh, describe, failures, parameter_name, plots, power_law, refine, required_edge_angles,
+    run_suite, timed_answer, Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, ReferencePer, RefineOptions,
+    RefineSpec, RefineTarget, Refinement, SceneSource, Series, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep,
+    View, ViewPictures,
 };
 pub use uniforms::SceneUniforms;
 

@@ -21,3 +21,25 @@ fn the_readme_prerequisite_line_is_what_ci_installs() {
         assert!(readme_line.split_whitespace().any(|w| w == package), "the line lacks {package}");
     }
 }
+
+#[test]
+fn the_readme_example_suite_is_a_valid_suite() {
+    let readme = include_str!("../README.md");
+    let study = &readme[readme.find("## The study").expect("a study section")..];
+    let start = study.find("```json\n").expect("an example suite") + "```json\n".len();
+    let text = &study[start..start + study[start..].find("```").unwrap()];
+    // As if it sat beside the built-in suites, whose scenes it names.
+    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/suites/example.json"));
+    let suite = shading_study::SuiteFile::from_json(text, path).unwrap();
+    let cases = suite.cases(path, |p| std::fs::read_to_string(p).map_err(|e| e.to_string()));
+    assert_eq!(cases.len(), 1 + 4 * 2 + 3);
+    for case in &cases {
+        assert!(case.scene.is_ok(), "{}: {:?}", case.id, case.scene);
+    }
+    let light = cases.iter().find(|c| c.id == "light-around/direction.0--1").expect("the light sweep's first case");
+    assert_eq!(light.scene.as_ref().unwrap().directional_light.direction, [-1.0, 0.5, -0.3]);
+    for spec in &suite.refine {
+        let views = suite.refine_views(spec, path, |p| std::fs::read_to_string(p).map_err(|e| e.to_string())).unwrap();
+        assert_eq!(views.len(), if spec.sweep.is_some() { 3 } else { 1 });
+    }
+}

@@ -63,7 +63,7 @@ pub(crate) fn filmstrips(
         if members.len() < 2 {
             continue;
         }
-        let parameter = sweep.parameter.as_deref().map_or("case", |p| p.rsplit('.').next().unwrap_or(p));
+        let parameter = sweep.parameter.as_deref().map_or("case", crate::study::parameter_name);
         let one_reference = sweep.reference_per == "sweep";
         // Rows: per series, Gouraud, then Phong where the sweep has one reference.
         let mut rows: Vec<(String, Vec<Cell>)> = Vec::new();
@@ -74,7 +74,7 @@ pub(crate) fn filmstrips(
                 .map(|t| t.chosen.iter().map(|c| (c.choice.case.clone(), c.choice.model)).collect::<Vec<_>>())
                 .unwrap_or_default();
             let series_name = match (&summary.cases[members[0]].series_parameter, series.series_value) {
-                (Some(p), Some(v)) => format!("{} {}", p.rsplit('.').next().unwrap_or(p), show(v)),
+                (Some(p), Some(v)) => format!("{} {}", crate::study::parameter_name(p), show(v)),
                 _ => String::new(),
             };
             let models: &[ShadingModel] = if one_reference { &ShadingModel::ALL } else { &[ShadingModel::Gouraud] };

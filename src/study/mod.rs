@@ -14,7 +14,7 @@ pub use law::{power_law, required_edge_angles};
 pub use plots::{plots, Plot};
 pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
 pub use run::{run_suite, CaseArtifacts, StudyOptions, SuiteOutcome};
-pub use suite::{changes_mesh, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep};
+pub use suite::{changes_mesh, parameter_name, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep};
 pub(crate) use tradeoff::show;
 pub use tradeoff::{answer, describe, failures, timed_answer, Candidate, ReferencePer};
 

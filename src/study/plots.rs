@@ -135,13 +135,13 @@ fn draw_legend(area: &Root, entries: &[Entry]) -> Result<(), String> {
 
 fn series_label(case: &CaseSummary) -> Option<String> {
     match (&case.series_parameter, case.series_value) {
-        (Some(p), Some(v)) => Some(format!("{} {}", p.rsplit('.').next().unwrap_or(p), show(v))),
+        (Some(p), Some(v)) => Some(format!("{} {}", crate::study::parameter_name(p), show(v))),
         _ => None,
     }
 }
 
 fn reference_name(sweep: &SweepSummary) -> String {
-    let parameter = sweep.parameter.as_deref().map_or("", |p| p.rsplit('.').next().unwrap_or(p));
+    let parameter = sweep.parameter.as_deref().map_or("", crate::study::parameter_name);
     match sweep.reference_value {
         Some(v) => format!("Phong at {parameter} {}", show(v)),
         None => "Phong at each value".to_owned(),

@@ -493,7 +493,7 @@ fn answers(
                 series.push(m.series_value);
             }
         }
-        let name = sweep.parameter.as_deref().map_or("configuration", |p| p.rsplit('.').next().unwrap_or(p));
+        let name = sweep.parameter.as_deref().map_or("configuration", crate::study::parameter_name);
         for value in series {
             let mut candidates: Vec<Candidate> = Vec::new();
             for &(k, m) in members.iter().filter(|(_, m)| m.series_value == value) {

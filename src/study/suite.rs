@@ -167,9 +167,16 @@ fn scene_error(origin: &Path, message: String) -> SceneError {
     }
 }
 
-/// The last part of a dotted path.
-fn leaf(path: &str) -> &str {
-    path.rsplit('.').next().unwrap_or(path)
+/// A parameter's short name: the last part of its dotted path, with the list it indexes
+/// (`direction.0` for `directional_light.direction.0`).
+pub fn parameter_name(path: &str) -> &str {
+    let mut cuts = path.rmatch_indices('.').map(|(i, _)| i);
+    let last = cuts.next();
+    let tail = last.map_or(path, |i| &path[i + 1..]);
+    match (tail.parse::<usize>(), last) {
+        (Ok(_), Some(_)) => cuts.next().map_or(path, |i| &path[i + 1..]),
+        _ => tail,
+    }
 }
 
 /// Sets `path` (dotted; a number indexes an array, as in `directional_light.direction.0`)
@@ -348,7 +355,7 @@ impl SuiteFile {
                 let series = sweep.series.as_ref().map(|s| s.parameter.clone()).zip(series_value);
                 let parts: Vec<String> = [&parameter, &series]
                     .iter()
-                    .filter_map(|p| p.as_ref().map(|(path, v)| format!("{}-{}", leaf(path), show(*v))))
+                    .filter_map(|p| p.as_ref().map(|(path, v)| format!("{}-{}", parameter_name(path), show(*v))))
                     .collect();
                 if parts.is_empty() {
                     sweep.name.clone()
