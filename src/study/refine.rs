@@ -275,8 +275,20 @@ pub fn refine(
     let refine_ms = started.elapsed().as_secs_f64() * 1e3;
 
     let started = Instant::now();
-    let mut uniform: Vec<UniformLevel> = Vec::new();
-    for level in 0..=options.max_uniform_level {
+    // Level 0 is the original mesh, judged as the first round.
+    let original = &iterations[0];
+    let mut uniform = vec![UniformLevel {
+        subdivide: 0,
+        mesh: original.mesh,
+        views: original.views.clone(),
+        meets_budget: original.meets_budget,
+    }];
+    for level in 1..=options.max_uniform_level {
+        if uniform.last().is_some_and(|u| u.meets_budget) {
+            break;
+        }
+        // From the original each time: subdividing a subdivided mesh would renormalize
+        // its normals in between.
         let subdivided = subdivide(mesh, level);
         let judgement = judge(renderer, views, &references, &subdivided, options)?;
         progress(&format!(
@@ -290,9 +302,6 @@ pub fn refine(
             views: judgement.views.clone(),
             meets_budget: judgement.meets(),
         });
-        if judgement.meets() {
-            break;
-        }
     }
     let uniform_ms = started.elapsed().as_secs_f64() * 1e3;
     let uniform_meeting = uniform.iter().find(|u| u.meets_budget).map(|u| u.subdivide);
