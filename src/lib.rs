@@ -69,9 +69,10 @@ pub use mesh::{
 };
 pub use report::{
     to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, ColorError, DiffReport,
-    DiffSettings, Evaluations, Failure, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, RefineIteration,
-    RefineReport, RefineTiming, SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice,
-    TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, METRICS, REFINE_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    DiffSettings, Evaluations, Failure, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, ReferencePer,
+    RefineIteration, RefineReport, RefineTiming, SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer,
+    TimedChoice, TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, METRICS, REFINE_SCHEMA, SUMMARY_SCHEMA,
+    TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
@@ -80,9 +81,9 @@ pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, Sha
 pub use stability::{stability, StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use study::{
     answer, changes_mesh, describe, failures, parameter_name, plots, power_law, refine, required_edge_angles,
-    run_suite, timed_answer, Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, ReferencePer, RefineOptions,
-    RefineSpec, RefineTarget, Refinement, SceneSource, Series, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep,
-    View, ViewPictures,
+    run_suite, timed_answer, Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, RefineOptions, RefineSpec,
+    RefineTarget, Refinement, SceneSource, Series, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, View,
+    ViewPictures,
 };
 pub use uniforms::SceneUniforms;
 

@@ -361,14 +361,24 @@ pub struct SweepSummary {
     pub name: String,
     /// Dotted path of the swept parameter.
     pub parameter: Option<String>,
-    /// `sweep`: the parameter changes the mesh, and each series has one reference (Phong at
-    /// the reference value); `value`: the parameter changes what the scene looks like, and
-    /// Phong at each value is that value's reference.
-    pub reference_per: String,
+    /// Whether each series has one reference or each value is its own.
+    pub reference_per: ReferencePer,
     /// The reference value of a `sweep` reference; null for `value`.
     pub reference_value: Option<f64>,
     /// The answers: one, or one per series value.
     pub answers: Vec<SeriesAnswer>,
+}
+
+/// Where a sweep's references come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReferencePer {
+    /// `sweep`: the parameter changes the mesh, not what the scene looks like, and each
+    /// series has one reference, Phong at the reference value.
+    Sweep,
+    /// `value`: the parameter changes what the scene looks like, and Phong at each value is
+    /// that value's reference.
+    Value,
 }
 
 /// An answer for one series of a sweep.

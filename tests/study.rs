@@ -546,7 +546,7 @@ fn the_icosphere_sweep_requires_finer_meshes_for_sharper_highlights_as_one_over_
     assert_eq!(outcome.failed, 0);
     let frames = frames.into_inner().unwrap();
     let sweep = &outcome.summary.sweeps[0];
-    assert_eq!((sweep.reference_per.as_str(), sweep.reference_value), ("sweep", Some(8.0)));
+    assert_eq!((sweep.reference_per, sweep.reference_value), (ReferencePer::Sweep, Some(8.0)));
     let budget = Budget::default();
 
     let mut required_before = 0.0;

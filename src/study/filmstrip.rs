@@ -7,7 +7,7 @@ use imageproc::drawing::draw_hollow_rect_mut;
 use imageproc::rect::Rect;
 
 use crate::diff::{draw_color_bar, paste, text, text_extent, INK, PAPER};
-use crate::report::{Failure, Judged, SummaryReport, TimedAnswer};
+use crate::report::{Failure, Judged, ReferencePer, SummaryReport, TimedAnswer};
 use crate::shading::ShadingModel;
 use crate::study::run::Thumbnails;
 use crate::study::tradeoff::show;
@@ -64,7 +64,7 @@ pub(crate) fn filmstrips(
             continue;
         }
         let parameter = sweep.parameter.as_deref().map_or("case", crate::study::parameter_name);
-        let one_reference = sweep.reference_per == "sweep";
+        let one_reference = sweep.reference_per == ReferencePer::Sweep;
         // Rows: per series, Gouraud, then Phong where the sweep has one reference.
         let mut rows: Vec<(String, Vec<Cell>)> = Vec::new();
         for series in &sweep.answers {

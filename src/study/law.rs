@@ -1,7 +1,7 @@
 //! The law behind a tessellation answer: how the edge angle per-vertex lighting needs
 //! falls as highlights sharpen (theory: a highlight's angular width goes as 1/√m).
 
-use crate::report::{SummaryReport, SweepSummary};
+use crate::report::{ReferencePer, SummaryReport, SweepSummary};
 
 /// y = c · x^k fitted by least squares on (ln x, ln y): `(k, c)`. None for fewer than two
 /// points with distinct positive x.
@@ -25,7 +25,7 @@ pub fn required_edge_angles(summary: &SummaryReport, sweep: &SweepSummary) -> Ve
         .cases
         .iter()
         .any(|c| c.sweep == sweep.name && c.series_parameter.as_deref() == Some("material.shininess"));
-    if sweep.reference_per != "sweep" || !shininess_series {
+    if sweep.reference_per != ReferencePer::Sweep || !shininess_series {
         return Vec::new();
     }
     sweep

@@ -16,7 +16,7 @@ pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPict
 pub use run::{run_suite, CaseArtifacts, StudyOptions, SuiteOutcome};
 pub use suite::{changes_mesh, parameter_name, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep};
 pub(crate) use tradeoff::show;
-pub use tradeoff::{answer, describe, failures, timed_answer, Candidate, ReferencePer};
+pub use tradeoff::{answer, describe, failures, timed_answer, Candidate};
 
 use crate::diff::{diff, DiffOptions, TermWeights};
 use crate::gpu::{Context, Renderer};

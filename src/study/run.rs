@@ -11,6 +11,7 @@ use image::RgbImage;
 use crate::diff::{diff, heatmap_thumbnail, images, Compared, DiffImages, DiffOptions, TermWeights};
 use crate::frame::Frame;
 use crate::gpu::{Context, PassCost, PreparedScene, Renderer};
+use crate::report::ReferencePer;
 use crate::report::{
     AgainstReference, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, DiffReport, Evaluations, Measured,
     SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
@@ -18,7 +19,7 @@ use crate::report::{
 use crate::shading::{LightingParams, ShadingModel};
 use crate::study::filmstrip::{filmstrips, Filmstrip};
 use crate::study::suite::CaseSpec;
-use crate::study::tradeoff::{answer, timed_answer, Candidate, ReferencePer};
+use crate::study::tradeoff::{answer, timed_answer, Candidate};
 use crate::Error;
 
 /// Settings of a study run.
@@ -459,7 +460,6 @@ fn answers(
 ) -> (Vec<SweepSummary>, Vec<TimedAnswer>) {
     let mut sweeps: Vec<SweepSummary> = Vec::new();
     let mut timed = Vec::new();
-    let mut kinds: Vec<ReferencePer> = Vec::new();
     for (case, summary) in cases.iter().zip(summaries) {
         if !sweeps.iter().any(|s| s.name == case.sweep) {
             let per = case.reference_per;
@@ -470,21 +470,17 @@ fn answers(
                     .and_then(|c| c.parameter.as_ref().map(|p| p.1)),
                 ReferencePer::Value => None,
             };
-            kinds.push(per);
             sweeps.push(SweepSummary {
                 name: case.sweep.clone(),
                 parameter: summary.parameter.clone(),
-                reference_per: match per {
-                    ReferencePer::Sweep => "sweep",
-                    ReferencePer::Value => "value",
-                }
-                .to_owned(),
+                reference_per: per,
                 reference_value,
                 answers: vec![],
             });
         }
     }
-    for (sweep, per) in sweeps.iter_mut().zip(&kinds) {
+    for sweep in &mut sweeps {
+        let per = sweep.reference_per;
         let members: Vec<(usize, &CaseSummary)> =
             summaries.iter().enumerate().filter(|(_, s)| s.sweep == sweep.name).collect();
         let mut series: Vec<Option<f64>> = Vec::new();
@@ -513,8 +509,8 @@ fn answers(
                     });
                 }
             }
-            sweep.answers.push(SeriesAnswer { series_value: value, answer: answer(name, *per, &candidates, budget) });
-            timed.push(timed_answer(&sweep.name, value, name, *per, &candidates, budget));
+            sweep.answers.push(SeriesAnswer { series_value: value, answer: answer(name, per, &candidates, budget) });
+            timed.push(timed_answer(&sweep.name, value, name, per, &candidates, budget));
         }
     }
     (sweeps, timed)

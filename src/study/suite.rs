@@ -7,8 +7,9 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::report::Budget;
+use crate::report::ReferencePer;
 use crate::scene::{Scene, SceneError};
-use crate::study::tradeoff::{show, ReferencePer};
+use crate::study::tradeoff::show;
 
 /// A suite file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,18 +1,8 @@
 //! The trade, answered: every configuration of a sweep judged against its reference under
 //! the error budget, and the cheapest one that meets it.
 
-use crate::report::{Answer, Budget, Choice, Failure, Judged, Measured, TimedAnswer, TimedChoice};
+use crate::report::{Answer, Budget, Choice, Failure, Judged, Measured, ReferencePer, TimedAnswer, TimedChoice};
 use crate::shading::ShadingModel;
-
-/// Where a sweep's references come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReferencePer {
-    /// One reference for the sweep (or series): Phong at the reference value. The swept
-    /// parameter changes the mesh, not what the scene looks like.
-    Sweep,
-    /// Phong at each value is that value's reference: the parameter changes the scene.
-    Value,
-}
 
 /// One configuration of a sweep, as the answer sees it.
 #[derive(Debug, Clone, PartialEq)]
@@ -164,10 +154,10 @@ fn judge<'a>(
 /// lighting evaluations: the deterministic answer of `summary.json`.
 pub fn answer(parameter: &str, per: ReferencePer, candidates: &[Candidate], budget: &Budget) -> Answer {
     let (configurations, questions, chosen) = judge(per, candidates, budget, Rank::Evaluations);
-    let gouraud_required = candidates
+    let gouraud_required = configurations
         .iter()
-        .filter(|c| c.choice.model == ShadingModel::Gouraud && failures(&c.measured, budget).is_empty())
-        .filter_map(|c| c.choice.value)
+        .filter(|j| j.choice.model == ShadingModel::Gouraud && j.meets_budget)
+        .filter_map(|j| j.choice.value)
         .min_by(f64::total_cmp);
     let statement = statement(parameter, per, &questions, &chosen, budget, Rank::Evaluations);
     Answer {
