@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::metric::Metric;
 use crate::report::{CaseSummary, SummaryReport, SUMMARY_SCHEMA};
 
 /// How far a metric may move before it counts: worse by more than
@@ -26,38 +27,40 @@ impl Tolerance {
 }
 
 /// The tolerance policy: one tolerance per error metric, `reports/baseline/tolerances.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Tolerances {
-    /// Per metric: `p99`, `rmse`, `mean`, `max`, `highlight_max`, `flip`.
-    pub metrics: BTreeMap<String, Tolerance>,
+    /// Per metric: `p99`, `rmse`, `mean`, `max`, `highlight_max`, `flip`
+    /// ([`Metric::CHECKED`]).
+    pub metrics: BTreeMap<Metric, Tolerance>,
+}
+
+/// A policy file as written: metric names not yet checked.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TolerancesFile {
+    metrics: BTreeMap<String, Tolerance>,
 }
 
 impl Tolerances {
     /// Reads a policy file: the metrics it names replace the defaults, the others keep them.
     pub fn from_json(text: &str, file: &str) -> Result<Tolerances, crate::scene::SceneError> {
-        let given: Tolerances = serde_json::from_str(text).map_err(|e| crate::scene::SceneError {
+        let given: TolerancesFile = serde_json::from_str(text).map_err(|e| crate::scene::SceneError {
             file: file.to_owned(),
             field: format!("line {} column {}", e.line(), e.column()),
             message: e.to_string(),
         })?;
         let mut policy = Tolerances::default();
         for (name, tolerance) in given.metrics {
-            if !CHECKED_METRICS.contains(&name.as_str()) {
-                return Err(crate::scene::SceneError {
-                    file: file.to_owned(),
-                    field: format!("metrics.{name}"),
-                    message: format!("unknown metric; use one of {}", CHECKED_METRICS.join(", ")),
-                });
-            }
-            policy.metrics.insert(name, tolerance);
+            let metric = Metric::parse_among(&name, &Metric::CHECKED).map_err(|_| crate::scene::SceneError {
+                file: file.to_owned(),
+                field: format!("metrics.{name}"),
+                message: format!("unknown metric; use one of {}", Metric::list(&Metric::CHECKED)),
+            })?;
+            policy.metrics.insert(metric, tolerance);
         }
         Ok(policy)
     }
 }
-
-/// The error metrics a check compares, all "lower is better".
-pub const CHECKED_METRICS: [&str; 6] = ["p99", "rmse", "mean", "max", "highlight_max", "flip"];
 
 impl Default for Tolerances {
     fn default() -> Self {
@@ -66,12 +69,12 @@ impl Default for Tolerances {
         // through different paths), far below any change a shader or metric edit makes.
         let t = |absolute| Tolerance { absolute, relative: 0.02 };
         let mut metrics = BTreeMap::new();
-        metrics.insert("p99".to_owned(), t(0.4 / 255.0));
-        metrics.insert("rmse".to_owned(), t(0.1 / 255.0));
-        metrics.insert("mean".to_owned(), t(0.1 / 255.0));
-        metrics.insert("max".to_owned(), t(2.0 / 255.0));
-        metrics.insert("highlight_max".to_owned(), t(2.0 / 255.0));
-        metrics.insert("flip".to_owned(), t(0.002));
+        metrics.insert(Metric::P99, t(0.4 / 255.0));
+        metrics.insert(Metric::Rmse, t(0.1 / 255.0));
+        metrics.insert(Metric::Mean, t(0.1 / 255.0));
+        metrics.insert(Metric::Max, t(2.0 / 255.0));
+        metrics.insert(Metric::HighlightMax, t(2.0 / 255.0));
+        metrics.insert(Metric::Flip, t(0.002));
         Tolerances { metrics }
     }
 }
@@ -170,21 +173,30 @@ pub fn check_schema(summary: &SummaryReport, file: &str) -> Result<(), SchemaMis
     }
 }
 
-fn metric(case: &CaseSummary, name: &str) -> Option<f64> {
-    let r = case.result.as_ref()?;
-    match name {
-        "p99" => Some(r.p99),
-        "rmse" => Some(r.rmse),
-        "mean" => Some(r.mean),
-        "max" => Some(r.max),
-        "highlight_max" => Some(r.highlight_max),
-        "flip" => r.flip,
+fn metric(case: &CaseSummary, metric: Metric) -> Option<f64> {
+    let r = case.result()?;
+    match metric {
+        Metric::P99 => Some(r.p99),
+        Metric::Rmse => Some(r.rmse),
+        Metric::Mean => Some(r.mean),
+        Metric::Max => Some(r.max),
+        Metric::HighlightMax => Some(r.highlight_max),
+        Metric::Flip => r.flip,
         _ => None,
     }
 }
 
 fn show(value: Option<f64>) -> String {
     value.map_or("—".to_owned(), |v| format!("{v:.6}"))
+}
+
+/// A case's status as `summary.json` writes it.
+fn status(case: &CaseSummary) -> &'static str {
+    if case.ran() {
+        "ok"
+    } else {
+        "failed"
+    }
 }
 
 /// Compares every case and metric of `current` with `baseline`.
@@ -200,14 +212,16 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
     };
     for b in &baseline.cases {
         let Some(c) = current.cases.iter().find(|c| c.id == b.id) else {
-            rows.push(missing(&b.id, &b.status, "absent"));
+            rows.push(missing(&b.id, status(b), "absent"));
             continue;
         };
-        if b.status != "ok" || c.status != "ok" {
-            rows.push(missing(&b.id, &b.status, &c.status));
+        if !b.ran() || !c.ran() {
+            rows.push(missing(&b.id, status(b), status(c)));
             continue;
         }
-        for (name, tolerance) in &tolerances.metrics {
+        // In the policy file's (alphabetical) order, as the table has always listed them.
+        let policy = Metric::CHECKED.iter().filter_map(|m| tolerances.metrics.get(m).map(|t| (*m, t)));
+        for (name, tolerance) in policy {
             let (old, new) = (metric(b, name), metric(c, name));
             let (verdict, allowance) = match (old, new) {
                 (Some(old), Some(new)) => {
@@ -226,14 +240,14 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
             };
             rows.push(Row {
                 case: b.id.clone(),
-                metric: name.clone(),
+                metric: name.to_string(),
                 baseline: show(old),
                 current: show(new),
                 tolerance: allowance,
                 verdict,
             });
         }
-        let (old, new) = (b.result.as_ref().map(|r| &r.highlights), c.result.as_ref().map(|r| &r.highlights));
+        let (old, new) = (b.result().map(|r| &r.highlights), c.result().map(|r| &r.highlights));
         if let (Some(old), Some(new)) = (old, new) {
             let verdict = if new.missed > old.missed || new.captured < old.captured {
                 Verdict::Worse
@@ -257,7 +271,7 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
     }
     for c in &current.cases {
         if !baseline.cases.iter().any(|b| b.id == c.id) {
-            rows.push(missing(&c.id, "absent", &c.status));
+            rows.push(missing(&c.id, "absent", status(c)));
         }
     }
     Check { rows }

@@ -4,8 +4,6 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
-
 use crate::frame::Frame;
 use crate::mesh::{self, Mesh};
 use crate::scene::{MeshSource, Scene};
@@ -218,29 +216,4 @@ pub fn load_png_frame(path: &Path) -> Result<Frame, IoError> {
             crate::diff::frame_from_rgb8(width, height, other.to_rgb8().as_raw(), Some(&alpha))
         }
     })
-}
-
-/// Writes a diff's report and pictures into `dir`: `diff.json`, `heatmap.png`,
-/// `composite.png` and, when the inputs had terms, `highlights.png`. Returns the paths.
-pub fn write_diff_outputs(
-    dir: &Path,
-    report: &crate::report::DiffReport,
-    images: &crate::diff::DiffImages,
-) -> Result<Vec<PathBuf>, IoError> {
-    create_dir(dir)?;
-    let mut written = Vec::new();
-    let json = dir.join("diff.json");
-    write_atomic(&json, crate::report::to_json(report).as_bytes())?;
-    written.push(json);
-    let pictures = [
-        ("heatmap.png", Some(&images.heatmap)),
-        ("highlights.png", images.highlights.as_ref()),
-        ("composite.png", Some(&images.composite)),
-    ];
-    // Encoding dominates writing: the pictures are encoded in parallel.
-    let pictures: Vec<(PathBuf, &image::RgbImage)> =
-        pictures.into_iter().filter_map(|(name, image)| image.map(|i| (dir.join(name), i))).collect();
-    pictures.par_iter().try_for_each(|(path, image)| write_png(path, image))?;
-    written.extend(pictures.into_iter().map(|(path, _)| path));
-    Ok(written)
 }

@@ -21,69 +21,79 @@
 //!
 //! The pieces compose too: [`Context`] and [`Renderer`] render a [`Scene`] and [`Mesh`]
 //! into [`Frame`]s, [`diff()`] compares two frames, [`run_suite`] runs a suite of sweeps
-//! and [`check()`] compares a suite's [`SummaryReport`] with a baseline.
+//! and [`check()`] compares a suite's [`SummaryReport`] with a baseline; [`app`] holds
+//! what each command of the `shading-study` binary does.
 #![warn(missing_docs)]
 
+// In the order data flows: scene → mesh → gpu → diff → report → study → presentation →
+// application. A module uses only those above it (io, the filesystem edge, and the
+// vocabulary modules frame, metric and layout sit beside the flow).
 mod allocator;
-mod check;
-mod diff;
-mod findings;
 mod frame;
-mod gpu;
-mod html;
 mod io;
-mod mesh;
-mod report;
+mod layout;
+mod metric;
 mod scene;
+mod mesh;
 mod shading;
+mod uniforms;
+mod gpu;
+mod diff;
+mod report;
+mod check;
 mod stability;
 mod study;
-mod uniforms;
+mod presentation;
+pub mod app;
 
 pub use allocator::HugePages;
-pub use check::{
-    check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict, CHECKED_METRICS,
-};
+pub use check::{check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict};
 pub use diff::{
-    analyze, composite, diff, error_color, frame_from_rgb8, heatmap_image, heatmap_thumbnail, highlight_overlay,
-    images, place_labels, statistics, verdict_color, Attribution, Compared, Coverage, Diff, DiffError, DiffImages,
-    DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis, Highlights, InLevels, Region, Statistics, TermWeights,
-    Totals, Verdict, ATTENUATED_BELOW, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT, DEFAULT_PIXELS_PER_DEGREE,
+    analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, Compared, Coverage, Diff,
+    DiffError, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis, Highlights, InLevels, Region, Statistics,
+    TermWeights, Totals, Verdict, ATTENUATED_BELOW, DEFAULT_HEATMAP_SCALE, DEFAULT_PIXELS_PER_DEGREE,
     LEVEL_THRESHOLDS, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
 };
-pub use findings::findings;
 pub use frame::{to_level, Frame};
 pub use gpu::{
     ids_source, padded_bytes_per_row, probe_source, shader_source, unpad_rows, AdapterReport, Context, GpuError,
     PassCost, PipelineKind, PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing,
     SHADER_FILES,
 };
-pub use html::index;
 pub use io::{
     available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, create_dir, load_mesh,
-    load_png_frame, load_scene, read_text, write_atomic, write_diff_outputs, write_frame_png, write_png, IoError,
+    load_png_frame, load_scene, read_text, write_atomic, write_frame_png, write_png, IoError,
 };
+pub use layout::{render_file, CaseLayout, DiffLayout, RefineLayout, RunLayout};
 pub use mesh::{
     angle_weighted_normals, icosphere, parse_obj, plane, subdivide, to_obj, uv_sphere, Conforming, Mesh, MeshError,
     Refiner,
 };
+pub use metric::Metric;
+pub use presentation::{
+    answer_statement, budget_text, composite, describe, error_color, filmstrip_scale, filmstrips, findings,
+    heatmap_image, heatmap_thumbnail, highlight_overlay, images, index, place_labels, plain_heatmap, plots,
+    refine_pictures, refine_statement, state_answers, state_refinement, verdict_color, wireframe, DiffImages,
+    Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+};
 pub use report::{
-    to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseSummary, CaseTimings, Choice, ColorError, DiffReport,
-    DiffSettings, Evaluations, Failure, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, ReferencePer,
-    RefineIteration, RefineReport, RefineTiming, SeriesAnswer, Stages, SummaryReport, SweepSummary, TimedAnswer,
-    TimedChoice, TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, METRICS, REFINE_SCHEMA, SUMMARY_SCHEMA,
+    to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings, Choice,
+    ColorError, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FlipSummary, Judged, JudgedMesh,
+    Measured, MeshSize, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
+    SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice,
+    TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA,
     TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };
 pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
-pub use stability::{stability, StabilityCase, StabilityReport, STABILITY_SCHEMA};
+pub use stability::stability;
 pub use study::{
-    answer, changes_mesh, describe, failures, parameter_name, plots, power_law, refine, required_edge_angles,
-    run_suite, timed_answer, Candidate, CaseArtifacts, CaseSpec, Filmstrip, Plot, RefineOptions, RefineSpec,
-    RefineTarget, Refinement, SceneSource, Series, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, View,
-    ViewPictures,
+    answer, answers, candidates, changes_mesh, cheaper, decide, failures, meets, parameter_name, power_law, refine,
+    required_edge_angles, run_suite, timed_answer, timed_ranking, value_text, CaseArtifacts, CaseSpec, Candidate,
+    JudgedStep, MeshJudgement, Observer, Question, RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource,
+    Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View, ViewPictures,
 };
 pub use uniforms::SceneUniforms;
 
@@ -108,4 +118,15 @@ pub enum Error {
     /// Two images that cannot be compared.
     #[error(transparent)]
     Diff(#[from] DiffError),
+    /// Input a command cannot use (a suite's views, a summary file), with the fix.
+    #[error("{0}")]
+    Input(String),
+    /// An error and where it happened: the file or the step.
+    #[error("{context}: {source}")]
+    Context {
+        /// Where: a file, a case, a step.
+        context: String,
+        /// What went wrong there.
+        source: Box<Error>,
+    },
 }

@@ -1,6 +1,7 @@
 //! Per-pixel colour error between a reference and a test frame, on displayed values.
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use crate::frame::Frame;
 
@@ -9,7 +10,8 @@ use super::stats::{finish, Accumulator, Statistics, BLOCK, CHUNK};
 use super::DiffError;
 
 /// Which pixels a diff compares.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Compared {
     /// Those covered in either frame, so coverage differences count as error: two renders
     /// of one mesh (whose coverage is identical), or two images.

@@ -1,24 +1,21 @@
 //! The diff of a test frame (Gouraud) against a reference (Phong): error map →
-//! statistics → highlights → images. Pure functions on [`Frame`]s: no GPU, no files, so it
-//! works on any two images.
+//! statistics → highlights. Pure functions on [`Frame`]s: no GPU, no files, no pictures
+//! (those are the presentation's), so it works on any two images.
 
 mod error_map;
-mod heatmap;
 mod highlights;
 mod lanes;
+mod reduce;
 mod stats;
 
 use error_map::check_sizes;
 pub use error_map::{Compared, ErrorMap};
-pub use heatmap::{
-    composite, error_color, heatmap_image, heatmap_thumbnail, highlight_overlay, place_labels, verdict_color,
-    BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
-};
-pub(crate) use heatmap::{draw_color_bar, paste, text, text_extent, INK, PAPER};
 pub use highlights::{
     analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW, OVERLAP_AT_LEAST,
     OVERSHOOT_ABOVE,
 };
+pub(crate) use lanes::F32x4;
+pub use reduce::{max_reduce, reduce_to_height};
 pub use stats::{statistics, FractionAbove, InLevels, Statistics, LEVEL_THRESHOLDS, PERCENTILES};
 
 use serde::{Deserialize, Serialize};
@@ -29,6 +26,10 @@ use crate::shading::LightingParams;
 /// FLIP's default viewing condition: a 0.7 m distance to a 0.69 m wide 3840-pixel monitor
 /// (67 pixels per degree of visual angle).
 pub const DEFAULT_PIXELS_PER_DEGREE: f64 = nv_flip::DEFAULT_PIXELS_PER_DEGREE as f64;
+
+/// Top of the heatmaps' colour scale unless a caller picks another: a quarter of full
+/// scale, where per-vertex lighting's typical misses sit mid-scale.
+pub const DEFAULT_HEATMAP_SCALE: f64 = 0.25;
 
 /// Settings of a diff.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -314,29 +315,6 @@ pub fn frame_from_rgb8(width: u32, height: u32, rgb: &[u8], alpha: Option<&[u8]>
         }
     });
     Frame { width, height, color, terms: None }
-}
-
-/// The diff's pictures, ready to encode.
-pub struct DiffImages {
-    /// The max-channel error in magma with its colour bar.
-    pub heatmap: image::RgbImage,
-    /// The reference with its highlight regions outlined; only with terms.
-    pub highlights: Option<image::RgbImage>,
-    /// test | reference | heatmap with captions.
-    pub composite: image::RgbImage,
-}
-
-/// Draws a diff's heatmap (on 0..`scale`), highlight overlay and composite. `names` are
-/// what the test and the reference are, for the captions.
-pub fn images(diff: &Diff, reference: &Frame, test: &Frame, scale: f64, names: [&str; 2]) -> DiffImages {
-    let (heatmap, highlights) = rayon::join(
-        || heatmap_image(&diff.error, scale as f32),
-        || diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis)),
-    );
-    let captions =
-        [format!("test: {}", names[0]), format!("reference: {}", names[1]), format!("max-channel error, 0..{scale}")];
-    let composite = composite(test, reference, &diff.error, scale as f32, [&captions[0], &captions[1], &captions[2]]);
-    DiffImages { heatmap, highlights, composite }
 }
 
 #[cfg(test)]

@@ -34,9 +34,9 @@ pub fn required_edge_angles(summary: &SummaryReport, sweep: &SweepSummary) -> Ve
         .filter_map(|a| {
             let (m, level) = (a.series_value?, a.answer.gouraud_required?);
             let case = summary.cases.iter().find(|c| {
-                c.sweep == sweep.name && c.series_value == Some(m) && c.value == Some(level) && c.result.is_some()
+                c.sweep == sweep.name && c.series_value == Some(m) && c.value == Some(level) && c.ran()
             })?;
-            Some((m, case.result.as_ref()?.edge_angle_deg))
+            Some((m, case.result()?.edge_angle_deg))
         })
         .collect()
 }

@@ -1,22 +1,25 @@
 //! The study: suites of sweeps declared in data, each case rendered both ways, measured
 //! and diffed, and the trade between error and cost answered per sweep.
 
-mod filmstrip;
+mod answer;
+mod case;
 mod law;
-mod plots;
+mod observer;
 mod refine;
 mod run;
 mod suite;
-mod tradeoff;
+mod summarize;
 
-pub use filmstrip::Filmstrip;
+pub use answer::{answer, cheaper, decide, failures, meets, timed_answer, timed_ranking, Candidate, Question};
+pub use case::Thumbnails;
 pub use law::{power_law, required_edge_angles};
-pub use plots::{plots, Plot};
+pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
-pub use run::{run_suite, CaseArtifacts, StudyOptions, SuiteOutcome};
-pub use suite::{changes_mesh, parameter_name, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep};
-pub(crate) use tradeoff::show;
-pub use tradeoff::{answer, describe, failures, timed_answer, Candidate};
+pub use run::{run_suite, StudyOptions, SuiteOutcome};
+pub use suite::{
+    changes_mesh, parameter_name, value_text, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep,
+};
+pub use summarize::{answers, candidates};
 
 use crate::diff::{diff, DiffOptions, TermWeights};
 use crate::gpu::{Context, Renderer};
@@ -53,6 +56,6 @@ impl Study {
         let options = DiffOptions::default();
         let weights = TermWeights::from_params(&LightingParams::from_scene(scene));
         let d = diff(&phong, &gouraud, &options, Some(weights))?;
-        Ok(DiffReport::new(&d, "phong", "gouraud", &options, 0.25))
+        Ok(DiffReport::new(&d, "phong", "gouraud", &options, crate::diff::DEFAULT_HEATMAP_SCALE))
     }
 }

@@ -5,18 +5,19 @@
 
 use std::time::Instant;
 
-use image::{Rgb, RgbImage};
-
-use crate::diff::{diff, heatmap_image, Compared, Diff, DiffOptions};
+use crate::diff::{diff, Compared, Diff, DiffOptions, ErrorMap};
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
+use crate::metric::Metric;
 use crate::mesh::{subdivide, Mesh, Refiner};
 use crate::report::{
-    Budget, Failure, Measured, MeshSize, RefineIteration, RefineReport, UniformLevel, ViewJudged, REFINE_SCHEMA,
+    Budget, Failure, Measured, MeshSize, RefineIteration, RefineReport, RefineVerdict, UniformLevel, ViewJudged,
+    REFINE_SCHEMA,
 };
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
-use crate::study::tradeoff::{describe, failures};
+use crate::study::answer::failures;
+use crate::study::observer::{JudgedStep, MeshJudgement, Observer};
 use crate::Error;
 
 /// Settings of a refinement.
@@ -44,7 +45,7 @@ impl Default for RefineOptions {
             max_iterations: 16,
             max_uniform_level: 6,
             threshold: DiffOptions::default().threshold,
-            heatmap_scale: 0.25,
+            heatmap_scale: crate::diff::DEFAULT_HEATMAP_SCALE,
         }
     }
 }
@@ -72,25 +73,28 @@ pub struct RefineTarget {
     pub mesh: Mesh,
 }
 
-/// A view's pictures.
+/// What the pictures of one view are drawn from.
 pub struct ViewPictures {
     /// The view's name.
     pub name: String,
-    /// Gouraud on the original mesh against the reference, as a heatmap.
-    pub before: RgbImage,
+    /// Gouraud on the original mesh against the reference.
+    pub before: ErrorMap,
     /// Gouraud on the refined mesh against the reference.
-    pub after: RgbImage,
-    /// The Gouraud render on the refined mesh with its visible triangle edges drawn.
-    pub wireframe: RgbImage,
+    pub after: ErrorMap,
+    /// The Gouraud render on the refined mesh.
+    pub render: Frame,
+    /// Which triangle of the refined mesh drew each pixel of `render` (0: none, else
+    /// index + 1).
+    pub triangle_ids: Vec<u32>,
 }
 
 /// What a refinement made.
 pub struct Refinement {
-    /// `refine.json`.
+    /// `refine.json`; its `statement` is the presentation's to write.
     pub report: RefineReport,
     /// The refined mesh.
     pub mesh: Mesh,
-    /// Per view: heatmaps before and after, the wireframe.
+    /// Per view: the errors before and after, the refined render and its triangles.
     pub pictures: Vec<ViewPictures>,
     /// Wall time of the adaptive loop, ms.
     pub refine_ms: f64,
@@ -142,16 +146,16 @@ fn judge(
 /// inside a reference highlight and above the highlight limit (when that fails), in a
 /// highlight whose verdict the budget rejects, in a spurious highlight (when those fail).
 fn breaking_pixels(d: &Diff, failures: &[Failure], budget: &Budget) -> Vec<bool> {
-    let fails = |name: &str| failures.iter().any(|f| f.criterion == name);
+    let fails = |criterion: Metric| failures.iter().any(|f| f.criterion == criterion);
     let analysis = d.highlights.as_ref();
     let verdict_fails = |region: &crate::diff::Region| match region.verdict {
-        Some(crate::diff::Verdict::Missed) => fails("missed"),
-        Some(crate::diff::Verdict::Attenuated) => fails("attenuated"),
-        Some(crate::diff::Verdict::Distorted) => fails("distorted"),
+        Some(crate::diff::Verdict::Missed) => fails(Metric::Missed),
+        Some(crate::diff::Verdict::Attenuated) => fails(Metric::Attenuated),
+        Some(crate::diff::Verdict::Distorted) => fails(Metric::Distorted),
         _ => false,
     };
     let rejected: Vec<bool> = analysis.map_or(Vec::new(), |a| a.highlights.regions.iter().map(verdict_fails).collect());
-    let (p99, highlight, spurious) = (fails("p99"), fails("highlight_max"), fails("spurious"));
+    let (p99, highlight, spurious) = (fails(Metric::P99), fails(Metric::HighlightMax), fails(Metric::Spurious));
     (0..d.error.mask.len())
         .map(|i| {
             if !d.error.mask[i] {
@@ -167,64 +171,64 @@ fn breaking_pixels(d: &Diff, failures: &[Failure], budget: &Budget) -> Vec<bool>
         .collect()
 }
 
-/// The Gouraud render with the visible edges of its triangles drawn, half white: pixels
-/// whose triangle differs from the one right of or below them.
-fn wireframe(frame: &Frame, ids: &[u32]) -> RgbImage {
-    let (w, h) = (frame.width, frame.height);
-    let rgb = frame.to_rgb8();
-    let mut image = RgbImage::from_raw(w, h, rgb).expect("frame buffer matches its size");
-    let at = |x: u32, y: u32| ids[(y * w + x) as usize];
-    for y in 0..h {
-        for x in 0..w {
-            let id = at(x, y);
-            if (x + 1 < w && at(x + 1, y) != id) || (y + 1 < h && at(x, y + 1) != id) {
-                let Rgb(p) = *image.get_pixel(x, y);
-                image.put_pixel(x, y, Rgb(p.map(|c| ((u16::from(c) + 255) / 2) as u8)));
+/// The adaptive loop's end: why it stopped, the last mesh and its judgement.
+struct Adapted {
+    verdict: RefineVerdict,
+    mesh: Mesh,
+    judgement: Judgement,
+    iterations: Vec<RefineIteration>,
+    /// Each view's error on the original mesh.
+    before: Vec<ErrorMap>,
+}
+
+fn judged(step: JudgedStep, mesh: &Mesh, views: &[ViewJudged], observer: &dyn Observer) {
+    observer.mesh_judged(&MeshJudgement { step, mesh: size(mesh), views });
+}
+
+/// The triangles of the current mesh that draw a pixel breaking the budget in some view,
+/// as leaves of the refiner.
+fn marked_leaves(
+    renderer: &Renderer,
+    views: &[View],
+    current: &Mesh,
+    leaf: &[u32],
+    judgement: &Judgement,
+    refiner: &Refiner,
+    budget: &Budget,
+) -> Result<Vec<bool>, Error> {
+    let mut marked = vec![false; refiner.leaf_count()];
+    for ((view, d), judged) in views.iter().zip(&judgement.diffs).zip(&judgement.views) {
+        let breaking = breaking_pixels(d, &judged.failures, budget);
+        let ids = renderer.triangle_ids(&view.scene, current)?;
+        for (&bad, &id) in breaking.iter().zip(&ids) {
+            if bad && id != 0 {
+                marked[leaf[id as usize - 1] as usize] = true;
             }
         }
     }
-    image
+    Ok(marked)
 }
 
-/// Refines the target's mesh until Gouraud meets `options.budget` in every view against
-/// Phong on the original mesh there. `progress` hears a line per mesh judged.
-pub fn refine(
-    ctx: &Context,
+/// Splits where the budget breaks until it holds, a limit stops it, or nothing is left to
+/// split.
+fn adapt(
     renderer: &Renderer,
     target: &RefineTarget,
+    references: &[Frame],
     options: &RefineOptions,
-    progress: &dyn Fn(&str),
-) -> Result<Refinement, Error> {
-    let RefineTarget { name, source, views, mesh } = target;
-    let started = Instant::now();
-    let references: Vec<Frame> = views
-        .iter()
-        .map(|v| renderer.render(&renderer.prepare(&v.scene, mesh)?, ShadingModel::Phong))
-        .collect::<Result<_, _>>()?;
-    let mut refiner = Refiner::new(mesh);
+    observer: &dyn Observer,
+) -> Result<Adapted, Error> {
+    let mut refiner = Refiner::new(&target.mesh);
     let mut iterations: Vec<RefineIteration> = Vec::new();
-    let mut before: Vec<RgbImage> = Vec::new();
-    let summary = |views: &[ViewJudged]| -> String {
-        let failing: Vec<String> = views.iter().flat_map(|v| v.failures.iter().map(describe)).collect();
-        if failing.is_empty() {
-            "meets the budget".to_owned()
-        } else {
-            failing.join(", ")
-        }
-    };
-    let (verdict, last_mesh, last) = loop {
+    let mut before: Vec<ErrorMap> = Vec::new();
+    loop {
         let conforming = refiner.conforming();
         let current = conforming.mesh;
-        let judgement = judge(renderer, views, &references, &current, options)?;
+        let judgement = judge(renderer, &target.views, references, &current, options)?;
         let k = iterations.len() as u32;
-        progress(&format!(
-            "iteration {k}: {} vertices, {} triangles: {}",
-            current.vertex_count(),
-            current.triangle_count(),
-            summary(&judgement.views)
-        ));
+        judged(JudgedStep::Round(k), &current, &judgement.views, observer);
         if k == 0 {
-            before = judgement.diffs.iter().map(|d| heatmap_image(&d.error, options.heatmap_scale as f32)).collect();
+            before = judgement.diffs.iter().map(|d| d.error.clone()).collect();
         }
         iterations.push(RefineIteration {
             iteration: k,
@@ -233,50 +237,42 @@ pub fn refine(
             meets_budget: judgement.meets(),
             marked: 0,
         });
-        if judgement.meets() {
-            break ("meets the budget", current, judgement);
+        let verdict = if judgement.meets() {
+            Some(RefineVerdict::MeetsBudget)
+        } else if k >= options.max_iterations {
+            Some(RefineVerdict::IterationLimit)
+        } else {
+            None
+        };
+        if let Some(verdict) = verdict {
+            return Ok(Adapted { verdict, mesh: current, judgement, iterations, before });
         }
-        if k >= options.max_iterations {
-            break ("iteration limit", current, judgement);
-        }
-        let mut marked = vec![false; refiner.leaf_count()];
-        for ((view, d), judged) in views.iter().zip(&judgement.diffs).zip(&judgement.views) {
-            let breaking = breaking_pixels(d, &judged.failures, &options.budget);
-            let ids = renderer.triangle_ids(&view.scene, &current)?;
-            for (&bad, &id) in breaking.iter().zip(&ids) {
-                if bad && id != 0 {
-                    marked[conforming.leaf[id as usize - 1] as usize] = true;
-                }
-            }
-        }
+        let marked =
+            marked_leaves(renderer, &target.views, &current, &conforming.leaf, &judgement, &refiner, &options.budget)?;
         let count = marked.iter().filter(|&&m| m).count() as u32;
         if count == 0 {
-            break ("nothing left to split", current, judgement);
+            return Ok(Adapted { verdict: RefineVerdict::NothingToSplit, mesh: current, judgement, iterations, before });
         }
         let mut next = refiner.clone();
         next.split(&marked);
         if next.vertex_count() > options.max_vertices as usize {
-            break ("vertex cap reached", current, judgement);
+            return Ok(Adapted { verdict: RefineVerdict::VertexCap, mesh: current, judgement, iterations, before });
         }
         iterations.last_mut().expect("just pushed").marked = count;
         refiner = next;
-    };
-    let meets_budget = last.meets();
-    let mut pictures = Vec::new();
-    for (k, view) in views.iter().enumerate() {
-        let ids = renderer.triangle_ids(&view.scene, &last_mesh)?;
-        pictures.push(ViewPictures {
-            name: view.name.clone(),
-            before: before[k].clone(),
-            after: heatmap_image(&last.diffs[k].error, options.heatmap_scale as f32),
-            wireframe: wireframe(&last.frames[k], &ids),
-        });
     }
-    let refine_ms = started.elapsed().as_secs_f64() * 1e3;
+}
 
-    let started = Instant::now();
-    // Level 0 is the original mesh, judged as the first round.
-    let original = &iterations[0];
+/// Uniform subdivision of the original mesh from level 0 (the first round, already judged)
+/// up to the first level that meets the budget or the most allowed.
+fn uniform_levels(
+    renderer: &Renderer,
+    target: &RefineTarget,
+    references: &[Frame],
+    original: &RefineIteration,
+    options: &RefineOptions,
+    observer: &dyn Observer,
+) -> Result<Vec<UniformLevel>, Error> {
     let mut uniform = vec![UniformLevel {
         subdivide: 0,
         mesh: original.mesh,
@@ -289,13 +285,9 @@ pub fn refine(
         }
         // From the original each time: subdividing a subdivided mesh would renormalize
         // its normals in between.
-        let subdivided = subdivide(mesh, level);
-        let judgement = judge(renderer, views, &references, &subdivided, options)?;
-        progress(&format!(
-            "uniform subdivide {level}: {} vertices: {}",
-            subdivided.vertex_count(),
-            summary(&judgement.views)
-        ));
+        let subdivided = subdivide(&target.mesh, level);
+        let judgement = judge(renderer, &target.views, references, &subdivided, options)?;
+        judged(JudgedStep::Uniform(level), &subdivided, &judgement.views, observer);
         uniform.push(UniformLevel {
             subdivide: level,
             mesh: size(&subdivided),
@@ -303,54 +295,63 @@ pub fn refine(
             meets_budget: judgement.meets(),
         });
     }
+    Ok(uniform)
+}
+
+/// Refines the target's mesh until Gouraud meets `options.budget` in every view against
+/// Phong on the original mesh there. The observer hears every mesh judged.
+pub fn refine(
+    ctx: &Context,
+    renderer: &Renderer,
+    target: &RefineTarget,
+    options: &RefineOptions,
+    observer: &dyn Observer,
+) -> Result<Refinement, Error> {
+    let started = Instant::now();
+    let references: Vec<Frame> = target
+        .views
+        .iter()
+        .map(|v| renderer.render(&renderer.prepare(&v.scene, &target.mesh)?, ShadingModel::Phong))
+        .collect::<Result<_, _>>()?;
+    let adapted = adapt(renderer, target, &references, options, observer)?;
+    let mut pictures = Vec::new();
+    for ((view, before), (render, d)) in
+        target.views.iter().zip(&adapted.before).zip(adapted.judgement.frames.iter().zip(&adapted.judgement.diffs))
+    {
+        pictures.push(ViewPictures {
+            name: view.name.clone(),
+            before: before.clone(),
+            after: d.error.clone(),
+            render: render.clone(),
+            triangle_ids: renderer.triangle_ids(&view.scene, &adapted.mesh)?,
+        });
+    }
+    let refine_ms = started.elapsed().as_secs_f64() * 1e3;
+
+    let started = Instant::now();
+    let uniform = uniform_levels(renderer, target, &references, &adapted.iterations[0], options, observer)?;
     let uniform_ms = started.elapsed().as_secs_f64() * 1e3;
     let uniform_meeting = uniform.iter().find(|u| u.meets_budget).map(|u| u.subdivide);
     let compared = uniform.iter().find(|u| u.meets_budget).or(uniform.last()).expect("level 0 is always tried");
-    let refined = size(&last_mesh);
+    let refined = size(&adapted.mesh);
     let vertex_ratio = f64::from(refined.vertices) / f64::from(compared.mesh.vertices.max(1));
-    let rounds = iterations.len() - 1;
-    let statement = match (meets_budget, uniform_meeting) {
-        (true, Some(level)) => format!(
-            "Gouraud meets the budget on the refined mesh after {rounds} rounds of splitting: {} vertices, {:.1} % of \
-             the {} of the coarsest uniform subdivision that meets it (subdivide {level})",
-            refined.vertices,
-            100.0 * vertex_ratio,
-            compared.mesh.vertices
-        ),
-        (true, None) => format!(
-            "Gouraud meets the budget on the refined mesh after {rounds} rounds of splitting: {} vertices; no uniform \
-             subdivision up to {} levels ({} vertices) does",
-            refined.vertices, compared.subdivide, compared.mesh.vertices
-        ),
-        (false, _) => format!(
-            "Gouraud does not meet the budget on the refined mesh ({verdict} after {rounds} rounds, {} vertices: {}); \
-             uniform subdivision {}",
-            refined.vertices,
-            summary(&last.views),
-            match uniform_meeting {
-                Some(level) => format!("meets it at subdivide {level} ({} vertices)", compared.mesh.vertices),
-                None => format!("meets it at no level up to {}", compared.subdivide),
-            }
-        ),
-    };
-    progress(&statement);
     let report = RefineReport {
         schema: REFINE_SCHEMA.to_owned(),
-        name: name.clone(),
-        source: source.clone(),
+        name: target.name.clone(),
+        source: target.source.clone(),
         adapter: ctx.report.clone(),
         budget: options.budget,
         max_vertices: options.max_vertices,
-        views: views.iter().map(|v| v.name.clone()).collect(),
-        original: size(mesh),
-        iterations,
-        verdict: verdict.to_owned(),
-        meets_budget,
+        views: target.views.iter().map(|v| v.name.clone()).collect(),
+        original: size(&target.mesh),
+        meets_budget: adapted.judgement.meets(),
+        iterations: adapted.iterations,
+        verdict: adapted.verdict,
         refined,
         uniform,
         uniform_meeting,
         vertex_ratio,
-        statement,
+        statement: String::new(),
     };
-    Ok(Refinement { report, mesh: last_mesh, pictures, refine_ms, uniform_ms })
+    Ok(Refinement { report, mesh: adapted.mesh, pictures, refine_ms, uniform_ms })
 }

@@ -9,7 +9,6 @@ use serde_json::Value;
 use crate::report::Budget;
 use crate::report::ReferencePer;
 use crate::scene::{Scene, SceneError};
-use crate::study::tradeoff::show;
 
 /// A suite file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -168,6 +167,16 @@ fn scene_error(origin: &Path, message: String) -> SceneError {
     }
 }
 
+/// A parameter value as written in a suite, and in case ids: whole numbers without a
+/// decimal point.
+pub fn value_text(value: f64) -> String {
+    if value.fract() == 0.0 && value.abs() < 1e15 {
+        format!("{}", value as i64)
+    } else {
+        format!("{value}")
+    }
+}
+
 /// A parameter's short name: the last part of its dotted path, with the list it indexes
 /// (`direction.0` for `directional_light.direction.0`).
 pub fn parameter_name(path: &str) -> &str {
@@ -273,7 +282,7 @@ impl SuiteFile {
                         format!(
                             "the reference value {} is not among `values`; add it there or declare another \
                              `reference`",
-                            show(value)
+                            value_text(value)
                         ),
                     ))
                 }
@@ -356,7 +365,7 @@ impl SuiteFile {
                 let series = sweep.series.as_ref().map(|s| s.parameter.clone()).zip(series_value);
                 let parts: Vec<String> = [&parameter, &series]
                     .iter()
-                    .filter_map(|p| p.as_ref().map(|(path, v)| format!("{}-{}", parameter_name(path), show(*v))))
+                    .filter_map(|p| p.as_ref().map(|(path, v)| format!("{}-{}", parameter_name(path), value_text(*v))))
                     .collect();
                 if parts.is_empty() {
                     sweep.name.clone()

@@ -8,7 +8,8 @@ use image::RgbImage;
 use plotters::prelude::*;
 
 use crate::report::{CaseSummary, SummaryReport, SweepSummary};
-use crate::study::tradeoff::show;
+use crate::presentation::words::show;
+use crate::study::parameter_name;
 
 /// One figure, ready to encode.
 pub struct Plot {
@@ -68,8 +69,8 @@ pub fn plots(summary: &SummaryReport) -> Vec<Plot> {
     let mut out = Vec::new();
     for sweep in &summary.sweeps {
         let cases: Vec<&CaseSummary> =
-            summary.cases.iter().filter(|c| c.sweep == sweep.name && c.result.is_some()).collect();
-        let vertices: Vec<u32> = cases.iter().map(|c| c.result.as_ref().map_or(0, |r| r.vertices)).collect();
+            summary.cases.iter().filter(|c| c.sweep == sweep.name && c.ran()).collect();
+        let vertices: Vec<u32> = cases.iter().map(|c| c.result().map_or(0, |r| r.vertices)).collect();
         if cases.len() < 2 || vertices.iter().all(|&v| v == vertices[0]) {
             continue;
         }
@@ -135,13 +136,13 @@ fn draw_legend(area: &Root, entries: &[Entry]) -> Result<(), String> {
 
 fn series_label(case: &CaseSummary) -> Option<String> {
     match (&case.series_parameter, case.series_value) {
-        (Some(p), Some(v)) => Some(format!("{} {}", crate::study::parameter_name(p), show(v))),
+        (Some(p), Some(v)) => Some(format!("{} {}", parameter_name(p), show(v))),
         _ => None,
     }
 }
 
 fn reference_name(sweep: &SweepSummary) -> String {
-    let parameter = sweep.parameter.as_deref().map_or("", crate::study::parameter_name);
+    let parameter = sweep.parameter.as_deref().map_or("", parameter_name);
     match sweep.reference_value {
         Some(v) => format!("Phong at {parameter} {}", show(v)),
         None => "Phong at each value".to_owned(),
@@ -153,7 +154,7 @@ fn points(cases: &[&CaseSummary], x: impl Fn(&CaseSummary, bool) -> f64) -> Vec<
     let mut series: Vec<Option<String>> = Vec::new();
     let mut out = Vec::new();
     for case in cases {
-        let Some(r) = &case.result else { continue };
+        let Some(r) = case.result() else { continue };
         let label = series_label(case);
         if !series.contains(&label) {
             series.push(label.clone());
@@ -191,7 +192,7 @@ fn error_vs_vertices(
     cases: &[&CaseSummary],
     limit: f64,
 ) -> Result<Vec<Entry>, String> {
-    let points = points(cases, |c, _| f64::from(c.result.as_ref().map_or(1, |r| r.vertices)));
+    let points = points(cases, |c, _| f64::from(c.result().map_or(1, |r| r.vertices)));
     let (x_min, x_max) = range(points.iter().map(|p| p.3));
     let (_, y_max) = range(points.iter().map(|p| p.4));
     let caption = format!("{}: {METRIC} against {}", sweep.name, reference_name(sweep));
@@ -279,7 +280,7 @@ where
 
 fn pareto(root: &Root, sweep: &SweepSummary, cases: &[&CaseSummary], limit: f64) -> Result<Vec<Entry>, String> {
     let points = points(cases, |c, gouraud| {
-        let e = &c.result.as_ref().expect("cases that ran").evaluations;
+        let e = &c.result().expect("cases that ran").evaluations;
         (if gouraud { e.gouraud } else { e.phong }).max(1) as f64
     });
     let (x_min, x_max) = range(points.iter().map(|p| p.3));

@@ -2,32 +2,10 @@
 
 use std::fmt::Write as _;
 
-use crate::report::{Budget, SummaryReport, TimedAnswer, TimingsReport};
-use crate::stability::StabilityReport;
-use crate::study::{power_law, required_edge_angles, show};
-
-/// The budget in words: "p99 ≤ 2/255, highlight error ≤ 8/255, …".
-pub fn budget_text(b: &Budget) -> String {
-    let levels = |v: f64| {
-        let l = v * 255.0;
-        if (l - l.round()).abs() < 1e-6 {
-            format!("{}/255", l.round())
-        } else {
-            format!("{v:.4}")
-        }
-    };
-    format!(
-        "p99 ≤ {} over the compared pixels, error ≤ {} at every pixel of every reference highlight, at most {} \
-         missed, {} attenuated, {} distorted and {} spurious highlights, and coverage mismatch ≤ {} %",
-        levels(b.p99),
-        levels(b.highlight_max),
-        b.missed,
-        b.attenuated,
-        b.distorted,
-        b.spurious,
-        b.coverage_mismatch * 100.0
-    )
-}
+use crate::presentation::statements::views_verdict;
+use crate::presentation::words::{budget_text, show};
+use crate::report::{StabilityReport, SummaryReport, TimedAnswer, TimingsReport};
+use crate::study::{parameter_name, power_law, required_edge_angles};
 
 /// Phong's cost over Gouraud's on the chosen mesh (or the case itself): GPU time and
 /// evaluations ratios, as text.
@@ -40,7 +18,7 @@ fn ratios(summary: &SummaryReport, timings: &TimingsReport, answer: &TimedAnswer
             .map(|c| c.id.clone())
     });
     let Some(id) = case_id else { return ("—".into(), "—".into()) };
-    let metrics = summary.cases.iter().find(|c| c.id == id).and_then(|c| c.result.as_ref());
+    let metrics = summary.cases.iter().find(|c| c.id == id).and_then(|c| c.result());
     let passes = timings.cases.iter().find(|t| t.id == id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
     let time = |k: usize| passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median);
     let time_ratio = match (time(0), time(1)) {
@@ -73,8 +51,18 @@ pub fn findings(
         a.backend,
         a.driver
     );
+    exercise(&mut md, summary, timings, figures);
+    requirements(&mut md, summary, timings);
+    laws(&mut md, summary);
+    refinements(&mut md, summary, timings, figures);
+    stability_table(&mut md, stability);
+    md
+}
+
+/// The exercise scene's numbers and costs.
+fn exercise(md: &mut String, summary: &SummaryReport, timings: &TimingsReport, figures: &str) {
     if let Some(case) = summary.cases.iter().find(|c| c.sweep == "exercise") {
-        if let Some(r) = &case.result {
+        if let Some(r) = case.result() {
             let _ = writeln!(md, "## The exercise scene\n");
             let _ = writeln!(md, "![Gouraud, Phong and the error heatmap]({figures}/exercise-composite.png)\n");
             let _ = writeln!(
@@ -113,12 +101,16 @@ pub fn findings(
                 md,
                 "Cost: Phong evaluates the lighting {} times ({}) against Gouraud's {}, {:.0}× more{time}.\n",
                 r.evaluations.phong,
-                r.evaluations.source,
+                r.evaluations.source.name(),
                 r.evaluations.gouraud,
                 r.evaluations.phong as f64 / r.evaluations.gouraud.max(1) as f64,
             );
         }
     }
+}
+
+/// What each scene requires: every answer with Phong's cost over Gouraud's.
+fn requirements(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
     let _ = writeln!(md, "## What each scene requires\n");
     let _ = writeln!(
         md,
@@ -128,7 +120,7 @@ pub fn findings(
          reference. Answers rank the configurations that meet the budget by {}. The last two columns are \
          Phong's cost over Gouraud's on the chosen configuration's mesh.\n",
         budget_text(&summary.budget),
-        timings.answers.first().map_or("GPU time", |t| t.ranked_by.as_str())
+        timings.answers.first().map_or("GPU time", |t| t.ranked_by.name())
     );
     let _ = writeln!(md, "| sweep | reference | answer | Phong / Gouraud GPU time | Phong / Gouraud evaluations |");
     let _ = writeln!(md, "|---|---|---|---|---|");
@@ -140,7 +132,7 @@ pub fn findings(
         };
         let reference = match sweep.and_then(|s| s.reference_value.map(|v| (s, v))) {
             Some((s, v)) => {
-                let p = s.parameter.as_deref().map_or("", crate::study::parameter_name);
+                let p = s.parameter.as_deref().map_or("", parameter_name);
                 format!("Phong at {p} {}", show(v))
             }
             None => "Phong at each value".to_owned(),
@@ -148,6 +140,10 @@ pub fn findings(
         let (time, evaluations) = ratios(summary, timings, answer);
         let _ = writeln!(md, "| {name} | {reference} | {} | {time} | {evaluations} |", answer.statement);
     }
+}
+
+/// The fitted law of every sweep that has one.
+fn laws(md: &mut String, summary: &SummaryReport) {
     for sweep in &summary.sweeps {
         let points = required_edge_angles(summary, sweep);
         let Some((k, c)) = power_law(&points) else { continue };
@@ -167,6 +163,10 @@ pub fn findings(
             }
         );
     }
+}
+
+/// Each refinement: its statement, wireframe and meshes.
+fn refinements(md: &mut String, summary: &SummaryReport, timings: &TimingsReport, figures: &str) {
     for r in &summary.refinements {
         let _ = writeln!(md, "\n## Refining `{}` where vertex lighting fails\n", r.name);
         let timing = timings.refinements.iter().find(|t| t.name == r.name);
@@ -189,18 +189,18 @@ pub fn findings(
             r.name
         );
         let _ = writeln!(md, "| mesh | vertices | triangles | what fails |\n|---|---|---|---|");
-        let fails = |views: &[crate::report::ViewJudged]| {
-            let all: Vec<String> = views.iter().flat_map(|v| v.failures.iter().map(crate::study::describe)).collect();
-            if all.is_empty() {
-                "nothing: meets the budget".to_owned()
-            } else {
-                all.join(", ")
-            }
+        let fails = |views: &[crate::report::ViewJudged]| match views_verdict(views) {
+            text if views.iter().all(|v| v.failures.is_empty()) => format!("nothing: {text}"),
+            text => text,
         };
         for m in r.meshes() {
             let _ = writeln!(md, "| {} | {} | {} | {} |", m.label, m.mesh.vertices, m.mesh.triangles, fails(m.views));
         }
     }
+}
+
+/// The stability probe's cases.
+fn stability_table(md: &mut String, stability: &StabilityReport) {
     let _ = writeln!(md, "\n## Numerical stability\n");
     let _ = writeln!(md, "The shared lighting function on the GPU against f64 (`shading-study stability`):\n");
     let _ = writeln!(md, "| case | specular error | colour error | tolerance | passed |\n|---|---|---|---|---|");
@@ -221,8 +221,8 @@ pub fn findings(
          about m × 1.2e-7, invisible at the exercise's m = 60 and above 1 % from m = 1e5. No case \
          produces NaN or infinity."
     );
-    md
 }
+
 
 fn series_name(summary: &SummaryReport, sweep: &str) -> String {
     summary
@@ -230,5 +230,5 @@ fn series_name(summary: &SummaryReport, sweep: &str) -> String {
         .iter()
         .find(|c| c.sweep == sweep)
         .and_then(|c| c.series_parameter.as_deref())
-        .map_or(String::new(), |p| crate::study::parameter_name(p).to_owned())
+        .map_or(String::new(), |p| parameter_name(p).to_owned())
 }

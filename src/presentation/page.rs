@@ -4,8 +4,9 @@
 
 use std::fmt::Write as _;
 
-use crate::findings::budget_text;
+use crate::presentation::words::{budget_text, show};
 use crate::report::{CaseSummary, SummaryReport, TimingsReport};
+use crate::study::parameter_name;
 
 /// Escapes text for HTML content and attribute values.
 fn escape(text: &str) -> String {
@@ -74,8 +75,8 @@ if (location.search.includes('selfcheck')) {
 
 fn case_row(case: &CaseSummary) -> String {
     let link = format!("<a href=\"#{}\">{}</a>", anchor(&case.id), escape(&case.id));
-    match &case.result {
-        None => format!("<tr><td>{link}</td><td class=\"failed\" colspan=\"12\">failed: {}</td></tr>", escape(case.error.as_deref().unwrap_or(""))),
+    match case.result() {
+        None => format!("<tr><td>{link}</td><td class=\"failed\" colspan=\"12\">failed: {}</td></tr>", escape(case.error().unwrap_or(""))),
         Some(r) => format!(
             "<tr><td>{link}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             number(Some(r.mean), 4),
@@ -120,16 +121,27 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
     }
     page.push_str("</tbody></table>\n<pre id=\"self-check\"></pre>\n");
 
+    sweep_sections(&mut page, summary, timings, plots);
+    refinement_sections(&mut page, summary);
+    for case in &summary.cases {
+        case_section(&mut page, case, timings, &adapter);
+    }
+    let _ = write!(page, "<script>{SCRIPT}</script>\n</body></html>\n");
+    page
+}
+
+/// Each sweep's answers and figures.
+fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsReport, plots: &[String]) {
     for sweep in &summary.sweeps {
         let _ = write!(page, "<section><h2>sweep <code>{}</code></h2>", escape(&sweep.name));
-        let parameter = sweep.parameter.as_deref().map_or("", crate::study::parameter_name);
+        let parameter = sweep.parameter.as_deref().map_or("", parameter_name);
         let reference = match sweep.reference_value {
-            Some(v) => format!("one reference: Phong at {parameter} {}", crate::study::show(v)),
+            Some(v) => format!("one reference: Phong at {parameter} {}", show(v)),
             None => "each value is its own reference (Phong there)".to_owned(),
         };
         let _ = write!(page, "<p>{}</p>", escape(&reference));
         for a in timings.answers.iter().filter(|a| a.sweep == sweep.name) {
-            let series = a.series_value.map_or(String::new(), |v| format!("series {}: ", crate::study::show(v)));
+            let series = a.series_value.map_or(String::new(), |v| format!("series {}: ", show(v)));
             let _ = write!(page, "<p class=\"answer\">{}{}</p>", escape(&series), escape(&a.statement));
         }
         for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
@@ -140,6 +152,10 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
         page.push_str("</section>\n");
     }
 
+}
+
+/// Each refinement's statement, pictures and meshes.
+fn refinement_sections(page: &mut String, summary: &SummaryReport) {
     for r in &summary.refinements {
         let name = escape(&r.name);
         let _ = write!(
@@ -178,67 +194,67 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
         page.push_str("</tbody></table></section>\n");
     }
 
-    for case in &summary.cases {
-        let id = escape(&case.id);
-        let _ = write!(page, "<section id=\"{}\"><h2>{id}</h2>", anchor(&case.id));
-        let Some(r) = &case.result else {
-            let _ = write!(
-                page,
-                "<p class=\"failed\">failed: {}</p></section>\n",
-                escape(case.error.as_deref().unwrap_or(""))
-            );
-            continue;
-        };
+}
+
+/// One case: its pictures, metrics and costs.
+fn case_section(page: &mut String, case: &CaseSummary, timings: &TimingsReport, adapter: &str) {
+    let id = escape(&case.id);
+    let _ = write!(page, "<section id=\"{}\"><h2>{id}</h2>", anchor(&case.id));
+    let Some(r) = case.result() else {
         let _ = write!(
             page,
-            "<div class=\"pictures\"><figure><img src=\"{id}/gouraud.png\" data-gouraud=\"{id}/gouraud.png\" \
-             data-phong=\"{id}/phong.png\" data-shown=\"gouraud\" alt=\"gouraud render\"><figcaption>\
-             <button class=\"flip\">showing gouraud (click to flip)</button></figcaption></figure>\
-             <figure><img src=\"{id}/phong.png\" alt=\"phong render\"><figcaption>Phong (reference)</figcaption></figure>\
-             <figure><img src=\"{id}/heatmap.png\" alt=\"heatmap\"><figcaption>max-channel error</figcaption></figure>\
-             <figure><img src=\"{id}/highlights.png\" alt=\"highlights\"><figcaption>highlights: missed red, attenuated \
-             orange, distorted yellow, captured cyan, spurious magenta</figcaption></figure></div>"
+            "<p class=\"failed\">failed: {}</p></section>\n",
+            escape(case.error().unwrap_or(""))
         );
-        let _ = write!(
-            page,
-            "<table><thead><tr><th>metric</th><th>value</th></tr></thead><tbody>\
-             <tr><td>mean</td><td>{}</td></tr><tr><td>RMSE</td><td>{}</td></tr><tr><td>p99</td><td>{}</td></tr>\
-             <tr><td>max</td><td>{}</td></tr><tr><td>largest error inside a highlight</td><td>{}</td></tr>\
-             <tr><td>FLIP mean</td><td>{}</td></tr>\
-             <tr><td>highlights missed / attenuated / distorted / captured / spurious</td><td>{} / {} / {} / {} / {}</td></tr>\
-             <tr><td>specular share of Σe²</td><td>{}</td></tr></tbody></table>",
-            number(Some(r.mean), 5),
-            number(Some(r.rmse), 5),
-            number(Some(r.p99), 5),
-            number(Some(r.max), 5),
-            number(Some(r.highlight_max), 5),
-            number(r.flip, 5),
-            r.highlights.missed,
-            r.highlights.attenuated,
-            r.highlights.distorted,
-            r.highlights.captured,
-            r.highlights.spurious,
-            number(r.specular_share, 3),
-        );
-        let passes = timings.cases.iter().find(|t| t.id == case.id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
-        let gpu = |k: usize| number(passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median), 3);
-        let _ = write!(
-            page,
-            "<table><thead><tr><th>cost</th><th>Gouraud</th><th>Phong</th></tr></thead><tbody>\
-             <tr><td>lighting evaluations ({})</td><td>{}</td><td>{}</td></tr>\
-             <tr><td>GPU time of the shipped pipeline, median ms</td><td>{}</td><td>{}</td></tr>\
-             <tr><td>vertices / triangles</td><td colspan=\"2\">{} / {}</td></tr>\
-             <tr><td>adapter</td><td colspan=\"2\">{}</td></tr></tbody></table></section>\n",
-            escape(&r.evaluations.source),
-            r.evaluations.gouraud,
-            r.evaluations.phong,
-            gpu(0),
-            gpu(1),
-            r.vertices,
-            r.triangles,
-            escape(&adapter),
-        );
-    }
-    let _ = write!(page, "<script>{SCRIPT}</script>\n</body></html>\n");
-    page
+        return;
+    };
+    let _ = write!(
+        page,
+        "<div class=\"pictures\"><figure><img src=\"{id}/gouraud.png\" data-gouraud=\"{id}/gouraud.png\" \
+         data-phong=\"{id}/phong.png\" data-shown=\"gouraud\" alt=\"gouraud render\"><figcaption>\
+         <button class=\"flip\">showing gouraud (click to flip)</button></figcaption></figure>\
+         <figure><img src=\"{id}/phong.png\" alt=\"phong render\"><figcaption>Phong (reference)</figcaption></figure>\
+         <figure><img src=\"{id}/heatmap.png\" alt=\"heatmap\"><figcaption>max-channel error</figcaption></figure>\
+         <figure><img src=\"{id}/highlights.png\" alt=\"highlights\"><figcaption>highlights: missed red, attenuated \
+         orange, distorted yellow, captured cyan, spurious magenta</figcaption></figure></div>"
+    );
+    let _ = write!(
+        page,
+        "<table><thead><tr><th>metric</th><th>value</th></tr></thead><tbody>\
+         <tr><td>mean</td><td>{}</td></tr><tr><td>RMSE</td><td>{}</td></tr><tr><td>p99</td><td>{}</td></tr>\
+         <tr><td>max</td><td>{}</td></tr><tr><td>largest error inside a highlight</td><td>{}</td></tr>\
+         <tr><td>FLIP mean</td><td>{}</td></tr>\
+         <tr><td>highlights missed / attenuated / distorted / captured / spurious</td><td>{} / {} / {} / {} / {}</td></tr>\
+         <tr><td>specular share of Σe²</td><td>{}</td></tr></tbody></table>",
+        number(Some(r.mean), 5),
+        number(Some(r.rmse), 5),
+        number(Some(r.p99), 5),
+        number(Some(r.max), 5),
+        number(Some(r.highlight_max), 5),
+        number(r.flip, 5),
+        r.highlights.missed,
+        r.highlights.attenuated,
+        r.highlights.distorted,
+        r.highlights.captured,
+        r.highlights.spurious,
+        number(r.specular_share, 3),
+    );
+    let passes = timings.cases.iter().find(|t| t.id == case.id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
+    let gpu = |k: usize| number(passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median), 3);
+    let _ = write!(
+        page,
+        "<table><thead><tr><th>cost</th><th>Gouraud</th><th>Phong</th></tr></thead><tbody>\
+         <tr><td>lighting evaluations ({})</td><td>{}</td><td>{}</td></tr>\
+         <tr><td>GPU time of the shipped pipeline, median ms</td><td>{}</td><td>{}</td></tr>\
+         <tr><td>vertices / triangles</td><td colspan=\"2\">{} / {}</td></tr>\
+         <tr><td>adapter</td><td colspan=\"2\">{}</td></tr></tbody></table></section>\n",
+        escape(r.evaluations.source.name()),
+        r.evaluations.gouraud,
+        r.evaluations.phong,
+        gpu(0),
+        gpu(1),
+        r.vertices,
+        r.triangles,
+        escape(adapter),
+    );
 }

@@ -1,41 +1,21 @@
-//! The diff's pictures: the error heatmap with its colour bar, the highlight overlay and
+//! A diff's pictures: the error heatmap with its colour bar, the highlight overlay and
 //! the test | reference | heatmap composite. Pure pixel work; encoding is the I/O edge's.
 
-use std::sync::OnceLock;
-
-use ab_glyph::{FontRef, PxScale};
 use image::{Rgb, RgbImage};
-use imageproc::drawing::{draw_filled_rect_mut, draw_line_segment_mut, draw_text_mut, text_size};
+use imageproc::drawing::{draw_filled_rect_mut, draw_line_segment_mut};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
-use super::lanes::F32x4;
-use super::{ErrorMap, HighlightAnalysis, Verdict};
+use crate::diff::{max_reduce, reduce_to_height, Diff, ErrorMap, F32x4, HighlightAnalysis, Region, Verdict};
 use crate::frame::{to_level, Frame};
+use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER, TEXT_SIZE};
 
 /// Uncompared (background) pixels of a heatmap: an 8-pixel grey checkerboard, outside the
 /// colormap's hues so "no data" never reads as "no error".
 pub const BACKGROUND_CHECKER: [[u8; 3]; 2] = [[72, 72, 72], [104, 104, 104]];
-pub(crate) const PAPER: Rgb<u8> = Rgb([255, 255, 255]);
-pub(crate) const INK: Rgb<u8> = Rgb([0, 0, 0]);
-const TEXT_SIZE: f32 = 13.0;
 const BAR_PANEL: u32 = 84;
 const MIN_PANEL_HEIGHT: u32 = 160;
 const CAPTION_HEIGHT: u32 = 20;
-
-pub(crate) fn font() -> &'static FontRef<'static> {
-    static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
-    FONT.get_or_init(|| FontRef::try_from_slice(dejavu::sans::regular()).expect("DejaVu Sans parses"))
-}
-
-pub(crate) fn text(image: &mut RgbImage, color: Rgb<u8>, x: i32, y: i32, label: &str) {
-    draw_text_mut(image, color, x, y, PxScale::from(TEXT_SIZE), font(), label);
-}
-
-/// The width and height `label` takes when drawn by [`text`].
-pub(crate) fn text_extent(label: &str) -> (u32, u32) {
-    text_size(PxScale::from(TEXT_SIZE), font(), label)
-}
 
 /// The magma colour of error `e` on the scale 0..`scale`: 0 is magma's dark end, `scale`
 /// and above its light end.
@@ -102,41 +82,15 @@ pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
     image
 }
 
-/// A colour bar at `x` from `top` (the scale) to `bottom` (0) with six ticks labelled by
-/// `label(value, step)`.
-pub(crate) fn draw_color_bar(
-    image: &mut RgbImage,
-    x: u32,
-    top: u32,
-    bottom: u32,
-    scale: f32,
-    label: impl Fn(f32, f32) -> String,
-) {
-    let span = (bottom - top) as f32;
-    for y in top..=bottom {
-        let e = scale * (bottom - y) as f32 / span;
-        draw_filled_rect_mut(image, Rect::at(x as i32, y as i32).of_size(14, 1), Rgb(error_color(e, scale)));
-    }
-    let step = scale / 5.0;
-    for k in 0..=5 {
-        let value = step * k as f32;
-        let y = bottom as f32 - span * k as f32 / 5.0;
-        draw_filled_rect_mut(image, Rect::at(x as i32 + 14, y as i32).of_size(4, 1), INK);
-        let text_label = if k == 5 { format!("≥{}", label(value, step)) } else { label(value, step) };
-        text(image, INK, x as i32 + 21, y as i32 - 7, &text_label);
-    }
-}
-
 /// A small heatmap without colour bar, at most `side` pixels tall: reduced by an integer
 /// factor, each block keeping its largest error so small misses stay visible.
 pub fn heatmap_thumbnail(map: &ErrorMap, scale: f32, side: u32) -> RgbImage {
-    let k = map.height.div_ceil(side.max(1)).max(1);
-    if k == 1 {
-        error_image(map, scale, 0, 0)
-    } else {
-        let reduced = max_reduce(map, k);
-        error_image(&reduced, scale, 0, 0)
-    }
+    plain_heatmap(&reduce_to_height(map, side), scale)
+}
+
+/// The max-channel error as magma on 0..`scale`, without colour bar, at the map's size.
+pub fn plain_heatmap(map: &ErrorMap, scale: f32) -> RgbImage {
+    error_image(map, scale, 0, 0)
 }
 
 /// A frame's displayed colours as an image.
@@ -173,12 +127,12 @@ pub fn highlight_overlay(reference: &Frame, analysis: &HighlightAnalysis) -> Rgb
             }
         }
     }
-    let all: Vec<&super::Region> = highlights.regions.iter().chain(&highlights.spurious).collect();
+    let all: Vec<&Region> = highlights.regions.iter().chain(&highlights.spurious).collect();
     let labels: Vec<(String, (u32, u32))> = all
         .iter()
         .map(|r| {
             let label = region_label(r.id, r.verdict.is_none());
-            let size = text_size(PxScale::from(TEXT_SIZE), font(), &label);
+            let size = text_extent(&label);
             (label, size)
         })
         .collect();
@@ -210,7 +164,7 @@ pub fn highlight_overlay(reference: &Frame, analysis: &HighlightAnalysis) -> Rgb
     ] {
         draw_filled_rect_mut(&mut image, Rect::at(x, h as i32 + 5).of_size(12, 12), Rgb(verdict_color(verdict)));
         text(&mut image, INK, x + 16, h as i32 + 4, name);
-        x += 20 + text_size(PxScale::from(TEXT_SIZE), font(), name).0 as i32 + 10;
+        x += 20 + text_extent(name).0 as i32 + 10;
     }
     image
 }
@@ -275,14 +229,6 @@ fn region_label(id: u32, spurious: bool) -> String {
     }
 }
 
-/// Copies `panel` into `canvas` with its top-left corner at (x, y), row by row.
-pub(crate) fn paste(canvas: &mut RgbImage, panel: &RgbImage, x: u32, y: u32) {
-    let (canvas_row, panel_row) = (canvas.width() as usize * 3, panel.width() as usize * 3);
-    let offset = x as usize * 3;
-    let rows = canvas.par_chunks_mut(canvas_row).skip(y as usize).zip(panel.par_chunks(panel_row));
-    rows.for_each(|(target, source)| target[offset..offset + panel_row].copy_from_slice(source));
-}
-
 /// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
 /// composite stays viewable (the full-resolution heatmap is its own file).
 pub const COMPOSITE_MAX_HEIGHT: u32 = 1024;
@@ -320,41 +266,6 @@ fn reduced_frame_image(frame: &Frame, k: u32) -> RgbImage {
     out
 }
 
-/// An error map reduced by `k`: each block keeps its largest error (so small misses stay
-/// visible) and is compared if any of its pixels is.
-fn max_reduce(map: &ErrorMap, k: u32) -> ErrorMap {
-    let (w, h) = (map.width.div_ceil(k), map.height.div_ceil(k));
-    let n = (w * h) as usize;
-    let mut out =
-        ErrorMap { width: w, height: h, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
-    let (k, source_width) = (k as usize, map.width as usize);
-    let rows = out
-        .mask
-        .par_chunks_mut(w as usize)
-        .zip(out.max_channel.par_chunks_mut(w as usize))
-        .zip(out.euclidean.par_chunks_mut(w as usize));
-    rows.enumerate().for_each(|(y, ((mask, max_channel), euclidean))| {
-        let sources = map
-            .mask
-            .chunks(source_width)
-            .zip(map.max_channel.chunks(source_width))
-            .zip(map.euclidean.chunks(source_width));
-        for ((source_mask, source_max), source_euclidean) in sources.skip(y * k).take(k) {
-            let blocks = source_mask.chunks(k).zip(source_max.chunks(k)).zip(source_euclidean.chunks(k));
-            let outputs = mask.iter_mut().zip(max_channel.iter_mut()).zip(euclidean.iter_mut());
-            for (((block_mask, block_max), block_euclidean), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
-                for ((&on, &m), &e) in block_mask.iter().zip(block_max).zip(block_euclidean) {
-                    // Uncompared pixels hold 0, so taking the max over all of them is exact.
-                    *mask |= on;
-                    *max_channel = max_channel.max(m);
-                    *euclidean = euclidean.max(e);
-                }
-            }
-        }
-    });
-    out
-}
-
 /// test | reference | heatmap side by side, each under its caption, reduced by
 /// ⌈height / [`COMPOSITE_MAX_HEIGHT`]⌉ when the frames are taller than that.
 pub fn composite(test: &Frame, reference: &Frame, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
@@ -377,3 +288,27 @@ pub fn composite(test: &Frame, reference: &Frame, map: &ErrorMap, scale: f32, ca
     }
     image
 }
+
+/// The diff's pictures, ready to encode.
+pub struct DiffImages {
+    /// The max-channel error in magma with its colour bar.
+    pub heatmap: image::RgbImage,
+    /// The reference with its highlight regions outlined; only with terms.
+    pub highlights: Option<image::RgbImage>,
+    /// test | reference | heatmap with captions.
+    pub composite: image::RgbImage,
+}
+
+/// Draws a diff's heatmap (on 0..`scale`), highlight overlay and composite. `names` are
+/// what the test and the reference are, for the captions.
+pub fn images(diff: &Diff, reference: &Frame, test: &Frame, scale: f64, names: [&str; 2]) -> DiffImages {
+    let (heatmap, highlights) = rayon::join(
+        || heatmap_image(&diff.error, scale as f32),
+        || diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis)),
+    );
+    let captions =
+        [format!("test: {}", names[0]), format!("reference: {}", names[1]), format!("max-channel error, 0..{scale}")];
+    let composite = composite(test, reference, &diff.error, scale as f32, [&captions[0], &captions[1], &captions[2]]);
+    DiffImages { heatmap, highlights, composite }
+}
+

@@ -1,0 +1,57 @@
+//! `diff`: two PNG images compared, the report and pictures written, the gates applied.
+
+use std::path::PathBuf;
+
+use crate::app::write::write_diff_outputs;
+use crate::app::{within, Outcome};
+use crate::diff::{diff, DiffOptions};
+use crate::io::load_png_frame;
+use crate::layout::DiffLayout;
+use crate::metric::Metric;
+use crate::presentation::images;
+use crate::report::DiffReport;
+use crate::Error;
+
+/// What `diff` is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiffCommand {
+    /// The reference image.
+    pub reference: PathBuf,
+    /// The image under test.
+    pub test: PathBuf,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Diff settings; FLIP is computed when asked for or when a gate reads it.
+    pub options: DiffOptions,
+    /// Top of the heatmap's colour scale.
+    pub heatmap_scale: f64,
+    /// Gates: exit 1 when a metric exceeds its limit.
+    pub fail_above: Vec<(Metric, f64)>,
+}
+
+/// Diffs the images, writes diff.json and the pictures, and applies the gates.
+pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
+    let DiffCommand { reference, test, out, heatmap_scale, fail_above, .. } = command;
+    let flip = command.options.flip || fail_above.iter().any(|(metric, _)| *metric == Metric::Flip);
+    let options = DiffOptions { flip, ..command.options };
+    let (reference_frame, test_frame) = rayon::join(|| load_png_frame(reference), || load_png_frame(test));
+    let (reference_frame, test_frame) = (reference_frame?, test_frame?);
+    let d = within(diff(&reference_frame, &test_frame, &options, None), || {
+        format!("{} vs {}", reference.display(), test.display())
+    })?;
+    let names = [test.display().to_string(), reference.display().to_string()];
+    let report = DiffReport::new(&d, &names[1], &names[0], &options, *heatmap_scale);
+    let pictures = images(&d, &reference_frame, &test_frame, *heatmap_scale, [&names[0], &names[1]]);
+    write_diff_outputs(&DiffLayout::new(out), &report, &pictures)?;
+    let mut failed = false;
+    for (metric, limit) in fail_above {
+        let Some(value) = report.metric(*metric) else {
+            return Err(Error::Input(format!("--fail-above {metric}: the report has no {metric}")));
+        };
+        if value > *limit {
+            eprintln!("check failed: {metric} = {value} exceeds {limit}");
+            failed = true;
+        }
+    }
+    Ok(Outcome::from_ok(!failed))
+}

@@ -1,0 +1,137 @@
+//! A command's inputs, loaded and checked before any GPU work: scene files with their
+//! meshes, suites (built in or from a file) with their cases and refinements.
+
+use std::path::{Path, PathBuf};
+
+use crate::app::within;
+use crate::mesh::Mesh;
+use crate::scene::Scene;
+use crate::study::{CaseSpec, RefineSpec, SuiteFile};
+use crate::Error;
+
+/// A scene file with its mesh, both validated.
+pub struct LoadedScene {
+    /// The file.
+    pub path: PathBuf,
+    /// The scene.
+    pub scene: Scene,
+    /// Its object's mesh.
+    pub mesh: Mesh,
+}
+
+/// Reads a scene file and builds its mesh; notes degenerate triangles on stderr.
+pub fn load_scene_and_mesh(scene_path: &Path) -> Result<LoadedScene, Error> {
+    let scene = crate::io::load_scene(scene_path)?;
+    let mesh = within(crate::io::load_mesh(&scene), || format!("{}: object.mesh", scene_path.display()))?;
+    let degenerate = mesh.degenerate_triangle_count();
+    if degenerate > 0 {
+        eprintln!(
+            "note: {}: {degenerate} of {} triangles are degenerate (zero area) and draw nothing",
+            scene_path.display(),
+            mesh.triangle_count()
+        );
+    }
+    Ok(LoadedScene { path: scene_path.to_owned(), scene, mesh })
+}
+
+/// A parsed suite, where it is, and how to read the scene files it names: built-in suites
+/// read built-in scenes, suite files read files relative to themselves.
+pub struct LoadedSuite {
+    /// Where it is (for a built-in suite, where it sits among the built-in assets).
+    pub path: PathBuf,
+    /// The suite.
+    pub suite: SuiteFile,
+    builtin: bool,
+}
+
+impl LoadedSuite {
+    /// A scene file the suite names, as text.
+    pub fn read(&self, path: &Path) -> Result<String, String> {
+        if self.builtin {
+            crate::io::builtin_scene(path)
+                .map(str::to_owned)
+                .ok_or_else(|| format!("{} is not a built-in scene", path.display()))
+        } else {
+            crate::io::read_text(path).map_err(|e| e.to_string())
+        }
+    }
+
+    /// The suite's name: its file stem.
+    pub fn name(&self) -> String {
+        self.path.file_stem().map_or("suite".to_owned(), |s| s.to_string_lossy().into_owned())
+    }
+
+    /// Every case, each scene built; the first that cannot be is an error naming the
+    /// sweep, the case and the field.
+    pub fn checked_cases(&self) -> Result<Vec<CaseSpec>, Error> {
+        let cases = self.suite.cases(&self.path, |p| self.read(p));
+        check_cases(&self.path, &cases)?;
+        Ok(cases)
+    }
+
+    /// Every refinement with its views, each built and sharing one mesh.
+    pub fn checked_refinements(&self) -> Result<Vec<(&RefineSpec, Vec<(String, Scene)>, Mesh)>, Error> {
+        self.suite
+            .refine
+            .iter()
+            .map(|spec| {
+                let views = self.suite.refine_views(spec, &self.path, |p| self.read(p))?;
+                let mesh = shared_mesh(&views)?;
+                Ok((spec, views, mesh))
+            })
+            .collect()
+    }
+}
+
+/// A suite by name (built in: `default`, `quick`) or by path to a suite file.
+pub fn builtin_or_file_suite(suite: &str) -> Result<LoadedSuite, Error> {
+    let file = Path::new(suite);
+    let (path, text, builtin) = match crate::io::builtin_suite(suite) {
+        Some((path, text)) if !file.is_file() => (path, text.to_owned(), true),
+        _ => {
+            let text = within(crate::io::read_text(file), || {
+                format!(
+                    "suite `{suite}`: not a built-in suite ({}) nor a suite file",
+                    crate::io::builtin_suite_names().join(", ")
+                )
+            })?;
+            (file.to_owned(), text, false)
+        }
+    };
+    let parsed = SuiteFile::from_json(&text, &path)?;
+    Ok(LoadedSuite { path, suite: parsed, builtin })
+}
+
+/// A suite is input: every case's scene must build before anything renders.
+fn check_cases(path: &Path, cases: &[CaseSpec]) -> Result<(), Error> {
+    for case in cases {
+        if let Err(e) = &case.scene {
+            let scene =
+                if e.file == path.display().to_string() { String::new() } else { format!(" (scene {})", e.file) };
+            return Err(Error::Input(format!(
+                "{}: sweep `{}`, case {}{scene}: {}: {}",
+                path.display(),
+                case.sweep,
+                case.id,
+                e.field,
+                e.message
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The mesh every view shares: views may differ in light, camera, material or placement,
+/// not in the mesh itself.
+pub(crate) fn shared_mesh(views: &[(String, Scene)]) -> Result<Mesh, Error> {
+    let (first_name, first) = views.first().ok_or_else(|| Error::Input("no views to refine for".into()))?;
+    for (name, scene) in &views[1..] {
+        if scene.object.mesh != first.object.mesh || scene.object.subdivide != first.object.subdivide {
+            return Err(Error::Input(format!(
+                "{name}: its mesh differs from {first_name}'s; refine one mesh seen in several views (sweep the \
+                 light, the camera or the material, not object.mesh or object.subdivide)"
+            )));
+        }
+    }
+    within(crate::io::load_mesh(first), || format!("{first_name}: object.mesh"))
+}

@@ -1,0 +1,49 @@
+//! The application layer: what each command does — load and check its input, open the
+//! GPU, run the study, write the files — as library functions a test can call in-process.
+//! The binary only parses arguments and maps the [`Outcome`] to an exit code.
+
+mod check;
+mod diff;
+mod inputs;
+mod progress;
+mod refine;
+mod render;
+mod run;
+mod stability;
+mod write;
+
+pub use check::{check_command, CheckSettings};
+pub use diff::{diff_command, DiffCommand};
+pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, LoadedScene, LoadedSuite};
+pub use progress::private_runtime_dir;
+pub use refine::{refine_command, RefineInput, RefineSettings};
+pub use render::render_command;
+pub use run::{run_command, run_suite_to, BudgetOverrides, RunSettings, DEFAULT_REPETITIONS};
+pub use stability::stability_command;
+
+use crate::Error;
+
+/// How a command ended, beyond errors (which are bad input: exit 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Everything held: exit 0.
+    Success,
+    /// A check failed (a gate, the budget, a case, the baseline): exit 1.
+    CheckFailed,
+}
+
+impl Outcome {
+    /// Success when `ok`, else a failed check.
+    pub fn from_ok(ok: bool) -> Outcome {
+        if ok {
+            Outcome::Success
+        } else {
+            Outcome::CheckFailed
+        }
+    }
+}
+
+/// `result`'s error prefixed with `context` (what was being done, which file).
+pub(crate) fn within<T, E: Into<Error>>(result: Result<T, E>, context: impl FnOnce() -> String) -> Result<T, Error> {
+    result.map_err(|e| Error::Context { context: context(), source: Box::new(e.into()) })
+}

@@ -1,0 +1,101 @@
+//! What a user sees while a command works: a progress bar over a suite's cases, a line per
+//! mesh a refinement judges, and quiet drivers.
+
+use std::io::IsTerminal;
+use std::path::Path;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::app::write::write_case;
+use crate::layout::RunLayout;
+use crate::presentation::views_verdict;
+use crate::report::Stages;
+use crate::study::{CaseArtifacts, JudgedStep, MeshJudgement, Observer};
+use crate::Error;
+
+/// Where progress lines go.
+#[derive(Clone, Copy)]
+pub(crate) enum Lines<'a> {
+    /// Nowhere.
+    Quiet,
+    /// Standard error.
+    Stderr,
+    /// Above a progress bar (nowhere when the bar is hidden).
+    Bar(&'a ProgressBar),
+}
+
+impl Lines<'_> {
+    pub(crate) fn say(&self, line: &str) {
+        match self {
+            Lines::Quiet => {}
+            Lines::Stderr => eprintln!("{line}"),
+            Lines::Bar(bar) => bar.println(line),
+        }
+    }
+}
+
+/// A bar over `len` cases, hidden when quiet or when standard error is not a terminal.
+pub(crate) fn case_bar(len: usize, quiet: bool, adapter: &str) -> ProgressBar {
+    let bar = if quiet || !std::io::stderr().is_terminal() { ProgressBar::hidden() } else { ProgressBar::new(len as u64) };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} cases, {elapsed} {msg}").expect("a valid template"),
+    );
+    bar.set_message(format!("on {adapter}"));
+    bar
+}
+
+/// A suite run's observer: writes each case's files where the layout says, advances the
+/// bar, and names each case that fails.
+pub(crate) struct RunObserver<'a> {
+    pub layout: &'a RunLayout,
+    pub heatmap_scale: f64,
+    pub bar: &'a ProgressBar,
+}
+
+impl Observer for RunObserver<'_> {
+    fn case_ran(&self, case: &CaseArtifacts, stages: &mut Stages) -> Result<(), Error> {
+        write_case(self.layout, case, self.heatmap_scale, stages)
+    }
+
+    fn case_done(&self, id: &str, error: Option<&str>) {
+        if error.is_some() {
+            self.bar.println(format!("case {id} failed (see summary.json)"));
+        }
+        self.bar.inc(1);
+    }
+}
+
+/// A refinement's observer: a line per mesh judged, after `prefix`.
+pub(crate) struct RefineLines<'a> {
+    pub prefix: String,
+    pub lines: Lines<'a>,
+}
+
+impl Observer for RefineLines<'_> {
+    fn mesh_judged(&self, judged: &MeshJudgement) {
+        let verdict = views_verdict(judged.views);
+        let line = match judged.step {
+            JudgedStep::Round(k) => {
+                format!("iteration {k}: {} vertices, {} triangles: {verdict}", judged.mesh.vertices, judged.mesh.triangles)
+            }
+            JudgedStep::Uniform(level) => format!("uniform subdivide {level}: {} vertices: {verdict}", judged.mesh.vertices),
+        };
+        self.lines.say(&format!("{}{line}", self.prefix));
+    }
+}
+
+/// Mesa's drivers probe for a Wayland display and, where `XDG_RUNTIME_DIR` is unset or not
+/// an absolute path, print "error: XDG_RUNTIME_DIR is invalid…" — harmless for a headless
+/// tool, and the first thing a user would read. A private runtime folder for this process
+/// (owner-only, removed when the returned value drops) gives the probe what it looks for.
+/// Call it first thing in `main`, before any thread starts.
+pub fn private_runtime_dir() -> Option<tempfile::TempDir> {
+    let usable = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| Path::new(&d).is_absolute());
+    if usable {
+        return None;
+    }
+    let dir = tempfile::Builder::new().prefix("shading-study-runtime-").tempdir().ok()?;
+    // Set before any thread starts: nothing else reads the environment concurrently.
+    std::env::set_var("XDG_RUNTIME_DIR", dir.path());
+    Some(dir)
+}

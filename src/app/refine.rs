@@ -1,0 +1,107 @@
+//! `refine`: one scene's mesh, or one mesh seen in every case of a suite's sweep, refined
+//! until Gouraud meets the budget, compared with uniform subdivision, and written out.
+
+use std::path::PathBuf;
+
+use crate::app::inputs::{builtin_or_file_suite, load_scene_and_mesh, shared_mesh};
+use crate::app::progress::Lines;
+use crate::app::run::{refine_timing, run_refinement, BudgetOverrides};
+use crate::app::write::write_refinement;
+use crate::app::Outcome;
+use crate::gpu::{Context, Renderer};
+use crate::io::{create_dir, write_atomic};
+use crate::layout::RefineLayout;
+use crate::report::{to_json, Budget, TimingsReport, TIMINGS_SCHEMA};
+use crate::scene::Scene;
+use crate::study::{RefineOptions, RefineTarget, View};
+use crate::Error;
+
+/// What is refined.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RefineInput {
+    /// A scene file: one view.
+    Scene(PathBuf),
+    /// A suite (built in or a file) and one of its sweeps, whose cases are the views.
+    Sweep {
+        /// The suite.
+        suite: String,
+        /// The sweep.
+        sweep: String,
+    },
+}
+
+/// What `refine` is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefineSettings {
+    /// What is refined.
+    pub input: RefineInput,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Budget criteria over the suite's (or the default).
+    pub budget: BudgetOverrides,
+    /// The refinement's limits and diff settings; its budget is replaced by `budget`'s.
+    pub options: RefineOptions,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+/// The views and where they come from, each scene checked.
+fn views(input: &RefineInput) -> Result<(String, Vec<(String, Scene)>, Budget), Error> {
+    match input {
+        RefineInput::Scene(scene) => {
+            let loaded = load_scene_and_mesh(scene)?;
+            Ok((scene.display().to_string(), vec![("scene".to_owned(), loaded.scene)], Budget::default()))
+        }
+        RefineInput::Sweep { suite, sweep } => {
+            let loaded = builtin_or_file_suite(suite)?;
+            let views = loaded.suite.sweep_views(sweep, &loaded.path, |p| loaded.read(p))?;
+            Ok((format!("{} sweep {sweep}", loaded.path.display()), views, loaded.suite.budget))
+        }
+    }
+}
+
+/// Refines and writes refined.obj, refine.json, timings.json and the pictures into
+/// `settings.out`: exit 1 when the refined mesh does not meet the budget.
+pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
+    // Bad input is reported before the GPU is opened.
+    let (source, views, base_budget) = views(&settings.input)?;
+    let mesh = shared_mesh(&views)?;
+    let options = RefineOptions { budget: settings.budget.over(base_budget), ..settings.options };
+    let ctx = Context::new()?;
+    let renderer = Renderer::new(&ctx)?;
+    for (name, scene) in &views {
+        scene.check_image_limit(name, ctx.max_image_dimension(), &ctx.report.name)?;
+    }
+    create_dir(&settings.out)?;
+    let target = RefineTarget {
+        name: "refine".to_owned(),
+        source,
+        views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
+        mesh,
+    };
+    let lines = if settings.quiet { Lines::Quiet } else { Lines::Stderr };
+    let refinement = run_refinement(&ctx, &renderer, &target, &options, lines, "")?;
+    let layout = RefineLayout::new(&settings.out);
+    write_refinement(&layout, &refinement, options.heatmap_scale)?;
+    write_timings(&layout, &ctx, &refinement)?;
+    lines.say(&format!(
+        "refinement {:.1} s, uniform comparison {:.1} s; wrote refined.obj and refine.json to {}",
+        refinement.refine_ms / 1e3,
+        refinement.uniform_ms / 1e3,
+        settings.out.display()
+    ));
+    Ok(Outcome::from_ok(refinement.report.meets_budget))
+}
+
+fn write_timings(layout: &RefineLayout, ctx: &Context, refinement: &crate::study::Refinement) -> Result<(), Error> {
+    let timings = TimingsReport {
+        schema: TIMINGS_SCHEMA.to_owned(),
+        adapter: ctx.report.clone(),
+        wall_ms: refinement.refine_ms + refinement.uniform_ms,
+        stages: Default::default(),
+        cases: Vec::new(),
+        answers: Vec::new(),
+        refinements: vec![refine_timing("refine", refinement)],
+    };
+    Ok(write_atomic(&layout.timings(), to_json(&timings).as_bytes())?)
+}

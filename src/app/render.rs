@@ -1,0 +1,33 @@
+//! `render`: one scene drawn with one or both models into PNGs.
+
+use std::path::Path;
+
+use crate::app::inputs::load_scene_and_mesh;
+use crate::app::write::write_renders;
+use crate::app::{within, Outcome};
+use crate::frame::Frame;
+use crate::gpu::{Context, Renderer};
+use crate::layout::CaseLayout;
+use crate::shading::ShadingModel;
+use crate::Error;
+
+/// Renders the scene file with each model into `out` (`gouraud.png`, `phong.png`).
+pub fn render_command(scene: &Path, models: &[ShadingModel], out: &Path) -> Result<Outcome, Error> {
+    // Bad input is reported before the GPU is opened: it needs no driver to diagnose.
+    let loaded = load_scene_and_mesh(scene)?;
+    let ctx = Context::new()?;
+    let renderer = Renderer::new(&ctx)?;
+    let file = loaded.path.display().to_string();
+    loaded.scene.check_image_limit(&file, ctx.max_image_dimension(), &ctx.report.name)?;
+    if let Some(available) = crate::io::available_memory() {
+        loaded.scene.check_memory(&file, available, ctx.is_cpu())?;
+    }
+    let prepared = within(renderer.prepare(&loaded.scene, &loaded.mesh), || file.clone())?;
+    let frames: Vec<(ShadingModel, Frame)> = models
+        .iter()
+        .map(|&model| Ok((model, within(renderer.render(&prepared, model), || format!("{file}: {model}"))?)))
+        .collect::<Result<_, Error>>()?;
+    let borrowed: Vec<(ShadingModel, &Frame)> = frames.iter().map(|(m, f)| (*m, f)).collect();
+    write_renders(&CaseLayout::at(out), &borrowed)?;
+    Ok(Outcome::Success)
+}

@@ -1,0 +1,190 @@
+//! `run`: a suite checked, every case rendered, measured and diffed, its refinements
+//! refined, and its reports, figures, page and findings written.
+
+use std::path::{Path, PathBuf};
+
+use crate::app::inputs::builtin_or_file_suite;
+use crate::app::progress::{case_bar, Lines, RefineLines, RunObserver};
+use crate::app::write::{write_refinement, write_run};
+use crate::app::Outcome;
+use crate::diff::{DiffOptions, DEFAULT_HEATMAP_SCALE};
+use crate::gpu::{Context, Probe, Renderer};
+use crate::io::create_dir;
+use crate::layout::RunLayout;
+use crate::presentation::{state_answers, state_refinement};
+use crate::report::{Budget, RefineTiming};
+use crate::stability::stability;
+use crate::study::{refine, run_suite, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View};
+use crate::Error;
+
+/// Measured repetitions per pass unless told otherwise.
+pub const DEFAULT_REPETITIONS: u32 = 10;
+
+/// Budget criteria given on the command line: each replaces the suite's, which replaces
+/// the default.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BudgetOverrides {
+    /// p99 limit.
+    pub p99: Option<f64>,
+    /// Highlight error limit.
+    pub highlight_max: Option<f64>,
+    /// Missed highlights allowed.
+    pub missed: Option<u32>,
+    /// Attenuated highlights allowed.
+    pub attenuated: Option<u32>,
+    /// Distorted highlights allowed.
+    pub distorted: Option<u32>,
+    /// Spurious highlights allowed.
+    pub spurious: Option<u32>,
+    /// Coverage mismatch allowed.
+    pub coverage_mismatch: Option<f64>,
+}
+
+impl BudgetOverrides {
+    /// `base` with every override given replacing its field.
+    pub fn over(self, base: Budget) -> Budget {
+        Budget {
+            p99: self.p99.unwrap_or(base.p99),
+            highlight_max: self.highlight_max.unwrap_or(base.highlight_max),
+            missed: self.missed.unwrap_or(base.missed),
+            attenuated: self.attenuated.unwrap_or(base.attenuated),
+            distorted: self.distorted.unwrap_or(base.distorted),
+            spurious: self.spurious.unwrap_or(base.spurious),
+            coverage_mismatch: self.coverage_mismatch.unwrap_or(base.coverage_mismatch),
+        }
+    }
+}
+
+/// What `run` is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSettings {
+    /// A built-in suite's name or a suite file.
+    pub suite: String,
+    /// The output folder.
+    pub out: PathBuf,
+    /// No progress bar, no lines.
+    pub quiet: bool,
+    /// Measured repetitions per pass.
+    pub repetitions: u32,
+    /// Budget criteria over the suite's.
+    pub budget: BudgetOverrides,
+    /// Top of the heatmaps' colour scale.
+    pub heatmap_scale: f64,
+    /// τ of the highlight regions.
+    pub threshold: f64,
+    /// Whether to compute FLIP.
+    pub flip: bool,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        RunSettings {
+            suite: "default".to_owned(),
+            out: PathBuf::from("reports/latest"),
+            quiet: false,
+            repetitions: DEFAULT_REPETITIONS,
+            budget: BudgetOverrides::default(),
+            heatmap_scale: DEFAULT_HEATMAP_SCALE,
+            threshold: DiffOptions::default().threshold,
+            flip: true,
+        }
+    }
+}
+
+/// Runs the suite and prints its answers (unless quiet): exit 1 when a case failed.
+pub fn run_command(settings: &RunSettings) -> Result<Outcome, Error> {
+    let outcome = run_suite_to(settings, &settings.out)?;
+    if !settings.quiet {
+        for a in &outcome.timings.answers {
+            let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
+            eprintln!("{}{series}: {}", a.sweep, a.statement);
+        }
+        for r in &outcome.summary.refinements {
+            eprintln!("refine {}: {}", r.name, r.statement);
+        }
+        let n = outcome.summary.cases.len();
+        eprintln!("wrote {n} cases, summary.json and timings.json to {}", settings.out.display());
+    }
+    Ok(Outcome::from_ok(outcome.failed == 0))
+}
+
+/// Runs `settings.suite` into `out` and writes everything there. The suite is checked
+/// before the GPU opens or the folder is made.
+pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, Error> {
+    let loaded = builtin_or_file_suite(&settings.suite)?;
+    let refinements = loaded.checked_refinements()?;
+    let cases = loaded.checked_cases()?;
+    let ctx = Context::new()?;
+    let renderer = Renderer::new(&ctx)?;
+    let layout = RunLayout::new(out);
+    create_dir(layout.root())?;
+    let options = StudyOptions {
+        diff: DiffOptions { threshold: settings.threshold, flip: settings.flip, ..DiffOptions::default() },
+        heatmap_scale: settings.heatmap_scale,
+        repetitions: settings.repetitions,
+        budget: settings.budget.over(loaded.suite.budget),
+        gouraud_specialization: None,
+    };
+    let bar = case_bar(cases.len(), settings.quiet, &ctx.report.name);
+    let observer = RunObserver { layout: &layout, heatmap_scale: settings.heatmap_scale, bar: &bar };
+    let mut outcome = run_suite(&ctx, &renderer, &loaded.name(), &cases, &options, &observer);
+    bar.finish_and_clear();
+    let lines = if settings.quiet { Lines::Quiet } else { Lines::Bar(&bar) };
+    for (spec, views, mesh) in refinements {
+        let defaults = RefineOptions::default();
+        let refine_options = RefineOptions {
+            budget: options.budget,
+            max_vertices: spec.max_vertices.unwrap_or(defaults.max_vertices),
+            max_uniform_level: spec.max_uniform_level.unwrap_or(defaults.max_uniform_level),
+            threshold: options.diff.threshold,
+            heatmap_scale: options.heatmap_scale,
+            ..defaults
+        };
+        let target = RefineTarget {
+            name: spec.name.clone(),
+            source: format!("{} refine {}", loaded.path.display(), spec.name),
+            mesh,
+            views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
+        };
+        let prefix = format!("refine {}: ", spec.name);
+        let refinement = run_refinement(&ctx, &renderer, &target, &refine_options, lines, &prefix)?;
+        write_refinement(&layout.refinement(&spec.name), &refinement, refine_options.heatmap_scale)?;
+        outcome.timings.refinements.push(refine_timing(&spec.name, &refinement));
+        outcome.summary.refinements.push(refinement.report);
+    }
+    state_answers(&mut outcome.summary, &mut outcome.timings);
+    // The probe takes milliseconds: the findings always carry a fresh stability summary.
+    let stability = stability(&Probe::new(&ctx)?, &ctx.report)?;
+    write_run(&layout, &outcome, &stability)?;
+    for case in outcome.summary.cases.iter().filter(|c| !c.ran()) {
+        eprintln!("case {} failed: {}", case.id, case.error().unwrap_or("unknown error"));
+    }
+    Ok(outcome)
+}
+
+/// Refines `target`, saying each mesh judged and the outcome after `prefix` on `lines`,
+/// and writes the refinement's statement.
+pub(crate) fn run_refinement(
+    ctx: &Context,
+    renderer: &Renderer,
+    target: &RefineTarget,
+    options: &RefineOptions,
+    lines: Lines,
+    prefix: &str,
+) -> Result<Refinement, Error> {
+    let observer = RefineLines { prefix: prefix.to_owned(), lines };
+    let mut refinement = refine(ctx, renderer, target, options, &observer)?;
+    state_refinement(&mut refinement.report);
+    lines.say(&format!("{prefix}{}", refinement.report.statement));
+    Ok(refinement)
+}
+
+/// How long a refinement took, for timings.json.
+pub(crate) fn refine_timing(name: &str, refinement: &Refinement) -> RefineTiming {
+    RefineTiming {
+        name: name.to_owned(),
+        refine_ms: refinement.refine_ms,
+        uniform_ms: refinement.uniform_ms,
+        iterations: refinement.report.iterations.len() as u32,
+    }
+}

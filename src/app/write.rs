@@ -1,0 +1,106 @@
+//! Writing what the commands produce, each file where the layout says, atomically.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::frame::Frame;
+use crate::io::{copy_atomic, create_dir, write_atomic, write_frame_png, write_png, IoError};
+use crate::layout::{CaseLayout, DiffLayout, RefineLayout, RunLayout};
+use crate::presentation::{filmstrips, findings, images, index, plots, refine_pictures, DiffImages};
+use crate::report::{to_json, DiffReport, Stages, StabilityReport};
+use crate::shading::ShadingModel;
+use crate::study::{CaseArtifacts, Refinement, SuiteOutcome};
+use crate::Error;
+
+/// Writes a diff's report and pictures: `diff.json`, `heatmap.png`, `composite.png` and,
+/// when the inputs had terms, `highlights.png`.
+pub fn write_diff_outputs(layout: &DiffLayout, report: &DiffReport, images: &DiffImages) -> Result<(), IoError> {
+    create_dir(layout.dir())?;
+    write_atomic(&layout.report(), to_json(report).as_bytes())?;
+    let pictures = [
+        (layout.heatmap(), Some(&images.heatmap)),
+        (layout.highlights(), images.highlights.as_ref()),
+        (layout.composite(), Some(&images.composite)),
+    ];
+    // Encoding dominates writing: the pictures are encoded in parallel.
+    let pictures: Vec<_> = pictures.into_iter().filter_map(|(path, image)| image.map(|i| (path, i))).collect();
+    pictures.par_iter().try_for_each(|(path, image)| write_png(path, image))
+}
+
+/// Writes each model's render into the layout's folder.
+pub fn write_renders(case: &CaseLayout, frames: &[(ShadingModel, &Frame)]) -> Result<(), IoError> {
+    create_dir(case.dir())?;
+    for (model, frame) in frames {
+        write_frame_png(&case.render(*model), frame)?;
+    }
+    Ok(())
+}
+
+/// A case's renders, its diff's report and pictures (drawn on 0..`scale`); fills the
+/// stages' picture and write times.
+pub fn write_case(layout: &RunLayout, case: &CaseArtifacts, scale: f64, stages: &mut Stages) -> Result<(), Error> {
+    let start = Instant::now();
+    let pictures = images(case.diff, case.phong, case.gouraud, scale, ["gouraud", "phong"]);
+    stages.images_ms = start.elapsed().as_secs_f64() * 1e3;
+    let start = Instant::now();
+    let files = layout.case(case.id);
+    write_renders(&files, &[(ShadingModel::Gouraud, case.gouraud), (ShadingModel::Phong, case.phong)])?;
+    write_diff_outputs(&files.diff(), case.report, &pictures)?;
+    stages.write_ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(())
+}
+
+/// A refinement's files: refined.obj, refine.json and each view's pictures (heatmaps on
+/// 0..`scale`).
+pub fn write_refinement(layout: &RefineLayout, refinement: &Refinement, scale: f64) -> Result<(), IoError> {
+    create_dir(layout.dir())?;
+    let report = &refinement.report;
+    let comment = format!(
+        "shading-study refine: {}\n{} vertices, {} triangles",
+        report.source, report.refined.vertices, report.refined.triangles
+    );
+    write_atomic(&layout.mesh(), crate::mesh::to_obj(&refinement.mesh, &comment).as_bytes())?;
+    write_atomic(&layout.report(), to_json(report).as_bytes())?;
+    let views = refinement.pictures.len();
+    for (k, view) in refinement.pictures.iter().enumerate() {
+        let pictures = refine_pictures(view, scale);
+        write_png(&layout.heatmap_before(k, views), &pictures.before)?;
+        write_png(&layout.heatmap_after(k, views), &pictures.after)?;
+        write_png(&layout.wireframe(k, views), &pictures.wireframe)?;
+    }
+    Ok(())
+}
+
+/// A suite run's own files beside its cases: summary.json, timings.json, the plots and
+/// filmstrips, index.html, the figures and FINDINGS.md.
+pub fn write_run(layout: &RunLayout, outcome: &SuiteOutcome, stability: &StabilityReport) -> Result<(), Error> {
+    let (summary, timings) = (&outcome.summary, &outcome.timings);
+    write_atomic(&layout.summary(), to_json(summary).as_bytes())?;
+    write_atomic(&layout.timings(), to_json(timings).as_bytes())?;
+    let mut figures: Vec<(String, image::RgbImage)> = plots(summary).into_iter().map(|p| (p.file, p.image)).collect();
+    let strips = filmstrips(summary, &timings.answers, &outcome.thumbnails);
+    figures.extend(strips.into_iter().map(|f| (f.file, f.image)));
+    if !figures.is_empty() {
+        create_dir(&layout.plots())?;
+    }
+    for (file, image) in &figures {
+        write_png(&layout.plots().join(file), image)?;
+    }
+    let files: Vec<String> = figures.into_iter().map(|(file, _)| file).collect();
+    write_atomic(&layout.page(), index(summary, timings, &files).as_bytes())?;
+    // FINDINGS.md links figures/…, beside it here and in reports/ where its copy is kept.
+    if let Some(exercise) = summary.cases.iter().find(|c| c.sweep == "exercise" && c.ran()) {
+        create_dir(&layout.figures())?;
+        let figure = layout.figures().join("exercise-composite.png");
+        copy_atomic(&layout.case(&exercise.id).diff().composite(), &figure)?;
+    }
+    for r in &summary.refinements {
+        let wireframe = layout.refinement(&r.name).wireframe(0, r.views.len());
+        create_dir(&layout.figures())?;
+        copy_atomic(&wireframe, &layout.figures().join(format!("{}-refined-wireframe.png", r.name)))?;
+    }
+    let text = findings(summary, timings, stability, RunLayout::FIGURES);
+    write_atomic(&layout.findings(), text.as_bytes())?;
+    Ok(())
+}

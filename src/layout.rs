@@ -1,0 +1,197 @@
+//! Where every output file goes: the one place names become paths (pure: no I/O), so the
+//! files written and the links the page makes to them cannot disagree.
+//!
+//! A run's folder holds `summary.json`, `timings.json`, `index.html`, `FINDINGS.md`,
+//! `plots/`, `figures/`, one folder per case (its id, `sweep/parameter-value…`) and
+//! `refine/<name>/` per refinement.
+
+use std::path::{Path, PathBuf};
+
+use crate::shading::ShadingModel;
+
+/// A suite run's output folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunLayout {
+    root: PathBuf,
+}
+
+impl RunLayout {
+    /// The layout under `root`.
+    pub fn new(root: &Path) -> RunLayout {
+        RunLayout { root: root.to_owned() }
+    }
+
+    /// The output folder itself.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// `summary.json`.
+    pub fn summary(&self) -> PathBuf {
+        self.root.join("summary.json")
+    }
+
+    /// `timings.json`.
+    pub fn timings(&self) -> PathBuf {
+        self.root.join("timings.json")
+    }
+
+    /// `index.html`.
+    pub fn page(&self) -> PathBuf {
+        self.root.join("index.html")
+    }
+
+    /// `FINDINGS.md`.
+    pub fn findings(&self) -> PathBuf {
+        self.root.join("FINDINGS.md")
+    }
+
+    /// The folder of plots and filmstrips, which the page links as `plots/<file>`.
+    pub fn plots(&self) -> PathBuf {
+        self.root.join("plots")
+    }
+
+    /// The folder of the figures FINDINGS.md links as `figures/<file>`.
+    pub fn figures(&self) -> PathBuf {
+        self.root.join("figures")
+    }
+
+    /// The name FINDINGS.md uses for the figures folder.
+    pub const FIGURES: &'static str = "figures";
+
+    /// A case's folder.
+    pub fn case(&self, id: &str) -> CaseLayout {
+        CaseLayout { dir: self.root.join(id) }
+    }
+
+    /// A refinement's folder.
+    pub fn refinement(&self, name: &str) -> RefineLayout {
+        RefineLayout { dir: self.root.join("refine").join(name) }
+    }
+}
+
+/// A case's folder: its renders and its diff's files.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CaseLayout {
+    dir: PathBuf,
+}
+
+impl CaseLayout {
+    /// A case's files in `dir` (the `render` command's output folder).
+    pub fn at(dir: &Path) -> CaseLayout {
+        CaseLayout { dir: dir.to_owned() }
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// A model's render.
+    pub fn render(&self, model: ShadingModel) -> PathBuf {
+        render_file(&self.dir, model)
+    }
+
+    /// The diff's files in the same folder.
+    pub fn diff(&self) -> DiffLayout {
+        DiffLayout::new(&self.dir)
+    }
+}
+
+/// A model's render in `dir`: `gouraud.png` or `phong.png`.
+pub fn render_file(dir: &Path, model: ShadingModel) -> PathBuf {
+    dir.join(format!("{model}.png"))
+}
+
+/// A diff's files: `diff.json`, `heatmap.png`, `highlights.png`, `composite.png`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DiffLayout {
+    dir: PathBuf,
+}
+
+impl DiffLayout {
+    /// The files in `dir`.
+    pub fn new(dir: &Path) -> DiffLayout {
+        DiffLayout { dir: dir.to_owned() }
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// `diff.json`.
+    pub fn report(&self) -> PathBuf {
+        self.dir.join("diff.json")
+    }
+
+    /// `heatmap.png`.
+    pub fn heatmap(&self) -> PathBuf {
+        self.dir.join("heatmap.png")
+    }
+
+    /// `highlights.png`.
+    pub fn highlights(&self) -> PathBuf {
+        self.dir.join("highlights.png")
+    }
+
+    /// `composite.png`.
+    pub fn composite(&self) -> PathBuf {
+        self.dir.join("composite.png")
+    }
+}
+
+/// A refinement's folder: `refined.obj`, `refine.json`, `timings.json` (the command's)
+/// and per view `heatmap-before`, `heatmap-after` and `wireframe` PNGs, suffixed `-k` for
+/// view k when there are several.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RefineLayout {
+    dir: PathBuf,
+}
+
+impl RefineLayout {
+    /// The files in `dir`.
+    pub fn new(dir: &Path) -> RefineLayout {
+        RefineLayout { dir: dir.to_owned() }
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// `refined.obj`.
+    pub fn mesh(&self) -> PathBuf {
+        self.dir.join("refined.obj")
+    }
+
+    /// `refine.json`.
+    pub fn report(&self) -> PathBuf {
+        self.dir.join("refine.json")
+    }
+
+    /// `timings.json`.
+    pub fn timings(&self) -> PathBuf {
+        self.dir.join("timings.json")
+    }
+
+    fn view_file(&self, stem: &str, view: usize, views: usize) -> PathBuf {
+        let suffix = if views > 1 { format!("-{view}") } else { String::new() };
+        self.dir.join(format!("{stem}{suffix}.png"))
+    }
+
+    /// View `view` of `views`: the heatmap on the original mesh.
+    pub fn heatmap_before(&self, view: usize, views: usize) -> PathBuf {
+        self.view_file("heatmap-before", view, views)
+    }
+
+    /// The heatmap on the refined mesh.
+    pub fn heatmap_after(&self, view: usize, views: usize) -> PathBuf {
+        self.view_file("heatmap-after", view, views)
+    }
+
+    /// The refined wireframe.
+    pub fn wireframe(&self, view: usize, views: usize) -> PathBuf {
+        self.view_file("wireframe", view, views)
+    }
+}

@@ -1,0 +1,167 @@
+//! The names of the numbers the study judges by: one vocabulary for the reports, the
+//! regression check, `diff`'s gates and the budget's criteria.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+/// A metric of a diff, by the name the JSON, the command line and the budget use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// Mean of the max-channel colour error.
+    Mean,
+    /// Its root mean square.
+    Rmse,
+    /// Its maximum.
+    Max,
+    /// Its median.
+    P50,
+    /// Its 90th percentile.
+    P90,
+    /// Its 99th percentile.
+    P99,
+    /// Its 99.9th percentile.
+    P999,
+    /// Mean FLIP.
+    Flip,
+    /// Largest max-channel error inside any reference highlight.
+    HighlightMax,
+    /// Reference highlights the test missed.
+    Missed,
+    /// Reference highlights the test attenuated.
+    Attenuated,
+    /// Reference highlights whose peak the test reproduced but not their extent.
+    Distorted,
+    /// Test highlights the reference lacks.
+    Spurious,
+    /// Pixels only one of two frames covers, over the reference's covered pixels.
+    CoverageMismatch,
+}
+
+impl Metric {
+    /// Every metric, in declaration order.
+    pub const ALL: [Metric; 14] = [
+        Metric::Mean,
+        Metric::Rmse,
+        Metric::Max,
+        Metric::P50,
+        Metric::P90,
+        Metric::P99,
+        Metric::P999,
+        Metric::Flip,
+        Metric::HighlightMax,
+        Metric::Missed,
+        Metric::Attenuated,
+        Metric::Distorted,
+        Metric::Spurious,
+        Metric::CoverageMismatch,
+    ];
+
+    /// What a diff report holds a value of (see `DiffReport::metric`).
+    pub const REPORTED: [Metric; 13] = [
+        Metric::Mean,
+        Metric::Rmse,
+        Metric::Max,
+        Metric::P50,
+        Metric::P90,
+        Metric::P99,
+        Metric::P999,
+        Metric::Flip,
+        Metric::HighlightMax,
+        Metric::Missed,
+        Metric::Attenuated,
+        Metric::Distorted,
+        Metric::Spurious,
+    ];
+
+    /// What `diff --fail-above` gates two images on: plain images have no highlights.
+    pub const GATES: [Metric; 8] = [
+        Metric::Mean,
+        Metric::Rmse,
+        Metric::Max,
+        Metric::P50,
+        Metric::P90,
+        Metric::P99,
+        Metric::P999,
+        Metric::Flip,
+    ];
+
+    /// What the regression check compares, all lower-is-better, in a tolerance file's
+    /// order (alphabetical).
+    pub const CHECKED: [Metric; 6] =
+        [Metric::Flip, Metric::HighlightMax, Metric::Max, Metric::Mean, Metric::P99, Metric::Rmse];
+
+    /// The budget's criteria, in its field order.
+    pub const BUDGET: [Metric; 7] = [
+        Metric::P99,
+        Metric::HighlightMax,
+        Metric::Missed,
+        Metric::Attenuated,
+        Metric::Distorted,
+        Metric::Spurious,
+        Metric::CoverageMismatch,
+    ];
+
+    /// The name as written in JSON and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Mean => "mean",
+            Metric::Rmse => "rmse",
+            Metric::Max => "max",
+            Metric::P50 => "p50",
+            Metric::P90 => "p90",
+            Metric::P99 => "p99",
+            Metric::P999 => "p999",
+            Metric::Flip => "flip",
+            Metric::HighlightMax => "highlight_max",
+            Metric::Missed => "missed",
+            Metric::Attenuated => "attenuated",
+            Metric::Distorted => "distorted",
+            Metric::Spurious => "spurious",
+            Metric::CoverageMismatch => "coverage_mismatch",
+        }
+    }
+
+    /// The names of `metrics`, comma-separated, for error messages.
+    pub fn list(metrics: &[Metric]) -> String {
+        metrics.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+    }
+
+    /// `name` if it is one of `allowed`; else a message listing them.
+    pub fn parse_among(name: &str, allowed: &[Metric]) -> Result<Metric, String> {
+        match name.parse::<Metric>() {
+            Ok(m) if allowed.contains(&m) => Ok(m),
+            _ => Err(format!("unknown metric `{name}`; use one of {}", Metric::list(allowed))),
+        }
+    }
+}
+
+impl fmt::Display for Metric {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Metric {
+    type Err = String;
+
+    fn from_str(name: &str) -> Result<Metric, String> {
+        Metric::parse_among(name, &Metric::ALL)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Metric;
+
+    #[test]
+    fn names_round_trip_through_text_and_json() {
+        for m in Metric::ALL {
+            assert_eq!(m.name().parse::<Metric>(), Ok(m));
+            assert_eq!(serde_json::to_string(&m).unwrap(), format!("\"{}\"", m.name()));
+        }
+        assert!("p98".parse::<Metric>().unwrap_err().contains("use one of mean, rmse"));
+    }
+}

@@ -1,0 +1,52 @@
+//! What a reader sees: a diff's pictures, the filmstrips and plots, FINDINGS.md, the page
+//! and the words that describe numbers (the statements in the reports included). Pure
+//! functions of the reports and the study's data; writing files is the application's.
+
+mod draw;
+mod filmstrip;
+mod findings;
+mod heatmap;
+mod page;
+mod plots;
+mod refinement;
+mod statements;
+mod words;
+
+pub use filmstrip::{filmstrip_scale, filmstrips, Filmstrip};
+pub use findings::findings;
+pub use heatmap::{
+    composite, error_color, heatmap_image, heatmap_thumbnail, highlight_overlay, images, place_labels,
+    plain_heatmap, verdict_color, DiffImages, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+};
+pub use page::index;
+pub use plots::{plots, Plot};
+pub use refinement::{refine_pictures, wireframe, RefinePictures};
+pub use statements::{answer_statement, refine_statement, views_verdict};
+pub use words::{budget_text, describe};
+
+use crate::report::{Ranking, RefineReport, SummaryReport, TimingsReport};
+use crate::study::{candidates, parameter_name};
+
+/// Writes every answer's statement in `summary` (ranked by evaluations) and in `timings`
+/// (ranked as each says), from the judged cases both hold.
+pub fn state_answers(summary: &mut SummaryReport, timings: &mut TimingsReport) {
+    for sweep in &mut summary.sweeps {
+        let name = sweep.parameter.as_deref().map_or("configuration", parameter_name);
+        for series in &mut sweep.answers {
+            let candidates = candidates(&summary.cases, &timings.cases, &sweep.name, series.series_value);
+            series.answer.statement =
+                answer_statement(name, sweep.reference_per, &candidates, &summary.budget, Ranking::Evaluations);
+        }
+    }
+    for timed in &mut timings.answers {
+        let Some(sweep) = summary.sweeps.iter().find(|s| s.name == timed.sweep) else { continue };
+        let name = sweep.parameter.as_deref().map_or("configuration", parameter_name);
+        let candidates = candidates(&summary.cases, &timings.cases, &sweep.name, timed.series_value);
+        timed.statement = answer_statement(name, sweep.reference_per, &candidates, &summary.budget, timed.ranked_by);
+    }
+}
+
+/// Writes a refinement's statement.
+pub fn state_refinement(report: &mut RefineReport) {
+    report.statement = refine_statement(report);
+}

@@ -1,0 +1,91 @@
+//! The words that describe numbers: failures, budgets, costs and ratios, as every
+//! statement, table and caption writes them.
+
+use crate::metric::Metric;
+use crate::report::{Budget, Failure};
+use crate::shading::ShadingModel;
+pub use crate::study::value_text as show;
+
+/// A failure in words: errors in 8-bit levels, coverage in percent.
+pub fn describe(failure: &Failure) -> String {
+    let Failure { criterion, value, limit, .. } = failure;
+    match criterion {
+        Metric::P99 | Metric::HighlightMax => {
+            let name = if *criterion == Metric::P99 { "p99" } else { "highlight error" };
+            format!("{name} {:.1}/255 > {}/255", value * 255.0, trim(limit * 255.0, 2))
+        }
+        Metric::CoverageMismatch => {
+            format!("coverage mismatch {:.3} % > {} %", value * 100.0, trim(limit * 100.0, 3))
+        }
+        _ => format!("{value} {criterion} > {limit}"),
+    }
+}
+
+/// A failure in a few characters, for a thumbnail's caption: errors in 8-bit levels.
+pub fn short(failure: &Failure) -> String {
+    let levels = |v: f64| {
+        let text = format!("{:.1}", v * 255.0);
+        text.trim_end_matches(".0").to_owned()
+    };
+    match failure.criterion {
+        Metric::P99 => format!("p99 {}>{}", levels(failure.value), levels(failure.limit)),
+        Metric::HighlightMax => format!("peak err {}>{}", levels(failure.value), levels(failure.limit)),
+        Metric::CoverageMismatch => format!("cover {:.3}%>{}%", failure.value * 100.0, failure.limit * 100.0),
+        other => format!("{} {other}", failure.value),
+    }
+}
+
+/// Failures joined by commas.
+pub fn describe_all<'a>(failures: impl IntoIterator<Item = &'a Failure>) -> String {
+    failures.into_iter().map(describe).collect::<Vec<_>>().join(", ")
+}
+
+/// A number with at most `digits` decimals and no trailing zeros.
+pub fn trim(value: f64, digits: usize) -> String {
+    let text = format!("{value:.digits$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
+
+/// A ratio as a statement writes it: whole above 10, two decimals below.
+pub fn ratio_text(r: f64) -> String {
+    if r >= 10.0 {
+        format!("{r:.0}")
+    } else {
+        format!("{r:.2}")
+    }
+}
+
+/// A model's name in prose.
+pub fn model_name(model: ShadingModel) -> &'static str {
+    match model {
+        ShadingModel::Gouraud => "Gouraud",
+        ShadingModel::Phong => "Phong",
+    }
+}
+
+/// The budget in words: "p99 ≤ 2/255, highlight error ≤ 8/255, …".
+pub fn budget_text(b: &Budget) -> String {
+    let levels = |v: f64| {
+        let l = v * 255.0;
+        if (l - l.round()).abs() < 1e-6 {
+            format!("{}/255", l.round())
+        } else {
+            format!("{v:.4}")
+        }
+    };
+    format!(
+        "p99 ≤ {} over the compared pixels, error ≤ {} at every pixel of every reference highlight, at most {} \
+         missed, {} attenuated, {} distorted and {} spurious highlights, and coverage mismatch ≤ {} %",
+        levels(b.p99),
+        levels(b.highlight_max),
+        b.missed,
+        b.attenuated,
+        b.distorted,
+        b.spurious,
+        b.coverage_mismatch * 100.0
+    )
+}

@@ -1,0 +1,129 @@
+//! The budget a configuration is judged under and what it measures against it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::diff::{Diff, Totals};
+use crate::metric::Metric;
+
+/// The error a configuration may have against its reference to count as good enough.
+/// Every criterion must hold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Budget {
+    /// Largest accepted p99 of the max-channel colour error over the compared pixels
+    /// (default 2/255).
+    pub p99: f64,
+    /// Largest accepted max-channel error at any pixel of any reference highlight region
+    /// (default 8/255): p99 over the whole object cannot see a highlight that covers under
+    /// 1 % of it.
+    pub highlight_max: f64,
+    /// Largest accepted number of missed highlights (default 0).
+    pub missed: u32,
+    /// Largest accepted number of attenuated highlights (default 0).
+    pub attenuated: u32,
+    /// Largest accepted number of distorted highlights (default 0).
+    pub distorted: u32,
+    /// Largest accepted number of spurious highlights (default 0).
+    pub spurious: u32,
+    /// Largest accepted fraction of the reference's covered pixels that only one of the
+    /// two frames covers (default 0.005): a coarser mesh's silhouette.
+    pub coverage_mismatch: f64,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            p99: 2.0 / 255.0,
+            highlight_max: 8.0 / 255.0,
+            missed: 0,
+            attenuated: 0,
+            distorted: 0,
+            spurious: 0,
+            coverage_mismatch: 0.005,
+        }
+    }
+}
+
+/// A configuration's error against its reference: what the budget reads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measured {
+    /// p99 of the max-channel colour error over the pixels both cover.
+    pub p99: f64,
+    /// Its maximum.
+    pub max: f64,
+    /// Largest max-channel error inside any reference highlight region.
+    pub highlight_max: f64,
+    /// Pixels only one of the two covers, as a fraction of the reference's covered pixels.
+    pub coverage_mismatch: f64,
+    /// Highlight verdicts against the reference's highlights.
+    pub highlights: Totals,
+}
+
+impl Budget {
+    /// The limit of one of the budget's criteria ([`Metric::BUDGET`]); `None` for a metric
+    /// the budget does not bound.
+    pub fn limit(&self, criterion: Metric) -> Option<f64> {
+        Some(match criterion {
+            Metric::P99 => self.p99,
+            Metric::HighlightMax => self.highlight_max,
+            Metric::Missed => f64::from(self.missed),
+            Metric::Attenuated => f64::from(self.attenuated),
+            Metric::Distorted => f64::from(self.distorted),
+            Metric::Spurious => f64::from(self.spurious),
+            Metric::CoverageMismatch => self.coverage_mismatch,
+            _ => return None,
+        })
+    }
+}
+
+impl Measured {
+    /// The value one of the budget's criteria reads; `None` for a metric it does not hold.
+    pub fn value(&self, criterion: Metric) -> Option<f64> {
+        let t = &self.highlights;
+        Some(match criterion {
+            Metric::P99 => self.p99,
+            Metric::Max => self.max,
+            Metric::HighlightMax => self.highlight_max,
+            Metric::Missed => f64::from(t.missed),
+            Metric::Attenuated => f64::from(t.attenuated),
+            Metric::Distorted => f64::from(t.distorted),
+            Metric::Spurious => f64::from(t.spurious),
+            Metric::CoverageMismatch => self.coverage_mismatch,
+            _ => return None,
+        })
+    }
+
+    /// A configuration measured against itself.
+    pub fn exact() -> Measured {
+        Measured { p99: 0.0, max: 0.0, highlight_max: 0.0, coverage_mismatch: 0.0, highlights: Totals::default() }
+    }
+
+    /// The numbers of a diff against the reference (`test` being the configuration).
+    pub fn of(diff: &Diff) -> Measured {
+        let highlights = diff.highlights.as_ref().map(|h| &h.highlights);
+        Measured {
+            p99: diff.max_channel.p99,
+            max: diff.max_channel.max,
+            highlight_max: highlights.map_or(0.0, |h| h.max_error),
+            coverage_mismatch: diff.coverage.mismatch_fraction(),
+            highlights: highlights.map(|h| h.totals.clone()).unwrap_or_default(),
+        }
+    }
+}
+
+/// A criterion of the budget that a configuration breaks, and by how much.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Failure {
+    /// The [`Budget`] field: `p99`, `highlight_max`, `missed`, `attenuated`, `distorted`,
+    /// `spurious` or `coverage_mismatch` (one of [`Metric::BUDGET`]).
+    pub criterion: Metric,
+    /// The configuration's value.
+    pub value: f64,
+    /// The budget's limit.
+    pub limit: f64,
+    /// `value − limit`: by how much it fails.
+    pub excess: f64,
+}
+

@@ -1,0 +1,32 @@
+//! The reports, one module per schema (each field documented in `docs/report-format.md`),
+//! and the pure function that serializes them.
+
+mod budget;
+mod diff;
+mod refine;
+mod stability;
+mod summary;
+mod timings;
+
+pub use budget::{Budget, Failure, Measured};
+pub use diff::{ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA};
+pub use refine::{
+    JudgedMesh, MeshSize, RefineIteration, RefineReport, RefineVerdict, UniformLevel, ViewJudged, REFINE_SCHEMA,
+};
+pub use stability::{StabilityCase, StabilityReport, STABILITY_SCHEMA};
+pub use summary::{
+    AgainstReference, Answer, CaseMetrics, CaseOutcome, CaseSummary, Choice, EvaluationSource, Evaluations, Judged,
+    ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
+};
+pub use timings::{
+    CaseTimings, Ranking, RefineTiming, Stages, TimedAnswer, TimedChoice, TimingsReport, TIMINGS_SCHEMA,
+};
+
+use serde::Serialize;
+
+/// Pretty JSON with a trailing newline: the same report always gives the same bytes.
+pub fn to_json<T: Serialize>(report: &T) -> String {
+    let mut text = serde_json::to_string_pretty(report).expect("reports contain only finite numbers and strings");
+    text.push('\n');
+    text
+}

@@ -1,0 +1,163 @@
+//! `refine.json`: an adaptive refinement, judged mesh by mesh.
+
+use serde::{Deserialize, Serialize};
+
+use crate::report::{Budget, Failure, Measured};
+
+/// Schema id of [`RefineReport`].
+pub const REFINE_SCHEMA: &str = "shading-study/refine/1";
+
+/// An adaptive refinement: `refine.json`. Deterministic: its wall time is written apart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineReport {
+    /// Always [`REFINE_SCHEMA`].
+    pub schema: String,
+    /// Its name: the folder under `refine/` of a suite run, `refine` for the command.
+    pub name: String,
+    /// What was refined: the scene file, or the suite and sweep.
+    pub source: String,
+    /// The adapter.
+    pub adapter: crate::gpu::AdapterReport,
+    /// The budget every view must meet.
+    pub budget: Budget,
+    /// The most vertices the refined mesh may have.
+    pub max_vertices: u32,
+    /// The views the mesh is refined for (case ids of a sweep, or `scene`); each is judged
+    /// against Phong on the original mesh in that view.
+    pub views: Vec<String>,
+    /// The mesh as given.
+    pub original: MeshSize,
+    /// Every mesh judged, the original first.
+    pub iterations: Vec<RefineIteration>,
+    /// Why the loop stopped.
+    pub verdict: RefineVerdict,
+    /// Whether the refined mesh meets the budget in every view.
+    pub meets_budget: bool,
+    /// The refined mesh: the last one judged.
+    pub refined: MeshSize,
+    /// Uniform subdivision of the same mesh under the same budget, from 0 levels up to the
+    /// first that meets it (or the most tried).
+    pub uniform: Vec<UniformLevel>,
+    /// The coarsest uniform subdivision that meets the budget; null when none tried does.
+    pub uniform_meeting: Option<u32>,
+    /// The refined mesh's vertices over those of the coarsest uniform subdivision that
+    /// meets the budget (or of the finest tried).
+    pub vertex_ratio: f64,
+    /// The outcome in words.
+    pub statement: String,
+}
+
+/// Why a refinement stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RefineVerdict {
+    /// `meets the budget`: every view does.
+    #[serde(rename = "meets the budget")]
+    MeetsBudget,
+    /// `vertex cap reached`: the next split would pass `max_vertices`.
+    #[serde(rename = "vertex cap reached")]
+    VertexCap,
+    /// `nothing left to split`: what fails is not on any triangle (e.g. coverage).
+    #[serde(rename = "nothing left to split")]
+    NothingToSplit,
+    /// `iteration limit`: the most splitting rounds were taken.
+    #[serde(rename = "iteration limit")]
+    IterationLimit,
+}
+
+impl RefineVerdict {
+    /// As `refine.json` writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            RefineVerdict::MeetsBudget => "meets the budget",
+            RefineVerdict::VertexCap => "vertex cap reached",
+            RefineVerdict::NothingToSplit => "nothing left to split",
+            RefineVerdict::IterationLimit => "iteration limit",
+        }
+    }
+}
+
+/// One mesh a refinement judged, adaptive or uniform: its label, size, whether it meets
+/// the budget, and each view's verdict.
+pub struct JudgedMesh<'a> {
+    /// `adaptive, round k` or `uniform, subdivide k`.
+    pub label: String,
+    /// Its size.
+    pub mesh: MeshSize,
+    /// Whether every view meets the budget.
+    pub meets_budget: bool,
+    /// Each view's verdict.
+    pub views: &'a [ViewJudged],
+}
+
+impl RefineReport {
+    /// Every mesh judged: the adaptive rounds, then the uniform levels.
+    pub fn meshes(&self) -> Vec<JudgedMesh<'_>> {
+        let adaptive = self.iterations.iter().map(|i| JudgedMesh {
+            label: format!("adaptive, round {}", i.iteration),
+            mesh: i.mesh,
+            meets_budget: i.meets_budget,
+            views: &i.views,
+        });
+        let uniform = self.uniform.iter().map(|u| JudgedMesh {
+            label: format!("uniform, subdivide {}", u.subdivide),
+            mesh: u.mesh,
+            meets_budget: u.meets_budget,
+            views: &u.views,
+        });
+        adaptive.chain(uniform).collect()
+    }
+}
+
+/// A mesh's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSize {
+    /// Vertices.
+    pub vertices: u32,
+    /// Triangles.
+    pub triangles: u32,
+}
+
+/// One mesh of a refinement, judged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefineIteration {
+    /// 0 for the original mesh.
+    pub iteration: u32,
+    /// Its size.
+    pub mesh: MeshSize,
+    /// Gouraud on it in each view, against the view's reference.
+    pub views: Vec<ViewJudged>,
+    /// Whether every view meets the budget.
+    pub meets_budget: bool,
+    /// Triangles drawing a pixel that breaks the budget, marked for splitting (0 on the
+    /// last iteration).
+    pub marked: u32,
+}
+
+/// Gouraud in one view, judged against its reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewJudged {
+    /// The view's name.
+    pub view: String,
+    /// The error against the reference.
+    pub measured: Measured,
+    /// The criteria it breaks; empty when it meets the budget.
+    pub failures: Vec<Failure>,
+}
+
+/// One level of uniform subdivision, judged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UniformLevel {
+    /// Subdivision levels.
+    pub subdivide: u32,
+    /// Its size.
+    pub mesh: MeshSize,
+    /// Gouraud on it in each view.
+    pub views: Vec<ViewJudged>,
+    /// Whether every view meets the budget.
+    pub meets_budget: bool,
+}

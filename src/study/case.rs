@@ -1,0 +1,224 @@
+//! One case of a suite: drawn both ways and measured, then diffed against Phong on its own
+//! mesh and against its sweep's reference.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::diff::{diff, reduce_to_height, Compared, DiffOptions, ErrorMap, TermWeights};
+use crate::frame::Frame;
+use crate::gpu::{Context, PassCost, PreparedScene, Renderer};
+use crate::report::{
+    AgainstReference, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings, DiffReport, EvaluationSource, Evaluations,
+    Measured, Stages,
+};
+use crate::shading::{LightingParams, ShadingModel};
+use crate::study::observer::{CaseArtifacts, Observer};
+use crate::study::run::StudyOptions;
+use crate::study::suite::CaseSpec;
+use crate::Error;
+
+/// Tallest filmstrip thumbnail.
+const THUMBNAIL_SIDE: u32 = 128;
+
+/// Both models' error against the case's reference, reduced to thumbnail size (each block
+/// keeping its largest error): what a sweep's filmstrip shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Thumbnails {
+    /// Gouraud against the reference.
+    pub gouraud: ErrorMap,
+    /// Phong against the reference (no error where the case is its own reference).
+    pub phong: ErrorMap,
+}
+
+/// A finished case: its summary, timings and the filmstrip's thumbnails.
+pub(crate) type Finished = (CaseSummary, CaseTimings, Option<Thumbnails>);
+
+pub(crate) fn millis(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// A case drawn (and, once `costs` is filled, measured), waiting for its diffs.
+pub(crate) struct Rendered {
+    gouraud: Frame,
+    pub(crate) phong: Arc<Frame>,
+    /// Gouraud's and Phong's pass costs; empty until measured.
+    pub(crate) costs: Vec<PassCost>,
+    weights: TermWeights,
+    vertices: u32,
+    triangles: u32,
+    degenerate: u32,
+    edge_angle_deg: f64,
+    specialization: crate::shading::Specialization,
+}
+
+/// Loads a case's mesh and draws it both ways; the prepared scene is for measuring.
+pub(crate) fn draw_case(
+    ctx: &Context,
+    renderer: &Renderer,
+    case: &CaseSpec,
+    options: &StudyOptions,
+    stages: &mut Stages,
+) -> Result<(Rendered, PreparedScene), Error> {
+    let start = Instant::now();
+    let scene = case.scene.clone()?;
+    scene.check_image_limit(&case.id, ctx.max_image_dimension(), &ctx.report.name)?;
+    if let Some(available) = crate::io::available_memory() {
+        scene.check_memory(&case.id, available, ctx.is_cpu())?;
+    }
+    let mesh = crate::io::load_mesh(&scene)?;
+    let degenerate = mesh.degenerate_triangle_count();
+    if degenerate == mesh.triangle_count() {
+        return Err(crate::mesh::MeshError::new(
+            &case.id,
+            String::new(),
+            format!(
+                "draws nothing: all {degenerate} of its triangles are degenerate (zero area); give a mesh with area"
+            ),
+        )
+        .into());
+    }
+    stages.load_ms = millis(start);
+    let start = Instant::now();
+    let prepared = renderer.prepare(&scene, &mesh)?;
+    let gouraud_specialization = options.gouraud_specialization.unwrap_or(prepared.specialization);
+    let (gouraud, gouraud_readback) =
+        renderer.render_timed(&prepared, ShadingModel::Gouraud, gouraud_specialization)?;
+    let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
+    if phong.covered_count() == 0 {
+        return Err(crate::scene::SceneError {
+            file: case.id.clone(),
+            field: "camera".into(),
+            message: "draws nothing: the object covers no pixel; aim the camera at it or move it into view".into(),
+        }
+        .into());
+    }
+    stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
+    stages.render_ms = millis(start) - stages.readback_ms;
+    let rendered = Rendered {
+        gouraud,
+        phong: Arc::new(phong),
+        costs: Vec::new(),
+        weights: TermWeights::from_params(&LightingParams::from_scene(&scene)),
+        vertices: mesh.vertex_count() as u32,
+        triangles: mesh.triangle_count() as u32,
+        degenerate: mesh.degenerate_triangle_count() as u32,
+        edge_angle_deg: mesh.mean_edge_angle_deg(),
+        specialization: prepared.specialization,
+    };
+    Ok((rendered, prepared))
+}
+
+fn summary(case: &CaseSpec, outcome: CaseOutcome) -> CaseSummary {
+    CaseSummary {
+        id: case.id.clone(),
+        sweep: case.sweep.clone(),
+        parameter: case.parameter.as_ref().map(|p| p.0.clone()),
+        value: case.parameter.as_ref().map(|p| p.1),
+        series_parameter: case.series.as_ref().map(|s| s.0.clone()),
+        series_value: case.series.as_ref().map(|s| s.1),
+        outcome,
+    }
+}
+
+/// A case that failed, for `error`.
+pub(crate) fn failed(case: &CaseSpec, error: String) -> CaseSummary {
+    summary(case, CaseOutcome::Failed(error))
+}
+
+/// An error map of the same size and mask with no error: a reference against itself.
+fn zero_map(map: &ErrorMap) -> ErrorMap {
+    ErrorMap { max_channel: vec![0.0; map.max_channel.len()], euclidean: vec![0.0; map.euclidean.len()], ..map.clone() }
+}
+
+/// Both models against the case's reference: itself (Phong exact), or the sweep's
+/// reference frame on the pixels both cover.
+fn against_reference(
+    case: &CaseSpec,
+    r: &Rendered,
+    own: &crate::diff::Diff,
+    reference: Option<&Frame>,
+    options: &DiffOptions,
+) -> Result<(AgainstReference, Thumbnails), Error> {
+    let Some(reference) = reference else {
+        let against = AgainstReference { reference: case.id.clone(), gouraud: Measured::of(own), phong: Measured::exact() };
+        let thumbnails = Thumbnails {
+            gouraud: reduce_to_height(&own.error, THUMBNAIL_SIDE),
+            phong: reduce_to_height(&zero_map(&own.error), THUMBNAIL_SIDE),
+        };
+        return Ok((against, thumbnails));
+    };
+    let options = DiffOptions { flip: false, compared: Compared::Both, ..*options };
+    let g = diff(reference, &r.gouraud, &options, None)?;
+    let p = diff(reference, &r.phong, &options, None)?;
+    let against =
+        AgainstReference { reference: case.reference.clone(), gouraud: Measured::of(&g), phong: Measured::of(&p) };
+    let thumbnails = Thumbnails {
+        gouraud: reduce_to_height(&g.error, THUMBNAIL_SIDE),
+        phong: reduce_to_height(&p.error, THUMBNAIL_SIDE),
+    };
+    Ok((against, thumbnails))
+}
+
+/// Diffs a case against Phong on its own mesh (the shading-only error, handed to the
+/// observer with its frames) and, where the sweep has one reference, both models against
+/// it on the pixels both cover.
+pub(crate) fn finish_case(
+    case: &CaseSpec,
+    r: Rendered,
+    reference: Option<Arc<Frame>>,
+    options: &StudyOptions,
+    observer: &dyn Observer,
+    mut stages: Stages,
+) -> Finished {
+    let timings = |stages: Stages, passes: Vec<PassCost>| CaseTimings { id: case.id.clone(), wall_ms: 0.0, stages, passes };
+    let start = Instant::now();
+    let own = match diff(&r.phong, &r.gouraud, &options.diff, Some(r.weights)) {
+        Ok(d) => d,
+        Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
+    };
+    let report = DiffReport::new(&own, "phong", "gouraud", &options.diff, options.heatmap_scale);
+    let (against, thumbnails) = match against_reference(case, &r, &own, reference.as_deref(), &options.diff) {
+        Ok(a) => a,
+        Err(e) => {
+            let message = format!("against its reference {}: {e}", case.reference);
+            return (failed(case, message), timings(stages, r.costs.to_vec()), None);
+        }
+    };
+    stages.diff_ms = millis(start);
+    let artifacts = CaseArtifacts { id: &case.id, gouraud: &r.gouraud, phong: &r.phong, diff: &own, report: &report };
+    if let Err(e) = observer.case_ran(&artifacts, &mut stages) {
+        return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None);
+    }
+    let metrics = metrics(&r, &report, against);
+    (summary(case, CaseOutcome::Ran(Box::new(metrics))), timings(stages, r.costs.to_vec()), Some(thumbnails))
+}
+
+/// The numbers `summary.json` keeps of a case that ran.
+fn metrics(r: &Rendered, report: &DiffReport, against_reference: AgainstReference) -> CaseMetrics {
+    let covered = r.phong.covered_count() as u64;
+    let counted = r.costs[0].lighting_evaluations().zip(r.costs[1].lighting_evaluations());
+    let evaluations = match counted {
+        Some((gouraud, phong)) => Evaluations { gouraud, phong, source: EvaluationSource::PipelineStatistics },
+        None => Evaluations { gouraud: u64::from(r.vertices), phong: covered, source: EvaluationSource::LowerBound },
+    };
+    let s = &report.color.max_channel;
+    let highlights = report.highlights.as_ref().expect("rendered frames have terms");
+    CaseMetrics {
+        vertices: r.vertices,
+        triangles: r.triangles,
+        degenerate_triangles: r.degenerate,
+        edge_angle_deg: r.edge_angle_deg,
+        covered_pixels: covered,
+        specialization: r.specialization,
+        p99: s.p99,
+        rmse: s.rmse,
+        mean: s.mean,
+        max: s.max,
+        highlight_max: highlights.max_error,
+        flip: report.flip.as_ref().map(|f| f.mean),
+        highlights: highlights.totals.clone(),
+        specular_share: report.attribution.as_ref().and_then(|a| a.specular_share),
+        evaluations,
+        against_reference,
+    }
+}

@@ -1,0 +1,61 @@
+//! What a running study tells whoever started it: one observer for a suite's cases and a
+//! refinement's meshes, so the caller decides what to keep, show or write.
+
+use crate::diff::Diff;
+use crate::frame::Frame;
+use crate::report::{DiffReport, MeshSize, Stages, ViewJudged};
+use crate::Error;
+
+/// A case that ran, before its frames and diff are dropped.
+pub struct CaseArtifacts<'a> {
+    /// Case id.
+    pub id: &'a str,
+    /// The Gouraud frame.
+    pub gouraud: &'a Frame,
+    /// The Phong frame.
+    pub phong: &'a Frame,
+    /// Gouraud against Phong on the same mesh.
+    pub diff: &'a Diff,
+    /// Its report.
+    pub report: &'a DiffReport,
+}
+
+/// Which mesh of a refinement was judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JudgedStep {
+    /// Round k of the adaptive loop (0: the mesh as given).
+    Round(u32),
+    /// Uniform subdivision by this many levels, for comparison.
+    Uniform(u32),
+}
+
+/// A mesh a refinement judged.
+pub struct MeshJudgement<'a> {
+    /// Which one.
+    pub step: JudgedStep,
+    /// Its size.
+    pub mesh: MeshSize,
+    /// Gouraud on it in each view, judged.
+    pub views: &'a [ViewJudged],
+}
+
+/// Hears a study as it runs. Every method has a default that does nothing.
+pub trait Observer: Sync {
+    /// A case ran: keep what should outlive the run (files, pictures) and fill
+    /// `stages.images_ms` and `stages.write_ms` with the time it took. An error fails the
+    /// case.
+    fn case_ran(&self, _case: &CaseArtifacts, _stages: &mut Stages) -> Result<(), Error> {
+        Ok(())
+    }
+
+    /// A case is done: it ran, or failed with `error`.
+    fn case_done(&self, _id: &str, _error: Option<&str>) {}
+
+    /// A refinement judged a mesh.
+    fn mesh_judged(&self, _judgement: &MeshJudgement) {}
+}
+
+/// An observer that keeps nothing and says nothing.
+pub struct Silent;
+
+impl Observer for Silent {}
