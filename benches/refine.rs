@@ -32,7 +32,7 @@ fn main() {
     let mut uniform_ms = Vec::new();
     let mut last = None;
     for _ in 0..RUNS {
-        let r = refine(&ctx, &renderer, &target, &options, &|_| {}).unwrap();
+        let r = refine(&ctx, &renderer, &target, &options, &shading_study::Silent).unwrap();
         refine_ms.push(r.refine_ms);
         uniform_ms.push(r.uniform_ms);
         last = Some(r.report);
@@ -45,7 +45,7 @@ fn main() {
         "refine on {} ({}), exercise scene 512², default budget, median of {RUNS} runs",
         ctx.report.name, ctx.report.backend
     );
-    println!("  adaptive: {} vertices after {rounds} rounds, {}", report.refined.vertices, report.verdict);
+    println!("  adaptive: {} vertices after {rounds} rounds, {}", report.refined.vertices, report.verdict.name());
     println!(
         "  uniform:  {} vertices at subdivide {} ({})",
         uniform.mesh.vertices,

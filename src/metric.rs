@@ -131,10 +131,11 @@ impl Metric {
 
     /// `name` if it is one of `allowed`; else a message listing them.
     pub fn parse_among(name: &str, allowed: &[Metric]) -> Result<Metric, String> {
-        match name.parse::<Metric>() {
-            Ok(m) if allowed.contains(&m) => Ok(m),
-            _ => Err(format!("unknown metric `{name}`; use one of {}", Metric::list(allowed))),
-        }
+        allowed
+            .iter()
+            .copied()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| format!("unknown metric `{name}`; use one of {}", Metric::list(allowed)))
     }
 }
 

@@ -287,137 +287,30 @@ impl Scene {
 
     /// Checks every value the renderer relies on. `file` names the source in errors.
     pub fn validate(&self, file: &str) -> Result<(), SceneError> {
-        let fail =
-            |field: &str, message: String| SceneError { file: file.to_owned(), field: field.to_owned(), message };
-        let finite3 = |field: &str, v: [f64; 3]| {
-            if v.iter().all(|c| c.is_finite()) {
-                Ok(())
-            } else {
-                Err(fail(field, format!("{v:?} has a non-finite component; use finite numbers")))
-            }
-        };
-        let non_negative = |field: &str, v: f64| {
-            if !v.is_finite() {
-                Err(fail(field, format!("{v} is not finite; use a finite number ≥ 0")))
-            } else if v < 0.0 {
-                Err(fail(field, format!("{v} is negative; use a value ≥ 0")))
-            } else {
-                Ok(())
-            }
-        };
-        let unit_color = |field: &str, c: Rgb| {
-            if c.0.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)) {
-                Ok(())
-            } else {
-                Err(fail(field, format!("{:?} is outside 0..1; give each component in 0..1", c.0)))
-            }
-        };
-
-        let object = &self.object;
-        match &object.mesh {
-            MeshSource::Suzanne | MeshSource::Obj(_) => {}
-            MeshSource::UvSphere { segments, rings } => {
-                if !(3..=MAX_GRID).contains(segments) {
-                    return Err(fail(
-                        "object.mesh.uv_sphere.segments",
-                        format!("{segments} is out of range; use 3..={MAX_GRID}"),
-                    ));
-                }
-                if !(2..=MAX_GRID).contains(rings) {
-                    return Err(fail(
-                        "object.mesh.uv_sphere.rings",
-                        format!("{rings} is out of range; use 2..={MAX_GRID}"),
-                    ));
-                }
-            }
-            MeshSource::Icosphere { level } => {
-                if *level > MAX_ICOSPHERE_LEVEL {
-                    return Err(fail(
-                        "object.mesh.icosphere.level",
-                        format!("{level} is too fine; use 0..={MAX_ICOSPHERE_LEVEL}"),
-                    ));
-                }
-            }
-            MeshSource::Plane { quads } => {
-                if !(1..=MAX_GRID).contains(quads) {
-                    return Err(fail(
-                        "object.mesh.plane.quads",
-                        format!("{quads} is out of range; use 1..={MAX_GRID}"),
-                    ));
-                }
-            }
-        }
-        if object.subdivide > MAX_SUBDIVIDE {
-            return Err(fail(
-                "object.subdivide",
-                format!("{} is too many levels; use 0..={MAX_SUBDIVIDE}", object.subdivide),
-            ));
-        }
-        let transform = &object.transform;
-        finite3("object.transform.translation", transform.translation)?;
-        finite3("object.transform.rotation_deg", transform.rotation_deg)?;
-        finite3("object.transform.scale", transform.scale)?;
-        if transform.scale.iter().any(|s| *s == 0.0) {
-            return Err(fail(
-                "object.transform.scale",
-                format!("{:?} has a zero component, which flattens the object and leaves no normal matrix; use non-zero scales", transform.scale),
-            ));
-        }
-
-        unit_color("material.color", self.material.color)?;
-        non_negative("material.kd", self.material.kd)?;
-        non_negative("material.ks", self.material.ks)?;
-        non_negative("material.shininess", self.material.shininess)?;
-        unit_color("ambient_light.color", self.ambient_light.color)?;
-        unit_color("directional_light.color", self.directional_light.color)?;
+        let check = Checks { file };
+        check.object(&self.object)?;
+        check.unit_color("material.color", self.material.color)?;
+        check.non_negative("material.kd", self.material.kd)?;
+        check.non_negative("material.ks", self.material.ks)?;
+        check.non_negative("material.shininess", self.material.shininess)?;
+        check.unit_color("ambient_light.color", self.ambient_light.color)?;
+        check.unit_color("directional_light.color", self.directional_light.color)?;
         let direction = self.directional_light.direction;
-        finite3("directional_light.direction", direction)?;
+        check.finite3("directional_light.direction", direction)?;
         if DVec3::from_array(direction).length() == 0.0 {
-            return Err(fail(
+            return Err(check.fail(
                 "directional_light.direction",
                 "is zero-length; give the direction toward the light, e.g. [0, 0.5, -0.3]".into(),
             ));
         }
-
-        let camera = &self.camera;
-        finite3("camera.eye", camera.eye)?;
-        finite3("camera.target", camera.target)?;
-        finite3("camera.up", camera.up)?;
-        let forward = DVec3::from_array(camera.target) - DVec3::from_array(camera.eye);
-        if forward.length() == 0.0 {
-            return Err(fail("camera.target", "equals camera.eye; look at a point away from the eye".into()));
-        }
-        let up = DVec3::from_array(camera.up);
-        if up.length() == 0.0 {
-            return Err(fail("camera.up", "is zero-length; use e.g. [0, 1, 0]".into()));
-        }
-        if forward.normalize().cross(up.normalize()).length() < 1e-9 {
-            return Err(fail(
-                "camera.up",
-                format!("{:?} is parallel to the view direction; pick an up vector across it", camera.up),
-            ));
-        }
-        if !(camera.fov_y_deg.is_finite() && camera.fov_y_deg > 0.0 && camera.fov_y_deg < 180.0) {
-            return Err(fail("camera.fov_y_deg", format!("{} is outside (0, 180); use e.g. 45", camera.fov_y_deg)));
-        }
-        if !(camera.near.is_finite() && camera.near > 0.0) {
-            return Err(fail("camera.near", format!("{} must be > 0; use e.g. 0.1", camera.near)));
-        }
-        if !(camera.far.is_finite() && camera.far > camera.near) {
-            return Err(fail(
-                "camera.far",
-                format!("{} must be finite and > camera.near ({})", camera.far, camera.near),
-            ));
-        }
-
+        check.camera(&self.camera)?;
         if self.image.width == 0 {
-            return Err(fail("image.width", "is 0; use at least 1 pixel".into()));
+            return Err(check.fail("image.width", "is 0; use at least 1 pixel".into()));
         }
         if self.image.height == 0 {
-            return Err(fail("image.height", "is 0; use at least 1 pixel".into()));
+            return Err(check.fail("image.height", "is 0; use at least 1 pixel".into()));
         }
-        unit_color("image.background", self.image.background)?;
-        Ok(())
+        check.unit_color("image.background", self.image.background)
     }
 
     /// Rejects an image larger than a device's `max_texture_dimension_2d`.
@@ -497,6 +390,114 @@ impl Scene {
         let c = &self.camera;
         let aspect = f64::from(self.image.width) / f64::from(self.image.height);
         DMat4::perspective_rh(c.fov_y_deg.to_radians(), aspect, c.near, c.far)
+    }
+}
+
+/// The checks `Scene::validate` makes, each naming the file and field it rejects.
+struct Checks<'a> {
+    file: &'a str,
+}
+
+impl Checks<'_> {
+    fn fail(&self, field: &str, message: String) -> SceneError {
+        SceneError { file: self.file.to_owned(), field: field.to_owned(), message }
+    }
+
+    fn finite3(&self, field: &str, v: [f64; 3]) -> Result<(), SceneError> {
+        if v.iter().all(|c| c.is_finite()) {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("{v:?} has a non-finite component; use finite numbers")))
+        }
+    }
+
+    fn non_negative(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        if !v.is_finite() {
+            Err(self.fail(field, format!("{v} is not finite; use a finite number ≥ 0")))
+        } else if v < 0.0 {
+            Err(self.fail(field, format!("{v} is negative; use a value ≥ 0")))
+        } else {
+            Ok(())
+        }
+    }
+
+    fn unit_color(&self, field: &str, c: Rgb) -> Result<(), SceneError> {
+        if c.0.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)) {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("{:?} is outside 0..1; give each component in 0..1", c.0)))
+        }
+    }
+
+    /// A count in `range`, or the message naming the range.
+    fn count(&self, field: &str, value: u32, range: std::ops::RangeInclusive<u32>, what: &str) -> Result<(), SceneError> {
+        if range.contains(&value) {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("{value} is {what}; use {}..={}", range.start(), range.end())))
+        }
+    }
+
+    fn object(&self, object: &Object) -> Result<(), SceneError> {
+        match &object.mesh {
+            MeshSource::Suzanne | MeshSource::Obj(_) => {}
+            MeshSource::UvSphere { segments, rings } => {
+                self.count("object.mesh.uv_sphere.segments", *segments, 3..=MAX_GRID, "out of range")?;
+                self.count("object.mesh.uv_sphere.rings", *rings, 2..=MAX_GRID, "out of range")?;
+            }
+            MeshSource::Icosphere { level } => {
+                self.count("object.mesh.icosphere.level", *level, 0..=MAX_ICOSPHERE_LEVEL, "too fine")?;
+            }
+            MeshSource::Plane { quads } => self.count("object.mesh.plane.quads", *quads, 1..=MAX_GRID, "out of range")?,
+        }
+        self.count("object.subdivide", object.subdivide, 0..=MAX_SUBDIVIDE, "too many levels")?;
+        let transform = &object.transform;
+        self.finite3("object.transform.translation", transform.translation)?;
+        self.finite3("object.transform.rotation_deg", transform.rotation_deg)?;
+        self.finite3("object.transform.scale", transform.scale)?;
+        if transform.scale.iter().any(|s| *s == 0.0) {
+            return Err(self.fail(
+                "object.transform.scale",
+                format!(
+                    "{:?} has a zero component, which flattens the object and leaves no normal matrix; use non-zero scales",
+                    transform.scale
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn camera(&self, camera: &Camera) -> Result<(), SceneError> {
+        self.finite3("camera.eye", camera.eye)?;
+        self.finite3("camera.target", camera.target)?;
+        self.finite3("camera.up", camera.up)?;
+        let forward = DVec3::from_array(camera.target) - DVec3::from_array(camera.eye);
+        if forward.length() == 0.0 {
+            return Err(self.fail("camera.target", "equals camera.eye; look at a point away from the eye".into()));
+        }
+        let up = DVec3::from_array(camera.up);
+        if up.length() == 0.0 {
+            return Err(self.fail("camera.up", "is zero-length; use e.g. [0, 1, 0]".into()));
+        }
+        if forward.normalize().cross(up.normalize()).length() < 1e-9 {
+            return Err(self.fail(
+                "camera.up",
+                format!("{:?} is parallel to the view direction; pick an up vector across it", camera.up),
+            ));
+        }
+        if !(camera.fov_y_deg.is_finite() && camera.fov_y_deg > 0.0 && camera.fov_y_deg < 180.0) {
+            return Err(self.fail("camera.fov_y_deg", format!("{} is outside (0, 180); use e.g. 45", camera.fov_y_deg)));
+        }
+        if !(camera.near.is_finite() && camera.near > 0.0) {
+            return Err(self.fail("camera.near", format!("{} must be > 0; use e.g. 0.1", camera.near)));
+        }
+        if !(camera.far.is_finite() && camera.far > camera.near) {
+            return Err(self.fail(
+                "camera.far",
+                format!("{} must be finite and > camera.near ({})", camera.far, camera.near),
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -57,9 +57,14 @@ fn around_reflection() -> Vec<(DVec3, DVec3)> {
         .collect()
 }
 
+/// The matrix, in report order.
 fn specs() -> Vec<Spec> {
+    [shininess_specs(), angle_specs(), term_specs(), degenerate_specs()].into_iter().flatten().collect()
+}
+
+/// Shininess from 0 to 1e6, around the exact reflection.
+fn shininess_specs() -> Vec<Spec> {
     let mut out = Vec::new();
-    let n = DVec3::Z;
     for m in [0.0, 1e-3, 1.0, 60.0, 1e3, 1e4, 1e5, 1e6] {
         let mut scene = base();
         scene.material.shininess = m;
@@ -72,6 +77,13 @@ fn specs() -> Vec<Spec> {
             tolerance: specular_tolerance(m),
         });
     }
+    out
+}
+
+/// Angles at the edges: n·l through 0, a grazing view, the light along the view.
+fn angle_specs() -> Vec<Spec> {
+    let mut out = Vec::new();
+    let n = DVec3::Z;
     let c_values = [1.0, 0.5, 1e-3, 0.0, -1e-3, -1.0];
     let mut inputs = Vec::new();
     for c in c_values {
@@ -105,6 +117,12 @@ fn specs() -> Vec<Spec> {
             .collect(),
         tolerance: specular_tolerance(60.0),
     });
+    out
+}
+
+/// Terms switched off: a black light, no diffuse or specular.
+fn term_specs() -> Vec<Spec> {
+    let mut out = Vec::new();
     let mut black = base();
     black.directional_light.color = Rgb([0.0; 3]);
     out.push(Spec {
@@ -124,6 +142,13 @@ fn specs() -> Vec<Spec> {
         inputs: around_reflection(),
         tolerance: specular_tolerance(60.0),
     });
+    out
+}
+
+/// Degenerate inputs: normals of extreme or zero length, 0^0.
+fn degenerate_specs() -> Vec<Spec> {
+    let mut out = Vec::new();
+    let n = DVec3::Z;
     out.push(Spec {
         name: "unnormalized normals".into(),
         what: "normals of length 1e-20, 1e-3, 1e3 and 1e20".into(),

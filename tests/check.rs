@@ -6,7 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use shading_study::{check, to_json, Specialization, StudyOptions, SuiteFile, SummaryReport, Tolerances};
+use shading_study::{check, to_json, Metric, Silent, Specialization, StudyOptions, SummaryReport, Tolerances};
 
 const BASELINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reports/baseline/summary.json");
 
@@ -28,11 +28,9 @@ fn save(dir: &Path, name: &str, summary: &SummaryReport) -> PathBuf {
 
 /// The quick suite run through the library, writing no files.
 fn quick_suite(options: &StudyOptions) -> SummaryReport {
-    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/suites/quick.json"));
-    let suite = SuiteFile::from_json(&std::fs::read_to_string(path).unwrap(), path).unwrap();
-    let cases = suite.cases(path, |p| std::fs::read_to_string(p).map_err(|e| e.to_string()));
+    let cases = shading_study::app::builtin_or_file_suite("quick").unwrap().checked_cases().unwrap();
     let (ctx, renderer) = common::gpu();
-    shading_study::run_suite(ctx, renderer, "quick", &cases, options, &|_| Ok(()), &|_, _| {}).summary
+    shading_study::run_suite(ctx, renderer, "quick", &cases, options, &Silent).summary
 }
 
 fn check_files(baseline: &Path, current: &Path) -> std::process::Output {
@@ -71,15 +69,15 @@ fn the_unmodified_pipelines_pass_and_a_gouraud_without_specular_fails() {
 fn tampered_baselines_fail_beyond_the_tolerance_and_pass_within_it() {
     let dir = tempfile::tempdir().unwrap();
     let current = save(dir.path(), "current.json", &baseline());
-    let tolerance = Tolerances::default().metrics["p99"];
+    let tolerance = Tolerances::default().metrics[&Metric::P99];
     let with_p99 = |delta: f64| {
         let mut b = baseline();
-        let r = b.cases[1].result.as_mut().unwrap();
+        let r = b.cases[1].result_mut().unwrap();
         // A lower baseline p99 makes the current one worse by `delta`.
         r.p99 -= delta;
         b
     };
-    let allowance = tolerance.allowance(baseline().cases[1].result.as_ref().unwrap().p99);
+    let allowance = tolerance.allowance(baseline().cases[1].result().unwrap().p99);
     let worse = check_files(&save(dir.path(), "worse.json", &with_p99(allowance * 1.5)), &current);
     assert_eq!(worse.status.code(), Some(1));
     let table = String::from_utf8_lossy(&worse.stdout);
@@ -103,7 +101,7 @@ fn a_missing_case_fails_and_a_worse_highlight_verdict_fails() {
     assert!(result.failed(), "a case missing from the current run fails too");
 
     let mut more_missed = baseline();
-    let totals = &mut more_missed.cases[0].result.as_mut().unwrap().highlights;
+    let totals = &mut more_missed.cases[0].result_mut().unwrap().highlights;
     totals.missed += 1;
     totals.captured = totals.captured.saturating_sub(1);
     let result = check(&baseline(), &more_missed, &Tolerances::default());
@@ -129,8 +127,8 @@ fn a_schema_mismatch_exits_2_and_names_both_versions() {
 fn tolerance_files_tighten_single_metrics() {
     let text = r#"{"metrics": {"p99": {"absolute": 0.0, "relative": 0.0}}}"#;
     let policy = Tolerances::from_json(text, "t.json").unwrap();
-    assert_eq!(policy.metrics["p99"].allowance(0.5), 0.0);
-    assert_eq!(policy.metrics["rmse"], Tolerances::default().metrics["rmse"], "others keep their defaults");
+    assert_eq!(policy.metrics[&Metric::P99].allowance(0.5), 0.0);
+    assert_eq!(policy.metrics[&Metric::Rmse], Tolerances::default().metrics[&Metric::Rmse], "others keep their defaults");
     let error = Tolerances::from_json(r#"{"metrics": {"p98": {"absolute": 0, "relative": 0}}}"#, "t.json").unwrap_err();
     assert!(error.to_string().contains("metrics.p98"), "{error}");
 }

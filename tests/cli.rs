@@ -197,9 +197,9 @@ fn run_writes_every_case_of_a_suite_file_and_reports_failed_cases() {
     }
     let summary: shading_study::SummaryReport =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let statuses: Vec<&str> = summary.cases.iter().map(|c| c.status.as_str()).collect();
+    let statuses: Vec<&str> = summary.cases.iter().map(|c| if c.ran() { "ok" } else { "failed" }).collect();
     assert_eq!(statuses, ["ok", "ok", "failed"]);
-    let error = summary.cases[2].error.as_deref().unwrap();
+    let error = summary.cases[2].error().unwrap();
     assert!(error.contains("all 2 of its triangles are degenerate"), "{error}");
 }
 
@@ -280,7 +280,7 @@ fn the_built_in_suites_run_from_any_folder() {
     let summary: shading_study::SummaryReport =
         serde_json::from_str(&std::fs::read_to_string(elsewhere.path().join("latest/summary.json")).unwrap()).unwrap();
     assert_eq!((summary.suite.as_str(), summary.cases.len()), ("quick", 6));
-    assert!(summary.cases.iter().all(|c| c.status == "ok"));
+    assert!(summary.cases.iter().all(|c| c.ran()));
     // A name that is neither built in nor a file: exit 2, naming the built-in ones.
     let output = study().current_dir(elsewhere.path()).args(["run", "--suite", "defualt"]).output().unwrap();
     let lines = messages(&output.stderr);
@@ -497,7 +497,7 @@ fn refine_writes_a_loadable_mesh_and_a_documented_deterministic_report() {
     let text = std::fs::read_to_string(out.join("refine.json")).unwrap();
     // Every struct denies unknown fields: this fails on any field the docs do not know.
     let report: shading_study::RefineReport = serde_json::from_str(&text).unwrap();
-    assert_eq!((report.schema.as_str(), report.verdict.as_str()), ("shading-study/refine/1", "meets the budget"));
+    assert_eq!((report.schema.as_str(), report.verdict.name()), ("shading-study/refine/1", "meets the budget"));
     assert!(report.meets_budget && report.refined.vertices > report.original.vertices);
     let docs = include_str!("../docs/report-format.md");
     let section = &docs[docs.find("## `refine.json`").unwrap()..];
@@ -535,7 +535,7 @@ fn refine_writes_a_loadable_mesh_and_a_documented_deterministic_report() {
     assert_eq!(capped.status.code(), Some(1));
     let report: shading_study::RefineReport =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("capped/refine.json")).unwrap()).unwrap();
-    assert_eq!(report.verdict, "vertex cap reached");
+    assert_eq!(report.verdict, shading_study::RefineVerdict::VertexCap);
 }
 
 fn collect_keys(value: &serde_json::Value, keys: &mut Vec<String>) {

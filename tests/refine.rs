@@ -293,7 +293,7 @@ fn refined(scene: &Scene, options: &RefineOptions) -> shading_study::Refinement 
         views: vec![View { name: "scene".into(), scene: scene.clone() }],
         mesh: shading_study::load_mesh(scene).unwrap(),
     };
-    refine(ctx, renderer, &target, options, &|_| {}).unwrap()
+    refine(ctx, renderer, &target, options, &shading_study::Silent).unwrap()
 }
 
 #[test]
@@ -312,7 +312,7 @@ fn on_one_big_quad_refinement_meets_the_budget_inside_the_highlight_only() {
     assert!((radius - 0.238).abs() < 1e-3);
     let r = refined(&scene, &RefineOptions::default());
     assert!(r.report.meets_budget, "{}", r.report.statement);
-    assert_eq!(r.report.verdict, "meets the budget");
+    assert_eq!(r.report.verdict, shading_study::RefineVerdict::MeetsBudget);
     let new: Vec<f64> = r.mesh.positions[4..].iter().map(|p| f64::from(p[0]).hypot(f64::from(p[1]))).collect();
     assert!(new.len() > 20, "it refined: {} new vertices", new.len());
     // The first splits of two triangles this large reach the border (their midpoints);
@@ -346,6 +346,6 @@ fn a_refinement_is_deterministic_and_stops_at_the_vertex_cap() {
     assert_eq!(a.report.refined.vertices as usize, a.mesh.vertex_count());
 
     let capped = refined(&scene, &RefineOptions { max_vertices: 1000, ..options });
-    assert_eq!(capped.report.verdict, "vertex cap reached");
+    assert_eq!(capped.report.verdict, shading_study::RefineVerdict::VertexCap);
     assert!(!capped.report.meets_budget && capped.mesh.vertex_count() <= 1000);
 }

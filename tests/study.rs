@@ -8,9 +8,31 @@ use std::path::Path;
 use assert_cmd::Command;
 use common::gpu;
 use shading_study::{
-    answer, diff, failures, run_suite, timed_answer, Budget, Candidate, CaseArtifacts, Choice, DiffOptions, Measured,
-    MeshSource, ReferencePer, Scene, ShadingModel, Specialization, StudyOptions, SuiteFile, Totals,
+    answer, answer_statement, diff, failures, run_suite, timed_answer, Answer, Budget, Candidate, CaseArtifacts,
+    Choice, DiffOptions, Measured, MeshSource, Observer, Ranking, ReferencePer, Scene, ShadingModel, Specialization,
+    Stages, StudyOptions, SuiteFile, TimedAnswer, Totals,
 };
+
+/// The answer with its statement, as a run writes them.
+fn stated(parameter: &str, per: ReferencePer, candidates: &[Candidate], budget: &Budget) -> Answer {
+    Answer {
+        statement: answer_statement(parameter, per, candidates, budget, Ranking::Evaluations),
+        ..answer(per, candidates, budget)
+    }
+}
+
+/// The answer ranked by GPU time with its statement, as a run writes them.
+fn stated_timed(
+    sweep: &str,
+    series: Option<f64>,
+    parameter: &str,
+    per: ReferencePer,
+    candidates: &[Candidate],
+    budget: &Budget,
+) -> TimedAnswer {
+    let timed = timed_answer(sweep, series, per, candidates, budget);
+    TimedAnswer { statement: answer_statement(parameter, per, candidates, budget, timed.ranked_by), ..timed }
+}
 
 fn measured(p99: f64, highlight_max: f64, missed: u32, coverage_mismatch: f64) -> Measured {
     Measured {
@@ -59,7 +81,7 @@ fn failures_name_each_broken_criterion_and_by_how_much() {
         highlights: Totals { missed: 2, attenuated: 1, distorted: 0, captured: 3, spurious: 4 },
     };
     let f = failures(&m, &budget);
-    let names: Vec<&str> = f.iter().map(|f| f.criterion.as_str()).collect();
+    let names: Vec<&str> = f.iter().map(|f| f.criterion.name()).collect();
     assert_eq!(names, ["p99", "highlight_max", "missed", "attenuated", "spurious", "coverage_mismatch"]);
     assert!((f[0].excess - 1.0 / 255.0).abs() < 1e-12 && (f[1].excess - 2.0 / 255.0).abs() < 1e-12);
     assert_eq!((f[2].value, f[2].limit, f[2].excess), (2.0, 0.0, 2.0));
@@ -72,12 +94,12 @@ fn failures_name_each_broken_criterion_and_by_how_much() {
 
 #[test]
 fn phong_on_a_coarse_mesh_fails_and_gouraud_on_a_finer_one_is_cheapest() {
-    let a = answer("level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
+    let a = stated("level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
     let meets: Vec<(&str, ShadingModel)> =
         a.configurations.iter().filter(|j| j.meets_budget).map(|j| (j.choice.case.as_str(), j.choice.model)).collect();
     assert_eq!(meets, [("l2", Phong), ("l3", Gouraud), ("l3", Phong), ("l4", Gouraud), ("l4", Phong)]);
     let phong_l1 = &a.configurations[1];
-    let criteria: Vec<&str> = phong_l1.failures.iter().map(|f| f.criterion.as_str()).collect();
+    let criteria: Vec<&str> = phong_l1.failures.iter().map(|f| f.criterion.name()).collect();
     assert_eq!(criteria, ["p99", "highlight_max", "coverage_mismatch"], "Phong at level 1 has a real error");
     assert_eq!(a.gouraud_required, Some(3.0));
     assert_eq!(a.chosen.len(), 1);
@@ -88,8 +110,8 @@ fn phong_on_a_coarse_mesh_fails_and_gouraud_on_a_finer_one_is_cheapest() {
          evaluations); the cheapest Phong that meets it, at level 2, takes 59× the evaluations"
     );
     // By GPU time the same configuration wins here, and the statement gives both costs.
-    let t = timed_answer("s", None, "level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
-    assert_eq!(t.ranked_by, "GPU time");
+    let t = stated_timed("s", None, "level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
+    assert_eq!(t.ranked_by, Ranking::GpuTime);
     assert_eq!((t.chosen[0].choice.case.as_str(), t.chosen[0].gpu_time_ms), ("l3", Some(1.2)));
     assert!(t.statement.contains("1.20 ms and 162 evaluations"), "{}", t.statement);
     assert!(t.statement.contains("takes 1.33× the GPU time and 59× the evaluations"), "{}", t.statement);
@@ -102,9 +124,9 @@ fn ranking_by_gpu_time_can_choose_phong_where_evaluations_choose_gouraud() {
     let mut sweep = level_sweep();
     sweep[4].gpu_time_ms = Some(2.0);
     sweep[6].gpu_time_ms = Some(2.5);
-    let by_evaluations = answer("level", ReferencePer::Sweep, &sweep, &Budget::default());
+    let by_evaluations = stated("level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((by_evaluations.chosen[0].case.as_str(), by_evaluations.chosen[0].model), ("l3", Gouraud));
-    let by_time = timed_answer("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
+    let by_time = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((by_time.chosen[0].choice.case.as_str(), by_time.chosen[0].choice.model), ("l2", Phong));
     assert!(
         by_time.statement.starts_with(
@@ -117,8 +139,8 @@ fn ranking_by_gpu_time_can_choose_phong_where_evaluations_choose_gouraud() {
     );
     // Without timestamps on every configuration the ranking falls back to evaluations.
     sweep[0].gpu_time_ms = None;
-    let fallback = timed_answer("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
-    assert_eq!((fallback.ranked_by.as_str(), fallback.chosen[0].choice.case.as_str()), ("evaluations", "l3"));
+    let fallback = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert_eq!((fallback.ranked_by.name(), fallback.chosen[0].choice.case.as_str()), ("evaluations", "l3"));
 }
 
 #[test]
@@ -126,7 +148,7 @@ fn a_sweep_where_nothing_meets_the_budget_says_so_and_names_the_closest() {
     // The reference itself is not among the configurations here, so nothing is exact.
     let sweep: Vec<Candidate> = level_sweep().into_iter().take(4).collect();
     let strict = Budget { highlight_max: 0.001, ..Budget::default() };
-    let a = answer("level", ReferencePer::Sweep, &sweep, &strict);
+    let a = stated("level", ReferencePer::Sweep, &sweep, &strict);
     assert!(a.chosen.is_empty() && a.gouraud_required.is_none());
     assert!(a.configurations.iter().all(|j| !j.meets_budget));
     assert_eq!(
@@ -147,7 +169,7 @@ fn when_only_the_reference_meets_the_budget_the_answer_is_the_reference() {
             c
         })
         .collect();
-    let a = answer("level", ReferencePer::Sweep, &sweep, &Budget::default());
+    let a = stated("level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((a.chosen[0].case.as_str(), a.chosen[0].model), ("l4", Phong));
     assert!(
         a.statement.starts_with("Phong at level 4 (the reference itself) meets the budget")
@@ -172,7 +194,7 @@ fn a_sweep_with_a_reference_per_value_lists_where_gouraud_is_enough() {
     sweep.extend(pair("s1", 1.0, measured(0.001, 0.01, 0, 0.0)));
     sweep.extend(pair("s60", 60.0, measured(0.2, 0.5, 2, 0.0)));
     sweep.extend(pair("s200", 200.0, measured(0.001, 0.5, 0, 0.0)));
-    let a = answer("shininess", ReferencePer::Value, &sweep, &Budget::default());
+    let a = stated("shininess", ReferencePer::Value, &sweep, &Budget::default());
     let chosen: Vec<(&str, ShadingModel)> = a.chosen.iter().map(|c| (c.case.as_str(), c.model)).collect();
     assert_eq!(chosen, [("s1", Gouraud), ("s60", Phong), ("s200", Phong)]);
     assert_eq!(
@@ -180,7 +202,7 @@ fn a_sweep_with_a_reference_per_value_lists_where_gouraud_is_enough() {
         "Gouraud is enough at shininess 1; per-fragment lighting is required at shininess 60, 200 (Gouraud's first \
          failing criterion: p99, highlight_max); Phong takes 18× Gouraud's evaluations"
     );
-    let t = timed_answer("s", None, "shininess", ReferencePer::Value, &sweep, &Budget::default());
+    let t = stated_timed("s", None, "shininess", ReferencePer::Value, &sweep, &Budget::default());
     assert!(
         t.statement.ends_with("; Phong takes 2.50× Gouraud's GPU time and 18× its evaluations (ranked by GPU time)"),
         "{}",
@@ -196,7 +218,7 @@ fn a_single_case_answers_whether_gouraud_is_enough() {
         c.choice.value = None;
         c.reference = "exercise".into();
     }
-    let t = timed_answer("exercise", None, "configuration", ReferencePer::Value, &[g, p], &Budget::default());
+    let t = stated_timed("exercise", None, "configuration", ReferencePer::Value, &[g, p], &Budget::default());
     assert_eq!(
         t.statement,
         "Gouraud is not enough (p99 56.1/255 > 2/255, highlight error 178.5/255 > 8/255, 17 missed > 0): \
@@ -431,7 +453,7 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
     assert_eq!(summary.cases.len(), 6);
     assert_eq!(timings.cases.len(), 6);
     for case in &summary.cases {
-        assert_eq!(case.status, "ok", "{case:?}");
+        assert!(case.ran(), "{case:?}");
         for file in ["gouraud.png", "phong.png", "diff.json", "heatmap.png", "highlights.png", "composite.png"] {
             assert!(out.path().join(&case.id).join(file).exists(), "{}/{file} missing", case.id);
         }
@@ -520,6 +542,20 @@ fn mean_edge_angle(mesh: &shading_study::Mesh) -> f64 {
     (sum / edges.len() as f64).to_degrees()
 }
 
+/// Keeps every Gouraud frame and the level-8 references' Phong frames of a run.
+struct FrameKeeper(std::sync::Mutex<std::collections::HashMap<(String, ShadingModel), shading_study::Frame>>);
+
+impl Observer for FrameKeeper {
+    fn case_ran(&self, a: &CaseArtifacts, _: &mut Stages) -> Result<(), shading_study::Error> {
+        let mut frames = self.0.lock().unwrap();
+        frames.insert((a.id.to_owned(), ShadingModel::Gouraud), a.gouraud.clone());
+        if a.id.starts_with("icosphere-level/level-8_") {
+            frames.insert((a.id.to_owned(), ShadingModel::Phong), a.phong.clone());
+        }
+        Ok(())
+    }
+}
+
 #[test]
 fn the_icosphere_sweep_requires_finer_meshes_for_sharper_highlights_as_one_over_root_m() {
     // The default suite's icosphere sweep (levels 3–8 × shininess 10…5000) as it ships.
@@ -533,18 +569,10 @@ fn the_icosphere_sweep_requires_finer_meshes_for_sharper_highlights_as_one_over_
     let options =
         StudyOptions { diff: DiffOptions { flip: false, ..Default::default() }, repetitions: 1, ..Default::default() };
     // Every Gouraud frame and the references' Phong frames, for the direct check below.
-    let frames = std::sync::Mutex::new(std::collections::HashMap::new());
-    let write = |a: &CaseArtifacts| {
-        let mut frames = frames.lock().unwrap();
-        frames.insert((a.id.to_owned(), ShadingModel::Gouraud), a.gouraud.clone());
-        if a.id.starts_with("icosphere-level/level-8_") {
-            frames.insert((a.id.to_owned(), ShadingModel::Phong), a.phong.clone());
-        }
-        Ok(())
-    };
-    let outcome = run_suite(ctx, renderer, "default", &cases, &options, &write, &|_, _| {});
+    let keeper = FrameKeeper(std::sync::Mutex::new(std::collections::HashMap::new()));
+    let outcome = run_suite(ctx, renderer, "default", &cases, &options, &keeper);
     assert_eq!(outcome.failed, 0);
-    let frames = frames.into_inner().unwrap();
+    let frames = keeper.0.into_inner().unwrap();
     let sweep = &outcome.summary.sweeps[0];
     assert_eq!((sweep.reference_per, sweep.reference_value), (ReferencePer::Sweep, Some(8.0)));
     let budget = Budget::default();

@@ -67,6 +67,14 @@ impl CaseSummary {
         }
     }
 
+    /// The case's numbers to change (a test planting a regression); `None` when it failed.
+    pub fn result_mut(&mut self) -> Option<&mut CaseMetrics> {
+        match &mut self.outcome {
+            CaseOutcome::Ran(metrics) => Some(metrics),
+            CaseOutcome::Failed(_) => None,
+        }
+    }
+
     /// Why the case failed; `None` when it ran.
     pub fn error(&self) -> Option<&str> {
         match &self.outcome {
