@@ -4,10 +4,7 @@
 use std::path::Path;
 
 use assert_cmd::Command;
-
-fn study() -> Command {
-    Command::cargo_bin("shading-study").unwrap()
-}
+use crate::common::study;
 
 /// stderr's lines.
 fn messages(stderr: &[u8]) -> Vec<String> {
@@ -499,11 +496,11 @@ fn refine_writes_a_loadable_mesh_and_a_documented_deterministic_report() {
     let report: shading_study::RefineReport = serde_json::from_str(&text).unwrap();
     assert_eq!((report.schema.as_str(), report.verdict.name()), ("shading-study/refine/1", "meets the budget"));
     assert!(report.meets_budget && report.refined.vertices > report.original.vertices);
-    let docs = include_str!("../docs/report-format.md");
+    let docs = include_str!("../../docs/report-format.md");
     let section = &docs[docs.find("## `refine.json`").unwrap()..];
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
     let mut keys = Vec::new();
-    collect_keys(&value, &mut keys);
+    crate::common::collect_keys(&value, &mut |k| keys.push(k.to_owned()));
     let missing: Vec<&String> =
         keys.iter().filter(|k| !section.contains(&format!("`{k}`")) && !docs.contains(&format!("`{k}`"))).collect();
     assert!(missing.is_empty(), "docs/report-format.md does not describe {missing:?}");
@@ -536,19 +533,6 @@ fn refine_writes_a_loadable_mesh_and_a_documented_deterministic_report() {
     let report: shading_study::RefineReport =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("capped/refine.json")).unwrap()).unwrap();
     assert_eq!(report.verdict, shading_study::RefineVerdict::VertexCap);
-}
-
-fn collect_keys(value: &serde_json::Value, keys: &mut Vec<String>) {
-    match value {
-        serde_json::Value::Object(map) => {
-            for (key, inner) in map {
-                keys.push(key.clone());
-                collect_keys(inner, keys);
-            }
-        }
-        serde_json::Value::Array(items) => items.iter().for_each(|v| collect_keys(v, keys)),
-        _ => {}
-    }
 }
 
 #[test]

@@ -3,16 +3,9 @@
 
 use std::collections::HashSet;
 
+use crate::common::{suzanne, v};
 use glam::{DVec3, Vec3};
-use shading_study::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh, Scene};
-
-fn suzanne() -> Mesh {
-    shading_study::load_mesh(&Scene::default()).unwrap()
-}
-
-fn v(p: [f32; 3]) -> DVec3 {
-    DVec3::from(p.map(f64::from))
-}
+use shading_study::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh};
 
 /// Every triangle's winding agrees with its vertex normals (counter-clockwise seen from
 /// the side they face).
@@ -57,7 +50,7 @@ fn suzanne_has_the_documented_counts() {
 
 #[test]
 fn shipped_asset_is_the_shared_one() {
-    let ours = include_str!("../assets/suzanne.obj");
+    let ours = include_str!("../../assets/suzanne.obj");
     let vertex_lines = ours.lines().filter(|l| l.starts_with("v ")).count();
     let face_lines = ours.lines().filter(|l| l.starts_with("f ")).count();
     assert_eq!((vertex_lines, face_lines), (507, 967));

@@ -370,9 +370,9 @@ fn report_json_is_deterministic_and_its_schema_is_locked() {
     assert_eq!(parsed.schema, "shading-study/diff/2");
     assert_eq!(to_json(&parsed), first);
     let value: serde_json::Value = serde_json::from_str(&first).unwrap();
-    let docs = include_str!("../docs/report-format.md");
+    let docs = include_str!("../../docs/report-format.md");
     let mut missing = Vec::new();
-    collect_keys(&value, &mut |key| {
+    crate::common::collect_keys(&value, &mut |key| {
         // Documented as `key` or as the last part of a dotted path, `parent.key`.
         if !docs.contains(&format!("`{key}`")) && !docs.contains(&format!(".{key}`")) {
             missing.push(key.to_owned());
@@ -381,18 +381,6 @@ fn report_json_is_deterministic_and_its_schema_is_locked() {
     assert!(missing.is_empty(), "docs/report-format.md does not describe {missing:?}");
 }
 
-fn collect_keys(value: &serde_json::Value, visit: &mut impl FnMut(&str)) {
-    match value {
-        serde_json::Value::Object(map) => {
-            for (key, inner) in map {
-                visit(key);
-                collect_keys(inner, visit);
-            }
-        }
-        serde_json::Value::Array(items) => items.iter().for_each(|v| collect_keys(v, visit)),
-        _ => {}
-    }
-}
 
 #[test]
 fn eight_bit_levels_round_like_clamp_then_round() {

@@ -1,11 +1,49 @@
-//! Shared test helpers: one GPU per test binary, and the f64 screen-space geometry the
-//! oracles need.
-#![allow(dead_code)]
+//! Helpers every test shares: one GPU for the whole test binary, the command line, the
+//! exercise mesh, coverage masks, JSON keys, and the f64 screen-space geometry the oracles
+//! need.
 
 use std::sync::OnceLock;
 
+use assert_cmd::Command;
 use glam::{DVec2, DVec3, DVec4};
-use shading_study::{Context, Mesh, Renderer, Scene};
+use shading_study::{Context, Frame, Mesh, Renderer, Scene};
+
+/// The `shading-study` binary, run from the crate's folder (where its default paths
+/// point).
+pub fn study() -> Command {
+    let mut command = Command::cargo_bin("shading-study").unwrap();
+    command.current_dir(env!("CARGO_MANIFEST_DIR"));
+    command
+}
+
+/// The exercise's mesh, Suzanne, as the default scene builds it.
+pub fn suzanne() -> Mesh {
+    shading_study::load_mesh(&Scene::default()).unwrap()
+}
+
+/// A mesh position in f64.
+pub fn v(p: [f32; 3]) -> DVec3 {
+    DVec3::from(p.map(f64::from))
+}
+
+/// Which pixels a frame covers.
+pub fn coverage(frame: &Frame) -> Vec<bool> {
+    (0..frame.color.len()).map(|i| frame.is_covered(i)).collect()
+}
+
+/// Every object key in a JSON value, depth first.
+pub fn collect_keys(value: &serde_json::Value, visit: &mut impl FnMut(&str)) {
+    match value {
+        serde_json::Value::Object(map) => {
+            for (key, inner) in map {
+                visit(key);
+                collect_keys(inner, visit);
+            }
+        }
+        serde_json::Value::Array(items) => items.iter().for_each(|v| collect_keys(v, visit)),
+        _ => {}
+    }
+}
 
 /// The device every GPU test in a binary shares. Panics (never skips) without an adapter.
 pub fn gpu() -> &'static (Context, Renderer) {

@@ -1,9 +1,9 @@
 //! Whole images at the extremes, rendered both ways and diffed: finite, sensible results
 //! and identical coverage.
 
-mod common;
+use crate::common::coverage;
 
-use common::gpu;
+use crate::common::gpu;
 use glam::{DMat3, DVec3};
 use shading_study::{diff, parse_obj, shade, DiffOptions, Frame, LightingParams, Mesh, Scene, ShadingModel};
 
@@ -14,10 +14,6 @@ fn both(scene: &Scene, mesh: &Mesh) -> (Frame, Frame) {
         renderer.render(&prepared, ShadingModel::Gouraud).unwrap(),
         renderer.render(&prepared, ShadingModel::Phong).unwrap(),
     )
-}
-
-fn coverage(f: &Frame) -> Vec<bool> {
-    (0..f.color.len()).map(|i| f.is_covered(i)).collect()
 }
 
 /// Renders both ways, checks identical coverage and finite values, and returns the diff.
@@ -131,8 +127,7 @@ fn the_largest_square_image_renders_or_fails_with_one_clear_line() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("largest.json");
     std::fs::write(&scene, format!(r#"{{"image": {{"width": {side}, "height": {side}}}}}"#)).unwrap();
-    let output = assert_cmd::Command::cargo_bin("shading-study")
-        .unwrap()
+    let output = crate::common::study()
         .args(["render", "--model", "phong", "--scene"])
         .arg(&scene)
         .arg("--out")

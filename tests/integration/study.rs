@@ -1,12 +1,11 @@
 //! The study: the answer logic on synthetic sweeps (CPU), sweeps and costs on the GPU, and
 //! the quick suite end to end.
 
-mod common;
 
 use std::path::Path;
 
 use assert_cmd::Command;
-use common::gpu;
+use crate::common::gpu;
 use shading_study::{
     answer, answer_statement, diff, failures, run_suite, timed_answer, Answer, Budget, Candidate, CaseArtifacts,
     Choice, DiffOptions, Measured, MeshSource, Observer, Ranking, ReferencePer, Scene, ShadingModel, Specialization,

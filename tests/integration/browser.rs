@@ -4,7 +4,6 @@
 use std::path::Path;
 use std::process::Command as Process;
 
-use assert_cmd::Command;
 
 const CHROMIUM: &str = "/usr/bin/chromium";
 
@@ -24,9 +23,7 @@ fn chromium(profile: &Path) -> Process {
 #[test]
 fn the_index_page_loads_every_image_lists_every_case_and_flips_the_renders() {
     let out = tempfile::tempdir().unwrap();
-    Command::cargo_bin("shading-study")
-        .unwrap()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    crate::common::study()
         .args(["run", "--suite", "quick", "--quiet", "--repetitions", "1", "--out"])
         .arg(out.path())
         .assert()

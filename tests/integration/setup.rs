@@ -11,10 +11,10 @@ fn install_line(text: &str) -> String {
 
 #[test]
 fn the_readme_prerequisite_line_is_what_ci_installs() {
-    let readme = include_str!("../README.md");
+    let readme = include_str!("../../README.md");
     let setup = &readme[readme.find("## Set-up").expect("a Set-up section")..];
     let readme_line = install_line(setup);
-    let ci_line = install_line(include_str!("../.ci/run"));
+    let ci_line = install_line(include_str!("../../.ci/run"));
     assert_eq!(readme_line, ci_line, "README.md and .ci/run install different packages");
     // It covers what the tests use: both drivers and the browser.
     for package in ["mesa-vulkan-drivers", "libegl-mesa0", "libgl1-mesa-dri", "chromium"] {
@@ -24,7 +24,7 @@ fn the_readme_prerequisite_line_is_what_ci_installs() {
 
 #[test]
 fn the_readme_example_suite_is_a_valid_suite() {
-    let readme = include_str!("../README.md");
+    let readme = include_str!("../../README.md");
     let study = &readme[readme.find("## The study").expect("a study section")..];
     let start = study.find("```json\n").expect("an example suite") + "```json\n".len();
     let text = &study[start..start + study[start..].find("```").unwrap()];

@@ -1,9 +1,9 @@
 //! Both passes on the GPU (lavapipe or llvmpipe) against the f64 reference of the
 //! equations. Tolerances are f32 rounding budgets, each explained where it is used.
 
-mod common;
+use crate::common;
 
-use common::{classify, gpu, project, Inside};
+use crate::common::{classify, gpu, project, Inside};
 use glam::{DMat3, DVec2, DVec3};
 use shading_study::{plane, shade, Frame, LightingParams, Mesh, MeshSource, Scene, ShadingModel};
 
@@ -189,7 +189,7 @@ fn exercise_frames() -> &'static (Frame, Frame) {
 fn default_scene_passes_share_coverage_and_differ_at_highlights() {
     let (gouraud, phong) = exercise_frames();
     assert_eq!((gouraud.width, gouraud.height), (512, 512));
-    let coverage = |f: &Frame| (0..f.color.len()).map(|i| f.is_covered(i)).collect::<Vec<_>>();
+    let coverage = crate::common::coverage;
     // The terms target's coverage channel agrees with the colour target's.
     for f in [gouraud, phong] {
         let terms = f.terms.as_ref().unwrap();

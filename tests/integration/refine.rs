@@ -1,24 +1,16 @@
 //! Adaptive refinement: the mesh operation's invariants on the CPU, and the loop that
 //! renders, attributes error to triangles and splits them, on the GPU.
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 
-use common::gpu;
+use crate::common::{gpu, suzanne, v};
 use glam::DVec3;
 use shading_study::{
     parse_obj, refine, subdivide, to_obj, Conforming, Mesh, MeshSource, RefineOptions, RefineTarget, Refiner, Scene,
     ShadingModel, View,
 };
-
-fn suzanne() -> Mesh {
-    shading_study::load_mesh(&Scene::default()).unwrap()
-}
-
-fn v(p: [f32; 3]) -> DVec3 {
-    DVec3::from(p.map(f64::from))
-}
 
 /// A deterministic pseudo-random marking of about one leaf in `one_in`.
 fn marks(count: usize, seed: u64, one_in: u64) -> Vec<bool> {
@@ -215,8 +207,7 @@ fn the_refined_obj_reads_back_as_the_same_mesh() {
 
 fn coverage(renderer: &shading_study::Renderer, scene: &Scene, mesh: &Mesh) -> Vec<bool> {
     let prepared = renderer.prepare(scene, mesh).unwrap();
-    let frame = renderer.render(&prepared, ShadingModel::Phong).unwrap();
-    (0..frame.color.len()).map(|i| frame.is_covered(i)).collect()
+    common::coverage(&renderer.render(&prepared, ShadingModel::Phong).unwrap())
 }
 
 /// Whether pixel i of a `width`-wide coverage map has a 4-neighbour of the other kind: it

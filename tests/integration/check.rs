@@ -1,20 +1,13 @@
 //! Regression checks against the committed baseline: determinism, a shader mutation that
 //! must fail, tampered baselines, schema versions and atomic blessing.
 
-mod common;
+use crate::common::{self, study};
 
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use shading_study::{check, to_json, Metric, Silent, Specialization, StudyOptions, SummaryReport, Tolerances};
 
 const BASELINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reports/baseline/summary.json");
-
-fn study() -> Command {
-    let mut command = Command::cargo_bin("shading-study").unwrap();
-    command.current_dir(env!("CARGO_MANIFEST_DIR"));
-    command
-}
 
 fn baseline() -> SummaryReport {
     serde_json::from_str(&std::fs::read_to_string(BASELINE).unwrap()).unwrap()

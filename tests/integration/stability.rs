@@ -1,7 +1,7 @@
 //! The lighting function at the extremes, on the GPU through the probe (the render
 //! pipelines' own WGSL), against the f64 reference.
 
-mod common;
+use crate::common;
 
 use shading_study::{stability, unit, Probe, ProbeInput, Scene, SceneUniforms};
 

@@ -1,0 +1,18 @@
+//! Every integration test in one binary: one link instead of fourteen, and one GPU for all
+//! of them (`common::gpu`). Each module tests one part; `common` holds what they share.
+
+mod common;
+mod browser;
+mod check;
+mod cli;
+mod diff;
+mod extremes;
+mod gpu;
+mod mesh;
+mod refine;
+mod scene;
+mod setup;
+mod shaders;
+mod shading;
+mod stability;
+mod study;
