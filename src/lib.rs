@@ -29,30 +29,30 @@
 // application. A module uses only those above it (io, the filesystem edge, and the
 // vocabulary modules frame, metric and layout sit beside the flow).
 mod allocator;
+pub mod app;
+mod check;
+mod diff;
 mod frame;
+mod gpu;
 mod io;
 mod layout;
-mod metric;
-mod scene;
 mod mesh;
-mod shading;
-mod uniforms;
-mod gpu;
-mod diff;
+mod metric;
+mod presentation;
 mod report;
-mod check;
+mod scene;
+mod shading;
 mod stability;
 mod study;
-mod presentation;
-pub mod app;
+mod uniforms;
 
 pub use allocator::HugePages;
 pub use check::{check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict};
 pub use diff::{
     analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, Compared, Coverage, Diff,
     DiffError, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis, Highlights, InLevels, Region, Statistics,
-    TermWeights, Totals, Verdict, ATTENUATED_BELOW, DEFAULT_HEATMAP_SCALE, DEFAULT_PIXELS_PER_DEGREE,
-    LEVEL_THRESHOLDS, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
+    TermWeights, Totals, Verdict, ATTENUATED_BELOW, DEFAULT_HEATMAP_SCALE, DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS,
+    MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
 };
 pub use frame::{to_level, Frame};
 pub use gpu::{
@@ -77,12 +77,11 @@ pub use presentation::{
     Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
 pub use report::{
-    to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings, Choice,
-    ColorError, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FlipSummary, Judged, JudgedMesh,
-    Measured, MeshSize, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
-    SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice,
-    TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA,
-    TIMINGS_SCHEMA,
+    to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings, Choice, ColorError,
+    DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FlipSummary, Judged, JudgedMesh, Measured,
+    MeshSize, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict, SeriesAnswer,
+    StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice, TimingsReport,
+    UniformLevel, ViewJudged, DIFF_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
@@ -91,7 +90,7 @@ pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, Sha
 pub use stability::stability;
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, decide, failures, meets, parameter_name, power_law, refine,
-    required_edge_angles, run_suite, timed_answer, timed_ranking, value_text, CaseArtifacts, CaseSpec, Candidate,
+    required_edge_angles, run_suite, timed_answer, timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec,
     JudgedStep, MeshJudgement, Observer, Question, RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource,
     Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View, ViewPictures,
 };

@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 use shading_study::app::{self, BudgetOverrides, Outcome, RefineInput, RunSettings};
-use shading_study::{DiffOptions, Metric, RefineOptions, ShadingModel};
+use shading_study::{DiffOptions, Metric, RefineOptions};
 
 /// Measures what per-vertex (Gouraud) lighting costs in accuracy against per-fragment
 /// (Phong) lighting of the same scene. Without a subcommand, runs the default study.
@@ -26,8 +26,8 @@ enum Command {
         #[arg(long)]
         scene: PathBuf,
         /// Which pipeline(s) to render.
-        #[arg(long, value_enum, default_value_t = ModelChoice::Both)]
-        model: ModelChoice,
+        #[arg(long, default_value = "both", value_parser = clap::builder::PossibleValuesParser::new(app::MODEL_CHOICES))]
+        model: String,
         /// Output folder; gets gouraud.png and/or phong.png.
         #[arg(long)]
         out: PathBuf,
@@ -103,7 +103,7 @@ enum Command {
         flip: bool,
         /// Exit 1 when a metric exceeds a limit, e.g. p99=0.0078 (repeatable). Metrics:
         /// mean, rmse, max, p50, p90, p99, p999, flip.
-        #[arg(long, value_name = "METRIC=VALUE", value_parser = parse_limit)]
+        #[arg(long, value_name = "METRIC=VALUE", value_parser = app::parse_limit)]
         fail_above: Vec<(Metric, f64)>,
     },
 }
@@ -134,7 +134,7 @@ struct RefineArgs {
     #[arg(long)]
     quiet: bool,
     #[command(flatten)]
-    budget: BudgetArgs,
+    budget: BudgetOverrides,
     #[command(flatten)]
     diff: DiffArgs,
 }
@@ -154,7 +154,7 @@ struct RunArgs {
     #[arg(long, default_value_t = app::DEFAULT_REPETITIONS, value_parser = clap::value_parser!(u32).range(1..=1000))]
     repetitions: u32,
     #[command(flatten)]
-    budget: BudgetArgs,
+    budget: BudgetOverrides,
     #[command(flatten)]
     diff: DiffArgs,
     /// Skip FLIP (the perceptual metric), the slowest part of a diff on large images.
@@ -162,71 +162,14 @@ struct RunArgs {
     no_flip: bool,
 }
 
-/// The error budget a configuration must meet against its reference. Each flag overrides
-/// the suite's `budget` field, which overrides the default.
-#[derive(clap::Args, Clone, Copy, Default)]
-struct BudgetArgs {
-    /// Largest acceptable p99 of the max-channel error [default: 2/255 = 0.0078].
-    #[arg(long = "budget-p99", value_name = "ERROR", value_parser = parse_positive)]
-    p99: Option<f64>,
-    /// Largest acceptable max-channel error inside any reference highlight [default: 8/255 = 0.031].
-    #[arg(long = "budget-highlight-max", value_name = "ERROR", value_parser = parse_positive)]
-    highlight_max: Option<f64>,
-    /// Largest acceptable number of missed highlights [default: 0].
-    #[arg(long = "budget-missed", value_name = "COUNT")]
-    missed: Option<u32>,
-    /// Largest acceptable number of attenuated highlights [default: 0].
-    #[arg(long = "budget-attenuated", value_name = "COUNT")]
-    attenuated: Option<u32>,
-    /// Largest acceptable number of distorted highlights [default: 0].
-    #[arg(long = "budget-distorted", value_name = "COUNT")]
-    distorted: Option<u32>,
-    /// Largest acceptable number of spurious highlights [default: 0].
-    #[arg(long = "budget-spurious", value_name = "COUNT")]
-    spurious: Option<u32>,
-    /// Largest acceptable fraction of the reference's covered pixels that only one frame
-    /// covers [default: 0.005].
-    #[arg(long = "budget-coverage-mismatch", value_name = "FRACTION", value_parser = parse_positive)]
-    coverage_mismatch: Option<f64>,
-}
-
-impl From<BudgetArgs> for BudgetOverrides {
-    fn from(b: BudgetArgs) -> Self {
-        let BudgetArgs { p99, highlight_max, missed, attenuated, distorted, spurious, coverage_mismatch } = b;
-        BudgetOverrides { p99, highlight_max, missed, attenuated, distorted, spurious, coverage_mismatch }
-    }
-}
-
 #[derive(clap::Args, Clone, Copy)]
 struct DiffArgs {
     /// Top of the heatmap's colour scale (max-channel error; higher errors show as its top).
-    #[arg(long, default_value_t = shading_study::DEFAULT_HEATMAP_SCALE, value_parser = parse_positive)]
+    #[arg(long, default_value_t = shading_study::DEFAULT_HEATMAP_SCALE, value_parser = app::parse_positive)]
     scale: f64,
     /// Specular factor at and above which a pixel counts as highlighted.
-    #[arg(long, default_value_t = DiffOptions::default().threshold, value_parser = parse_positive)]
+    #[arg(long, default_value_t = DiffOptions::default().threshold, value_parser = app::parse_positive)]
     threshold: f64,
-}
-
-fn parse_positive(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("`{text}` is not a positive number")),
-    }
-}
-
-fn parse_limit(text: &str) -> Result<(Metric, f64), String> {
-    let (name, value) = text.split_once('=').ok_or_else(|| format!("`{text}` is not METRIC=VALUE, e.g. p99=0.0078"))?;
-    let metric = Metric::parse_among(name, &Metric::GATES)?;
-    let value: f64 =
-        value.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| format!("`{value}` is not a number"))?;
-    Ok((metric, value))
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ModelChoice {
-    Gouraud,
-    Phong,
-    Both,
 }
 
 /// Whole frames and maps in huge pages: far fewer page faults.
@@ -236,7 +179,7 @@ static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
 fn run_settings(args: RunArgs) -> RunSettings {
     let RunArgs { suite, out, quiet, repetitions, budget, diff, no_flip } = args;
     let (heatmap_scale, threshold, flip) = (diff.scale, diff.threshold, !no_flip);
-    RunSettings { suite, out, quiet, repetitions, budget: budget.into(), heatmap_scale, threshold, flip }
+    RunSettings { suite, out, quiet, repetitions, budget, heatmap_scale, threshold, flip }
 }
 
 fn refine_settings(args: RefineArgs) -> app::RefineSettings {
@@ -252,19 +195,12 @@ fn refine_settings(args: RefineArgs) -> app::RefineSettings {
         heatmap_scale: args.diff.scale,
         ..RefineOptions::default()
     };
-    app::RefineSettings { input, out: args.out, budget: args.budget.into(), options, quiet: args.quiet }
+    app::RefineSettings { input, out: args.out, budget: args.budget, options, quiet: args.quiet }
 }
 
 fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
     match command {
-        Some(Command::Render { scene, model, out }) => {
-            let models: &[ShadingModel] = match model {
-                ModelChoice::Gouraud => &[ShadingModel::Gouraud],
-                ModelChoice::Phong => &[ShadingModel::Phong],
-                ModelChoice::Both => &ShadingModel::ALL,
-            };
-            app::render_command(&scene, models, &out)
-        }
+        Some(Command::Render { scene, model, out }) => app::render_command(&scene, app::models_named(&model), &out),
         Some(Command::Run(args)) => app::run_command(&run_settings(args)),
         Some(Command::Check { baseline, current, tolerances, suite, bless, all }) => {
             app::check_command(&app::CheckSettings { baseline, current, tolerances, suite, bless, all })
@@ -273,7 +209,14 @@ fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
         Some(Command::Stability { out }) => app::stability_command(&out),
         Some(Command::Diff { reference, test, out, diff, flip, fail_above }) => {
             let options = DiffOptions { threshold: diff.threshold, flip, ..DiffOptions::default() };
-            app::diff_command(&app::DiffCommand { reference, test, out, options, heatmap_scale: diff.scale, fail_above })
+            app::diff_command(&app::DiffCommand {
+                reference,
+                test,
+                out,
+                options,
+                heatmap_scale: diff.scale,
+                fail_above,
+            })
         }
         None => app::run_command(&RunSettings::default()),
     }

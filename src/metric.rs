@@ -77,16 +77,8 @@ impl Metric {
     ];
 
     /// What `diff --fail-above` gates two images on: plain images have no highlights.
-    pub const GATES: [Metric; 8] = [
-        Metric::Mean,
-        Metric::Rmse,
-        Metric::Max,
-        Metric::P50,
-        Metric::P90,
-        Metric::P99,
-        Metric::P999,
-        Metric::Flip,
-    ];
+    pub const GATES: [Metric; 8] =
+        [Metric::Mean, Metric::Rmse, Metric::Max, Metric::P50, Metric::P90, Metric::P99, Metric::P999, Metric::Flip];
 
     /// What the regression check compares, all lower-is-better, in a tolerance file's
     /// order (alphabetical).

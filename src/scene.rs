@@ -430,7 +430,13 @@ impl Checks<'_> {
     }
 
     /// A count in `range`, or the message naming the range.
-    fn count(&self, field: &str, value: u32, range: std::ops::RangeInclusive<u32>, what: &str) -> Result<(), SceneError> {
+    fn count(
+        &self,
+        field: &str,
+        value: u32,
+        range: std::ops::RangeInclusive<u32>,
+        what: &str,
+    ) -> Result<(), SceneError> {
         if range.contains(&value) {
             Ok(())
         } else {
@@ -448,14 +454,16 @@ impl Checks<'_> {
             MeshSource::Icosphere { level } => {
                 self.count("object.mesh.icosphere.level", *level, 0..=MAX_ICOSPHERE_LEVEL, "too fine")?;
             }
-            MeshSource::Plane { quads } => self.count("object.mesh.plane.quads", *quads, 1..=MAX_GRID, "out of range")?,
+            MeshSource::Plane { quads } => {
+                self.count("object.mesh.plane.quads", *quads, 1..=MAX_GRID, "out of range")?
+            }
         }
         self.count("object.subdivide", object.subdivide, 0..=MAX_SUBDIVIDE, "too many levels")?;
         let transform = &object.transform;
         self.finite3("object.transform.translation", transform.translation)?;
         self.finite3("object.transform.rotation_deg", transform.rotation_deg)?;
         self.finite3("object.transform.scale", transform.scale)?;
-        if transform.scale.iter().any(|s| *s == 0.0) {
+        if transform.scale.contains(&0.0) {
             return Err(self.fail(
                 "object.transform.scale",
                 format!(
@@ -492,10 +500,9 @@ impl Checks<'_> {
             return Err(self.fail("camera.near", format!("{} must be > 0; use e.g. 0.1", camera.near)));
         }
         if !(camera.far.is_finite() && camera.far > camera.near) {
-            return Err(self.fail(
-                "camera.far",
-                format!("{} must be finite and > camera.near ({})", camera.far, camera.near),
-            ));
+            return Err(
+                self.fail("camera.far", format!("{} must be finite and > camera.near ({})", camera.far, camera.near))
+            );
         }
         Ok(())
     }

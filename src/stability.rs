@@ -204,7 +204,7 @@ pub fn stability(probe: &Probe, adapter: &AdapterReport) -> Result<StabilityRepo
         let mut errors = [0f64; 4];
         let mut finite = true;
         for (input, out) in inputs.iter().zip(&outputs) {
-            let widen = |v: [f32; 4]| DVec3::from(Vec3::new(v[0], v[1], v[2]).as_dvec3());
+            let widen = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]).as_dvec3();
             let s = shade(&params, widen(input.position), widen(input.normal));
             let ProbeOutput { color_diffuse: c, specular_n_dot_l: t } = *out;
             finite &= c.iter().chain(&t).all(|v| v.is_finite());

@@ -70,17 +70,27 @@ impl LoadedSuite {
     }
 
     /// Every refinement with its views, each built and sharing one mesh.
-    pub fn checked_refinements(&self) -> Result<Vec<(&RefineSpec, Vec<(String, Scene)>, Mesh)>, Error> {
+    pub fn checked_refinements(&self) -> Result<Vec<CheckedRefinement<'_>>, Error> {
         self.suite
             .refine
             .iter()
             .map(|spec| {
                 let views = self.suite.refine_views(spec, &self.path, |p| self.read(p))?;
                 let mesh = shared_mesh(&views)?;
-                Ok((spec, views, mesh))
+                Ok(CheckedRefinement { spec, views, mesh })
             })
             .collect()
     }
+}
+
+/// A suite's refinement, ready to run.
+pub struct CheckedRefinement<'a> {
+    /// As the suite gives it.
+    pub spec: &'a RefineSpec,
+    /// Its views by name, each scene built.
+    pub views: Vec<(String, Scene)>,
+    /// The mesh they share.
+    pub mesh: Mesh,
 }
 
 /// A suite by name (built in: `default`, `quick`) or by path to a suite file.

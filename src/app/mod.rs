@@ -2,6 +2,7 @@
 //! GPU, run the study, write the files — as library functions a test can call in-process.
 //! The binary only parses arguments and maps the [`Outcome`] to an exit code.
 
+mod args;
 mod check;
 mod diff;
 mod inputs;
@@ -12,6 +13,7 @@ mod run;
 mod stability;
 mod write;
 
+pub use args::{models_named, parse_limit, parse_positive, MODEL_CHOICES};
 pub use check::{check_command, CheckSettings};
 pub use diff::{diff_command, DiffCommand};
 pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, LoadedScene, LoadedSuite};

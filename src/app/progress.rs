@@ -36,7 +36,8 @@ impl Lines<'_> {
 
 /// A bar over `len` cases, hidden when quiet or when standard error is not a terminal.
 pub(crate) fn case_bar(len: usize, quiet: bool, adapter: &str) -> ProgressBar {
-    let bar = if quiet || !std::io::stderr().is_terminal() { ProgressBar::hidden() } else { ProgressBar::new(len as u64) };
+    let bar =
+        if quiet || !std::io::stderr().is_terminal() { ProgressBar::hidden() } else { ProgressBar::new(len as u64) };
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} cases, {elapsed} {msg}").expect("a valid template"),
     );
@@ -76,9 +77,14 @@ impl Observer for RefineLines<'_> {
         let verdict = views_verdict(judged.views);
         let line = match judged.step {
             JudgedStep::Round(k) => {
-                format!("iteration {k}: {} vertices, {} triangles: {verdict}", judged.mesh.vertices, judged.mesh.triangles)
+                format!(
+                    "iteration {k}: {} vertices, {} triangles: {verdict}",
+                    judged.mesh.vertices, judged.mesh.triangles
+                )
             }
-            JudgedStep::Uniform(level) => format!("uniform subdivide {level}: {} vertices: {verdict}", judged.mesh.vertices),
+            JudgedStep::Uniform(level) => {
+                format!("uniform subdivide {level}: {} vertices: {verdict}", judged.mesh.vertices)
+            }
         };
         self.lines.say(&format!("{}{line}", self.prefix));
     }

@@ -45,17 +45,25 @@ pub struct RefineSettings {
     pub quiet: bool,
 }
 
-/// The views and where they come from, each scene checked.
-fn views(input: &RefineInput) -> Result<(String, Vec<(String, Scene)>, Budget), Error> {
+/// The views of a refinement, where they come from, and the budget they start from.
+struct Views {
+    source: String,
+    views: Vec<(String, Scene)>,
+    budget: Budget,
+}
+
+/// The views, each scene checked.
+fn views(input: &RefineInput) -> Result<Views, Error> {
     match input {
         RefineInput::Scene(scene) => {
             let loaded = load_scene_and_mesh(scene)?;
-            Ok((scene.display().to_string(), vec![("scene".to_owned(), loaded.scene)], Budget::default()))
+            let views = vec![("scene".to_owned(), loaded.scene)];
+            Ok(Views { source: scene.display().to_string(), views, budget: Budget::default() })
         }
         RefineInput::Sweep { suite, sweep } => {
             let loaded = builtin_or_file_suite(suite)?;
             let views = loaded.suite.sweep_views(sweep, &loaded.path, |p| loaded.read(p))?;
-            Ok((format!("{} sweep {sweep}", loaded.path.display()), views, loaded.suite.budget))
+            Ok(Views { source: format!("{} sweep {sweep}", loaded.path.display()), views, budget: loaded.suite.budget })
         }
     }
 }
@@ -64,7 +72,7 @@ fn views(input: &RefineInput) -> Result<(String, Vec<(String, Scene)>, Budget), 
 /// `settings.out`: exit 1 when the refined mesh does not meet the budget.
 pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
     // Bad input is reported before the GPU is opened.
-    let (source, views, base_budget) = views(&settings.input)?;
+    let Views { source, views, budget: base_budget } = views(&settings.input)?;
     let mesh = shared_mesh(&views)?;
     let options = RefineOptions { budget: settings.budget.over(base_budget), ..settings.options };
     let ctx = Context::new()?;

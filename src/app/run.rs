@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::app::inputs::builtin_or_file_suite;
+use crate::app::args::parse_positive;
+use crate::app::inputs::{builtin_or_file_suite, CheckedRefinement};
 use crate::app::progress::{case_bar, Lines, RefineLines, RunObserver};
 use crate::app::write::{write_refinement, write_run};
 use crate::app::Outcome;
@@ -20,23 +21,32 @@ use crate::Error;
 /// Measured repetitions per pass unless told otherwise.
 pub const DEFAULT_REPETITIONS: u32 = 10;
 
-/// Budget criteria given on the command line: each replaces the suite's, which replaces
-/// the default.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// The error budget a configuration must meet against its reference, as given on the
+/// command line (`run`'s and `refine`'s `--budget-*` flags): each replaces the suite's
+/// `budget` field, which replaces the default.
+#[derive(Debug, Clone, Copy, Default, PartialEq, clap::Args)]
 pub struct BudgetOverrides {
-    /// p99 limit.
+    /// Largest acceptable p99 of the max-channel error [default: 2/255 = 0.0078].
+    #[arg(long = "budget-p99", value_name = "ERROR", value_parser = parse_positive)]
     pub p99: Option<f64>,
-    /// Highlight error limit.
+    /// Largest acceptable max-channel error inside any reference highlight [default: 8/255 = 0.031].
+    #[arg(long = "budget-highlight-max", value_name = "ERROR", value_parser = parse_positive)]
     pub highlight_max: Option<f64>,
-    /// Missed highlights allowed.
+    /// Largest acceptable number of missed highlights [default: 0].
+    #[arg(long = "budget-missed", value_name = "COUNT")]
     pub missed: Option<u32>,
-    /// Attenuated highlights allowed.
+    /// Largest acceptable number of attenuated highlights [default: 0].
+    #[arg(long = "budget-attenuated", value_name = "COUNT")]
     pub attenuated: Option<u32>,
-    /// Distorted highlights allowed.
+    /// Largest acceptable number of distorted highlights [default: 0].
+    #[arg(long = "budget-distorted", value_name = "COUNT")]
     pub distorted: Option<u32>,
-    /// Spurious highlights allowed.
+    /// Largest acceptable number of spurious highlights [default: 0].
+    #[arg(long = "budget-spurious", value_name = "COUNT")]
     pub spurious: Option<u32>,
-    /// Coverage mismatch allowed.
+    /// Largest acceptable fraction of the reference's covered pixels that only one frame
+    /// covers [default: 0.005].
+    #[arg(long = "budget-coverage-mismatch", value_name = "FRACTION", value_parser = parse_positive)]
     pub coverage_mismatch: Option<f64>,
 }
 
@@ -130,7 +140,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     let mut outcome = run_suite(&ctx, &renderer, &loaded.name(), &cases, &options, &observer);
     bar.finish_and_clear();
     let lines = if settings.quiet { Lines::Quiet } else { Lines::Bar(&bar) };
-    for (spec, views, mesh) in refinements {
+    for CheckedRefinement { spec, views, mesh } in refinements {
         let defaults = RefineOptions::default();
         let refine_options = RefineOptions {
             budget: options.budget,

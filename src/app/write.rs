@@ -8,7 +8,7 @@ use crate::frame::Frame;
 use crate::io::{copy_atomic, create_dir, write_atomic, write_frame_png, write_png, IoError};
 use crate::layout::{CaseLayout, DiffLayout, RefineLayout, RunLayout};
 use crate::presentation::{filmstrips, findings, images, index, plots, refine_pictures, DiffImages};
-use crate::report::{to_json, DiffReport, Stages, StabilityReport};
+use crate::report::{to_json, DiffReport, StabilityReport, Stages};
 use crate::shading::ShadingModel;
 use crate::study::{CaseArtifacts, Refinement, SuiteOutcome};
 use crate::Error;

@@ -96,6 +96,9 @@ impl PassCost {
     }
 }
 
+/// Timestamp ticks and pipeline statistics read back, each where the adapter has them.
+pub(crate) type QueryValues = (Option<Vec<u64>>, Option<[u64; 3]>);
+
 /// Query sets for `n` measured passes and the buffers their results come back through.
 pub(crate) struct QueryReadback {
     pub timestamps: Option<wgpu::QuerySet>,
@@ -165,8 +168,8 @@ impl QueryReadback {
     }
 
     /// Timestamp ticks (begin, end per pass) and the first pass's statistics (every pass
-    /// draws the same).
-    pub fn read(&self, device: &wgpu::Device) -> Result<(Option<Vec<u64>>, Option<[u64; 3]>), GpuError> {
+    /// draws the same), each where the adapter has them.
+    pub fn read(&self, device: &wgpu::Device) -> Result<QueryValues, GpuError> {
         let mut buffers = self.resolved.iter();
         let mut next = || -> Result<Vec<u64>, GpuError> {
             let (_, read, values) = buffers.next().expect("a buffer per query set");

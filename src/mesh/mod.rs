@@ -99,7 +99,7 @@ impl Mesh {
         if self.indices.is_empty() {
             return Err(MeshError::new(source, String::new(), "has no triangles; give a mesh with at least one face"));
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::new(source, String::new(), "index count is not a multiple of 3"));
         }
         if self.normals.len() != self.positions.len() {

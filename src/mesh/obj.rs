@@ -16,13 +16,7 @@ use super::{angle_weighted_normals, Mesh, MeshError};
 /// malformed, non-finite or zero-length value and out-of-range index with its line number.
 pub fn parse_obj(text: &str, source: &str) -> Result<Mesh, MeshError> {
     scan(text, source)?;
-    let options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
+    let options = tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
     let (models, _materials) =
         tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &options, |_| Ok((Vec::new(), HashMap::new())))
             .map_err(|err| MeshError::new(source, String::new(), format!("is not a valid OBJ file: {err}")))?;

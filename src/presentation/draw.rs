@@ -1,5 +1,5 @@
-//! The drawing every picture shares: the embedded font, text, pasting panels and the
-//! colour bar.
+//! The drawing every picture shares: the error colormap, the embedded font, text, pasting
+//! panels and the colour bar.
 
 use std::sync::OnceLock;
 
@@ -9,7 +9,13 @@ use imageproc::drawing::{draw_filled_rect_mut, draw_text_mut, text_size};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
-use crate::presentation::heatmap::error_color;
+/// The magma colour of error `e` on the scale 0..`scale`: 0 is magma's dark end, `scale`
+/// and above its light end.
+pub fn error_color(e: f32, scale: f32) -> [u8; 3] {
+    let t = if scale > 0.0 { f64::from(e / scale).clamp(0.0, 1.0) } else { 1.0 };
+    let c = colorous::MAGMA.eval_continuous(if t.is_nan() { 1.0 } else { t });
+    [c.r, c.g, c.b]
+}
 
 /// The background of every picture.
 pub(crate) const PAPER: Rgb<u8> = Rgb([255, 255, 255]);
@@ -64,4 +70,3 @@ pub(crate) fn paste(canvas: &mut RgbImage, panel: &RgbImage, x: u32, y: u32) {
     let rows = canvas.par_chunks_mut(canvas_row).skip(y as usize).zip(panel.par_chunks(panel_row));
     rows.for_each(|(target, source)| target[offset..offset + panel_row].copy_from_slice(source));
 }
-

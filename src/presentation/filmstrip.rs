@@ -56,7 +56,8 @@ pub fn filmstrips(summary: &SummaryReport, timed: &[TimedAnswer], thumbnails: &[
     let pictures: Vec<Option<Pictures>> = thumbnails
         .iter()
         .map(|t| {
-            t.as_ref().map(|t| Pictures { gouraud: plain_heatmap(&t.gouraud, scale), phong: plain_heatmap(&t.phong, scale) })
+            t.as_ref()
+                .map(|t| Pictures { gouraud: plain_heatmap(&t.gouraud, scale), phong: plain_heatmap(&t.phong, scale) })
         })
         .collect();
     let mut out = Vec::new();
@@ -133,7 +134,13 @@ impl<'a> Strip<'a> {
 
     /// Case `k`'s cell for `model`: its thumbnail, its value, and whether it is chosen, the
     /// reference, meets the budget or which criteria it breaks.
-    fn cell(&self, k: usize, model: ShadingModel, series: &SeriesAnswer, chosen: &[(String, ShadingModel)]) -> Option<Cell<'a>> {
+    fn cell(
+        &self,
+        k: usize,
+        model: ShadingModel,
+        series: &SeriesAnswer,
+        chosen: &[(String, ShadingModel)],
+    ) -> Option<Cell<'a>> {
         let case = &self.summary.cases[k];
         let thumbs = self.pictures[k].as_ref()?;
         let judged: Option<&Judged> =

@@ -223,7 +223,6 @@ fn stability_table(md: &mut String, stability: &StabilityReport) {
     );
 }
 
-
 fn series_name(summary: &SummaryReport, sweep: &str) -> String {
     summary
         .cases

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use crate::diff::{max_reduce, reduce_to_height, Diff, ErrorMap, F32x4, HighlightAnalysis, Region, Verdict};
 use crate::frame::{to_level, Frame};
+pub use crate::presentation::draw::error_color;
 use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER, TEXT_SIZE};
 
 /// Uncompared (background) pixels of a heatmap: an 8-pixel grey checkerboard, outside the
@@ -16,14 +17,6 @@ pub const BACKGROUND_CHECKER: [[u8; 3]; 2] = [[72, 72, 72], [104, 104, 104]];
 const BAR_PANEL: u32 = 84;
 const MIN_PANEL_HEIGHT: u32 = 160;
 const CAPTION_HEIGHT: u32 = 20;
-
-/// The magma colour of error `e` on the scale 0..`scale`: 0 is magma's dark end, `scale`
-/// and above its light end.
-pub fn error_color(e: f32, scale: f32) -> [u8; 3] {
-    let t = if scale > 0.0 { f64::from(e / scale).clamp(0.0, 1.0) } else { 1.0 };
-    let c = colorous::MAGMA.eval_continuous(if t.is_nan() { 1.0 } else { t });
-    [c.r, c.g, c.b]
-}
 
 /// Outline colour of a verdict; `None` is a spurious highlight.
 pub fn verdict_color(verdict: Option<Verdict>) -> [u8; 3] {
@@ -311,4 +304,3 @@ pub fn images(diff: &Diff, reference: &Frame, test: &Frame, scale: f64, names: [
     let composite = composite(test, reference, &diff.error, scale as f32, [&captions[0], &captions[1], &captions[2]]);
     DiffImages { heatmap, highlights, composite }
 }
-

@@ -151,7 +151,6 @@ fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsR
         }
         page.push_str("</section>\n");
     }
-
 }
 
 /// Each refinement's statement, pictures and meshes.
@@ -193,7 +192,6 @@ fn refinement_sections(page: &mut String, summary: &SummaryReport) {
         }
         page.push_str("</tbody></table></section>\n");
     }
-
 }
 
 /// One case: its pictures, metrics and costs.
@@ -201,11 +199,7 @@ fn case_section(page: &mut String, case: &CaseSummary, timings: &TimingsReport, 
     let id = escape(&case.id);
     let _ = write!(page, "<section id=\"{}\"><h2>{id}</h2>", anchor(&case.id));
     let Some(r) = case.result() else {
-        let _ = write!(
-            page,
-            "<p class=\"failed\">failed: {}</p></section>\n",
-            escape(case.error().unwrap_or(""))
-        );
+        let _ = writeln!(page, "<p class=\"failed\">failed: {}</p></section>", escape(case.error().unwrap_or("")));
         return;
     };
     let _ = write!(
@@ -241,13 +235,13 @@ fn case_section(page: &mut String, case: &CaseSummary, timings: &TimingsReport, 
     );
     let passes = timings.cases.iter().find(|t| t.id == case.id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
     let gpu = |k: usize| number(passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median), 3);
-    let _ = write!(
+    let _ = writeln!(
         page,
         "<table><thead><tr><th>cost</th><th>Gouraud</th><th>Phong</th></tr></thead><tbody>\
          <tr><td>lighting evaluations ({})</td><td>{}</td><td>{}</td></tr>\
          <tr><td>GPU time of the shipped pipeline, median ms</td><td>{}</td><td>{}</td></tr>\
          <tr><td>vertices / triangles</td><td colspan=\"2\">{} / {}</td></tr>\
-         <tr><td>adapter</td><td colspan=\"2\">{}</td></tr></tbody></table></section>\n",
+         <tr><td>adapter</td><td colspan=\"2\">{}</td></tr></tbody></table></section>",
         escape(r.evaluations.source.name()),
         r.evaluations.gouraud,
         r.evaluations.phong,

@@ -7,8 +7,8 @@ use std::sync::Once;
 use image::RgbImage;
 use plotters::prelude::*;
 
-use crate::report::{CaseSummary, SummaryReport, SweepSummary};
 use crate::presentation::words::show;
+use crate::report::{CaseSummary, SummaryReport, SweepSummary};
 use crate::study::parameter_name;
 
 /// One figure, ready to encode.
@@ -68,8 +68,7 @@ pub fn plots(summary: &SummaryReport) -> Vec<Plot> {
     register_font();
     let mut out = Vec::new();
     for sweep in &summary.sweeps {
-        let cases: Vec<&CaseSummary> =
-            summary.cases.iter().filter(|c| c.sweep == sweep.name && c.ran()).collect();
+        let cases: Vec<&CaseSummary> = summary.cases.iter().filter(|c| c.sweep == sweep.name && c.ran()).collect();
         let vertices: Vec<u32> = cases.iter().map(|c| c.result().map_or(0, |r| r.vertices)).collect();
         if cases.len() < 2 || vertices.iter().all(|&v| v == vertices[0]) {
             continue;

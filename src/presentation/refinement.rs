@@ -44,4 +44,3 @@ pub fn wireframe(frame: &Frame, ids: &[u32]) -> RgbImage {
     }
     image
 }
-

@@ -126,4 +126,3 @@ pub struct Failure {
     /// `value − limit`: by how much it fails.
     pub excess: f64,
 }
-

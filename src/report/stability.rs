@@ -44,4 +44,3 @@ pub struct StabilityCase {
     /// finite and every error within the tolerance.
     pub passed: bool,
 }
-

@@ -330,4 +330,3 @@ pub struct Answer {
     /// The answer in words.
     pub statement: String,
 }
-

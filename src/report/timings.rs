@@ -124,4 +124,3 @@ pub struct CaseTimings {
     /// Measured cost of each model's pass (Gouraud, Phong); empty when the case failed.
     pub passes: Vec<crate::gpu::PassCost>,
 }
-

@@ -13,7 +13,7 @@ use crate::report::{
 };
 use crate::shading::{LightingParams, ShadingModel};
 use crate::study::observer::{CaseArtifacts, Observer};
-use crate::study::run::StudyOptions;
+use crate::study::options::StudyOptions;
 use crate::study::suite::CaseSpec;
 use crate::Error;
 
@@ -140,7 +140,8 @@ fn against_reference(
     options: &DiffOptions,
 ) -> Result<(AgainstReference, Thumbnails), Error> {
     let Some(reference) = reference else {
-        let against = AgainstReference { reference: case.id.clone(), gouraud: Measured::of(own), phong: Measured::exact() };
+        let against =
+            AgainstReference { reference: case.id.clone(), gouraud: Measured::of(own), phong: Measured::exact() };
         let thumbnails = Thumbnails {
             gouraud: reduce_to_height(&own.error, THUMBNAIL_SIDE),
             phong: reduce_to_height(&zero_map(&own.error), THUMBNAIL_SIDE),
@@ -170,7 +171,8 @@ pub(crate) fn finish_case(
     observer: &dyn Observer,
     mut stages: Stages,
 ) -> Finished {
-    let timings = |stages: Stages, passes: Vec<PassCost>| CaseTimings { id: case.id.clone(), wall_ms: 0.0, stages, passes };
+    let timings =
+        |stages: Stages, passes: Vec<PassCost>| CaseTimings { id: case.id.clone(), wall_ms: 0.0, stages, passes };
     let start = Instant::now();
     let own = match diff(&r.phong, &r.gouraud, &options.diff, Some(r.weights)) {
         Ok(d) => d,

@@ -33,9 +33,10 @@ pub fn required_edge_angles(summary: &SummaryReport, sweep: &SweepSummary) -> Ve
         .iter()
         .filter_map(|a| {
             let (m, level) = (a.series_value?, a.answer.gouraud_required?);
-            let case = summary.cases.iter().find(|c| {
-                c.sweep == sweep.name && c.series_value == Some(m) && c.value == Some(level) && c.ran()
-            })?;
+            let case = summary
+                .cases
+                .iter()
+                .find(|c| c.sweep == sweep.name && c.series_value == Some(m) && c.value == Some(level) && c.ran())?;
             Some((m, case.result()?.edge_angle_deg))
         })
         .collect()

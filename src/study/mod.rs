@@ -5,6 +5,7 @@ mod answer;
 mod case;
 mod law;
 mod observer;
+mod options;
 mod refine;
 mod run;
 mod suite;
@@ -14,8 +15,9 @@ pub use answer::{answer, cheaper, decide, failures, meets, timed_answer, timed_r
 pub use case::Thumbnails;
 pub use law::{power_law, required_edge_angles};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
+pub use options::StudyOptions;
 pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
-pub use run::{run_suite, StudyOptions, SuiteOutcome};
+pub use run::{run_suite, SuiteOutcome};
 pub use suite::{
     changes_mesh, parameter_name, value_text, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep,
 };

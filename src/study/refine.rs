@@ -8,8 +8,8 @@ use std::time::Instant;
 use crate::diff::{diff, Compared, Diff, DiffOptions, ErrorMap};
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
-use crate::metric::Metric;
 use crate::mesh::{subdivide, Mesh, Refiner};
+use crate::metric::Metric;
 use crate::report::{
     Budget, Failure, Measured, MeshSize, RefineIteration, RefineReport, RefineVerdict, UniformLevel, ViewJudged,
     REFINE_SCHEMA,
@@ -251,7 +251,13 @@ fn adapt(
             marked_leaves(renderer, &target.views, &current, &conforming.leaf, &judgement, &refiner, &options.budget)?;
         let count = marked.iter().filter(|&&m| m).count() as u32;
         if count == 0 {
-            return Ok(Adapted { verdict: RefineVerdict::NothingToSplit, mesh: current, judgement, iterations, before });
+            return Ok(Adapted {
+                verdict: RefineVerdict::NothingToSplit,
+                mesh: current,
+                judgement,
+                iterations,
+                before,
+            });
         }
         let mut next = refiner.clone();
         next.split(&marked);

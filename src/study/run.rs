@@ -6,45 +6,15 @@ use std::collections::{HashMap, HashSet};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use crate::diff::DiffOptions;
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
-use crate::report::{
-    Budget, CaseTimings, Stages, SummaryReport, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
-};
+use crate::report::{CaseTimings, Stages, SummaryReport, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA};
 use crate::shading::ShadingModel;
 use crate::study::case::{draw_case, failed, finish_case, millis, Finished, Rendered, Thumbnails};
 use crate::study::observer::Observer;
+use crate::study::options::StudyOptions;
 use crate::study::suite::CaseSpec;
 use crate::study::summarize::answers;
-
-/// Settings of a study run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StudyOptions {
-    /// Diff settings.
-    pub diff: DiffOptions,
-    /// Top of the heatmap scale.
-    pub heatmap_scale: f64,
-    /// Measured repetitions per pass (after two warm-up passes).
-    pub repetitions: u32,
-    /// The error budget of the answers.
-    pub budget: Budget,
-    /// Forces the Gouraud pipeline's specialization instead of the scene's: a mutation
-    /// hook, so tests can show that a changed shader fails the regression check.
-    pub gouraud_specialization: Option<crate::shading::Specialization>,
-}
-
-impl Default for StudyOptions {
-    fn default() -> Self {
-        StudyOptions {
-            diff: DiffOptions::default(),
-            heatmap_scale: crate::diff::DEFAULT_HEATMAP_SCALE,
-            repetitions: 10,
-            budget: Budget::default(),
-            gouraud_specialization: None,
-        }
-    }
-}
 
 /// A suite's results.
 pub struct SuiteOutcome {

@@ -1,9 +1,7 @@
 //! From the cases that ran to each sweep's answers: pure functions of the case reports, so
 //! anything holding a suite's summary and timings can answer again.
 
-use crate::report::{
-    Budget, CaseSummary, CaseTimings, Choice, ReferencePer, SeriesAnswer, SweepSummary, TimedAnswer,
-};
+use crate::report::{Budget, CaseSummary, CaseTimings, Choice, ReferencePer, SeriesAnswer, SweepSummary, TimedAnswer};
 use crate::shading::ShadingModel;
 use crate::study::answer::{answer, timed_answer, Candidate};
 use crate::study::suite::CaseSpec;

@@ -4,7 +4,6 @@
 use std::path::Path;
 use std::process::Command as Process;
 
-
 const CHROMIUM: &str = "/usr/bin/chromium";
 
 fn chromium(profile: &Path) -> Process {

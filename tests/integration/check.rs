@@ -121,7 +121,11 @@ fn tolerance_files_tighten_single_metrics() {
     let text = r#"{"metrics": {"p99": {"absolute": 0.0, "relative": 0.0}}}"#;
     let policy = Tolerances::from_json(text, "t.json").unwrap();
     assert_eq!(policy.metrics[&Metric::P99].allowance(0.5), 0.0);
-    assert_eq!(policy.metrics[&Metric::Rmse], Tolerances::default().metrics[&Metric::Rmse], "others keep their defaults");
+    assert_eq!(
+        policy.metrics[&Metric::Rmse],
+        Tolerances::default().metrics[&Metric::Rmse],
+        "others keep their defaults"
+    );
     let error = Tolerances::from_json(r#"{"metrics": {"p98": {"absolute": 0, "relative": 0}}}"#, "t.json").unwrap_err();
     assert!(error.to_string().contains("metrics.p98"), "{error}");
 }

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use assert_cmd::Command;
 use crate::common::study;
+use assert_cmd::Command;
 
 /// stderr's lines.
 fn messages(stderr: &[u8]) -> Vec<String> {

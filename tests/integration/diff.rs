@@ -104,8 +104,8 @@ fn percentiles_equal_the_nearest_rank_of_a_sorted_copy() {
     let mut next = xorshift(0x2545_f491_u64);
     for n in [1usize, 2, 7, 100, 1000, 70_001] {
         let values: Vec<f32> =
-            (0..n).map(|_| if next() % 5 == 0 { 0.0 } else { (next() % 100_000) as f32 / 65_536.0 }).collect();
-        let mask: Vec<bool> = (0..n).map(|i| i == 0 || next() % 4 != 0).collect();
+            (0..n).map(|_| if next().is_multiple_of(5) { 0.0 } else { (next() % 100_000) as f32 / 65_536.0 }).collect();
+        let mask: Vec<bool> = (0..n).map(|i| i == 0 || !next().is_multiple_of(4)).collect();
         let s = statistics(&values, &mask, 100);
         let mut sorted: Vec<f64> = values.iter().zip(&mask).filter(|(_, &m)| m).map(|(&v, _)| f64::from(v)).collect();
         sorted.sort_by(f64::total_cmp);
@@ -134,10 +134,10 @@ fn error_map_matches_a_per_pixel_computation_in_f64() {
         for c in 0..3 {
             reference.color[i][c] = channel(&mut next);
             // Mostly near the reference, as a render pair is.
-            test.color[i][c] = if next() % 3 == 0 { channel(&mut next) } else { reference.color[i][c] + 1e-4 };
+            test.color[i][c] = if next().is_multiple_of(3) { channel(&mut next) } else { reference.color[i][c] + 1e-4 };
         }
-        reference.color[i][3] = (next() % 4 != 0) as u32 as f32;
-        test.color[i][3] = (next() % 4 != 0) as u32 as f32;
+        reference.color[i][3] = !next().is_multiple_of(4) as u32 as f32;
+        test.color[i][3] = !next().is_multiple_of(4) as u32 as f32;
     }
     let (map, max_stats, euclidean_stats) = ErrorMap::with_statistics(&reference, &test).unwrap();
     let shown = |v: f32| if v.is_nan() { 0.0 } else { f64::from(v).clamp(0.0, 1.0) };
@@ -380,7 +380,6 @@ fn report_json_is_deterministic_and_its_schema_is_locked() {
     });
     assert!(missing.is_empty(), "docs/report-format.md does not describe {missing:?}");
 }
-
 
 #[test]
 fn eight_bit_levels_round_like_clamp_then_round() {

@@ -202,8 +202,8 @@ fn default_scene_passes_share_coverage_and_differ_at_highlights() {
 
     let mut worst_at_highlight: f32 = 0.0;
     let phong_terms = phong.terms.as_ref().unwrap();
-    for i in 0..phong.color.len() {
-        if phong.is_covered(i) && phong_terms[i][1] > 0.3 {
+    for (i, terms) in phong_terms.iter().enumerate() {
+        if phong.is_covered(i) && terms[1] > 0.3 {
             let diff = (0..3).map(|c| (gouraud.color[i][c].clamp(0.0, 1.0) - phong.color[i][c].clamp(0.0, 1.0)).abs());
             worst_at_highlight = worst_at_highlight.max(diff.fold(0.0, f32::max));
         }

@@ -1,10 +1,11 @@
 //! Every integration test in one binary: one link instead of fourteen, and one GPU for all
 //! of them (`common::gpu`). Each module tests one part; `common` holds what they share.
 
-mod common;
+mod architecture;
 mod browser;
 mod check;
 mod cli;
+mod common;
 mod diff;
 mod extremes;
 mod gpu;

@@ -1,11 +1,10 @@
 //! The study: the answer logic on synthetic sweeps (CPU), sweeps and costs on the GPU, and
 //! the quick suite end to end.
 
-
 use std::path::Path;
 
-use assert_cmd::Command;
 use crate::common::gpu;
+use assert_cmd::Command;
 use shading_study::{
     answer, answer_statement, diff, failures, run_suite, timed_answer, Answer, Budget, Candidate, CaseArtifacts,
     Choice, DiffOptions, Measured, MeshSource, Observer, Ranking, ReferencePer, Scene, ShadingModel, Specialization,
@@ -484,8 +483,8 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
 fn highlight_error(reference: &shading_study::Frame, test: &shading_study::Frame) -> f64 {
     let terms = reference.terms.as_ref().expect("rendered frames have terms");
     let mut worst = 0f64;
-    for i in 0..reference.color.len() {
-        if reference.is_covered(i) && test.is_covered(i) && terms[i][1] >= 0.1 {
+    for (i, term) in terms.iter().enumerate() {
+        if reference.is_covered(i) && test.is_covered(i) && term[1] >= 0.1 {
             for c in 0..3 {
                 let d = (test.color[i][c].clamp(0.0, 1.0) - reference.color[i][c].clamp(0.0, 1.0)).abs();
                 worst = worst.max(f64::from(d));
