@@ -56,8 +56,25 @@ impl RunLayout {
         self.root.join("figures")
     }
 
-    /// The name FINDINGS.md uses for the figures folder.
-    pub const FIGURES: &'static str = "figures";
+    /// A plot or filmstrip.
+    pub fn plot(&self, file: &str) -> PathBuf {
+        self.plots().join(file)
+    }
+
+    /// The exercise's composite, copied among the figures.
+    pub fn exercise_figure(&self) -> PathBuf {
+        self.figures().join("exercise-composite.png")
+    }
+
+    /// A refinement's first wireframe, copied among the figures.
+    pub fn wireframe_figure(&self, refinement: &str) -> PathBuf {
+        self.figures().join(format!("{refinement}-refined-wireframe.png"))
+    }
+
+    /// The layout relative to the run's folder: the paths the page and FINDINGS.md link.
+    pub fn relative() -> RunLayout {
+        RunLayout::new(Path::new(""))
+    }
 
     /// A case's folder.
     pub fn case(&self, id: &str) -> CaseLayout {
@@ -96,6 +113,11 @@ impl CaseLayout {
     pub fn diff(&self) -> DiffLayout {
         DiffLayout::new(&self.dir)
     }
+}
+
+/// A relative path as a link: `/`-separated, whatever the platform.
+pub fn link(path: &Path) -> String {
+    path.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
 }
 
 /// A model's render in `dir`: `gouraud.png` or `phong.png`.

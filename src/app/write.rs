@@ -85,22 +85,21 @@ pub fn write_run(layout: &RunLayout, outcome: &SuiteOutcome, stability: &Stabili
         create_dir(&layout.plots())?;
     }
     for (file, image) in &figures {
-        write_png(&layout.plots().join(file), image)?;
+        write_png(&layout.plot(file), image)?;
     }
     let files: Vec<String> = figures.into_iter().map(|(file, _)| file).collect();
     write_atomic(&layout.page(), index(summary, timings, &files).as_bytes())?;
     // FINDINGS.md links figures/…, beside it here and in reports/ where its copy is kept.
     if let Some(exercise) = summary.cases.iter().find(|c| c.sweep == "exercise" && c.ran()) {
         create_dir(&layout.figures())?;
-        let figure = layout.figures().join("exercise-composite.png");
-        copy_atomic(&layout.case(&exercise.id).diff().composite(), &figure)?;
+        copy_atomic(&layout.case(&exercise.id).diff().composite(), &layout.exercise_figure())?;
     }
     for r in &summary.refinements {
         let wireframe = layout.refinement(&r.name).wireframe(0, r.views.len());
         create_dir(&layout.figures())?;
-        copy_atomic(&wireframe, &layout.figures().join(format!("{}-refined-wireframe.png", r.name)))?;
+        copy_atomic(&wireframe, &layout.wireframe_figure(&r.name))?;
     }
-    let text = findings(summary, timings, stability, RunLayout::FIGURES);
+    let text = findings(summary, timings, stability);
     write_atomic(&layout.findings(), text.as_bytes())?;
     Ok(())
 }

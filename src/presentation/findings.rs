@@ -2,6 +2,7 @@
 
 use std::fmt::Write as _;
 
+use crate::layout::{link, RunLayout};
 use crate::presentation::statements::views_verdict;
 use crate::presentation::words::{budget_text, show};
 use crate::report::{StabilityReport, SummaryReport, TimedAnswer, TimingsReport};
@@ -30,13 +31,12 @@ fn ratios(summary: &SummaryReport, timings: &TimingsReport, answer: &TimedAnswer
     (time_ratio, evaluation_ratio)
 }
 
-/// The findings of a run, as Markdown. `figures` is the folder (relative to the page) that
-/// holds `exercise-composite.png`.
+/// The findings of a run, as Markdown, linking the run's figures (relative to the run's
+/// folder, where FINDINGS.md is written).
 pub fn findings(
     summary: &SummaryReport,
     timings: &TimingsReport,
     stability: &StabilityReport,
-    figures: &str,
 ) -> String {
     let mut md = String::new();
     let a = &summary.adapter;
@@ -51,20 +51,21 @@ pub fn findings(
         a.backend,
         a.driver
     );
-    exercise(&mut md, summary, timings, figures);
+    exercise(&mut md, summary, timings);
     requirements(&mut md, summary, timings);
     laws(&mut md, summary);
-    refinements(&mut md, summary, timings, figures);
+    refinements(&mut md, summary, timings);
     stability_table(&mut md, stability);
     md
 }
 
 /// The exercise scene's numbers and costs.
-fn exercise(md: &mut String, summary: &SummaryReport, timings: &TimingsReport, figures: &str) {
+fn exercise(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
     if let Some(case) = summary.cases.iter().find(|c| c.sweep == "exercise") {
         if let Some(r) = case.result() {
             let _ = writeln!(md, "## The exercise scene\n");
-            let _ = writeln!(md, "![Gouraud, Phong and the error heatmap]({figures}/exercise-composite.png)\n");
+            let figure = link(&RunLayout::relative().exercise_figure());
+            let _ = writeln!(md, "![Gouraud, Phong and the error heatmap]({figure})\n");
             let _ = writeln!(
                 md,
                 "Per-vertex lighting of Suzanne (967 triangles) against per-fragment lighting: p99 of the \
@@ -166,7 +167,7 @@ fn laws(md: &mut String, summary: &SummaryReport) {
 }
 
 /// Each refinement: its statement, wireframe and meshes.
-fn refinements(md: &mut String, summary: &SummaryReport, timings: &TimingsReport, figures: &str) {
+fn refinements(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
     for r in &summary.refinements {
         let _ = writeln!(md, "\n## Refining `{}` where vertex lighting fails\n", r.name);
         let timing = timings.refinements.iter().find(|t| t.name == r.name);
@@ -185,8 +186,8 @@ fn refinements(md: &mut String, summary: &SummaryReport, timings: &TimingsReport
         );
         let _ = writeln!(
             md,
-            "![the refined mesh's visible edges over its Gouraud render]({figures}/{}-refined-wireframe.png)\n",
-            r.name
+            "![the refined mesh's visible edges over its Gouraud render]({})\n",
+            link(&RunLayout::relative().wireframe_figure(&r.name))
         );
         let _ = writeln!(md, "| mesh | vertices | triangles | what fails |\n|---|---|---|---|");
         let fails = |views: &[crate::report::ViewJudged]| match views_verdict(views) {

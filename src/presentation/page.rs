@@ -4,7 +4,9 @@
 
 use std::fmt::Write as _;
 
+use crate::layout::{link, RunLayout};
 use crate::presentation::words::{budget_text, show};
+use crate::shading::ShadingModel;
 use crate::report::{CaseSummary, SummaryReport, TimingsReport};
 use crate::study::parameter_name;
 
@@ -147,7 +149,8 @@ fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsR
         for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
             // Filmstrips at their own size: their thumbnails are already small.
             let width = if plot.ends_with("-filmstrip.png") { "" } else { " width=\"540\"" };
-            let _ = write!(page, "<img src=\"plots/{0}\" alt=\"{0}\"{width}>", escape(plot));
+            let src = escape(&link(&RunLayout::relative().plot(plot)));
+            let _ = write!(page, "<img src=\"{src}\" alt=\"{}\"{width}>", escape(plot));
         }
         page.push_str("</section>\n");
     }
@@ -162,21 +165,25 @@ fn refinement_sections(page: &mut String, summary: &SummaryReport) {
             "<section id=\"refine-{name}\"><h2>refinement <code>{name}</code></h2><p class=\"answer\">{}</p>",
             escape(&r.statement)
         );
-        let several = r.views.len() > 1;
+        let files = RunLayout::relative().refinement(&r.name);
+        let views = r.views.len();
         for (k, view) in r.views.iter().enumerate() {
-            let suffix = if several { format!("-{k}") } else { String::new() };
+            let src = |path: std::path::PathBuf| escape(&link(&path));
             let _ = write!(
                 page,
                 "<p>view {}</p><div class=\"pictures\">\
-                 <figure><img src=\"refine/{name}/heatmap-before{suffix}.png\" alt=\"heatmap before\"><figcaption>Gouraud on \
+                 <figure><img src=\"{}\" alt=\"heatmap before\"><figcaption>Gouraud on \
                  the original mesh ({} vertices) against Phong</figcaption></figure>\
-                 <figure><img src=\"refine/{name}/heatmap-after{suffix}.png\" alt=\"heatmap after\"><figcaption>Gouraud on \
+                 <figure><img src=\"{}\" alt=\"heatmap after\"><figcaption>Gouraud on \
                  the refined mesh ({} vertices) against Phong</figcaption></figure>\
-                 <figure><img src=\"refine/{name}/wireframe{suffix}.png\" alt=\"refined wireframe\"><figcaption>the refined \
+                 <figure><img src=\"{}\" alt=\"refined wireframe\"><figcaption>the refined \
                  mesh's visible edges over its render</figcaption></figure></div>",
                 escape(view),
+                src(files.heatmap_before(k, views)),
                 r.original.vertices,
+                src(files.heatmap_after(k, views)),
                 r.refined.vertices,
+                src(files.wireframe(k, views)),
             );
         }
         page.push_str("<table><thead><tr><th>mesh</th><th>vertices</th><th>triangles</th><th>meets budget</th></tr></thead><tbody>");
@@ -202,14 +209,18 @@ fn case_section(page: &mut String, case: &CaseSummary, timings: &TimingsReport, 
         let _ = writeln!(page, "<p class=\"failed\">failed: {}</p></section>", escape(case.error().unwrap_or("")));
         return;
     };
+    let files = RunLayout::relative().case(&case.id);
+    let src = |path: std::path::PathBuf| escape(&link(&path));
+    let (gouraud, phong) = (src(files.render(ShadingModel::Gouraud)), src(files.render(ShadingModel::Phong)));
+    let (heatmap, highlights) = (src(files.diff().heatmap()), src(files.diff().highlights()));
     let _ = write!(
         page,
-        "<div class=\"pictures\"><figure><img src=\"{id}/gouraud.png\" data-gouraud=\"{id}/gouraud.png\" \
-         data-phong=\"{id}/phong.png\" data-shown=\"gouraud\" alt=\"gouraud render\"><figcaption>\
+        "<div class=\"pictures\"><figure><img src=\"{gouraud}\" data-gouraud=\"{gouraud}\" \
+         data-phong=\"{phong}\" data-shown=\"gouraud\" alt=\"gouraud render\"><figcaption>\
          <button class=\"flip\">showing gouraud (click to flip)</button></figcaption></figure>\
-         <figure><img src=\"{id}/phong.png\" alt=\"phong render\"><figcaption>Phong (reference)</figcaption></figure>\
-         <figure><img src=\"{id}/heatmap.png\" alt=\"heatmap\"><figcaption>max-channel error</figcaption></figure>\
-         <figure><img src=\"{id}/highlights.png\" alt=\"highlights\"><figcaption>highlights: missed red, attenuated \
+         <figure><img src=\"{phong}\" alt=\"phong render\"><figcaption>Phong (reference)</figcaption></figure>\
+         <figure><img src=\"{heatmap}\" alt=\"heatmap\"><figcaption>max-channel error</figcaption></figure>\
+         <figure><img src=\"{highlights}\" alt=\"highlights\"><figcaption>highlights: missed red, attenuated \
          orange, distorted yellow, captured cyan, spurious magenta</figcaption></figure></div>"
     );
     let _ = write!(
