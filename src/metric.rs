@@ -59,26 +59,24 @@ impl Metric {
         Metric::CoverageMismatch,
     ];
 
-    /// What a diff report holds a value of (see `DiffReport::metric`).
-    pub const REPORTED: [Metric; 13] = [
-        Metric::Mean,
-        Metric::Rmse,
-        Metric::Max,
-        Metric::P50,
-        Metric::P90,
-        Metric::P99,
-        Metric::P999,
-        Metric::Flip,
-        Metric::HighlightMax,
-        Metric::Missed,
-        Metric::Attenuated,
-        Metric::Distorted,
-        Metric::Spurious,
-    ];
+    /// What a diff report holds a value of (see `DiffReport::metric`): all but coverage
+    /// mismatch, which is judged between two renders, not within one diff.
+    pub const REPORTED: [Metric; 13] = Metric::first();
 
-    /// What `diff --fail-above` gates two images on: plain images have no highlights.
-    pub const GATES: [Metric; 8] =
-        [Metric::Mean, Metric::Rmse, Metric::Max, Metric::P50, Metric::P90, Metric::P99, Metric::P999, Metric::Flip];
+    /// What `diff --fail-above` gates two images on: the colour statistics and FLIP (plain
+    /// images have no highlights).
+    pub const GATES: [Metric; 8] = Metric::first();
+
+    /// The first `N` of [`Metric::ALL`].
+    const fn first<const N: usize>() -> [Metric; N] {
+        let mut out = [Metric::Mean; N];
+        let mut i = 0;
+        while i < N {
+            out[i] = Metric::ALL[i];
+            i += 1;
+        }
+        out
+    }
 
     /// What the regression check compares, all lower-is-better, in a tolerance file's
     /// order (alphabetical).
@@ -156,5 +154,7 @@ mod tests {
             assert_eq!(serde_json::to_string(&m).unwrap(), format!("\"{}\"", m.name()));
         }
         assert!("p98".parse::<Metric>().unwrap_err().contains("use one of mean, rmse"));
+        assert_eq!(Metric::list(&Metric::GATES), "mean, rmse, max, p50, p90, p99, p999, flip");
+        assert!(!Metric::REPORTED.contains(&Metric::CoverageMismatch) && Metric::REPORTED.contains(&Metric::Spurious));
     }
 }

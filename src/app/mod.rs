@@ -14,9 +14,9 @@ mod stability;
 mod write;
 
 pub use args::{models_named, parse_limit, parse_positive, MODEL_CHOICES};
-pub use check::{check_command, CheckSettings};
+pub use check::{check_command, load_summary, CheckSettings};
 pub use diff::{diff_command, DiffCommand};
-pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, LoadedScene, LoadedSuite};
+pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, LoadedScene, LoadedSuite};
 pub use progress::private_runtime_dir;
 pub use refine::{refine_command, RefineInput, RefineSettings};
 pub use render::render_command;

@@ -33,11 +33,7 @@ fn ratios(summary: &SummaryReport, timings: &TimingsReport, answer: &TimedAnswer
 
 /// The findings of a run, as Markdown, linking the run's figures (relative to the run's
 /// folder, where FINDINGS.md is written).
-pub fn findings(
-    summary: &SummaryReport,
-    timings: &TimingsReport,
-    stability: &StabilityReport,
-) -> String {
+pub fn findings(summary: &SummaryReport, timings: &TimingsReport, stability: &StabilityReport) -> String {
     let mut md = String::new();
     let a = &summary.adapter;
     let _ = writeln!(md, "# Findings\n");

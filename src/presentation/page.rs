@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 
 use crate::layout::{link, RunLayout};
 use crate::presentation::words::{budget_text, show};
-use crate::shading::ShadingModel;
 use crate::report::{CaseSummary, SummaryReport, TimingsReport};
+use crate::shading::ShadingModel;
 use crate::study::parameter_name;
 
 /// Escapes text for HTML content and attribute values.

@@ -53,7 +53,7 @@ pub struct TimedAnswer {
     pub series_value: Option<f64>,
     /// `GPU time` (median of the measured passes) or `evaluations`.
     pub ranked_by: Ranking,
-    /// The chosen configurations, as in [`Answer::chosen`], with their GPU time.
+    /// The chosen configurations, as in [`Answer::chosen`](crate::report::Answer::chosen), with their GPU time.
     pub chosen: Vec<TimedChoice>,
     /// The answer in words, with both costs.
     pub statement: String,

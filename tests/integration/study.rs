@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use crate::common::gpu;
-use assert_cmd::Command;
+use shading_study::app::RunSettings;
 use shading_study::{
     answer, answer_statement, diff, failures, run_suite, timed_answer, Answer, Budget, Candidate, CaseArtifacts,
     Choice, DiffOptions, Measured, MeshSource, Observer, Ranking, ReferencePer, Scene, ShadingModel, Specialization,
@@ -435,18 +435,16 @@ fn a_specialized_pipeline_gives_the_general_pipelines_image() {
 
 #[test]
 fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
+    // In-process, through the application layer the binary calls.
     let out = tempfile::tempdir().unwrap();
-    Command::cargo_bin("shading-study")
-        .unwrap()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["run", "--suite", "quick", "--quiet", "--repetitions", "2", "--out"])
-        .arg(out.path())
-        .assert()
-        .success();
+    let settings = RunSettings { suite: "quick".into(), quiet: true, repetitions: 2, ..RunSettings::default() };
+    let outcome = shading_study::app::run_suite_to(&settings, out.path()).unwrap();
+    assert_eq!(outcome.failed, 0);
     let summary: shading_study::SummaryReport =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
     let timings: shading_study::TimingsReport =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("timings.json")).unwrap()).unwrap();
+    assert_eq!((&summary, &timings), (&outcome.summary, &outcome.timings), "the files are the reports returned");
     assert_eq!(summary.schema, "shading-study/summary/2");
     assert_eq!(summary.cases.len(), 6);
     assert_eq!(timings.cases.len(), 6);
