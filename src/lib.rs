@@ -87,7 +87,7 @@ pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
 };
 pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
-pub use stability::stability;
+pub use stability::{extremes, stability, Extreme};
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, decide, failures, meets, parameter_name, power_law, refine,
     required_edge_angles, run_suite, timed_answer, timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec,

@@ -9,13 +9,18 @@ use crate::scene::{Rgb, Scene};
 use crate::shading::{shade, LightingParams};
 use crate::uniforms::SceneUniforms;
 
-/// A case before it runs.
-struct Spec {
-    name: String,
-    what: String,
-    scene: Scene,
-    inputs: Vec<(DVec3, DVec3)>,
-    tolerance: f64,
+/// A case of the extremes matrix before it runs.
+pub struct Extreme {
+    /// Short name.
+    pub name: String,
+    /// What it exercises.
+    pub what: String,
+    /// The scene whose uniforms the probe evaluates.
+    pub scene: Scene,
+    /// (camera-space position, normal of any length) per probed input.
+    pub inputs: Vec<(DVec3, DVec3)>,
+    /// The bound the report holds every error of the case to.
+    pub tolerance: f64,
 }
 
 /// Direction at `angle` radians from +z towards +x.
@@ -57,19 +62,19 @@ fn around_reflection() -> Vec<(DVec3, DVec3)> {
         .collect()
 }
 
-/// The matrix, in report order.
-fn specs() -> Vec<Spec> {
+/// The extremes matrix, in report order.
+pub fn extremes() -> Vec<Extreme> {
     [shininess_specs(), angle_specs(), term_specs(), degenerate_specs()].into_iter().flatten().collect()
 }
 
 /// Shininess from 0 to 1e6, around the exact reflection.
-fn shininess_specs() -> Vec<Spec> {
+fn shininess_specs() -> Vec<Extreme> {
     let mut out = Vec::new();
     for m in [0.0, 1e-3, 1.0, 60.0, 1e3, 1e4, 1e5, 1e6] {
         let mut scene = base();
         scene.material.shininess = m;
         let inputs = around_reflection();
-        out.push(Spec {
+        out.push(Extreme {
             name: format!("shininess {m:e}"),
             what: format!("m = {m}, r·v from 1 down to −0.5, including 1 − 1e-7"),
             scene,
@@ -81,7 +86,7 @@ fn shininess_specs() -> Vec<Spec> {
 }
 
 /// Angles at the edges: n·l through 0, a grazing view, the light along the view.
-fn angle_specs() -> Vec<Spec> {
+fn angle_specs() -> Vec<Extreme> {
     let mut out = Vec::new();
     let n = DVec3::Z;
     let c_values = [1.0, 0.5, 1e-3, 0.0, -1e-3, -1.0];
@@ -91,14 +96,14 @@ fn angle_specs() -> Vec<Spec> {
         let angle = 30f64.to_radians() - f64::acos(c);
         inputs.push((DVec3::new(0.0, 0.0, -DISTANCE), tilted(angle)));
     }
-    out.push(Spec {
+    out.push(Extreme {
         name: "n·l".into(),
         what: "n·l = 1, 0.5, 1e-3, 0, −1e-3, −1".into(),
         scene: base(),
         inputs,
         tolerance: specular_tolerance(60.0),
     });
-    out.push(Spec {
+    out.push(Extreme {
         name: "grazing view".into(),
         what: "v at 89.9° to 90° from n".into(),
         scene: base(),
@@ -107,7 +112,7 @@ fn angle_specs() -> Vec<Spec> {
     });
     let mut parallel = base();
     parallel.directional_light.direction = [0.0, 0.0, 1.0];
-    out.push(Spec {
+    out.push(Extreme {
         name: "light along the view".into(),
         what: "l = v = +z, normals tilted 0° to 80°".into(),
         scene: parallel,
@@ -121,11 +126,11 @@ fn angle_specs() -> Vec<Spec> {
 }
 
 /// Terms switched off: a black light, no diffuse or specular.
-fn term_specs() -> Vec<Spec> {
+fn term_specs() -> Vec<Extreme> {
     let mut out = Vec::new();
     let mut black = base();
     black.directional_light.color = Rgb([0.0; 3]);
-    out.push(Spec {
+    out.push(Extreme {
         name: "black light".into(),
         what: "uLightColor = 0: only the ambient term remains".into(),
         scene: black,
@@ -135,7 +140,7 @@ fn term_specs() -> Vec<Spec> {
     let mut dark = base();
     dark.material.kd = 0.0;
     dark.material.ks = 0.0;
-    out.push(Spec {
+    out.push(Extreme {
         name: "kd = ks = 0".into(),
         what: "no diffuse and no specular contribution".into(),
         scene: dark,
@@ -146,17 +151,17 @@ fn term_specs() -> Vec<Spec> {
 }
 
 /// Degenerate inputs: normals of extreme or zero length, 0^0.
-fn degenerate_specs() -> Vec<Spec> {
+fn degenerate_specs() -> Vec<Extreme> {
     let mut out = Vec::new();
     let n = DVec3::Z;
-    out.push(Spec {
+    out.push(Extreme {
         name: "unnormalized normals".into(),
         what: "normals of length 1e-20, 1e-3, 1e3 and 1e20".into(),
         scene: base(),
         inputs: [1e-20, 1e-3, 1e3, 1e20].iter().map(|&s| (DVec3::new(0.0, 0.0, -DISTANCE), s * tilted(0.3))).collect(),
         tolerance: specular_tolerance(60.0),
     });
-    out.push(Spec {
+    out.push(Extreme {
         name: "denormal-length normals".into(),
         what: "normals of length 1e-39 and 1e-45 (subnormal f32) and 0: the zero vector, no NaN".into(),
         scene: base(),
@@ -165,7 +170,7 @@ fn degenerate_specs() -> Vec<Spec> {
     });
     let mut zero = base();
     zero.material.shininess = 0.0;
-    out.push(Spec {
+    out.push(Extreme {
         name: "pow(0, 0)".into(),
         what: "m = 0 with r·v ≤ 0: max(0, r·v)^0 is defined as 1".into(),
         scene: zero,
@@ -181,7 +186,7 @@ fn degenerate_specs() -> Vec<Spec> {
 /// Runs the extremes matrix on the probe.
 pub fn stability(probe: &Probe, adapter: &AdapterReport) -> Result<StabilityReport, GpuError> {
     let mut cases = Vec::new();
-    for spec in specs() {
+    for spec in extremes() {
         let uniforms = SceneUniforms::from_scene(&spec.scene);
         // The reference sees exactly the f32 values the GPU gets.
         let mut params = LightingParams::from_scene(&spec.scene);

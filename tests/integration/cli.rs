@@ -213,7 +213,7 @@ fn a_clean_render_writes_nothing_to_stderr() {
         .unwrap();
     assert!(output.status.success());
     assert_eq!(String::from_utf8_lossy(&output.stderr), "", "stderr of a clean render");
-    assert!(dir.path().join("phong.png").exists());
+    crate::common::png(&dir.path().join("phong.png"), Some((512, 512)));
 }
 
 #[test]
@@ -355,7 +355,7 @@ fn diff_of_two_pngs_writes_report_and_images() {
     assert!((s.max - 64.0 / 255.0).abs() < 1e-6);
     assert!(report.highlights.is_none() && report.attribution.is_none());
     assert_eq!(png_size(&out.join("heatmap.png")).0, 10 + 84);
-    assert!(out.join("composite.png").exists());
+    crate::common::png(&out.join("composite.png"), None);
     assert!(!out.join("highlights.png").exists(), "plain images have no highlights");
 }
 
@@ -486,10 +486,14 @@ fn refine_writes_a_loadable_mesh_and_a_documented_deterministic_report() {
     };
     let output = run(&out, &[]);
     assert_eq!(output.status.code(), Some(0), "{:?}", messages(&output.stderr));
-    for file in
-        ["refined.obj", "refine.json", "timings.json", "heatmap-before.png", "heatmap-after.png", "wireframe.png"]
-    {
-        assert!(out.join(file).exists(), "{file} missing");
+    for file in ["refined.obj", "refine.json", "timings.json"] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    // The wireframe is the 96 × 96 render; the heatmaps add their colour bar and reach the
+    // bar's least height, 160 rows.
+    crate::common::png(&out.join("wireframe.png"), Some((96, 96)));
+    for file in ["heatmap-before.png", "heatmap-after.png"] {
+        crate::common::png(&out.join(file), Some((96 + 84, 160)));
     }
     let text = std::fs::read_to_string(out.join("refine.json")).unwrap();
     // Every struct denies unknown fields: this fails on any field the docs do not know.
@@ -565,7 +569,7 @@ fn refine_over_a_sweep_of_lights_meets_the_budget_in_every_view() {
     // The first mesh failed in at least one view: there was something to refine.
     assert!(!report.iterations[0].meets_budget);
     for k in 0..3 {
-        assert!(out.join(format!("wireframe-{k}.png")).exists());
+        crate::common::png(&out.join(format!("wireframe-{k}.png")), Some((64, 64)));
     }
     // A sweep that changes the mesh has no one mesh to refine: exit 2, one line.
     let bad = study()

@@ -117,3 +117,15 @@ pub fn classify(scene: &Scene, mesh: &Mesh, x: u32, y: u32, margin: f64) -> Insi
         Inside::No
     }
 }
+
+/// A PNG the study wrote, decoded: it exists, decodes, has `size` when one is given, and is
+/// not one flat colour (an empty picture).
+pub fn png(path: &std::path::Path, size: Option<(u32, u32)>) -> image::RgbImage {
+    let image = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
+    if let Some(size) = size {
+        assert_eq!(image.dimensions(), size, "{}", path.display());
+    }
+    let first = image.get_pixel(0, 0);
+    assert!(image.pixels().any(|p| p != first), "{}: one flat colour", path.display());
+    image
+}

@@ -327,13 +327,33 @@ fn golden_heatmap_of_a_small_case() {
         }
     }
     let actual = heatmap_image(&map, 0.25);
+    // Pixels the colormap's definition fixes, whatever the golden says: magma's dark end
+    // at no error (x = 0), its light end from the scale on (0.3 · x/39 ≥ 0.25 from x = 33),
+    // and the uncovered disc as the 8-pixel checkerboard of greys 72 and 104.
+    let magma = |t: f64| {
+        let c = colorous::MAGMA.eval_continuous(t);
+        [c.r, c.g, c.b]
+    };
+    assert_eq!((magma(0.0), magma(1.0)), ([0, 0, 4], [252, 253, 191]), "magma's ends, as published");
+    for y in [0, 11, 23] {
+        assert_eq!(actual.get_pixel(0, y).0, magma(0.0), "row {y}, no error");
+        assert_eq!(actual.get_pixel(39, y).0, magma(1.0), "row {y}, above the scale");
+    }
+    assert_eq!(actual.get_pixel(33, 0).0, magma(1.0), "0.3 · 33/39 = 0.254 ≥ 0.25");
+    assert_eq!(actual.get_pixel(26, 11).0, [72, 72, 72], "inside the disc, check (26/8 + 11/8) % 2 = 0");
+    assert_eq!(actual.get_pixel(33, 12).0, [104, 104, 104], "inside the disc, check (33/8 + 12/8) % 2 = 1");
     let golden = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/heatmap-small.png"));
     if std::env::var_os("SHADING_STUDY_BLESS").is_some() {
         actual.save(golden).unwrap();
+        // A bless run never passes: it would compare the new picture with itself.
+        panic!("blessed {}; look at it, then run the tests again without SHADING_STUDY_BLESS", golden.display());
     }
     let expected = image::open(golden)
         .unwrap_or_else(|e| {
-            panic!("{}: {e}; create it with SHADING_STUDY_BLESS=1 cargo test --test diff", golden.display())
+            panic!(
+                "{}: {e}; create it with SHADING_STUDY_BLESS=1 cargo test --test integration golden",
+                golden.display()
+            )
         })
         .to_rgb8();
     if actual != expected {

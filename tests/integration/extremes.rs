@@ -60,8 +60,15 @@ fn a_huge_depth_range_keeps_coverage_identical() {
     scene.camera.near = 1e-4;
     scene.camera.far = 1e6;
     let mesh = shading_study::load_mesh(&scene).unwrap();
-    let (g, _, _) = sane(&scene, &mesh);
+    let (g, p, _) = sane(&scene, &mesh);
     assert!(g.covered_count() > 96 * 96 / 5);
+    // A depth-precision failure shows in colour (the wrong surface wins the depth test),
+    // not in coverage: compare each model with itself at the default depth range.
+    let (g0, p0) = both(&small(), &mesh);
+    for (model, huge, default) in [("gouraud", &g, &g0), ("phong", &p, &p0)] {
+        let d = shading_study::diff(default, huge, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+        assert!(d.max_channel.p99 < 1e-3, "{model}: p99 {} against the default depth range", d.max_channel.p99);
+    }
 }
 
 #[test]

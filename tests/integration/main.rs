@@ -17,3 +17,4 @@ mod shaders;
 mod shading;
 mod stability;
 mod study;
+mod thresholds;

@@ -3,12 +3,12 @@
 
 use std::path::Path;
 
-use crate::common::gpu;
+use crate::common::{self, gpu};
 use shading_study::app::RunSettings;
 use shading_study::{
     answer, answer_statement, diff, failures, run_suite, timed_answer, Answer, Budget, Candidate, CaseArtifacts,
-    Choice, DiffOptions, Measured, MeshSource, Observer, Ranking, ReferencePer, Scene, ShadingModel, Specialization,
-    Stages, StudyOptions, SuiteFile, TimedAnswer, Totals,
+    Choice, DiffOptions, Measured, MeshSource, Metric, Observer, Ranking, ReferencePer, Scene, ShadingModel,
+    Specialization, Stages, StudyOptions, SuiteFile, TimedAnswer, Totals,
 };
 
 /// The answer with its statement, as a run writes them.
@@ -384,24 +384,83 @@ fn on_the_plane_a_coarse_grid_misses_the_highlight_and_a_fine_one_captures_it() 
     assert_eq!((fine.captured, fine.missed), (1, 0), "{fine:?}");
 }
 
+/// An upper bound on the fragment shader invocations of drawing `mesh`. Every triangle is
+/// rasterized on its own (overdraw counts), and a fragment shader runs on whole groups of
+/// pixels: 2×2 quads on most GPUs (the helper lanes derivatives need), 4×4 stamps (four
+/// quads) on llvmpipe, which counts every lane of a stamp — on lavapipe the count equals
+/// this bound on a camera-facing plane of 1 and of 16 quads. A 2×2 quad the triangle
+/// touches lies in a 4×4 block it touches, so 16 × the 4×4 blocks in which the triangle
+/// covers a pixel centre bounds both. Centres within 0.01 px of an edge count, whatever the
+/// fill rule decides.
+fn fragment_bound(scene: &Scene, mesh: &shading_study::Mesh) -> u64 {
+    const BLOCK: u32 = 4;
+    let (w, h) = (scene.image.width, scene.image.height);
+    let mut total = 0u64;
+    for tri in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [0, 1, 2].map(|k| common::project(scene, mesh.positions[tri[k] as usize]).pixel);
+        let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+        let area = (b - a).perp_dot(c - a);
+        if area.abs() < 1e-12 {
+            continue;
+        }
+        let mut blocks = std::collections::HashSet::new();
+        let (x0, x1) = (lo.x.floor().max(0.0) as u32, (hi.x.ceil() as u32).min(w));
+        let (y0, y1) = (lo.y.floor().max(0.0) as u32, (hi.y.ceil() as u32).min(h));
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let p = glam::DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                let inside =
+                    common::barycentric(a, b, c, p).iter().zip([(b, c), (c, a), (a, b)]).all(|(l, (e0, e1))| {
+                        // λ in pixels from the opposite edge: λ · 2A / |edge|.
+                        l * area.abs() / (e1 - e0).length() >= -0.01
+                    });
+                if inside {
+                    blocks.insert((x / BLOCK, y / BLOCK));
+                }
+            }
+        }
+        total += u64::from(BLOCK * BLOCK) * blocks.len() as u64;
+    }
+    total
+}
+
 #[test]
-fn lighting_evaluations_are_at_least_the_vertices_and_the_covered_pixels() {
+fn lighting_evaluations_are_bounded_by_the_geometry_from_both_sides() {
     let (ctx, renderer) = gpu();
-    for n in [1u32, 4, 16] {
-        let scene = plane(n);
+    let vulkan = ctx.report.backend == "vulkan";
+    let mut exercise = small(Scene::default());
+    exercise.image = shading_study::Image { width: 160, height: 120, ..exercise.image };
+    let scenes: Vec<Scene> = [1u32, 4, 16].into_iter().map(plane).chain([exercise]).collect();
+    for scene in scenes {
         let mesh = shading_study::load_mesh(&scene).unwrap();
         let prepared = renderer.prepare(&scene, &mesh).unwrap();
         let covered = renderer.render(&prepared, ShadingModel::Phong).unwrap().covered_count() as u64;
         let gouraud = renderer.measure(&prepared, ShadingModel::Gouraud, 3).unwrap();
         let phong = renderer.measure(&prepared, ShadingModel::Phong, 3).unwrap();
-        assert_eq!((gouraud.vertices, gouraud.triangles), ((n + 1) * (n + 1), 2 * n * n));
-        if ctx.device.features().contains(wgpu::Features::PIPELINE_STATISTICS_QUERY) {
-            assert!(gouraud.lighting_evaluations().unwrap() >= u64::from((n + 1) * (n + 1)));
-            assert!(phong.lighting_evaluations().unwrap() >= covered);
-            let statistics = gouraud.pipeline_statistics.unwrap();
-            assert_eq!(statistics.clipper_primitives_out, u64::from(2 * n * n), "every triangle is in view");
-        } else {
-            assert!(gouraud.pipeline_statistics.is_none() && gouraud.pipeline_statistics_unavailable.is_some());
+        let (v, t) = (mesh.vertex_count() as u64, mesh.triangle_count() as u64);
+        assert_eq!((u64::from(gouraud.vertices), u64::from(gouraud.triangles)), (v, t));
+        if vulkan {
+            // lavapipe has both queries: their absence is a failure, not a skip.
+            assert!(gouraud.gpu_time_ms.is_some() && phong.gpu_time_ms.is_some(), "{:?}", phong.gpu_time_unavailable);
+            assert!(gouraud.pipeline_statistics.is_some(), "{:?}", gouraud.pipeline_statistics_unavailable);
+        }
+        match (gouraud.lighting_evaluations(), phong.lighting_evaluations()) {
+            (Some(g), Some(p)) => {
+                // Vertex shading runs at least once per vertex drawn and at most once per
+                // triangle corner (no reuse at all).
+                assert!((v..=3 * t).contains(&g), "{v} vertices, {t} triangles: {g} vertex invocations");
+                let bound = fragment_bound(&scene, &mesh);
+                assert!(
+                    (covered..=bound).contains(&p),
+                    "{covered} covered pixels: {p} fragment invocations, bound {bound}"
+                );
+                let statistics = gouraud.pipeline_statistics.unwrap();
+                assert_eq!(statistics.clipper_primitives_out, t, "every triangle is in view");
+            }
+            _ => {
+                assert!(!vulkan, "Vulkan counts invocations");
+                assert!(gouraud.pipeline_statistics.is_none() && gouraud.pipeline_statistics_unavailable.is_some());
+            }
         }
         if let Some(time) = &phong.gpu_time_ms {
             assert_eq!(time.repetitions, 3);
@@ -449,30 +508,66 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
     assert_eq!(summary.cases.len(), 6);
     assert_eq!(timings.cases.len(), 6);
     for case in &summary.cases {
-        assert!(case.ran(), "{case:?}");
-        for file in ["gouraud.png", "phong.png", "diff.json", "heatmap.png", "highlights.png", "composite.png"] {
-            assert!(out.path().join(&case.id).join(file).exists(), "{}/{file} missing", case.id);
+        let r = case.result().unwrap_or_else(|| panic!("{case:?}"));
+        let dir = out.path().join(&case.id);
+        // The case's diff.json carries the numbers summary.json states for it.
+        let report: shading_study::DiffReport =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("diff.json")).unwrap()).unwrap();
+        let s = &report.color.max_channel;
+        let h = report.highlights.as_ref().unwrap();
+        assert_eq!((s.p99, s.rmse, s.mean, s.max), (r.p99, r.rmse, r.mean, r.max), "{}", case.id);
+        assert_eq!((h.max_error, &h.totals), (r.highlight_max, &r.highlights), "{}", case.id);
+        assert_eq!(report.flip.map(|f| f.mean), r.flip, "{}", case.id);
+        assert_eq!(report.attribution.as_ref().and_then(|a| a.specular_share), r.specular_share, "{}", case.id);
+        assert_eq!(report.coverage.reference, r.covered_pixels, "{}", case.id);
+        // Every picture decodes, at the image's size where it is the image.
+        let size = (report.width, report.height);
+        for file in ["gouraud.png", "phong.png", "highlights.png"] {
+            let image = crate::common::png(&dir.join(file), None);
+            assert_eq!((image.width().min(size.0), image.height().min(size.1)), size, "{}/{file}", case.id);
         }
+        let heatmap = crate::common::png(&dir.join("heatmap.png"), None);
+        assert_eq!((heatmap.width(), heatmap.height()), (size.0 + 84, size.1.max(160)), "{}/heatmap.png", case.id);
+        let composite = crate::common::png(&dir.join("composite.png"), None);
+        assert!(composite.width() > 3 * size.0.min(1024) / 2, "{}/composite.png", case.id);
     }
-    for plot in [
-        "icosphere-level-error-vs-vertices.png",
-        "icosphere-level-pareto.png",
-        "icosphere-level-filmstrip.png",
-        "plane-grid-pareto.png",
-        "plane-grid-filmstrip.png",
-    ] {
-        assert!(out.path().join("plots").join(plot).exists(), "plots/{plot} missing");
+    for plot in ["icosphere-level-error-vs-vertices.png", "icosphere-level-pareto.png", "plane-grid-pareto.png"] {
+        crate::common::png(&out.path().join("plots").join(plot), Some((1000, 500)));
+    }
+    for strip in ["icosphere-level-filmstrip.png", "plane-grid-filmstrip.png"] {
+        crate::common::png(&out.path().join("plots").join(strip), None);
     }
     // The suite's refinement: its files, and its report in the summary.
-    for file in ["refined.obj", "refine.json", "heatmap-before.png", "heatmap-after.png", "wireframe.png"] {
-        assert!(out.path().join("refine/exercise").join(file).exists(), "refine/exercise/{file} missing");
+    let refined = out.path().join("refine/exercise");
+    assert!(refined.join("refined.obj").is_file() && refined.join("refine.json").is_file());
+    for file in ["heatmap-before.png", "heatmap-after.png", "wireframe.png"] {
+        crate::common::png(&refined.join(file), None);
     }
+    let written: shading_study::RefineReport =
+        serde_json::from_str(&std::fs::read_to_string(refined.join("refine.json")).unwrap()).unwrap();
+    assert_eq!(written, summary.refinements[0], "refine.json is the summary's refinement");
     assert_eq!(summary.refinements.len(), 1);
     assert!(summary.refinements[0].meets_budget, "{}", summary.refinements[0].statement);
     assert_eq!(timings.refinements[0].name, "exercise");
     let plane = summary.sweeps.iter().find(|s| s.name == "plane-grid").unwrap();
     assert_eq!(plane.answers.len(), 1);
     assert!(timings.wall_ms > 0.0 && timings.stages.render_ms > 0.0);
+}
+
+/// p99 (nearest rank) of the max-channel colour error over the pixels both frames cover,
+/// computed directly.
+fn p99_error(reference: &shading_study::Frame, test: &shading_study::Frame) -> f64 {
+    let mut errors: Vec<f32> = (0..reference.color.len())
+        .filter(|&i| reference.is_covered(i) && test.is_covered(i))
+        .map(|i| {
+            (0..3)
+                .map(|c| (test.color[i][c].clamp(0.0, 1.0) - reference.color[i][c].clamp(0.0, 1.0)).abs())
+                .fold(0.0, f32::max)
+        })
+        .collect();
+    errors.sort_by(f32::total_cmp);
+    let rank = (0.99 * errors.len() as f64).ceil() as usize;
+    f64::from(errors[rank.max(1) - 1])
 }
 
 /// The largest max-channel error (displayed values) of `test` against `reference` over the
@@ -587,6 +682,19 @@ fn the_icosphere_sweep_requires_finer_meshes_for_sharper_highlights_as_one_over_
         let reference = &frames[&(id(8.0), ShadingModel::Phong)];
         let error = highlight_error(reference, &frames[&(id(level), ShadingModel::Gouraud)]);
         assert!(error <= budget.highlight_max, "shininess {m}, level {level}: highlight error {error}");
+        // One level coarser (the sweep starts at 3) fails: the answer is not a level too fine.
+        let coarser = id(level - 1.0);
+        let judged =
+            answer.answer.configurations.iter().find(|j| j.choice.case == coarser && j.choice.model == Gouraud);
+        let judged = judged.expect("the coarser level was judged");
+        assert!(!judged.meets_budget, "shininess {m}: {coarser} meets the budget too");
+        let coarse_frame = &frames[&(coarser.clone(), ShadingModel::Gouraud)];
+        let (h, p99) = (highlight_error(reference, coarse_frame), p99_error(reference, coarse_frame));
+        let other = judged.failures.iter().any(|f| !matches!(f.criterion, Metric::P99 | Metric::HighlightMax));
+        assert!(
+            h > budget.highlight_max || p99 > budget.p99 || other,
+            "shininess {m}: {coarser} is within the budget on its frames (highlight {h}, p99 {p99}) yet judged failing"
+        );
         points.push((m, mean_edge_angle(&shading_study::icosphere(level as u32))));
     }
     assert!(points.len() >= 4, "Gouraud meets the budget for most shininess values: {points:?}");
