@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Mutation testing of the judging code with cargo-mutants (crates.io): each group of files
+# against the tests that cover it, so a mutant costs one build and one filtered run of the
+# integration binary (about 20 s here). Too slow for CI: run it after changing judging code,
+# then give every missed mutant a test that kills it, or a line in docs/mutants.md saying
+# why it cannot change any output.
+#
+#   bash bench/mutants.sh [GROUP...]      (default: highlights answer split-refine)
+#   MUTANTS_ARGS=--in-place bash bench/mutants.sh stats    (extra cargo-mutants options)
+#
+# Groups: highlights, answer (the answer and the budget), split-refine, stats, stability,
+# check. Results: mutants/<group>/mutants.out/{caught,missed,timeout,unviable}.txt.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+command -v cargo-mutants >/dev/null || cargo install cargo-mutants --locked
+
+group() {
+    case $1 in
+        highlights) files=(src/diff/highlights.rs) tests=(diff:: thresholds::) ;;
+        answer)
+            files=(src/study/answer.rs src/report/budget.rs)
+            tests=(thresholds:: study::failures study::phong_on study::ranking study::a_sweep study::when_only
+                study::a_single_case)
+            ;;
+        split-refine) files=(src/mesh/split.rs src/mesh/refine.rs) tests=(mesh:: refine::) ;;
+        stats) files=(src/diff/stats.rs) tests=(diff::) ;;
+        stability) files=(src/stability.rs) tests=(stability::) ;;
+        check) files=(src/check.rs) tests=(check::) ;;
+        *) echo "unknown group $1" >&2; exit 2 ;;
+    esac
+}
+
+groups=("$@")
+[ ${#groups[@]} -gt 0 ] || groups=(highlights answer split-refine)
+for g in "${groups[@]}"; do
+    group "$g"
+    args=()
+    for f in "${files[@]}"; do args+=(--file "$f"); done
+    start=$(date +%s)
+    # cargo-mutants exits 2 when a mutant survives: the counts below say so.
+    # shellcheck disable=SC2086
+    cargo mutants --no-shuffle --timeout 300 ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
+        -- --test integration -- "${tests[@]}" || true
+    out="mutants/$g/mutants.out"
+    count() { if [ -f "$out/$1.txt" ]; then wc -l <"$out/$1.txt"; else echo 0; fi; }
+    echo "$g: $(count caught) caught, $(count missed) missed, $(count unviable) unviable," \
+        "$(count timeout) timed out in $(($(date +%s) - start)) s"
+done
