@@ -37,10 +37,14 @@ for g in "${groups[@]}"; do
     args=()
     for f in "${files[@]}"; do args+=(--file "$f"); done
     start=$(date +%s)
-    # cargo-mutants exits 2 when a mutant survives: the counts below say so.
+    mkdir -p "mutants/$g"
+    # cargo-mutants exits 2 when a mutant survives and 3 when one timed out: the counts
+    # below say so. Anything else (a baseline that fails, bad options) stops the script.
+    status=0
     # shellcheck disable=SC2086
-    cargo mutants --no-shuffle --timeout 300 ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
-        -- --test integration -- "${tests[@]}" || true
+    cargo mutants --no-shuffle --timeout 60 ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
+        -- --test integration -- "${tests[@]}" || status=$?
+    [ "$status" = 0 ] || [ "$status" = 2 ] || [ "$status" = 3 ] || exit "$status"
     out="mutants/$g/mutants.out"
     count() { if [ -f "$out/$1.txt" ]; then wc -l <"$out/$1.txt"; else echo 0; fi; }
     echo "$g: $(count caught) caught, $(count missed) missed, $(count unviable) unviable," \

@@ -227,3 +227,35 @@ fn each_highlight_count_holds_at_its_limit_and_breaks_one_over() {
         at_and_over(criterion, &only(criterion, 1.0), &at, &over, 1.0);
     }
 }
+
+/// The overlap of a one-pixel reference highlight at `start` (in a 17 × 17 frame) whose
+/// test keeps it and runs on for 3 pixels toward `(dx, dy)`.
+fn ray_overlap(start: (i32, i32), (dx, dy): (i32, i32)) -> Option<f64> {
+    let reference = frame(17, 17, |x, y| if (x as i32, y as i32) == start { 0.8 } else { 0.0 });
+    let test = frame(17, 17, |x, y| {
+        let on_ray = (0..=3).any(|k| (x as i32, y as i32) == (start.0 + k * dx, start.1 + k * dy));
+        if on_ray {
+            0.8
+        } else {
+            0.0
+        }
+    });
+    let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+    let h = d.highlights.unwrap().highlights;
+    assert_eq!((h.regions.len(), h.spurious.len()), (1, 0), "from {start:?} toward ({dx}, {dy})");
+    assert_eq!(h.regions[0].verdict, Some(Verdict::Distorted), "from {start:?} toward ({dx}, {dy})");
+    h.regions[0].overlap
+}
+
+#[test]
+fn the_extent_follows_a_highlight_in_each_of_the_eight_directions_and_to_every_edge() {
+    // Each ray is reachable only by steps in its own direction: the test's extent is 4
+    // pixels, the overlap 1/4, whichever of the 8 neighbours it leaves by.
+    for direction in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+        assert_eq!(ray_overlap((8, 8), direction), Some(0.25), "toward {direction:?}");
+    }
+    // Rays that end on the frame's first and last rows and columns.
+    for (start, direction) in [((3, 8), (-1, 0)), ((8, 3), (0, -1)), ((13, 8), (1, 0)), ((8, 13), (0, 1))] {
+        assert_eq!(ray_overlap(start, direction), Some(0.25), "from {start:?} to the edge");
+    }
+}
