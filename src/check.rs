@@ -56,6 +56,15 @@ impl Tolerances {
                 field: format!("metrics.{name}"),
                 message: format!("unknown metric; use one of {}", Metric::list(&Metric::CHECKED)),
             })?;
+            for (part, v) in [("absolute", tolerance.absolute), ("relative", tolerance.relative)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(crate::scene::SceneError {
+                        file: file.to_owned(),
+                        field: format!("metrics.{name}.{part}"),
+                        message: format!("{v} is negative; a tolerance is 0 or more"),
+                    });
+                }
+            }
             policy.metrics.insert(metric, tolerance);
         }
         Ok(policy)

@@ -9,6 +9,21 @@ use std::path::{Path, PathBuf};
 
 use crate::shading::ShadingModel;
 
+/// The names a run's folder uses for its own files and folders: no sweep or refinement may
+/// take one (compared without case, for case-insensitive file systems).
+pub const RESERVED: [&str; 7] =
+    ["plots", "figures", "refine", "summary.json", "timings.json", "index.html", "FINDINGS.md"];
+
+/// Whether `path` lies inside `root`: below it by plain names only (no `..`, no root, no
+/// drive), judged on the text of the paths, before anything touches the disk.
+pub fn is_inside(root: &Path, path: &Path) -> bool {
+    use std::path::Component;
+    match path.strip_prefix(root) {
+        Ok(rest) => rest.components().all(|c| matches!(c, Component::Normal(_))),
+        Err(_) => false,
+    }
+}
+
 /// A suite run's output folder.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RunLayout {
@@ -215,5 +230,24 @@ impl RefineLayout {
     /// The refined wireframe.
     pub fn wireframe(&self, view: usize, views: usize) -> PathBuf {
         self.view_file("wireframe", view, views)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{is_inside, RunLayout};
+    use std::path::Path;
+
+    #[test]
+    fn every_route_out_of_the_folder_is_caught() {
+        let layout = RunLayout::new(Path::new("/tmp/out"));
+        assert!(is_inside(layout.root(), layout.case("sweep/level-3").dir()));
+        assert!(is_inside(layout.root(), layout.refinement("exercise").dir()));
+        for escape in ["../../etc", "a/../../b", "/etc", "..", "a/.."] {
+            assert!(!is_inside(layout.root(), layout.case(escape).dir()), "case {escape}");
+            assert!(!is_inside(layout.root(), &layout.refinement(escape).report()), "refinement {escape}");
+            assert!(!is_inside(layout.root(), &layout.plot(escape)), "plot {escape}");
+        }
+        assert!(!is_inside(layout.root(), Path::new("/tmp/outside")));
     }
 }

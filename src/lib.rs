@@ -64,7 +64,7 @@ pub use io::{
     available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, create_dir, load_mesh,
     load_png_frame, load_scene, read_text, write_atomic, write_frame_png, write_png, IoError,
 };
-pub use layout::{render_file, CaseLayout, DiffLayout, RefineLayout, RunLayout};
+pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, RefineLayout, RunLayout, RESERVED};
 pub use mesh::{
     angle_weighted_normals, icosphere, parse_obj, plane, subdivide, to_obj, uv_sphere, Conforming, Mesh, MeshError,
     Refiner,
@@ -77,11 +77,12 @@ pub use presentation::{
     Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
 pub use report::{
-    to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings, Choice, ColorError,
-    DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FlipSummary, Judged, JudgedMesh, Measured,
-    MeshSize, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict, SeriesAnswer,
-    StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice, TimingsReport,
-    UniformLevel, ViewJudged, DIFF_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    limit_out_of_range, to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings,
+    Choice, ColorError, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FlipSummary, Judged,
+    JudgedMesh, Measured, MeshSize, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
+    SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice,
+    TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA,
+    TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
@@ -89,10 +90,11 @@ pub use scene::{
 pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
 pub use stability::{extremes, stability, Extreme};
 pub use study::{
-    answer, answers, candidates, changes_mesh, cheaper, decide, failures, meets, parameter_name, power_law, refine,
-    required_edge_angles, run_suite, timed_answer, timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec,
-    JudgedStep, MeshJudgement, Observer, Question, RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource,
-    Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View, ViewPictures,
+    answer, answers, candidates, changes_mesh, cheaper, check_name, decide, failures, meets, name_rule, parameter_name,
+    power_law, refine, required_edge_angles, run_suite, timed_answer, timed_ranking, value_text, Candidate,
+    CaseArtifacts, CaseSpec, JudgedStep, MeshJudgement, Observer, Question, RefineOptions, RefineSpec, RefineTarget,
+    Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View,
+    ViewPictures,
 };
 pub use uniforms::SceneUniforms;
 

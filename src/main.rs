@@ -125,10 +125,10 @@ struct RefineArgs {
     #[arg(long)]
     out: PathBuf,
     /// The most vertices the refined mesh may have.
-    #[arg(long, default_value_t = RefineOptions::default().max_vertices, value_parser = clap::value_parser!(u32).range(3..))]
+    #[arg(long, default_value_t = RefineOptions::default().max_vertices, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 3, u32::MAX))]
     max_vertices: u32,
     /// The most levels of uniform subdivision to compare with.
-    #[arg(long, default_value_t = RefineOptions::default().max_uniform_level, value_parser = clap::value_parser!(u32).range(0..=8))]
+    #[arg(long, default_value_t = RefineOptions::default().max_uniform_level, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 0, 8))]
     max_uniform_level: u32,
     /// No progress lines.
     #[arg(long)]
@@ -151,7 +151,7 @@ struct RunArgs {
     #[arg(long)]
     quiet: bool,
     /// Measured repetitions per pass, after two warm-up passes.
-    #[arg(long, default_value_t = app::DEFAULT_REPETITIONS, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    #[arg(long, default_value_t = app::DEFAULT_REPETITIONS, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 1, 1000))]
     repetitions: u32,
     #[command(flatten)]
     budget: BudgetOverrides,
@@ -165,10 +165,10 @@ struct RunArgs {
 #[derive(clap::Args, Clone, Copy)]
 struct DiffArgs {
     /// Top of the heatmap's colour scale (max-channel error; higher errors show as its top).
-    #[arg(long, default_value_t = shading_study::DEFAULT_HEATMAP_SCALE, value_parser = app::parse_positive)]
+    #[arg(long, default_value_t = shading_study::DEFAULT_HEATMAP_SCALE, value_parser = app::parse_positive, allow_negative_numbers = true)]
     scale: f64,
     /// Specular factor at and above which a pixel counts as highlighted.
-    #[arg(long, default_value_t = DiffOptions::default().threshold, value_parser = app::parse_positive)]
+    #[arg(long, default_value_t = DiffOptions::default().threshold, value_parser = app::parse_positive, allow_negative_numbers = true)]
     threshold: f64,
 }
 

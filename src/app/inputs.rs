@@ -74,9 +74,11 @@ impl LoadedSuite {
         self.suite
             .refine
             .iter()
-            .map(|spec| {
+            .enumerate()
+            .map(|(k, spec)| {
                 let views = self.suite.refine_views(spec, &self.path, |p| self.read(p))?;
-                let mesh = shared_mesh(&views)?;
+                let where_ = || format!("{}: refine[{k}] ({})", self.path.display(), spec.name);
+                let mesh = within(shared_mesh(&views), where_)?;
                 Ok(CheckedRefinement { spec, views, mesh })
             })
             .collect()

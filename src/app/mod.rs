@@ -13,7 +13,9 @@ mod run;
 mod stability;
 mod write;
 
-pub use args::{models_named, parse_limit, parse_positive, MODEL_CHOICES};
+pub use args::{
+    models_named, parse_count, parse_count_in, parse_limit, parse_limit_value, parse_positive, MODEL_CHOICES,
+};
 pub use check::{check_command, load_summary, CheckSettings};
 pub use diff::{diff_command, DiffCommand};
 pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, LoadedScene, LoadedSuite};

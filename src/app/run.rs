@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::app::args::parse_positive;
+use crate::app::args::{parse_count, parse_limit_value};
 use crate::app::inputs::{builtin_or_file_suite, CheckedRefinement};
 use crate::app::progress::{case_bar, Lines, RefineLines, RunObserver};
-use crate::app::write::{write_refinement, write_run};
+use crate::app::write::{inside, write_refinement, write_run};
 use crate::app::Outcome;
 use crate::diff::{DiffOptions, DEFAULT_HEATMAP_SCALE};
 use crate::gpu::{Context, Probe, Renderer};
@@ -27,26 +27,26 @@ pub const DEFAULT_REPETITIONS: u32 = 10;
 #[derive(Debug, Clone, Copy, Default, PartialEq, clap::Args)]
 pub struct BudgetOverrides {
     /// Largest acceptable p99 of the max-channel error [default: 2/255 = 0.0078].
-    #[arg(long = "budget-p99", value_name = "ERROR", value_parser = parse_positive)]
+    #[arg(long = "budget-p99", value_name = "ERROR", value_parser = parse_limit_value, allow_negative_numbers = true)]
     pub p99: Option<f64>,
     /// Largest acceptable max-channel error inside any reference highlight [default: 8/255 = 0.031].
-    #[arg(long = "budget-highlight-max", value_name = "ERROR", value_parser = parse_positive)]
+    #[arg(long = "budget-highlight-max", value_name = "ERROR", value_parser = parse_limit_value, allow_negative_numbers = true)]
     pub highlight_max: Option<f64>,
     /// Largest acceptable number of missed highlights [default: 0].
-    #[arg(long = "budget-missed", value_name = "COUNT")]
+    #[arg(long = "budget-missed", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
     pub missed: Option<u32>,
     /// Largest acceptable number of attenuated highlights [default: 0].
-    #[arg(long = "budget-attenuated", value_name = "COUNT")]
+    #[arg(long = "budget-attenuated", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
     pub attenuated: Option<u32>,
     /// Largest acceptable number of distorted highlights [default: 0].
-    #[arg(long = "budget-distorted", value_name = "COUNT")]
+    #[arg(long = "budget-distorted", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
     pub distorted: Option<u32>,
     /// Largest acceptable number of spurious highlights [default: 0].
-    #[arg(long = "budget-spurious", value_name = "COUNT")]
+    #[arg(long = "budget-spurious", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
     pub spurious: Option<u32>,
     /// Largest acceptable fraction of the reference's covered pixels that only one frame
     /// covers [default: 0.005].
-    #[arg(long = "budget-coverage-mismatch", value_name = "FRACTION", value_parser = parse_positive)]
+    #[arg(long = "budget-coverage-mismatch", value_name = "FRACTION", value_parser = parse_limit_value, allow_negative_numbers = true)]
     pub coverage_mismatch: Option<f64>,
 }
 
@@ -158,7 +158,9 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         };
         let prefix = format!("refine {}: ", spec.name);
         let refinement = run_refinement(&ctx, &renderer, &target, &refine_options, lines, &prefix)?;
-        write_refinement(&layout.refinement(&spec.name), &refinement, refine_options.heatmap_scale)?;
+        let files = layout.refinement(&spec.name);
+        inside(&layout, files.dir())?;
+        write_refinement(&files, &refinement, refine_options.heatmap_scale)?;
         outcome.timings.refinements.push(refine_timing(&spec.name, &refinement));
         outcome.summary.refinements.push(refinement.report);
     }

@@ -1,17 +1,32 @@
 //! Writing what the commands produce, each file where the layout says, atomically.
 
+use std::path::Path;
 use std::time::Instant;
 
 use rayon::prelude::*;
 
 use crate::frame::Frame;
 use crate::io::{copy_atomic, create_dir, write_atomic, write_frame_png, write_png, IoError};
-use crate::layout::{CaseLayout, DiffLayout, RefineLayout, RunLayout};
+use crate::layout::{is_inside, CaseLayout, DiffLayout, RefineLayout, RunLayout};
 use crate::presentation::{filmstrips, findings, images, index, plots, refine_pictures, DiffImages};
 use crate::report::{to_json, DiffReport, StabilityReport, Stages};
 use crate::shading::ShadingModel;
 use crate::study::{CaseArtifacts, Refinement, SuiteOutcome};
 use crate::Error;
+
+/// `path` if it lies inside the run's folder: the second line of defence behind the
+/// suite's name rule, so no name, however it got there, writes elsewhere.
+pub fn inside<'a>(layout: &RunLayout, path: &'a Path) -> Result<&'a Path, Error> {
+    if is_inside(layout.root(), path) {
+        Ok(path)
+    } else {
+        Err(Error::Input(format!(
+            "{}: outside the output folder {}; a sweep, case or refinement name must be one plain name",
+            path.display(),
+            layout.root().display()
+        )))
+    }
+}
 
 /// Writes a diff's report and pictures: `diff.json`, `heatmap.png`, `composite.png` and,
 /// when the inputs had terms, `highlights.png`.
@@ -45,6 +60,7 @@ pub fn write_case(layout: &RunLayout, case: &CaseArtifacts, scale: f64, stages: 
     stages.images_ms = start.elapsed().as_secs_f64() * 1e3;
     let start = Instant::now();
     let files = layout.case(case.id);
+    inside(layout, files.dir())?;
     write_renders(&files, &[(ShadingModel::Gouraud, case.gouraud), (ShadingModel::Phong, case.phong)])?;
     write_diff_outputs(&files.diff(), case.report, &pictures)?;
     stages.write_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -85,19 +101,20 @@ pub fn write_run(layout: &RunLayout, outcome: &SuiteOutcome, stability: &Stabili
         create_dir(&layout.plots())?;
     }
     for (file, image) in &figures {
-        write_png(&layout.plot(file), image)?;
+        write_png(inside(layout, &layout.plot(file))?, image)?;
     }
     let files: Vec<String> = figures.into_iter().map(|(file, _)| file).collect();
     write_atomic(&layout.page(), index(summary, timings, &files).as_bytes())?;
     // FINDINGS.md links figures/…, beside it here and in reports/ where its copy is kept.
     if let Some(exercise) = summary.cases.iter().find(|c| c.sweep == "exercise" && c.ran()) {
         create_dir(&layout.figures())?;
-        copy_atomic(&layout.case(&exercise.id).diff().composite(), &layout.exercise_figure())?;
+        let composite = layout.case(&exercise.id).diff().composite();
+        copy_atomic(inside(layout, &composite)?, &layout.exercise_figure())?;
     }
     for r in &summary.refinements {
         let wireframe = layout.refinement(&r.name).wireframe(0, r.views.len());
         create_dir(&layout.figures())?;
-        copy_atomic(&wireframe, &layout.wireframe_figure(&r.name))?;
+        copy_atomic(inside(layout, &wireframe)?, inside(layout, &layout.wireframe_figure(&r.name))?)?;
     }
     let text = findings(summary, timings, stability);
     write_atomic(&layout.findings(), text.as_bytes())?;

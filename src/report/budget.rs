@@ -61,6 +61,18 @@ pub struct Measured {
 }
 
 impl Budget {
+    /// The first limit out of its range, and why: errors and fractions lie in 0..1 (the
+    /// counts cannot be negative by their type).
+    pub fn out_of_range(&self) -> Option<(Metric, String)> {
+        [
+            (Metric::P99, self.p99),
+            (Metric::HighlightMax, self.highlight_max),
+            (Metric::CoverageMismatch, self.coverage_mismatch),
+        ]
+        .into_iter()
+        .find_map(|(criterion, v)| limit_out_of_range(v).map(|why| (criterion, why)))
+    }
+
     /// The limit of one of the budget's criteria ([`Metric::BUDGET`]); `None` for a metric
     /// the budget does not bound.
     pub fn limit(&self, criterion: Metric) -> Option<f64> {
@@ -125,4 +137,17 @@ pub struct Failure {
     pub limit: f64,
     /// `value − limit`: by how much it fails.
     pub excess: f64,
+}
+
+/// Why `v` cannot be an error or fraction limit (0..1), if it cannot.
+pub fn limit_out_of_range(v: f64) -> Option<String> {
+    if !v.is_finite() {
+        Some(format!("{v} is not a number; give a limit in 0..1"))
+    } else if v < 0.0 {
+        Some(format!("{v} is negative; give a limit in 0..1 (0 allows no error)"))
+    } else if v > 1.0 {
+        Some(format!("{v} is above 1; errors and fractions are at most 1, give a limit in 0..1"))
+    } else {
+        None
+    }
 }

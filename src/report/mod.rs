@@ -8,7 +8,7 @@ mod stability;
 mod summary;
 mod timings;
 
-pub use budget::{Budget, Failure, Measured};
+pub use budget::{limit_out_of_range, Budget, Failure, Measured};
 pub use diff::{ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA};
 pub use refine::{
     JudgedMesh, MeshSize, RefineIteration, RefineReport, RefineVerdict, UniformLevel, ViewJudged, REFINE_SCHEMA,

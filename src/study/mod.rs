@@ -3,6 +3,7 @@
 
 mod answer;
 mod case;
+mod checks;
 mod law;
 mod observer;
 mod options;
@@ -13,6 +14,7 @@ mod summarize;
 
 pub use answer::{answer, cheaper, decide, failures, meets, timed_answer, timed_ranking, Candidate, Question};
 pub use case::Thumbnails;
+pub use checks::{check_name, name_rule};
 pub use law::{power_law, required_edge_angles};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::StudyOptions;

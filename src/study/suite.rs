@@ -82,6 +82,34 @@ impl Sweep {
         }
     }
 
+    /// Its cases' (value, series value) pairs, series by series.
+    pub fn case_keys(&self) -> Vec<(Option<f64>, Option<f64>)> {
+        let values: Vec<Option<f64>> =
+            if self.values.is_empty() { vec![None] } else { self.values.iter().copied().map(Some).collect() };
+        let series: Vec<Option<f64>> = match &self.series {
+            Some(s) => s.values.iter().copied().map(Some).collect(),
+            None => vec![None],
+        };
+        series.iter().flat_map(|&s| values.iter().map(move |&v| (v, s))).collect()
+    }
+
+    /// The id of the case at `value` (and `series_value`): the sweep's name, or
+    /// `sweep/parameter-value[_series-value]`. It is also the case's folder.
+    pub fn case_id(&self, value: Option<f64>, series_value: Option<f64>) -> String {
+        let parameter = self.parameter.as_deref().zip(value);
+        let series = self.series.as_ref().map(|s| s.parameter.as_str()).zip(series_value);
+        let parts: Vec<String> = [parameter, series]
+            .iter()
+            .flatten()
+            .map(|(path, v)| format!("{}-{}", parameter_name(path), value_text(*v)))
+            .collect();
+        if parts.is_empty() {
+            self.name.clone()
+        } else {
+            format!("{}/{}", self.name, parts.join("_"))
+        }
+    }
+
     /// The reference value of a sweep with one reference.
     pub fn reference_value(&self) -> Option<f64> {
         if self.reference_per() != ReferencePer::Sweep {
@@ -249,65 +277,6 @@ fn set_path(root: &mut serde_json::Map<String, Value>, path: &str, value: f64, d
 }
 
 impl SuiteFile {
-    /// Parses a suite; `file` names it in errors and anchors relative scene paths.
-    pub fn from_json(text: &str, file: &Path) -> Result<SuiteFile, SceneError> {
-        let suite: SuiteFile = serde_json::from_str(text).map_err(|e| SceneError {
-            file: file.display().to_string(),
-            field: format!("line {} column {}", e.line(), e.column()),
-            message: e.to_string(),
-        })?;
-        for (k, sweep) in suite.sweeps.iter().enumerate() {
-            let error = |field: &str, message: String| SceneError {
-                file: file.display().to_string(),
-                field: format!("sweeps[{k}] ({}){field}", sweep.name),
-                message,
-            };
-            if sweep.parameter.is_some() == sweep.values.is_empty() {
-                return Err(error("", "give both `parameter` and `values`, or neither for a single case".into()));
-            }
-            match (sweep.reference_per(), sweep.reference, sweep.reference_value()) {
-                (ReferencePer::Value, Some(_), _) => {
-                    return Err(error(
-                        ".reference",
-                        format!(
-                            "`{}` changes what the scene looks like, so each value is its own reference; \
-                             remove `reference` (it applies to object.subdivide and object.mesh.… sweeps)",
-                            sweep.parameter.as_deref().unwrap_or("a single case")
-                        ),
-                    ))
-                }
-                (ReferencePer::Sweep, _, Some(value)) if !sweep.values.contains(&value) => {
-                    return Err(error(
-                        ".reference",
-                        format!(
-                            "the reference value {} is not among `values`; add it there or declare another \
-                             `reference`",
-                            value_text(value)
-                        ),
-                    ))
-                }
-                _ => {}
-            }
-        }
-        for (k, spec) in suite.refine.iter().enumerate() {
-            let error = |message: String| SceneError {
-                file: file.display().to_string(),
-                field: format!("refine[{k}] ({})", spec.name),
-                message,
-            };
-            match (&spec.scene, &spec.sweep) {
-                (Some(_), None) => {}
-                (None, Some(name)) if suite.sweeps.iter().any(|s| &s.name == name) => {}
-                (None, Some(name)) => {
-                    let names: Vec<&str> = suite.sweeps.iter().map(|s| s.name.as_str()).collect();
-                    return Err(error(format!("no sweep `{name}` in this suite; use one of {}", names.join(", "))));
-                }
-                _ => return Err(error("give either `scene` or `sweep`".into())),
-            }
-        }
-        Ok(suite)
-    }
-
     /// The views a refinement is judged in: its scene, or its sweep's cases, by name.
     pub fn refine_views(
         &self,
@@ -354,58 +323,37 @@ impl SuiteFile {
         let mut cases = Vec::new();
         for sweep in &self.sweeps {
             let (base, origin) = base_scene(&sweep.scene, suite_file, &read);
-            let values: Vec<Option<f64>> =
-                if sweep.values.is_empty() { vec![None] } else { sweep.values.iter().copied().map(Some).collect() };
-            let series: Vec<Option<f64>> = match &sweep.series {
-                Some(s) => s.values.iter().copied().map(Some).collect(),
-                None => vec![None],
-            };
-            let id_of = |value: Option<f64>, series_value: Option<f64>| {
+            for (value, series_value) in sweep.case_keys() {
                 let parameter = sweep.parameter.clone().zip(value);
                 let series = sweep.series.as_ref().map(|s| s.parameter.clone()).zip(series_value);
-                let parts: Vec<String> = [&parameter, &series]
-                    .iter()
-                    .filter_map(|p| p.as_ref().map(|(path, v)| format!("{}-{}", parameter_name(path), value_text(*v))))
-                    .collect();
-                if parts.is_empty() {
-                    sweep.name.clone()
-                } else {
-                    format!("{}/{}", sweep.name, parts.join("_"))
-                }
-            };
-            for &series_value in &series {
-                for &value in &values {
-                    let parameter = sweep.parameter.clone().zip(value);
-                    let series = sweep.series.as_ref().map(|s| s.parameter.clone()).zip(series_value);
-                    let id = id_of(value, series_value);
-                    let reference = match sweep.reference_value() {
-                        Some(reference) => id_of(Some(reference), series_value),
-                        None => id.clone(),
-                    };
-                    let scene = match &base {
-                        Ok(base) => {
-                            let mut json = base.clone();
-                            let set = parameter.iter().chain(series.iter()).try_for_each(|(path, v)| {
-                                set_path(&mut json, path, *v, &defaults).map_err(|message| SceneError {
-                                    file: origin.display().to_string(),
-                                    field: path.clone(),
-                                    message,
-                                })
-                            });
-                            set.and_then(|()| Scene::from_json(&Value::Object(json).to_string(), &origin))
-                        }
-                        Err(message) => Err(scene_error(&origin, message.clone())),
-                    };
-                    cases.push(CaseSpec {
-                        id,
-                        sweep: sweep.name.clone(),
-                        parameter,
-                        series,
-                        scene,
-                        reference,
-                        reference_per: sweep.reference_per(),
-                    });
-                }
+                let id = sweep.case_id(value, series_value);
+                let reference = match sweep.reference_value() {
+                    Some(reference) => sweep.case_id(Some(reference), series_value),
+                    None => id.clone(),
+                };
+                let scene = match &base {
+                    Ok(base) => {
+                        let mut json = base.clone();
+                        let set = parameter.iter().chain(series.iter()).try_for_each(|(path, v)| {
+                            set_path(&mut json, path, *v, &defaults).map_err(|message| SceneError {
+                                file: origin.display().to_string(),
+                                field: path.clone(),
+                                message,
+                            })
+                        });
+                        set.and_then(|()| Scene::from_json(&Value::Object(json).to_string(), &origin))
+                    }
+                    Err(message) => Err(scene_error(&origin, message.clone())),
+                };
+                cases.push(CaseSpec {
+                    id,
+                    sweep: sweep.name.clone(),
+                    parameter,
+                    series,
+                    scene,
+                    reference,
+                    reference_per: sweep.reference_per(),
+                });
             }
         }
         cases

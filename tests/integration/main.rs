@@ -17,4 +17,5 @@ mod shaders;
 mod shading;
 mod stability;
 mod study;
+mod suites;
 mod thresholds;

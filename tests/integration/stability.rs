@@ -66,10 +66,10 @@ fn every_quantity_of_every_extreme_case_is_within_its_own_derived_bound() {
                 expected.specular
             );
             // Each channel: kd · light · material · Δdiffuse + ks · light · Δspecular + rounding.
-            for k in 0..3 {
+            for (k, &got) in c.iter().take(3).enumerate() {
                 let light = params.light_color[k];
                 let bound = params.kd * light * params.material_color[k] * DOT + params.ks * light * specular + SUM;
-                let error = (f64::from(c[k]) - expected.color[k]).abs();
+                let error = (f64::from(got) - expected.color[k]).abs();
                 assert!(error <= bound, "{what}: channel {k} off by {error:e} (bound {bound:e})");
             }
         }

@@ -1,0 +1,185 @@
+//! Reading a suite file and what it may say, checked before any work starts: suites come
+//! from other people, and their names become paths. Names are single safe path
+//! components, case ids never collide, every number is in range, and there is something
+//! to do.
+
+use std::path::Path;
+
+use crate::layout::RESERVED;
+use crate::report::ReferencePer;
+use crate::scene::SceneError;
+use crate::study::suite::{value_text, SuiteFile, Sweep};
+
+impl SuiteFile {
+    /// Parses a suite; `file` names it in errors and anchors relative scene paths.
+    pub fn from_json(text: &str, file: &Path) -> Result<SuiteFile, SceneError> {
+        let deserializer = &mut serde_json::Deserializer::from_str(text);
+        let suite: SuiteFile = serde_path_to_error::deserialize(deserializer).map_err(|err| {
+            // serde_path_to_error writes `?` for a position it cannot name.
+            let path = err.path().to_string().replace(".?", "").replace('?', "");
+            let inner = err.into_inner();
+            let position = format!("line {} column {}", inner.line(), inner.column());
+            let field = if path.is_empty() || path == "." { position } else { format!("{path} ({position})") };
+            SceneError { file: file.display().to_string(), field, message: inner.to_string() }
+        })?;
+        for (k, sweep) in suite.sweeps.iter().enumerate() {
+            let error = |field: &str, message: String| SceneError {
+                file: file.display().to_string(),
+                field: format!("sweeps[{k}] ({}){field}", sweep.name),
+                message,
+            };
+            if sweep.parameter.is_some() == sweep.values.is_empty() {
+                return Err(error("", "give both `parameter` and `values`, or neither for a single case".into()));
+            }
+            match (sweep.reference_per(), sweep.reference, sweep.reference_value()) {
+                (ReferencePer::Value, Some(_), _) => {
+                    return Err(error(
+                        ".reference",
+                        format!(
+                            "`{}` changes what the scene looks like, so each value is its own reference; \
+                             remove `reference` (it applies to object.subdivide and object.mesh.… sweeps)",
+                            sweep.parameter.as_deref().unwrap_or("a single case")
+                        ),
+                    ))
+                }
+                (ReferencePer::Sweep, _, Some(value)) if !sweep.values.contains(&value) => {
+                    return Err(error(
+                        ".reference",
+                        format!(
+                            "the reference value {} is not among `values`; add it there or declare another \
+                             `reference`",
+                            value_text(value)
+                        ),
+                    ))
+                }
+                _ => {}
+            }
+        }
+        for (k, spec) in suite.refine.iter().enumerate() {
+            let error = |message: String| SceneError {
+                file: file.display().to_string(),
+                field: format!("refine[{k}] ({})", spec.name),
+                message,
+            };
+            match (&spec.scene, &spec.sweep) {
+                (Some(_), None) => {}
+                (None, Some(name)) if suite.sweeps.iter().any(|s| &s.name == name) => {}
+                (None, Some(name)) => {
+                    let names: Vec<&str> = suite.sweeps.iter().map(|s| s.name.as_str()).collect();
+                    return Err(error(format!("no sweep `{name}` in this suite; use one of {}", names.join(", "))));
+                }
+                _ => return Err(error("give either `scene` or `sweep`".into())),
+            }
+        }
+        check_suite(&suite, file)?;
+        Ok(suite)
+    }
+}
+
+/// The longest name (a sweep's, a refinement's, a case folder's) accepted.
+pub const MAX_NAME: usize = 100;
+
+/// The rule every name follows, as error messages state it.
+pub fn name_rule() -> String {
+    format!(
+        "a name is 1 to {MAX_NAME} letters, digits, `-`, `_` or `.`, does not start with `.`, and is none of {}",
+        RESERVED.join(", ")
+    )
+}
+
+/// Whether `name` is a single safe path component by [`name_rule`]; the error says which
+/// part of the rule it breaks.
+pub fn check_name(name: &str) -> Result<(), String> {
+    let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
+    let broken = if name.is_empty() {
+        "it is empty".to_owned()
+    } else if name.chars().count() > MAX_NAME {
+        format!("it has {} characters", name.chars().count())
+    } else if let Some(c) = name.chars().find(|&c| !allowed(c)) {
+        format!("it holds {c:?}")
+    } else if name.starts_with('.') {
+        "it starts with `.`".to_owned()
+    } else if RESERVED.iter().any(|r| r.eq_ignore_ascii_case(name)) {
+        "the output folder uses that name".to_owned()
+    } else {
+        return Ok(());
+    };
+    Err(format!("`{}` is not a usable name ({broken}); {}", shortened(name), name_rule()))
+}
+
+/// A name as a message quotes it: its first 40 characters and `…` when it is longer.
+fn shortened(name: &str) -> String {
+    if name.chars().count() > 48 {
+        name.chars().take(40).chain(['…']).collect()
+    } else {
+        name.to_owned()
+    }
+}
+
+/// Every rule of this module, in the order a reader fixes them: something to do, the
+/// budget, the sweeps (names, values, case ids), the refinements.
+fn check_suite(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
+    let fail = |field: String, message: String| SceneError { file: file.display().to_string(), field, message };
+    if suite.sweeps.is_empty() && suite.refine.is_empty() {
+        return Err(fail(
+            "sweeps".into(),
+            "the suite has no sweeps and no refinements: nothing to do; add a sweep".into(),
+        ));
+    }
+    if let Some((criterion, message)) = suite.budget.out_of_range() {
+        return Err(fail(format!("budget.{criterion}"), message));
+    }
+    for (k, sweep) in suite.sweeps.iter().enumerate() {
+        let field = |part: &str| format!("sweeps[{k}]{part}");
+        check_name(&sweep.name).map_err(|m| fail(field(".name"), m))?;
+        if let Some(first) = suite.sweeps[..k].iter().position(|s| s.name == sweep.name) {
+            return Err(fail(
+                field(".name"),
+                format!("`{}` is also the name of sweeps[{first}]; give each sweep its own name", sweep.name),
+            ));
+        }
+        check_cases(sweep).map_err(|m| fail(format!("sweeps[{k}] ({})", sweep.name), m))?;
+    }
+    for (k, spec) in suite.refine.iter().enumerate() {
+        let field = |part: &str| format!("refine[{k}]{part}");
+        check_name(&spec.name).map_err(|m| fail(field(".name"), m))?;
+        if let Some(first) = suite.refine[..k].iter().position(|r| r.name == spec.name) {
+            return Err(fail(
+                field(".name"),
+                format!("`{}` is also the name of refine[{first}]; give each refinement its own name", spec.name),
+            ));
+        }
+        if let Some(v) = spec.max_vertices.filter(|&v| v < 3) {
+            return Err(fail(field(".max_vertices"), format!("{v} cannot hold a triangle; give at least 3")));
+        }
+        if let Some(level) = spec.max_uniform_level.filter(|&l| l > 8) {
+            return Err(fail(field(".max_uniform_level"), format!("{level} is too many levels; use 0..=8")));
+        }
+    }
+    Ok(())
+}
+
+/// A sweep's case ids: each folder name follows the rule, and no two cases share one.
+fn check_cases(sweep: &Sweep) -> Result<(), String> {
+    let mut seen: Vec<(String, Option<f64>, Option<f64>)> = Vec::new();
+    for (value, series) in sweep.case_keys() {
+        let id = sweep.case_id(value, series);
+        let folder = id.rsplit('/').next().unwrap_or(&id);
+        if folder != sweep.name {
+            check_name(folder).map_err(|m| format!("case {}: {m}", shortened(&id)))?;
+        }
+        if let Some((_, v, s)) = seen.iter().find(|(other, _, _)| *other == id) {
+            let show = |v: Option<f64>, s: Option<f64>| {
+                let series = s.map_or(String::new(), |s| format!(" (series {})", value_text(s)));
+                v.map_or("the single case".to_owned(), |v| format!("value {v:?}")) + &series
+            };
+            return Err(format!(
+                "{} and {} give the same case id `{id}`; give each case its own value",
+                show(*v, *s),
+                show(value, series)
+            ));
+        }
+        seen.push((id, value, series));
+    }
+    Ok(())
+}
