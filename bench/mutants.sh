@@ -19,8 +19,8 @@ group() {
         highlights) files=(src/diff/highlights.rs) tests=(diff:: thresholds::) ;;
         answer)
             files=(src/study/answer.rs src/report/budget.rs)
-            tests=(thresholds:: study::failures study::phong_on study::ranking study::a_sweep study::when_only
-                study::a_single_case)
+            tests=(thresholds:: suites:: study::failures study::phong_on study::ranking study::a_sweep
+                study::when_only study::a_single_case)
             ;;
         split-refine) files=(src/mesh/split.rs src/mesh/refine.rs) tests=(mesh:: refine::) ;;
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;

@@ -95,7 +95,6 @@ impl Measured {
         let t = &self.highlights;
         Some(match criterion {
             Metric::P99 => self.p99,
-            Metric::Max => self.max,
             Metric::HighlightMax => self.highlight_max,
             Metric::Missed => f64::from(t.missed),
             Metric::Attenuated => f64::from(t.attenuated),

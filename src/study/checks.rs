@@ -164,8 +164,9 @@ fn check_cases(sweep: &Sweep) -> Result<(), String> {
     let mut seen: Vec<(String, Option<f64>, Option<f64>)> = Vec::new();
     for (value, series) in sweep.case_keys() {
         let id = sweep.case_id(value, series);
-        let folder = id.rsplit('/').next().unwrap_or(&id);
-        if folder != sweep.name {
+        // Everything after `sweep/` is one folder name: a parameter whose last part holds a
+        // `/` must not add levels (found by the suite fuzz target).
+        if let Some(folder) = id.strip_prefix(&format!("{}/", sweep.name)) {
             check_name(folder).map_err(|m| format!("case {}: {m}", shortened(&id)))?;
         }
         if let Some((_, v, s)) = seen.iter().find(|(other, _, _)| *other == id) {

@@ -72,7 +72,9 @@ fn names_that_are_not_one_plain_path_component_are_refused() {
         ("tab\there", "it holds '\\t'"),
         (long.as_str(), "it has 101 characters"),
     ] {
-        refused(&sweep(name, "[1, 2]"), &["sweeps[0].name", &format!("`{name}`"), why, "letters, digits"]);
+        // Long names are quoted by their first 40 characters.
+        let quoted = if name.len() > 48 { format!("`{}…`", &name[..40]) } else { format!("`{name}`") };
+        refused(&sweep(name, "[1, 2]"), &["sweeps[0].name", &quoted, why, "letters, digits"]);
     }
     let refine = r#"{"sweeps": [], "refine": [{"name": "../../x", "scene": {}}]}"#;
     refused(refine, &["refine[0].name", "`../../x`", "it holds '/'"]);
@@ -153,4 +155,36 @@ fn negative_numbers_on_the_command_line_get_a_message_about_the_value() {
     let baseline = concat!(env!("CARGO_MANIFEST_DIR"), "/reports/baseline/summary.json");
     let check = ["check", "--baseline", baseline, "--current", baseline, "--tolerances", tolerances.to_str().unwrap()];
     refused_value(&check, &["metrics.p99.absolute", "-0.1 is negative"]);
+}
+
+#[test]
+fn a_limit_may_be_anything_from_0_to_1_inclusive() {
+    use shading_study::limit_out_of_range;
+    for v in [0.0, 1e-9, 0.5, 1.0] {
+        assert_eq!(limit_out_of_range(v), None, "{v}");
+    }
+    for (v, why) in [(-1e-9, "is negative"), (1.0 + 1e-9, "is above 1"), (f64::NAN, "is not a number")] {
+        assert!(limit_out_of_range(v).is_some_and(|m| m.contains(why)), "{v}: {:?}", limit_out_of_range(v));
+    }
+    // A budget of zero tolerance is a valid budget.
+    let strict = shading_study::Budget { p99: 0.0, highlight_max: 0.0, coverage_mismatch: 0.0, ..Default::default() };
+    assert_eq!(strict.out_of_range(), None);
+    let bad = shading_study::Budget { highlight_max: 1.5, ..Default::default() };
+    assert_eq!(bad.out_of_range().map(|(m, _)| m), Some(shading_study::Metric::HighlightMax));
+}
+
+#[test]
+fn a_parameter_whose_last_part_holds_a_slash_cannot_add_folders() {
+    // Its short name (after the last `.`) becomes part of the case folder's.
+    let nested = r#"{"sweeps": [{"name": "s", "scene": {}, "parameter": "material.x/y", "values": [1]}]}"#;
+    refused(nested, &["sweeps[0] (s)", "case s/x/y-1", "`x/y-1`", "it holds '/'"]);
+    let climbing =
+        r#"{"sweeps": [{"name": "s", "scene": {}, "parameter": "material.x/../../../escape", "values": [1]}]}"#;
+    refused(climbing, &["sweeps[0] (s)", "case s//escape-1", "it holds '/'"]);
+    // What the suite fuzz target found (kept as it came, tests/suites/).
+    let found = include_str!("../suites/fuzz-slash-in-parameter.json");
+    refused(
+        found,
+        &["sweeps[1] (icosphere-level)", "case icosphere-level/quadsicos@here-level/level-3-2", "it holds '@'"],
+    );
 }

@@ -259,3 +259,18 @@ fn the_extent_follows_a_highlight_in_each_of_the_eight_directions_and_to_every_e
         assert_eq!(ray_overlap(start, direction), Some(0.25), "from {start:?} to the edge");
     }
 }
+
+#[test]
+fn the_extent_is_compared_at_the_level_of_the_test_peak_relative_to_the_reference_peak() {
+    // A reference peaking at 0.5 and a test at 0.45 of the same shape: the peak ratio is
+    // 0.9, so the test is thresholded at 0.9 τ and both regions are g ≥ 0.2 — overlap 1
+    // (up to rounding on the grid). Thresholded at another level (0.45 · 0.5, say) the
+    // test's region would be g ≥ 0.056 and the overlap ln 5 / ln 18 ≈ 0.56.
+    let reference = frame(SIDE, SIDE, gaussian(0.5, SIGMA));
+    let test = frame(SIDE, SIDE, gaussian(0.45, SIGMA));
+    let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+    let r = &d.highlights.unwrap().highlights.regions[0];
+    assert!((r.peak_ratio.unwrap() - 0.9).abs() < 1e-6, "{:?}", r.peak_ratio);
+    assert!(r.overlap.unwrap() > 0.95, "overlap {:?}", r.overlap);
+    assert_eq!(r.verdict, Some(Verdict::Captured));
+}
