@@ -234,3 +234,19 @@ fn subdividing_huge_coordinates_stays_finite() {
     subdivide(&mesh, 2).validate("huge.obj").unwrap();
     assert!(subdivide(&mesh, 1).positions.contains(&[3e38, 0.0, 0.0]));
 }
+
+#[test]
+fn a_fold_keeps_one_sides_normal_whatever_the_normals_lengths() {
+    // Nearly opposite normals of length 10⁶: their mean is 5·10⁻⁸ long, 5·10⁻¹⁴ of theirs,
+    // under the fold's relative cut-off (10⁻¹² in length), so the midpoint keeps the first
+    // vertex's normal, +x — not the mean's direction, +y. The cut-off is relative: the same
+    // holds for unit normals scaled by any factor.
+    let mesh = Mesh {
+        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        normals: vec![[1e6, 0.0, 0.0], [-1e6, 1e-7, 0.0], [0.0, 0.0, 1.0]],
+        indices: vec![0, 1, 2],
+    };
+    let split = subdivide(&mesh, 1);
+    let midpoint = split.positions.iter().position(|p| *p == [0.5, 0.0, 0.0]).expect("the midpoint of edge 0–1");
+    assert_eq!(split.normals[midpoint], [1.0, 0.0, 0.0]);
+}
