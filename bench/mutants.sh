@@ -6,7 +6,8 @@
 # why it cannot change any output.
 #
 #   bash bench/mutants.sh [GROUP...]      (default: highlights answer split-refine)
-#   MUTANTS_ARGS=--in-place bash bench/mutants.sh stats    (extra cargo-mutants options)
+#   MUTANTS_ARGS=--in-place bash bench/mutants.sh stats    (extra cargo-mutants options,
+#                                                           split on spaces)
 #
 # Groups: highlights, answer (the answer and the budget), split-refine, stats, stability,
 # check. Results: mutants/<group>/mutants.out/{caught,missed,timeout,unviable}.txt.
@@ -42,7 +43,7 @@ for g in "${groups[@]}"; do
     # below say so. Anything else (a baseline that fails, bad options) stops the script.
     status=0
     # shellcheck disable=SC2086
-    cargo mutants --no-shuffle --timeout 60 ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
+    cargo mutants --no-shuffle --timeout 20 ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
         -- --test integration -- "${tests[@]}" || status=$?
     [ "$status" = 0 ] || [ "$status" = 2 ] || [ "$status" = 3 ] || exit "$status"
     out="mutants/$g/mutants.out"
