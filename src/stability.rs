@@ -197,14 +197,7 @@ pub fn stability(probe: &Probe, adapter: &AdapterReport) -> Result<StabilityRepo
         params.material_color = DVec3::from(uniforms.material_color.map(f64::from));
         params.ambient_color = DVec3::from(uniforms.light_ambient_color.map(f64::from));
         params.light_color = DVec3::from(uniforms.light_color.map(f64::from));
-        let inputs: Vec<ProbeInput> = spec
-            .inputs
-            .iter()
-            .map(|(p, n)| {
-                let (p, n) = (p.as_vec3(), n.as_vec3());
-                ProbeInput { position: [p.x, p.y, p.z, 1.0], normal: [n.x, n.y, n.z, 0.0] }
-            })
-            .collect();
+        let inputs: Vec<ProbeInput> = spec.inputs.iter().map(|&(p, n)| ProbeInput::at(p, n)).collect();
         let outputs = probe.run(&uniforms, &inputs)?;
         let mut errors = [0f64; 4];
         let mut finite = true;

@@ -17,6 +17,15 @@ pub struct ProbeInput {
     pub normal: [f32; 4],
 }
 
+impl ProbeInput {
+    /// A camera-space position and normal (any length), rounded to f32 as the probe reads
+    /// them.
+    pub fn at(position: glam::DVec3, normal: glam::DVec3) -> ProbeInput {
+        let (p, n) = (position.as_vec3(), normal.as_vec3());
+        ProbeInput { position: [p.x, p.y, p.z, 1.0], normal: [n.x, n.y, n.z, 0.0] }
+    }
+}
+
 /// One output of `shade`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]

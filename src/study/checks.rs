@@ -129,31 +129,36 @@ fn check_suite(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
     if let Some((criterion, message)) = suite.budget.out_of_range() {
         return Err(fail(format!("budget.{criterion}"), message));
     }
+    let sweep_names: Vec<&str> = suite.sweeps.iter().map(|s| s.name.as_str()).collect();
+    unique_names(&sweep_names, "sweeps", "sweep").map_err(|(field, m)| fail(field, m))?;
     for (k, sweep) in suite.sweeps.iter().enumerate() {
-        let field = |part: &str| format!("sweeps[{k}]{part}");
-        check_name(&sweep.name).map_err(|m| fail(field(".name"), m))?;
-        if let Some(first) = suite.sweeps[..k].iter().position(|s| s.name == sweep.name) {
-            return Err(fail(
-                field(".name"),
-                format!("`{}` is also the name of sweeps[{first}]; give each sweep its own name", sweep.name),
-            ));
-        }
         check_cases(sweep).map_err(|m| fail(format!("sweeps[{k}] ({})", sweep.name), m))?;
     }
+    let refine_names: Vec<&str> = suite.refine.iter().map(|r| r.name.as_str()).collect();
+    unique_names(&refine_names, "refine", "refinement").map_err(|(field, m)| fail(field, m))?;
     for (k, spec) in suite.refine.iter().enumerate() {
         let field = |part: &str| format!("refine[{k}]{part}");
-        check_name(&spec.name).map_err(|m| fail(field(".name"), m))?;
-        if let Some(first) = suite.refine[..k].iter().position(|r| r.name == spec.name) {
-            return Err(fail(
-                field(".name"),
-                format!("`{}` is also the name of refine[{first}]; give each refinement its own name", spec.name),
-            ));
-        }
         if let Some(v) = spec.max_vertices.filter(|&v| v < 3) {
             return Err(fail(field(".max_vertices"), format!("{v} cannot hold a triangle; give at least 3")));
         }
         if let Some(level) = spec.max_uniform_level.filter(|&l| l > 8) {
             return Err(fail(field(".max_uniform_level"), format!("{level} is too many levels; use 0..=8")));
+        }
+    }
+    Ok(())
+}
+
+/// Each of the `list`'s names follows the rule, and none is an earlier one's: the error
+/// names the field (`list[k].name`) and says why.
+fn unique_names(names: &[&str], list: &str, what: &str) -> Result<(), (String, String)> {
+    for (k, name) in names.iter().enumerate() {
+        let field = format!("{list}[{k}].name");
+        check_name(name).map_err(|m| (field.clone(), m))?;
+        if let Some(first) = names[..k].iter().position(|other| other == name) {
+            return Err((
+                field,
+                format!("`{name}` is also the name of {list}[{first}]; give each {what} its own name"),
+            ));
         }
     }
     Ok(())

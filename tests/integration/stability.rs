@@ -31,14 +31,7 @@ fn every_quantity_of_every_extreme_case_is_within_its_own_derived_bound() {
     assert!(extremes.len() >= 16);
     for case in &extremes {
         let params = LightingParams::from_scene(&case.scene);
-        let inputs: Vec<ProbeInput> = case
-            .inputs
-            .iter()
-            .map(|(p, n)| {
-                let (p, n) = (p.as_vec3(), n.as_vec3());
-                ProbeInput { position: [p.x, p.y, p.z, 1.0], normal: [n.x, n.y, n.z, 0.0] }
-            })
-            .collect();
+        let inputs: Vec<ProbeInput> = case.inputs.iter().map(|&(p, n)| ProbeInput::at(p, n)).collect();
         let outputs = probe.run(&SceneUniforms::from_scene(&case.scene), &inputs).unwrap();
         for (input, out) in inputs.iter().zip(&outputs) {
             let widen = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]).as_dvec3();
