@@ -199,15 +199,6 @@ fn show(value: Option<f64>) -> String {
     value.map_or("—".to_owned(), |v| format!("{v:.6}"))
 }
 
-/// A case's status as `summary.json` writes it.
-fn status(case: &CaseSummary) -> &'static str {
-    if case.ran() {
-        "ok"
-    } else {
-        "failed"
-    }
-}
-
 /// Compares every case and metric of `current` with `baseline`.
 pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tolerances) -> Check {
     let mut rows = Vec::new();
@@ -221,11 +212,11 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
     };
     for b in &baseline.cases {
         let Some(c) = current.cases.iter().find(|c| c.id == b.id) else {
-            rows.push(missing(&b.id, status(b), "absent"));
+            rows.push(missing(&b.id, b.outcome.status(), "absent"));
             continue;
         };
         if !b.ran() || !c.ran() {
-            rows.push(missing(&b.id, status(b), status(c)));
+            rows.push(missing(&b.id, b.outcome.status(), c.outcome.status()));
             continue;
         }
         // In the policy file's (alphabetical) order, as the table has always listed them.
@@ -280,7 +271,7 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
     }
     for c in &current.cases {
         if !baseline.cases.iter().any(|b| b.id == c.id) {
-            rows.push(missing(&c.id, "absent", status(c)));
+            rows.push(missing(&c.id, "absent", c.outcome.status()));
         }
     }
     Check { rows }

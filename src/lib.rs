@@ -72,9 +72,9 @@ pub use mesh::{
 pub use metric::Metric;
 pub use presentation::{
     answer_statement, budget_text, composite, describe, error_color, filmstrip_scale, filmstrips, findings,
-    heatmap_image, heatmap_thumbnail, highlight_overlay, images, index, place_labels, plain_heatmap, plots,
-    refine_pictures, refine_statement, state_answers, state_refinement, verdict_color, wireframe, DiffImages,
-    Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+    heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap, plots, refine_pictures,
+    refine_statement, state_answers, state_refinement, verdict_color, wireframe, DiffImages, Filmstrip, Plot,
+    RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
 pub use report::{
     limit_out_of_range, to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings,

@@ -6,7 +6,7 @@ use imageproc::drawing::{draw_filled_rect_mut, draw_line_segment_mut};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
-use crate::diff::{max_reduce, reduce_to_height, Diff, ErrorMap, F32x4, HighlightAnalysis, Region, Verdict};
+use crate::diff::{max_reduce, Diff, ErrorMap, F32x4, HighlightAnalysis, Region, Verdict};
 use crate::frame::{to_level, Frame};
 pub use crate::presentation::draw::error_color;
 use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER, TEXT_SIZE};
@@ -73,12 +73,6 @@ pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
     let mut image = error_image(map, scale, BAR_PANEL, height);
     draw_color_bar(&mut image, map.width + 8, 8, height - 9, scale, tick_label);
     image
-}
-
-/// A small heatmap without colour bar, at most `side` pixels tall: reduced by an integer
-/// factor, each block keeping its largest error so small misses stay visible.
-pub fn heatmap_thumbnail(map: &ErrorMap, scale: f32, side: u32) -> RgbImage {
-    plain_heatmap(&reduce_to_height(map, side), scale)
 }
 
 /// The max-channel error as magma on 0..`scale`, without colour bar, at the map's size.

@@ -15,8 +15,8 @@ mod words;
 pub use filmstrip::{filmstrip_scale, filmstrips, Filmstrip};
 pub use findings::findings;
 pub use heatmap::{
-    composite, error_color, heatmap_image, heatmap_thumbnail, highlight_overlay, images, place_labels, plain_heatmap,
-    verdict_color, DiffImages, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+    composite, error_color, heatmap_image, highlight_overlay, images, place_labels, plain_heatmap, verdict_color,
+    DiffImages, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
 pub use page::index;
 pub use plots::{plots, Plot};

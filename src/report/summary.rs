@@ -89,6 +89,16 @@ impl CaseSummary {
     }
 }
 
+impl CaseOutcome {
+    /// `ok` or `failed`, as `summary.json` writes it.
+    pub fn status(&self) -> &'static str {
+        match self {
+            CaseOutcome::Ran(_) => "ok",
+            CaseOutcome::Failed(_) => "failed",
+        }
+    }
+}
+
 /// `ok` or `failed`, as `summary.json` writes a case's outcome.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

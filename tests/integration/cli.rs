@@ -194,7 +194,7 @@ fn run_writes_every_case_of_a_suite_file_and_reports_failed_cases() {
     }
     let summary: shading_study::SummaryReport =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let statuses: Vec<&str> = summary.cases.iter().map(|c| if c.ran() { "ok" } else { "failed" }).collect();
+    let statuses: Vec<&str> = summary.cases.iter().map(|c| c.outcome.status()).collect();
     assert_eq!(statuses, ["ok", "ok", "failed"]);
     let error = summary.cases[2].error().unwrap();
     assert!(error.contains("all 2 of its triangles are degenerate"), "{error}");
