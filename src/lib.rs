@@ -56,9 +56,9 @@ pub use diff::{
 };
 pub use frame::{to_level, Frame};
 pub use gpu::{
-    ids_source, padded_bytes_per_row, probe_source, shader_source, unpad_rows, AdapterReport, Context, GpuError,
-    PassCost, PipelineKind, PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Timing,
-    SHADER_FILES,
+    ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source, shader_source,
+    unpad_rows, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind, PipelineStatistics,
+    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Statistic, Timing, SHADER_FILES,
 };
 pub use io::{
     available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, create_dir, load_mesh,
@@ -78,11 +78,11 @@ pub use presentation::{
 };
 pub use report::{
     limit_out_of_range, to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings,
-    Choice, ColorError, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FlipSummary, Judged,
-    JudgedMesh, Measured, MeshSize, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
-    SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TimedAnswer, TimedChoice,
-    TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA,
-    TIMINGS_SCHEMA,
+    Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FinalistPass,
+    FinalistRound, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, Ranking, ReferencePer, RefineIteration,
+    RefineReport, RefineTiming, RefineVerdict, SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport,
+    SweepSummary, TiedChoice, TimedAnswer, TimedChoice, TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA,
+    REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
@@ -90,11 +90,11 @@ pub use scene::{
 pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
 pub use stability::{extremes, stability, Extreme};
 pub use study::{
-    answer, answers, candidates, changes_mesh, cheaper, check_name, decide, failures, meets, name_rule, parameter_name,
-    power_law, refine, required_edge_angles, run_suite, timed_answer, timed_ranking, value_text, Candidate,
-    CaseArtifacts, CaseSpec, JudgedStep, MeshJudgement, Observer, Question, RefineOptions, RefineSpec, RefineTarget,
-    Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View,
-    ViewPictures,
+    answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,
+    name_rule, parameter_name, power_law, questions, refine, required_edge_angles, run_suite, timed_answer,
+    timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec, Decision, JudgedStep, MeshJudgement, Observer,
+    Question, RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions,
+    SuiteFile, SuiteOutcome, Sweep, Thumbnails, View, ViewPictures, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
 };
 pub use uniforms::SceneUniforms;
 

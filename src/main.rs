@@ -153,6 +153,10 @@ struct RunArgs {
     /// Measured repetitions per pass, after two warm-up passes.
     #[arg(long, default_value_t = app::DEFAULT_REPETITIONS, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 1, 1000))]
     repetitions: u32,
+    /// Interleaved repetitions of each finalist: the configurations meeting the budget that
+    /// are measured again together.
+    #[arg(long, default_value_t = app::DEFAULT_FINALIST_REPETITIONS, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 1, 1000))]
+    finalist_repetitions: u32,
     #[command(flatten)]
     budget: BudgetOverrides,
     #[command(flatten)]
@@ -177,9 +181,9 @@ struct DiffArgs {
 static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
 
 fn run_settings(args: RunArgs) -> RunSettings {
-    let RunArgs { suite, out, quiet, repetitions, budget, diff, no_flip } = args;
+    let RunArgs { suite, out, quiet, repetitions, finalist_repetitions, budget, diff, no_flip } = args;
     let (heatmap_scale, threshold, flip) = (diff.scale, diff.threshold, !no_flip);
-    RunSettings { suite, out, quiet, repetitions, budget, heatmap_scale, threshold, flip }
+    RunSettings { suite, out, quiet, repetitions, finalist_repetitions, budget, heatmap_scale, threshold, flip }
 }
 
 fn refine_settings(args: RefineArgs) -> app::RefineSettings {

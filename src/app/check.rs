@@ -47,8 +47,13 @@ fn current(settings: &CheckSettings) -> Result<SummaryReport, Error> {
         Some(path) => load_summary(path),
         None => {
             let scratch = tempfile::tempdir().map_err(|cause| IoError::Write { path: std::env::temp_dir(), cause })?;
-            let run =
-                RunSettings { suite: settings.suite.clone(), quiet: true, repetitions: 2, ..RunSettings::default() };
+            let run = RunSettings {
+                suite: settings.suite.clone(),
+                quiet: true,
+                repetitions: 2,
+                finalist_repetitions: 2,
+                ..RunSettings::default()
+            };
             Ok(run_suite_to(&run, scratch.path())?.summary)
         }
     }

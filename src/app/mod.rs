@@ -22,7 +22,9 @@ pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, 
 pub use progress::private_runtime_dir;
 pub use refine::{refine_command, RefineInput, RefineSettings};
 pub use render::render_command;
-pub use run::{run_command, run_suite_to, BudgetOverrides, RunSettings, DEFAULT_REPETITIONS};
+pub use run::{
+    run_command, run_suite_to, BudgetOverrides, RunSettings, DEFAULT_FINALIST_REPETITIONS, DEFAULT_REPETITIONS,
+};
 pub use stability::stability_command;
 
 use crate::Error;

@@ -9,8 +9,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::app::write::write_case;
 use crate::layout::RunLayout;
 use crate::presentation::views_verdict;
-use crate::report::Stages;
-use crate::study::{CaseArtifacts, JudgedStep, MeshJudgement, Observer};
+use crate::report::{FinalistRound, Stages};
+use crate::study::{value_text as show, CaseArtifacts, JudgedStep, MeshJudgement, Observer};
 use crate::Error;
 
 /// Where progress lines go.
@@ -63,6 +63,17 @@ impl Observer for RunObserver<'_> {
             self.bar.println(format!("case {id} failed (see summary.json)"));
         }
         self.bar.inc(1);
+    }
+
+    fn finalists(&self, round: &FinalistRound) {
+        let series = round.series_value.map_or(String::new(), |v| format!(", series {}", show(v)));
+        let value = round.value.map_or(String::new(), |v| format!(", value {}", show(v)));
+        self.bar.set_message(format!(
+            "measuring {} finalists of {}{series}{value} again, {} interleaved repetitions each",
+            round.passes.len(),
+            round.sweep,
+            round.rounds
+        ));
     }
 }
 

@@ -108,6 +108,7 @@ fn write_timings(layout: &RefineLayout, ctx: &Context, refinement: &crate::study
         wall_ms: refinement.refine_ms + refinement.uniform_ms,
         stages: Default::default(),
         cases: Vec::new(),
+        finalists: Vec::new(),
         answers: Vec::new(),
         refinements: vec![refine_timing("refine", refinement)],
     };

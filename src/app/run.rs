@@ -20,6 +20,7 @@ use crate::Error;
 
 /// Measured repetitions per pass unless told otherwise.
 pub const DEFAULT_REPETITIONS: u32 = 10;
+pub use crate::study::DEFAULT_FINALIST_REPETITIONS;
 
 /// The error budget a configuration must meet against its reference, as given on the
 /// command line (`run`'s and `refine`'s `--budget-*` flags): each replaces the suite's
@@ -76,6 +77,8 @@ pub struct RunSettings {
     pub quiet: bool,
     /// Measured repetitions per pass.
     pub repetitions: u32,
+    /// Interleaved repetitions of each finalist.
+    pub finalist_repetitions: u32,
     /// Budget criteria over the suite's.
     pub budget: BudgetOverrides,
     /// Top of the heatmaps' colour scale.
@@ -93,6 +96,7 @@ impl Default for RunSettings {
             out: PathBuf::from("reports/latest"),
             quiet: false,
             repetitions: DEFAULT_REPETITIONS,
+            finalist_repetitions: DEFAULT_FINALIST_REPETITIONS,
             budget: BudgetOverrides::default(),
             heatmap_scale: DEFAULT_HEATMAP_SCALE,
             threshold: DiffOptions::default().threshold,
@@ -132,6 +136,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         diff: DiffOptions { threshold: settings.threshold, flip: settings.flip, ..DiffOptions::default() },
         heatmap_scale: settings.heatmap_scale,
         repetitions: settings.repetitions,
+        finalist_repetitions: settings.finalist_repetitions,
         budget: settings.budget.over(loaded.suite.budget),
         gouraud_specialization: None,
     };

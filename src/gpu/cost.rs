@@ -6,19 +6,30 @@ use serde::{Deserialize, Serialize};
 use super::GpuError;
 use crate::shading::ShadingModel;
 
-/// Median, minimum and maximum of repeated measurements.
+/// Repeated measurements summarized: median and minimum, each with the interval its noise
+/// allows, and the maximum.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Timing {
     /// Median.
     pub median: f64,
+    /// Lower end of the median's distribution-free confidence interval (at least 95 %;
+    /// the minimum below 6 repetitions).
+    pub median_low: f64,
+    /// Upper end of that interval.
+    pub median_high: f64,
     /// Fastest.
     pub min: f64,
+    /// Upper end of the minimum's 97.5 % bootstrap interval (its lower end is the minimum).
+    pub min_high: f64,
     /// Slowest.
     pub max: f64,
     /// Number of measurements.
     pub repetitions: u32,
 }
+
+/// Two-sided miss rate of the intervals: 95 % confidence.
+const MISS: f64 = 0.05;
 
 impl Timing {
     /// Summary of `samples` (not empty).
@@ -27,7 +38,77 @@ impl Timing {
         sorted.sort_by(f64::total_cmp);
         let n = sorted.len();
         let median = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
-        Timing { median, min: sorted[0], max: sorted[n - 1], repetitions: n as u32 }
+        let k = median_interval_rank(n);
+        Timing {
+            median,
+            median_low: sorted[k - 1],
+            median_high: sorted[n - k],
+            min: sorted[0],
+            min_high: sorted[minimum_interval_rank(n) - 1],
+            max: sorted[n - 1],
+            repetitions: n as u32,
+        }
+    }
+}
+
+/// The rank k (1-based) whose order statistics x₍k₎ and x₍n+1−k₎ bound the median with at
+/// least 95 % confidence: the largest k with P(Binomial(n, ½) < k) ≤ 2.5 %, and 1 when
+/// none is (n < 6).
+pub fn median_interval_rank(n: usize) -> usize {
+    let mut below = 0.0; // P(Binomial(n, ½) ≤ j)
+    let mut ln_choose = 0.0; // ln C(n, j), in logs so that large n does not underflow
+    let mut k = 1;
+    for j in 0..n / 2 {
+        below += (ln_choose - n as f64 * std::f64::consts::LN_2).exp();
+        if below > MISS / 2.0 {
+            break;
+        }
+        k = j + 1;
+        ln_choose += ((n - j) as f64 / (j + 1) as f64).ln();
+    }
+    k
+}
+
+/// The rank m (1-based) of the 97.5 % upper end of the minimum's bootstrap distribution:
+/// a resample of n misses the m smallest with probability ((n − m)/n)ⁿ, so m is the
+/// smallest rank where that falls to 2.5 %.
+pub fn minimum_interval_rank(n: usize) -> usize {
+    (1..=n).find(|&m| ((n - m) as f64 / n as f64).powi(n as i32) <= MISS / 2.0).unwrap_or(n)
+}
+
+/// Which statistic of a pass's repetitions the study ranks costs by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Statistic {
+    /// The median, with its order-statistic confidence interval.
+    Median,
+    /// The minimum, with its bootstrap interval.
+    Minimum,
+}
+
+impl Statistic {
+    /// Its value in `t`.
+    pub fn value(self, t: &Timing) -> f64 {
+        match self {
+            Statistic::Median => t.median,
+            Statistic::Minimum => t.min,
+        }
+    }
+
+    /// The interval its noise allows in `t`.
+    pub fn interval(self, t: &Timing) -> (f64, f64) {
+        match self {
+            Statistic::Median => (t.median_low, t.median_high),
+            Statistic::Minimum => (t.min, t.min_high),
+        }
+    }
+
+    /// As the reports write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Statistic::Median => "median",
+            Statistic::Minimum => "minimum",
+        }
     }
 }
 
@@ -97,7 +178,7 @@ impl PassCost {
 }
 
 /// Timestamp ticks and pipeline statistics read back, each where the adapter has them.
-pub(crate) type QueryValues = (Option<Vec<u64>>, Option<[u64; 3]>);
+pub(crate) type QueryValues = (Option<Vec<u64>>, Option<Vec<[u64; 3]>>);
 
 /// Query sets for `n` measured passes and the buffers their results come back through.
 pub(crate) struct QueryReadback {
@@ -167,8 +248,8 @@ impl QueryReadback {
         }
     }
 
-    /// Timestamp ticks (begin, end per pass) and the first pass's statistics (every pass
-    /// draws the same), each where the adapter has them.
+    /// Timestamp ticks (begin, end per pass) and each pass's statistics, each where the
+    /// adapter has them.
     pub fn read(&self, device: &wgpu::Device) -> Result<QueryValues, GpuError> {
         let mut buffers = self.resolved.iter();
         let mut next = || -> Result<Vec<u64>, GpuError> {
@@ -178,8 +259,7 @@ impl QueryReadback {
         };
         let timestamps = if self.timestamps.is_some() { Some(next()?) } else { None };
         let statistics = if self.statistics.is_some() {
-            let values = next()?;
-            Some([values[0], values[1], values[2]])
+            Some(next()?.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect())
         } else {
             None
         };

@@ -9,11 +9,11 @@ mod readback;
 mod render;
 
 pub use context::{AdapterReport, Context};
-pub use cost::{PassCost, PipelineStatistics, Timing};
+pub use cost::{median_interval_rank, minimum_interval_rank, PassCost, PipelineStatistics, Statistic, Timing};
 pub use pipeline::{ids_source, probe_source, shader_source, PipelineKind, SHADER_FILES};
 pub use probe::{Probe, ProbeInput, ProbeOutput};
 pub use readback::{padded_bytes_per_row, unpad_rows};
-pub use render::{PreparedScene, Renderer};
+pub use render::{Interleaved, PreparedScene, Renderer};
 
 /// What went wrong on the GPU side.
 #[derive(Debug, thiserror::Error)]

@@ -293,38 +293,83 @@ impl Renderer {
         model: ShadingModel,
         repetitions: u32,
     ) -> Result<PassCost, GpuError> {
-        let repetitions = repetitions.max(1);
+        let mut measured = self.measure_interleaved(&[(prepared, model)], repetitions)?;
+        Ok(measured.costs.remove(0))
+    }
+
+    /// Several passes measured together, their repetitions interleaved (A B C A B C …) so
+    /// that drift of the machine during the measurement hits them alike: each pass warmed
+    /// up twice, then `rounds` rounds of every pass once, in one submission.
+    pub fn measure_interleaved(
+        &self,
+        passes: &[(&PreparedScene, ShadingModel)],
+        rounds: u32,
+    ) -> Result<Interleaved, GpuError> {
+        let rounds = rounds.max(1);
+        let n = passes.len() as u32;
         let device = &self.device;
-        let targets = self.targets(prepared, PipelineKind::Shipped)?;
-        let pipeline = self.pipelines.get(device, model, PipelineKind::Shipped, prepared.specialization);
-        let queries = QueryReadback::new(device, repetitions);
+        let mut encoded = Vec::with_capacity(passes.len());
+        for &(prepared, model) in passes {
+            let targets = self.targets(prepared, PipelineKind::Shipped)?;
+            let pipeline = self.pipelines.get(device, model, PipelineKind::Shipped, prepared.specialization);
+            encoded.push((prepared, targets, pipeline));
+        }
+        let queries = QueryReadback::new(device, n * rounds);
         checked(device, "the measured passes", || {
             let mut warm_up = device.create_command_encoder(&Default::default());
-            for _ in 0..2 {
-                self.encode_pass(&mut warm_up, &targets, prepared, &pipeline, None);
+            for (prepared, targets, pipeline) in &encoded {
+                for _ in 0..2 {
+                    self.encode_pass(&mut warm_up, targets, prepared, pipeline, None);
+                }
             }
             self.queue.submit([warm_up.finish()]);
             let mut encoder = device.create_command_encoder(&Default::default());
-            for k in 0..repetitions {
-                self.encode_pass(&mut encoder, &targets, prepared, &pipeline, Some((&queries, k)));
+            for round in 0..rounds {
+                for (k, (prepared, targets, pipeline)) in encoded.iter().enumerate() {
+                    self.encode_pass(&mut encoder, targets, prepared, pipeline, Some((&queries, round * n + k as u32)));
+                }
             }
             queries.resolve(&mut encoder);
             self.queue.submit([encoder.finish()]);
         })?;
         let (timestamps, statistics) = queries.read(device)?;
         let period_ns = f64::from(self.queue.get_timestamp_period());
-        let gpu_time = timestamps.map(|ticks| {
-            let millis: Vec<f64> =
-                ticks.chunks_exact(2).map(|t| t[1].saturating_sub(t[0]) as f64 * period_ns / 1e6).collect();
-            Timing::of(&millis)
+        // Slot s holds pass s mod n: its begin and end ticks.
+        let slots: Option<Vec<(u64, f64)>> = timestamps.map(|ticks| {
+            ticks.chunks_exact(2).map(|t| (t[0], t[1].saturating_sub(t[0]) as f64 * period_ns / 1e6)).collect()
         });
-        let statistics = statistics.map(|counts| PipelineStatistics {
-            vertex_shader_invocations: counts[0],
-            clipper_primitives_out: counts[1],
-            fragment_shader_invocations: counts[2],
+        let mut costs = Vec::with_capacity(passes.len());
+        for (k, &(prepared, model)) in passes.iter().enumerate() {
+            let millis = slots.as_ref().map(|slots| {
+                let own: Vec<f64> = slots.iter().skip(k).step_by(passes.len()).map(|s| s.1).collect();
+                Timing::of(&own)
+            });
+            // Every round of a pass counts the same: its first round's counts stand for all.
+            let stats = statistics.as_ref().map(|slots| PipelineStatistics {
+                vertex_shader_invocations: slots[k][0],
+                clipper_primitives_out: slots[k][1],
+                fragment_shader_invocations: slots[k][2],
+            });
+            costs.push(PassCost::new(model, prepared.vertex_count, prepared.index_count / 3, millis, stats));
+        }
+        let order = slots.map_or_else(Vec::new, |slots| {
+            let mut by_start: Vec<(u64, usize)> =
+                slots.iter().enumerate().map(|(s, &(begin, _))| (begin, s % passes.len())).collect();
+            by_start.sort_by_key(|&(begin, s)| (begin, s));
+            by_start.into_iter().map(|(_, pass)| pass).collect()
         });
-        Ok(PassCost::new(model, prepared.vertex_count, prepared.index_count / 3, gpu_time, statistics))
+        Ok(Interleaved { costs, order })
     }
+}
+
+/// Passes measured with their repetitions interleaved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interleaved {
+    /// Each pass's cost, in the order given.
+    pub costs: Vec<PassCost>,
+    /// Which pass ran at each measured position, in the order the GPU's begin timestamps
+    /// put them; empty without timestamps.
+    pub order: Vec<usize>,
 }
 
 /// Runs `f` inside validation and out-of-memory error scopes, so a rejected allocation or

@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use crate::layout::{link, RunLayout};
 use crate::presentation::statements::views_verdict;
 use crate::presentation::words::{budget_text, show};
-use crate::report::{StabilityReport, SummaryReport, TimedAnswer, TimingsReport};
-use crate::study::{parameter_name, power_law, required_edge_angles};
+use crate::report::{Ranking, StabilityReport, SummaryReport, TimedAnswer, TimingsReport};
+use crate::study::{parameter_name, power_law, required_edge_angles, RANKED_STATISTIC};
 
 /// Phong's cost over Gouraud's on the chosen mesh (or the case itself): GPU time and
 /// evaluations ratios, as text.
@@ -21,7 +21,7 @@ fn ratios(summary: &SummaryReport, timings: &TimingsReport, answer: &TimedAnswer
     let Some(id) = case_id else { return ("—".into(), "—".into()) };
     let metrics = summary.cases.iter().find(|c| c.id == id).and_then(|c| c.result());
     let passes = timings.cases.iter().find(|t| t.id == id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
-    let time = |k: usize| passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| t.median);
+    let time = |k: usize| passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| RANKED_STATISTIC.value(t));
     let time_ratio = match (time(0), time(1)) {
         (Some(g), Some(p)) if g > 0.0 => format!("{:.2}×", p / g),
         _ => "—".into(),
@@ -84,12 +84,15 @@ fn exercise(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
                 r.specular_share.map_or("—".to_owned(), |s| format!("{:.0} %", s * 100.0)),
             );
             let passes = timings.cases.iter().find(|t| t.id == case.id).map(|t| t.passes.clone()).unwrap_or_default();
-            let gpu: Vec<Option<f64>> = passes.iter().map(|p| p.gpu_time_ms.as_ref().map(|t| t.median)).collect();
+            let gpu: Vec<Option<f64>> =
+                passes.iter().map(|p| p.gpu_time_ms.as_ref().map(|t| RANKED_STATISTIC.value(t))).collect();
             let time = match (gpu.first().copied().flatten(), gpu.get(1).copied().flatten()) {
                 (Some(g), Some(p)) => {
                     format!(
-                        "; on the shipped pipelines its GPU pass takes {p:.2} ms against Gouraud's {g:.2} ms ({:.2}×)",
-                        p / g
+                        "; on the shipped pipelines its GPU pass takes {p:.2} ms against Gouraud's {g:.2} ms ({:.2}×, \
+                         the {} of the repetitions)",
+                        p / g,
+                        RANKED_STATISTIC.name()
                     )
                 }
                 _ => String::new(),
@@ -114,13 +117,22 @@ fn requirements(md: &mut String, summary: &SummaryReport, timings: &TimingsRepor
         "Every configuration — Gouraud and Phong at every value — is judged against its sweep's reference under the \
          budget: {}. A sweep that changes the mesh has one reference per series (Phong on the mesh as authored, or \
          on the finest tessellation); a sweep that changes the scene has Phong at each value as that value's \
-         reference. Answers rank the configurations that meet the budget by {}. The last two columns are \
+         reference. Answers rank the configurations that meet the budget by {}{}. The last two columns are \
          Phong's cost over Gouraud's on the chosen configuration's mesh.\n",
         budget_text(&summary.budget),
-        timings.answers.first().map_or("GPU time", |t| t.ranked_by.name())
+        timings.answers.first().map_or("GPU time", |t| t.ranked_by.name()),
+        timings.answers.first().filter(|t| t.ranked_by == Ranking::GpuTime).map_or(String::new(), |t| format!(
+            " (the {} of the passes, with its noise): the configurations that could each be the cheapest are \
+             measured again with their repetitions interleaved, costs within each other's noise are a tie, broken \
+             by fewer lighting evaluations, then fewer vertices, and each answer says what decided it",
+            t.statistic.name()
+        ))
     );
-    let _ = writeln!(md, "| sweep | reference | answer | Phong / Gouraud GPU time | Phong / Gouraud evaluations |");
-    let _ = writeln!(md, "|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| sweep | reference | answer | decided by | Phong / Gouraud GPU time | Phong / Gouraud evaluations |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
     for answer in &timings.answers {
         let sweep = summary.sweeps.iter().find(|s| s.name == answer.sweep);
         let name = match answer.series_value {
@@ -135,7 +147,14 @@ fn requirements(md: &mut String, summary: &SummaryReport, timings: &TimingsRepor
             None => "Phong at each value".to_owned(),
         };
         let (time, evaluations) = ratios(summary, timings, answer);
-        let _ = writeln!(md, "| {name} | {reference} | {} | {time} | {evaluations} |", answer.statement);
+        let mut decided: Vec<&str> = Vec::new();
+        for c in &answer.chosen {
+            if !decided.contains(&c.decided_by.name()) {
+                decided.push(c.decided_by.name());
+            }
+        }
+        let decided = if decided.is_empty() { "—".to_owned() } else { decided.join(", ") };
+        let _ = writeln!(md, "| {name} | {reference} | {} | {decided} | {time} | {evaluations} |", answer.statement);
     }
 }
 

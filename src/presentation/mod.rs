@@ -33,7 +33,7 @@ pub fn state_answers(summary: &mut SummaryReport, timings: &mut TimingsReport) {
     for sweep in &mut summary.sweeps {
         let name = sweep.parameter.as_deref().map_or("configuration", parameter_name);
         for series in &mut sweep.answers {
-            let candidates = candidates(&summary.cases, &timings.cases, &sweep.name, series.series_value);
+            let candidates = candidates(&summary.cases, &timings.cases, &[], &sweep.name, series.series_value);
             series.answer.statement =
                 answer_statement(name, sweep.reference_per, &candidates, &summary.budget, Ranking::Evaluations);
         }
@@ -41,7 +41,8 @@ pub fn state_answers(summary: &mut SummaryReport, timings: &mut TimingsReport) {
     for timed in &mut timings.answers {
         let Some(sweep) = summary.sweeps.iter().find(|s| s.name == timed.sweep) else { continue };
         let name = sweep.parameter.as_deref().map_or("configuration", parameter_name);
-        let candidates = candidates(&summary.cases, &timings.cases, &sweep.name, timed.series_value);
+        let candidates =
+            candidates(&summary.cases, &timings.cases, &timings.finalists, &sweep.name, timed.series_value);
         timed.statement = answer_statement(name, sweep.reference_per, &candidates, &summary.budget, timed.ranked_by);
     }
 }

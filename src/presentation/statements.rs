@@ -2,15 +2,17 @@
 //! judging code decides; these functions only say it.
 
 use crate::metric::Metric;
-use crate::presentation::words::{describe, describe_all, model_name, ratio_text, show};
-use crate::report::{Budget, Ranking, ReferencePer, RefineReport, ViewJudged};
+use crate::presentation::words::{describe, describe_all, model_name, ratio_text, show, time_text};
+use crate::report::{Budget, DecidedBy, Ranking, ReferencePer, RefineReport, ViewJudged};
 use crate::shading::ShadingModel;
-use crate::study::{decide, failures, meets, Candidate, Question};
+use crate::study::{decide, failures, meets, Candidate, Decision, Question, RANKED_STATISTIC};
 
-/// "2.31 ms and 40962 evaluations", or the evaluations alone when ranking by them.
+/// "2.31 ms (+0.12) and 40962 evaluations", or the evaluations alone when ranking by them.
 fn cost(c: &Candidate, rank: Ranking) -> String {
-    match (rank, c.gpu_time_ms) {
-        (Ranking::GpuTime, Some(ms)) => format!("{ms:.2} ms and {} evaluations", c.choice.evaluations),
+    match (rank, &c.gpu_time) {
+        (Ranking::GpuTime, Some(t)) => {
+            format!("{} and {} evaluations", time_text(t, RANKED_STATISTIC), c.choice.evaluations)
+        }
         _ => format!("{} evaluations", c.choice.evaluations),
     }
 }
@@ -18,11 +20,64 @@ fn cost(c: &Candidate, rank: Ranking) -> String {
 /// How `a` compares with `b` in both costs: "1.38× the time and 184× the evaluations".
 fn ratio(a: &Candidate, b: &Candidate, rank: Ranking) -> String {
     let evaluations = a.choice.evaluations as f64 / b.choice.evaluations.max(1) as f64;
-    match (rank, a.gpu_time_ms, b.gpu_time_ms) {
+    match (rank, a.time(RANKED_STATISTIC), b.time(RANKED_STATISTIC)) {
         (Ranking::GpuTime, Some(x), Some(y)) if y > 0.0 => {
             format!("{}× the GPU time and {}× the evaluations", ratio_text(x / y), ratio_text(evaluations))
         }
         _ => format!("{}× the evaluations", ratio_text(evaluations)),
+    }
+}
+
+/// "Gouraud at level 5, 3.20 ms (+0.40)".
+fn at_time(parameter: &str, c: &Candidate) -> String {
+    match &c.gpu_time {
+        Some(t) => format!("{}, {}", at(parameter, c), time_text(t, RANKED_STATISTIC)),
+        None => at(parameter, c),
+    }
+}
+
+/// What decided a question, closing its statement: "(ranked by evaluations)" for the
+/// deterministic ranking, otherwise the rule that decided with the costs that made it.
+fn decided(parameter: &str, d: &Decision, rank: Ranking) -> String {
+    if rank == Ranking::Evaluations {
+        return " (ranked by evaluations)".to_owned();
+    }
+    match d.by {
+        DecidedBy::Budget => " (decided by the budget: the only configuration that meets it)".to_owned(),
+        DecidedBy::Evaluations => " (ranked by evaluations: a configuration has no GPU time)".to_owned(),
+        DecidedBy::GpuTime => match d.runner_up {
+            Some(r) => format!(" (decided by GPU time: beyond noise below {})", at_time(parameter, r)),
+            None => " (decided by GPU time)".to_owned(),
+        },
+        DecidedBy::TieEvaluations | DecidedBy::TieVertices | DecidedBy::TieOrder => {
+            let all: Vec<String> =
+                std::iter::once(d.chosen).chain(d.tied.iter().copied()).map(|c| at_time(parameter, c)).collect();
+            let next = d.tied[0];
+            let rule = match d.by {
+                DecidedBy::TieEvaluations => format!(
+                    "fewer evaluations (decided by a tie rule: {} against {})",
+                    d.chosen.choice.evaluations, next.choice.evaluations
+                ),
+                DecidedBy::TieVertices => format!(
+                    "fewer vertices (decided by a tie rule: {} against {}, as many evaluations)",
+                    d.chosen.vertices, next.vertices
+                ),
+                _ => "coming first in the suite (decided by a tie rule: as many evaluations and vertices)".to_owned(),
+            };
+            format!("; {}, cost the same within noise: {} for {rule}", list(&all), at(parameter, d.chosen))
+        }
+    }
+}
+
+/// "a, b and c", with a comma before "and" when items hold commas themselves.
+fn list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [rest @ .., last] => {
+            let joint = if items.iter().any(|i| i.contains(',')) { ", and " } else { " and " };
+            format!("{}{joint}{last}", rest.join(", "))
+        }
     }
 }
 
@@ -63,7 +118,6 @@ pub fn answer_statement(
 /// A sweep with one reference: the cheapest configuration that meets the budget, and what
 /// the other model would take.
 fn one_reference(parameter: &str, q: &Question, budget: &Budget, rank: Ranking) -> String {
-    let ranked = format!("ranked by {}", rank.name());
     let reference = q
         .candidates
         .iter()
@@ -71,7 +125,7 @@ fn one_reference(parameter: &str, q: &Question, budget: &Budget, rank: Ranking) 
         .map_or_else(|| "the reference".to_owned(), |c| at(parameter, c));
     let cheapest_passing = |model| q.of_model(model, rank).into_iter().find(|c| meets(c, budget));
     let (gouraud, phong) = (cheapest_passing(ShadingModel::Gouraud), cheapest_passing(ShadingModel::Phong));
-    let Some(best) = q.chosen else {
+    let Some(decision) = &q.decision else {
         let closest = q.candidates.iter().min_by_key(|c| failures(&c.measured, budget).len());
         return match closest {
             Some(c) => format!(
@@ -82,15 +136,22 @@ fn one_reference(parameter: &str, q: &Question, budget: &Budget, rank: Ranking) 
             None => "the sweep has no configurations that ran".to_owned(),
         };
     };
+    let best = decision.chosen;
     let itself = if best.reference == best.choice.case && best.choice.model == ShadingModel::Phong {
         " (the reference itself)"
     } else {
         ""
     };
+    // In a tie the costs come with the tie's list.
+    let lowest = if decision.by.is_tie() && rank == Ranking::GpuTime {
+        "at the lowest cost within noise".to_owned()
+    } else {
+        format!("at the lowest cost: {}", cost(best, rank))
+    };
     let head = format!(
-        "{}{itself} meets the budget against {reference} at the lowest cost: {} ({ranked})",
+        "{}{itself} meets the budget against {reference} {lowest}{}",
         at(parameter, best),
-        cost(best, rank)
+        decided(parameter, decision, rank)
     );
     let value = |c: &Candidate| c.choice.value.map_or(String::new(), |v| format!(", at {parameter} {},", show(v)));
     let other = match best.choice.model {
@@ -127,15 +188,22 @@ fn pair<'a>(q: &Question<'a>, rank: Ranking) -> (Option<&'a Candidate>, Option<&
 
 /// A single case: is Gouraud enough, and what Phong takes.
 fn single_case(q: &Question, budget: &Budget, rank: Ranking) -> String {
-    let ranked = format!("ranked by {}", rank.name());
     let (Some(g), Some(p)) = pair(q, rank) else {
         return "the case has no configurations that ran".to_owned();
     };
+    let closing = match &q.decision {
+        Some(d) => decided("configuration", d, rank),
+        None => format!(" (ranked by {})", rank.name()),
+    };
     if meets(g, budget) {
-        format!("Gouraud is enough: {}; Phong would take {} ({ranked})", cost(g, rank), ratio(p, g, rank))
+        let chosen = match q.chosen() {
+            Some(c) if c.choice.model == ShadingModel::Phong && rank == Ranking::GpuTime => "; Phong is chosen",
+            _ => "",
+        };
+        format!("Gouraud is enough: {}; Phong would take {}{chosen}{closing}", cost(g, rank), ratio(p, g, rank))
     } else {
         format!(
-            "Gouraud is not enough ({}): per-fragment lighting is required, taking {} of Gouraud ({ranked})",
+            "Gouraud is not enough ({}): per-fragment lighting is required, taking {} of Gouraud{closing}",
             failure_list(g, budget),
             ratio(p, g, rank)
         )
@@ -164,7 +232,7 @@ fn per_value(parameter: &str, questions: &[Question], budget: &Budget, rank: Ran
         let value = show(q.value.unwrap_or(0.0));
         ratios.push((
             p.choice.evaluations as f64 / g.choice.evaluations.max(1) as f64,
-            p.gpu_time_ms.zip(g.gpu_time_ms).map(|(a, b)| a / b),
+            p.time(RANKED_STATISTIC).zip(g.time(RANKED_STATISTIC)).map(|(a, b)| a / b),
         ));
         if !meets(g, budget) {
             required.push(value);
@@ -173,7 +241,7 @@ fn per_value(parameter: &str, questions: &[Question], budget: &Budget, rank: Ran
                     first_failures.push(f.criterion);
                 }
             }
-        } else if q.chosen.is_some_and(|c| c.choice.model == ShadingModel::Phong) {
+        } else if q.chosen().is_some_and(|c| c.choice.model == ShadingModel::Phong) {
             phong_cheaper.push(value);
         } else {
             enough.push(value);
@@ -204,7 +272,41 @@ fn per_value(parameter: &str, questions: &[Question], budget: &Budget, rank: Ran
     } else {
         format!("; Phong takes {} Gouraud's evaluations", span(&mut evaluations))
     };
-    parts.join("; ") + &costs
+    let decisions = if rank == Ranking::GpuTime { decided_per_value(parameter, questions) } else { String::new() };
+    parts.join("; ") + &costs + &decisions
+}
+
+/// Which rule decided at which values: "; decided by the budget at shininess 1, 10, by GPU
+/// time at 60".
+fn decided_per_value(parameter: &str, questions: &[Question]) -> String {
+    let mut groups: Vec<(DecidedBy, Vec<String>)> = Vec::new();
+    for q in questions {
+        let Some(d) = &q.decision else { continue };
+        let value = show(q.value.unwrap_or(0.0));
+        match groups.iter_mut().find(|(by, _)| *by == d.by) {
+            Some((_, values)) => values.push(value),
+            None => groups.push((d.by, vec![value])),
+        }
+    }
+    let phrases: Vec<String> = groups
+        .iter()
+        .map(|(by, values)| {
+            let rule = match by {
+                DecidedBy::Budget => "the budget (only one configuration meets it)",
+                DecidedBy::GpuTime => "GPU time",
+                DecidedBy::TieEvaluations => "a tie rule, fewer evaluations",
+                DecidedBy::TieVertices => "a tie rule, fewer vertices",
+                DecidedBy::TieOrder => "a tie rule, suite order",
+                DecidedBy::Evaluations => "evaluations (a configuration has no GPU time)",
+            };
+            format!("by {rule} at {parameter} {}", values.join(", "))
+        })
+        .collect();
+    if phrases.is_empty() {
+        String::new()
+    } else {
+        format!("; decided {}", phrases.join(", "))
+    }
 }
 
 /// What fails in a set of views, or "meets the budget".

@@ -1,6 +1,7 @@
 //! The words that describe numbers: failures, budgets, costs and ratios, as every
 //! statement, table and caption writes them.
 
+use crate::gpu::{Statistic, Timing};
 use crate::metric::Metric;
 use crate::report::{Budget, Failure};
 use crate::shading::ShadingModel;
@@ -56,6 +57,17 @@ pub fn ratio_text(r: f64) -> String {
         format!("{r:.0}")
     } else {
         format!("{r:.2}")
+    }
+}
+
+/// A GPU time with its noise, ranked by `statistic`: "3.20 ± 0.40 ms" (the median and
+/// half its confidence interval), or "1.10 ms (+0.30)" (the minimum and how far above it
+/// its interval reaches).
+pub fn time_text(t: &Timing, statistic: Statistic) -> String {
+    let (low, high) = statistic.interval(t);
+    match statistic {
+        Statistic::Median => format!("{:.2} ± {:.2} ms", t.median, 0.5 * (high - low)),
+        Statistic::Minimum => format!("{:.2} ms (+{:.2})", t.min, high - low),
     }
 }
 

@@ -19,7 +19,8 @@ pub use summary::{
     ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
 };
 pub use timings::{
-    CaseTimings, Ranking, RefineTiming, Stages, TimedAnswer, TimedChoice, TimingsReport, TIMINGS_SCHEMA,
+    CaseTimings, DecidedBy, FinalistPass, FinalistRound, Ranking, RefineTiming, Stages, TiedChoice, TimedAnswer,
+    TimedChoice, TimingsReport, TIMINGS_SCHEMA,
 };
 
 use serde::Serialize;

@@ -2,10 +2,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::gpu::{Statistic, Timing};
 use crate::report::Choice;
+use crate::shading::ShadingModel;
 
 /// Schema id of [`TimingsReport`].
-pub const TIMINGS_SCHEMA: &str = "shading-study/timings/2";
+pub const TIMINGS_SCHEMA: &str = "shading-study/timings/3";
 
 /// A suite's timings: `timings.json`, apart from the deterministic metrics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -21,6 +23,9 @@ pub struct TimingsReport {
     pub stages: Stages,
     /// Per case.
     pub cases: Vec<CaseTimings>,
+    /// The configurations measured again, their repetitions interleaved, because more than
+    /// one meets the budget: per question, in summary order.
+    pub finalists: Vec<FinalistRound>,
     /// Every sweep's answers ranked by measured GPU time (by evaluations where the adapter
     /// has no timestamps), one per series value, in summary order.
     pub answers: Vec<TimedAnswer>,
@@ -51,12 +56,93 @@ pub struct TimedAnswer {
     pub sweep: String,
     /// The series value (null without a series).
     pub series_value: Option<f64>,
-    /// `GPU time` (median of the measured passes) or `evaluations`.
+    /// `GPU time` or `evaluations` (where a configuration has no GPU time).
     pub ranked_by: Ranking,
-    /// The chosen configurations, as in [`Answer::chosen`](crate::report::Answer::chosen), with their GPU time.
+    /// The statistic of the repetitions GPU time is ranked by.
+    pub statistic: Statistic,
+    /// The chosen configurations, as in [`Answer::chosen`](crate::report::Answer::chosen), with their GPU time
+    /// and what decided them.
     pub chosen: Vec<TimedChoice>,
     /// The answer in words, with both costs.
     pub statement: String,
+}
+
+/// The configurations of one question that meet the budget and that the first
+/// measurement does not already show to be far slower, measured again together.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinalistRound {
+    /// Sweep name.
+    pub sweep: String,
+    /// The series value (null without a series).
+    pub series_value: Option<f64>,
+    /// The question's parameter value where each value is its own reference; null where the
+    /// sweep has one reference.
+    pub value: Option<f64>,
+    /// Interleaved repetitions of each finalist.
+    pub rounds: u32,
+    /// The finalists.
+    pub passes: Vec<FinalistPass>,
+    /// Which finalist (index into `passes`) ran at each measured position, in the order of
+    /// the GPU's begin timestamps: 0 1 2 0 1 2 … when interleaved as intended.
+    pub order: Vec<u32>,
+    /// Why the round has no measurement (the first measurement then decides); null when
+    /// it has one.
+    pub error: Option<String>,
+}
+
+/// A finalist's pass, measured in its round.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinalistPass {
+    /// Case id.
+    pub case: String,
+    /// The model.
+    pub model: ShadingModel,
+    /// GPU time over the round's repetitions, ms; null without timestamps or a measurement.
+    pub gpu_time_ms: Option<Timing>,
+}
+
+/// What decided an answer's chosen configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DecidedBy {
+    /// It is the only configuration that meets the budget.
+    #[serde(rename = "budget")]
+    Budget,
+    /// Its GPU time is below every other's beyond their noise.
+    #[serde(rename = "GPU time")]
+    GpuTime,
+    /// Others cost the same within noise; it has the fewest lighting evaluations.
+    #[serde(rename = "tie: fewer evaluations")]
+    TieEvaluations,
+    /// Others cost the same within noise and as many evaluations; it has the fewest vertices.
+    #[serde(rename = "tie: fewer vertices")]
+    TieVertices,
+    /// Others cost the same in time, evaluations and vertices; it comes first in the suite.
+    #[serde(rename = "tie: suite order")]
+    TieOrder,
+    /// Ranked by lighting evaluations (a configuration has no GPU time).
+    #[serde(rename = "evaluations")]
+    Evaluations,
+}
+
+impl DecidedBy {
+    /// As the reports write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            DecidedBy::Budget => "budget",
+            DecidedBy::GpuTime => "GPU time",
+            DecidedBy::TieEvaluations => "tie: fewer evaluations",
+            DecidedBy::TieVertices => "tie: fewer vertices",
+            DecidedBy::TieOrder => "tie: suite order",
+            DecidedBy::Evaluations => "evaluations",
+        }
+    }
+
+    /// Whether a tie rule decided.
+    pub fn is_tie(self) -> bool {
+        matches!(self, DecidedBy::TieEvaluations | DecidedBy::TieVertices | DecidedBy::TieOrder)
+    }
 }
 
 /// What configurations are ranked by.
@@ -80,15 +166,32 @@ impl Ranking {
     }
 }
 
-/// A configuration with both its costs.
+/// A chosen configuration with both its costs and what decided it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimedChoice {
     /// The configuration.
     #[serde(flatten)]
     pub choice: Choice,
-    /// Median GPU time of its shipped pipeline's pass, ms; null without timestamps.
-    pub gpu_time_ms: Option<f64>,
+    /// GPU time of its shipped pipeline's pass, ms (from its finalists' round where it had
+    /// one); null without timestamps.
+    pub gpu_time_ms: Option<Timing>,
+    /// What decided it.
+    pub decided_by: DecidedBy,
+    /// The configurations that cost the same within noise (empty unless a tie rule decided).
+    pub tied_with: Vec<TiedChoice>,
+}
+
+/// A configuration tied with the chosen one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TiedChoice {
+    /// Case id.
+    pub case: String,
+    /// The model.
+    pub model: ShadingModel,
+    /// Its GPU time, ms.
+    pub gpu_time_ms: Option<Timing>,
 }
 
 /// Time per stage, ms.

@@ -2,9 +2,11 @@
 //! the error budget, and the cheapest one that meets it. Data only: the presentation puts
 //! it in words.
 
+use crate::gpu::{Statistic, Timing};
 use crate::metric::Metric;
 use crate::report::{
-    Answer, Budget, Choice, Failure, Judged, Measured, Ranking, ReferencePer, TimedAnswer, TimedChoice,
+    Answer, Budget, Choice, DecidedBy, Failure, Judged, Measured, Ranking, ReferencePer, TiedChoice, TimedAnswer,
+    TimedChoice,
 };
 use crate::shading::ShadingModel;
 
@@ -17,8 +19,37 @@ pub struct Candidate {
     pub reference: String,
     /// Its error against that reference.
     pub measured: Measured,
-    /// Median GPU time of its shipped pass, ms, where the adapter has timestamps.
-    pub gpu_time_ms: Option<f64>,
+    /// Vertices of its mesh.
+    pub vertices: u32,
+    /// GPU time of its shipped pass, ms, where the adapter has timestamps: from its
+    /// finalists' round where it had one, from its case's own measurement otherwise.
+    pub gpu_time: Option<Timing>,
+    /// Whether `gpu_time` comes from a finalists' round.
+    pub remeasured: bool,
+}
+
+/// The statistic of a pass's repetitions that GPU time is ranked by: of the median and the
+/// minimum, the one steadier from run to run of the default suite (bench/reproducible.sh on
+/// lavapipe; range over mean between runs, median over passes). Every case's first
+/// measurement: minimum 32, 27 and 46 %, median 40, 31 and 48 % in three sets of 3, 3 and 5
+/// runs; the finalists' interleaved rounds: minimum 19, 21 and 26 %, median 30, 16 and
+/// 27 %. Noise on a shared machine only ever adds time, so the fastest pass is the one
+/// least touched by it.
+pub const RANKED_STATISTIC: Statistic = Statistic::Minimum;
+
+/// A configuration whose fastest pass took more than this many times the fastest pass of
+/// the cheapest configuration is not a finalist: within one run here, passes of identical
+/// work measured up to 2.1 times apart.
+pub const FINALIST_MARGIN: f64 = 3.0;
+
+/// At most this many finalists per question, the fastest first.
+pub const MAX_FINALISTS: usize = 8;
+
+impl Candidate {
+    /// Its GPU time under `statistic`, ms.
+    pub fn time(&self, statistic: Statistic) -> Option<f64> {
+        self.gpu_time.as_ref().map(|t| statistic.value(t))
+    }
 }
 
 /// The criteria of `budget` that `measured` breaks, in the budget's field order.
@@ -38,18 +69,109 @@ pub fn meets(candidate: &Candidate, budget: &Budget) -> bool {
     failures(&candidate.measured, budget).is_empty()
 }
 
-/// Cheapest first: by the ranked cost, then evaluations, then case id and model, so the
-/// order is total and deterministic.
+/// Cheapest first: by the ranked cost (GPU time under [`RANKED_STATISTIC`], without its
+/// noise), then evaluations, then case id and model, so the order is total and
+/// deterministic.
 pub fn cheaper(a: &Candidate, b: &Candidate, rank: Ranking) -> std::cmp::Ordering {
     let key = |c: &Candidate| match rank {
-        Ranking::GpuTime => c.gpu_time_ms.unwrap_or(f64::INFINITY),
+        Ranking::GpuTime => c.time(RANKED_STATISTIC).unwrap_or(f64::INFINITY),
         Ranking::Evaluations => c.choice.evaluations as f64,
     };
-    key(a)
-        .total_cmp(&key(b))
-        .then(a.choice.evaluations.cmp(&b.choice.evaluations))
+    key(a).total_cmp(&key(b)).then(by_tie_rule(a, b))
+}
+
+/// The tie rule: fewer evaluations, then fewer vertices, then case id and model.
+fn by_tie_rule(a: &Candidate, b: &Candidate) -> std::cmp::Ordering {
+    a.choice
+        .evaluations
+        .cmp(&b.choice.evaluations)
+        .then(a.vertices.cmp(&b.vertices))
         .then(a.choice.case.cmp(&b.choice.case))
         .then(a.choice.model.cmp(&b.choice.model))
+}
+
+/// A question's chosen configuration and what decided it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision<'a> {
+    /// The chosen configuration.
+    pub chosen: &'a Candidate,
+    /// What decided it.
+    pub by: DecidedBy,
+    /// The others that cost the same within noise, cheapest by the tie rule first (empty
+    /// unless a tie rule decided).
+    pub tied: Vec<&'a Candidate>,
+    /// Where GPU time decided: the cheapest of the rest, which it beat beyond noise.
+    pub runner_up: Option<&'a Candidate>,
+}
+
+/// Chooses among `meeting` (the configurations that meet the budget) by `rank`. By GPU
+/// time, configurations are compared with their noise: those whose interval under
+/// `statistic` starts at or below the lowest upper end of any interval could each be the
+/// fastest, and when that is more than one, the tie rule decides. Where some were measured
+/// again in a finalists' round, only those compete: the first measurement showed the rest
+/// far slower.
+pub fn choose<'a>(meeting: &[&'a Candidate], rank: Ranking, statistic: Statistic) -> Option<Decision<'a>> {
+    let decision = |chosen, by| Decision { chosen, by, tied: vec![], runner_up: None };
+    match meeting {
+        [] => return None,
+        [only] => return Some(decision(only, DecidedBy::Budget)),
+        _ => {}
+    }
+    if rank == Ranking::Evaluations || meeting.iter().any(|c| c.gpu_time.is_none()) {
+        let chosen = meeting.iter().copied().min_by(|a, b| cheaper(a, b, Ranking::Evaluations))?;
+        return Some(decision(chosen, DecidedBy::Evaluations));
+    }
+    let remeasured: Vec<&Candidate> = meeting.iter().copied().filter(|c| c.remeasured).collect();
+    let pool = if remeasured.len() >= 2 { remeasured } else { meeting.to_vec() };
+    let interval =
+        |c: &Candidate| c.gpu_time.as_ref().map_or((f64::INFINITY, f64::INFINITY), |t| statistic.interval(t));
+    let lowest_high = pool.iter().map(|c| interval(c).1).fold(f64::INFINITY, f64::min);
+    let mut contenders: Vec<&Candidate> = pool.iter().copied().filter(|c| interval(c).0 <= lowest_high).collect();
+    contenders.sort_by(|a, b| by_tie_rule(a, b));
+    let chosen = contenders[0];
+    if contenders.len() == 1 {
+        let runner_up =
+            pool.iter().copied().filter(|c| !std::ptr::eq(*c, chosen)).min_by(|a, b| cheaper(a, b, Ranking::GpuTime));
+        return Some(Decision { chosen, by: DecidedBy::GpuTime, tied: vec![], runner_up });
+    }
+    let next = contenders[1];
+    let by = if chosen.choice.evaluations < next.choice.evaluations {
+        DecidedBy::TieEvaluations
+    } else if chosen.vertices < next.vertices {
+        DecidedBy::TieVertices
+    } else {
+        DecidedBy::TieOrder
+    };
+    Some(Decision { chosen, by, tied: contenders[1..].to_vec(), runner_up: None })
+}
+
+/// The configurations of `q` worth measuring again together: those that meet `budget`
+/// whose fastest pass is within [`FINALIST_MARGIN`] of the fastest pass of any, and
+/// always the fastest of each model, at most [`MAX_FINALISTS`]. Empty when fewer than
+/// two meet the budget or one has no GPU time: there is nothing for time to decide.
+pub fn finalists<'a>(q: &Question<'a>, budget: &Budget) -> Vec<&'a Candidate> {
+    let meeting: Vec<&Candidate> = q.candidates.iter().copied().filter(|c| meets(c, budget)).collect();
+    let fastest = |c: &Candidate| c.time(Statistic::Minimum).unwrap_or(f64::INFINITY);
+    if meeting.len() < 2 || meeting.iter().any(|c| c.gpu_time.is_none()) {
+        return vec![];
+    }
+    let mut by_speed = meeting;
+    by_speed.sort_by(|a, b| fastest(a).total_cmp(&fastest(b)).then(by_tie_rule(a, b)));
+    let best = fastest(by_speed[0]);
+    let mut chosen: Vec<&Candidate> = Vec::new();
+    for model in ShadingModel::ALL {
+        chosen.extend(by_speed.iter().copied().find(|c| c.choice.model == model));
+    }
+    for c in by_speed.iter().copied().filter(|c| fastest(c) <= FINALIST_MARGIN * best) {
+        if chosen.len() >= MAX_FINALISTS.max(2) {
+            break;
+        }
+        if !chosen.iter().any(|d| std::ptr::eq(*d, c)) {
+            chosen.push(c);
+        }
+    }
+    chosen.sort_by(|a, b| fastest(a).total_cmp(&fastest(b)).then(by_tie_rule(a, b)));
+    chosen
 }
 
 /// One question of a sweep: the configurations judged against one reference, and the
@@ -60,11 +182,16 @@ pub struct Question<'a> {
     pub value: Option<f64>,
     /// Its configurations.
     pub candidates: Vec<&'a Candidate>,
-    /// The cheapest that meets the budget, if any does.
-    pub chosen: Option<&'a Candidate>,
+    /// The cheapest that meets the budget and what decided it, if any meets it.
+    pub decision: Option<Decision<'a>>,
 }
 
 impl<'a> Question<'a> {
+    /// The cheapest configuration that meets the budget, if any does.
+    pub fn chosen(&self) -> Option<&'a Candidate> {
+        self.decision.as_ref().map(|d| d.chosen)
+    }
+
     /// Its configurations of one model, cheapest first.
     pub fn of_model(&self, model: ShadingModel, rank: Ranking) -> Vec<&'a Candidate> {
         let mut v: Vec<&Candidate> = self.candidates.iter().copied().filter(|c| c.choice.model == model).collect();
@@ -73,15 +200,17 @@ impl<'a> Question<'a> {
     }
 }
 
-fn questions(per: ReferencePer, candidates: &[Candidate]) -> Vec<Question<'_>> {
+/// The questions of a sweep's configurations, undecided: one for a sweep with one
+/// reference, one per value where each value is its own.
+pub fn questions(per: ReferencePer, candidates: &[Candidate]) -> Vec<Question<'_>> {
     match per {
-        ReferencePer::Sweep => vec![Question { value: None, candidates: candidates.iter().collect(), chosen: None }],
+        ReferencePer::Sweep => vec![Question { value: None, candidates: candidates.iter().collect(), decision: None }],
         ReferencePer::Value => {
             let mut out: Vec<Question> = Vec::new();
             for c in candidates {
                 match out.iter_mut().find(|q| q.value == c.choice.value) {
                     Some(q) => q.candidates.push(c),
-                    None => out.push(Question { value: c.choice.value, candidates: vec![c], chosen: None }),
+                    None => out.push(Question { value: c.choice.value, candidates: vec![c], decision: None }),
                 }
             }
             out
@@ -90,11 +219,12 @@ fn questions(per: ReferencePer, candidates: &[Candidate]) -> Vec<Question<'_>> {
 }
 
 /// The questions of a sweep's configurations, each with its cheapest configuration that
-/// meets `budget` by `rank`.
+/// meets `budget` by `rank` ([`choose`]).
 pub fn decide<'a>(per: ReferencePer, candidates: &'a [Candidate], budget: &Budget, rank: Ranking) -> Vec<Question<'a>> {
     let mut questions = questions(per, candidates);
     for q in &mut questions {
-        q.chosen = q.candidates.iter().copied().filter(|c| meets(c, budget)).min_by(|a, b| cheaper(a, b, rank));
+        let meeting: Vec<&Candidate> = q.candidates.iter().copied().filter(|c| meets(c, budget)).collect();
+        q.decision = choose(&meeting, rank, RANKED_STATISTIC);
     }
     questions
 }
@@ -129,7 +259,7 @@ pub fn answer(per: ReferencePer, candidates: &[Candidate], budget: &Budget) -> A
     Answer {
         configurations,
         gouraud_required,
-        chosen: chosen.iter().filter_map(|q| q.chosen).map(|c| c.choice.clone()).collect(),
+        chosen: chosen.iter().filter_map(|q| q.chosen()).map(|c| c.choice.clone()).collect(),
         statement: String::new(),
     }
 }
@@ -137,7 +267,7 @@ pub fn answer(per: ReferencePer, candidates: &[Candidate], budget: &Budget) -> A
 /// How the timed answer ranks `candidates`: by measured GPU time where every one has it,
 /// by evaluations otherwise.
 pub fn timed_ranking(candidates: &[Candidate]) -> Ranking {
-    if !candidates.is_empty() && candidates.iter().all(|c| c.gpu_time_ms.is_some()) {
+    if !candidates.is_empty() && candidates.iter().all(|c| c.gpu_time.is_some()) {
         Ranking::GpuTime
     } else {
         Ranking::Evaluations
@@ -159,10 +289,24 @@ pub fn timed_answer(
         sweep: sweep.to_owned(),
         series_value,
         ranked_by: rank,
+        statistic: RANKED_STATISTIC,
         chosen: decide(per, candidates, budget, rank)
             .iter()
-            .filter_map(|q| q.chosen)
-            .map(|c| TimedChoice { choice: c.choice.clone(), gpu_time_ms: c.gpu_time_ms })
+            .filter_map(|q| q.decision.as_ref())
+            .map(|d| TimedChoice {
+                choice: d.chosen.choice.clone(),
+                gpu_time_ms: d.chosen.gpu_time.clone(),
+                decided_by: d.by,
+                tied_with: d
+                    .tied
+                    .iter()
+                    .map(|c| TiedChoice {
+                        case: c.choice.case.clone(),
+                        model: c.choice.model,
+                        gpu_time_ms: c.gpu_time.clone(),
+                    })
+                    .collect(),
+            })
             .collect(),
         statement: String::new(),
     }

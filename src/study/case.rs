@@ -51,15 +51,8 @@ pub(crate) struct Rendered {
     specialization: crate::shading::Specialization,
 }
 
-/// Loads a case's mesh and draws it both ways; the prepared scene is for measuring.
-pub(crate) fn draw_case(
-    ctx: &Context,
-    renderer: &Renderer,
-    case: &CaseSpec,
-    options: &StudyOptions,
-    stages: &mut Stages,
-) -> Result<(Rendered, PreparedScene), Error> {
-    let start = Instant::now();
+/// A case's scene and mesh, checked against the device's limits and the memory here.
+pub(crate) fn load_case(ctx: &Context, case: &CaseSpec) -> Result<(crate::scene::Scene, crate::mesh::Mesh), Error> {
     let scene = case.scene.clone()?;
     scene.check_image_limit(&case.id, ctx.max_image_dimension(), &ctx.report.name)?;
     if let Some(available) = crate::io::available_memory() {
@@ -77,6 +70,19 @@ pub(crate) fn draw_case(
         )
         .into());
     }
+    Ok((scene, mesh))
+}
+
+/// Loads a case's mesh and draws it both ways; the prepared scene is for measuring.
+pub(crate) fn draw_case(
+    ctx: &Context,
+    renderer: &Renderer,
+    case: &CaseSpec,
+    options: &StudyOptions,
+    stages: &mut Stages,
+) -> Result<(Rendered, PreparedScene), Error> {
+    let start = Instant::now();
+    let (scene, mesh) = load_case(ctx, case)?;
     stages.load_ms = millis(start);
     let start = Instant::now();
     let prepared = renderer.prepare(&scene, &mesh)?;

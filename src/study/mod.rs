@@ -4,6 +4,7 @@
 mod answer;
 mod case;
 mod checks;
+mod finalists;
 mod law;
 mod observer;
 mod options;
@@ -12,12 +13,15 @@ mod run;
 mod suite;
 mod summarize;
 
-pub use answer::{answer, cheaper, decide, failures, meets, timed_answer, timed_ranking, Candidate, Question};
+pub use answer::{
+    answer, cheaper, choose, decide, failures, finalists, meets, questions, timed_answer, timed_ranking, Candidate,
+    Decision, Question, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
+};
 pub use case::Thumbnails;
 pub use checks::{check_name, name_rule};
 pub use law::{power_law, required_edge_angles};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
-pub use options::StudyOptions;
+pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
 pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
 pub use run::{run_suite, SuiteOutcome};
 pub use suite::{

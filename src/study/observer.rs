@@ -3,7 +3,7 @@
 
 use crate::diff::Diff;
 use crate::frame::Frame;
-use crate::report::{DiffReport, MeshSize, Stages, ViewJudged};
+use crate::report::{DiffReport, FinalistRound, MeshSize, Stages, ViewJudged};
 use crate::Error;
 
 /// A case that ran, before its frames and diff are dropped.
@@ -53,6 +53,9 @@ pub trait Observer: Sync {
 
     /// A refinement judged a mesh.
     fn mesh_judged(&self, _judgement: &MeshJudgement) {}
+
+    /// A question's finalists are about to be measured again (`round` not measured yet).
+    fn finalists(&self, _round: &FinalistRound) {}
 }
 
 /// An observer that keeps nothing and says nothing.

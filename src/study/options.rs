@@ -3,6 +3,10 @@
 use crate::diff::DiffOptions;
 use crate::report::Budget;
 
+/// Interleaved repetitions of each finalist unless told otherwise: with 20, the median's
+/// 95 % interval runs from the 6th to the 15th fastest (10 gives the 2nd to the 9th).
+pub const DEFAULT_FINALIST_REPETITIONS: u32 = 20;
+
 /// Settings of a study run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StudyOptions {
@@ -12,6 +16,9 @@ pub struct StudyOptions {
     pub heatmap_scale: f64,
     /// Measured repetitions per pass (after two warm-up passes).
     pub repetitions: u32,
+    /// Interleaved repetitions of each finalist when more than one configuration meets
+    /// the budget.
+    pub finalist_repetitions: u32,
     /// The error budget of the answers.
     pub budget: Budget,
     /// Forces the Gouraud pipeline's specialization instead of the scene's: a mutation
@@ -25,6 +32,7 @@ impl Default for StudyOptions {
             diff: DiffOptions::default(),
             heatmap_scale: crate::diff::DEFAULT_HEATMAP_SCALE,
             repetitions: 10,
+            finalist_repetitions: DEFAULT_FINALIST_REPETITIONS,
             budget: Budget::default(),
             gouraud_specialization: None,
         }

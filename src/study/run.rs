@@ -11,6 +11,7 @@ use crate::gpu::{Context, Renderer};
 use crate::report::{CaseTimings, Stages, SummaryReport, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA};
 use crate::shading::ShadingModel;
 use crate::study::case::{draw_case, failed, finish_case, millis, Finished, Rendered, Thumbnails};
+use crate::study::finalists::measure_finalists;
 use crate::study::observer::Observer;
 use crate::study::options::StudyOptions;
 use crate::study::suite::CaseSpec;
@@ -78,7 +79,8 @@ pub fn run_suite(
     }
     let failed = summaries.iter().filter(|s| !s.ran()).count();
     let stages = total_stages(&case_timings);
-    let (sweeps, timed) = answers(cases, &summaries, &case_timings, &options.budget);
+    let finalists = measure_finalists(ctx, renderer, cases, &summaries, &case_timings, options, observer);
+    let (sweeps, timed) = answers(cases, &summaries, &case_timings, &finalists, &options.budget);
     let summary = SummaryReport {
         schema: SUMMARY_SCHEMA.to_owned(),
         suite: suite.to_owned(),
@@ -94,6 +96,7 @@ pub fn run_suite(
         wall_ms: millis(started),
         stages,
         cases: case_timings,
+        finalists,
         answers: timed,
         refinements: Vec::new(),
     };

@@ -6,9 +6,10 @@ use std::path::Path;
 use crate::common::{self, gpu};
 use shading_study::app::RunSettings;
 use shading_study::{
-    answer, answer_statement, diff, failures, run_suite, timed_answer, Answer, Budget, Candidate, CaseArtifacts,
-    Choice, DiffOptions, Measured, MeshSource, Metric, Observer, Ranking, ReferencePer, Scene, ShadingModel,
-    Specialization, Stages, StudyOptions, SuiteFile, TimedAnswer, Totals,
+    answer, answer_statement, choose, diff, failures, finalists, questions, run_suite, timed_answer, Answer, Budget,
+    Candidate, CaseArtifacts, Choice, DecidedBy, DiffOptions, Measured, MeshSource, Metric, Observer, Ranking,
+    ReferencePer, Scene, ShadingModel, Specialization, Stages, Statistic, StudyOptions, SuiteFile, TimedAnswer, Timing,
+    Totals,
 };
 
 /// The answer with its statement, as a run writes them.
@@ -47,8 +48,20 @@ fn candidate(case: &str, value: f64, model: ShadingModel, evaluations: u64, gpu_
         choice: Choice { case: case.into(), value: Some(value), model, evaluations },
         reference: "l4".into(),
         measured: m,
-        gpu_time_ms: Some(gpu_ms),
+        vertices: 10 * value as u32,
+        gpu_time: Some(exactly(gpu_ms)),
+        remeasured: false,
     }
+}
+
+/// A GPU time without noise.
+fn exactly(ms: f64) -> Timing {
+    noisy(ms, ms, ms)
+}
+
+/// A GPU time whose median's interval is `low..high` (the minimum's too, from `low`).
+fn noisy(median: f64, low: f64, high: f64) -> Timing {
+    Timing { median, median_low: low, median_high: high, min: low, min_high: high, max: high, repetitions: 20 }
 }
 
 use ShadingModel::{Gouraud, Phong};
@@ -110,8 +123,16 @@ fn phong_on_a_coarse_mesh_fails_and_gouraud_on_a_finer_one_is_cheapest() {
     // By GPU time the same configuration wins here, and the statement gives both costs.
     let t = stated_timed("s", None, "level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
     assert_eq!(t.ranked_by, Ranking::GpuTime);
-    assert_eq!((t.chosen[0].choice.case.as_str(), t.chosen[0].gpu_time_ms), ("l3", Some(1.2)));
-    assert!(t.statement.contains("1.20 ms and 162 evaluations"), "{}", t.statement);
+    assert_eq!((t.chosen[0].choice.case.as_str(), t.chosen[0].gpu_time_ms.as_ref()), ("l3", Some(&exactly(1.2))));
+    assert_eq!(t.chosen[0].decided_by, DecidedBy::GpuTime);
+    assert!(
+        t.statement.contains(
+            "1.20 ms (+0.00) and 162 evaluations (decided by GPU time: beyond noise below Gouraud at level 4, 1.40 \
+             ms (+0.00))"
+        ),
+        "{}",
+        t.statement
+    );
     assert!(t.statement.contains("takes 1.33× the GPU time and 59× the evaluations"), "{}", t.statement);
 }
 
@@ -120,23 +141,23 @@ fn ranking_by_gpu_time_can_choose_phong_where_evaluations_choose_gouraud() {
     // Gouraud at level 3 has fewer evaluations but, measured, takes longer than Phong at
     // level 2 (vertex work on a dense mesh): the two rankings disagree, on purpose.
     let mut sweep = level_sweep();
-    sweep[4].gpu_time_ms = Some(2.0);
-    sweep[6].gpu_time_ms = Some(2.5);
+    sweep[4].gpu_time = Some(exactly(2.0));
+    sweep[6].gpu_time = Some(exactly(2.5));
     let by_evaluations = stated("level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((by_evaluations.chosen[0].case.as_str(), by_evaluations.chosen[0].model), ("l3", Gouraud));
     let by_time = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((by_time.chosen[0].choice.case.as_str(), by_time.chosen[0].choice.model), ("l2", Phong));
     assert!(
         by_time.statement.starts_with(
-            "Phong at level 2 meets the budget against Phong at level 4 at the lowest cost: \
-         1.60 ms and 9500 evaluations (ranked by GPU time); the cheapest Gouraud that meets it, at level 3, takes \
-         1.25× the GPU time"
+            "Phong at level 2 meets the budget against Phong at level 4 at the lowest cost: 1.60 ms (+0.00) and 9500 \
+             evaluations (decided by GPU time: beyond noise below Phong at level 3, 1.70 ms (+0.00)); the cheapest \
+             Gouraud that meets it, at level 3, takes 1.25× the GPU time"
         ),
         "{}",
         by_time.statement
     );
     // Without timestamps on every configuration the ranking falls back to evaluations.
-    sweep[0].gpu_time_ms = None;
+    sweep[0].gpu_time = None;
     let fallback = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((fallback.ranked_by.name(), fallback.chosen[0].choice.case.as_str()), ("evaluations", "l3"));
 }
@@ -202,7 +223,10 @@ fn a_sweep_with_a_reference_per_value_lists_where_gouraud_is_enough() {
     );
     let t = stated_timed("s", None, "shininess", ReferencePer::Value, &sweep, &Budget::default());
     assert!(
-        t.statement.ends_with("; Phong takes 2.50× Gouraud's GPU time and 18× its evaluations (ranked by GPU time)"),
+        t.statement.ends_with(
+            "; Phong takes 2.50× Gouraud's GPU time and 18× its evaluations (ranked by GPU time); decided by GPU time \
+             at shininess 1, by the budget (only one configuration meets it) at shininess 60, 200"
+        ),
         "{}",
         t.statement
     );
@@ -220,9 +244,193 @@ fn a_single_case_answers_whether_gouraud_is_enough() {
     assert_eq!(
         t.statement,
         "Gouraud is not enough (p99 56.1/255 > 2/255, highlight error 178.5/255 > 8/255, 17 missed > 0): \
-         per-fragment lighting is required, taking 2.00× the GPU time and 184× the evaluations of Gouraud (ranked by \
-         GPU time)"
+         per-fragment lighting is required, taking 2.00× the GPU time and 184× the evaluations of Gouraud (decided by \
+         the budget: the only configuration that meets it)"
     );
+}
+
+/// Candidates that all meet the budget, for the ranking tests: (case, model, evaluations,
+/// vertices, GPU time).
+fn meeting(specs: &[(&str, ShadingModel, u64, u32, Timing)]) -> Vec<Candidate> {
+    specs
+        .iter()
+        .enumerate()
+        .map(|(k, (case, model, evaluations, vertices, time))| Candidate {
+            choice: Choice {
+                case: (*case).into(),
+                value: Some(k as f64 + 1.0),
+                model: *model,
+                evaluations: *evaluations,
+            },
+            reference: "ref".into(),
+            measured: Measured::exact(),
+            vertices: *vertices,
+            gpu_time: Some(time.clone()),
+            remeasured: true,
+        })
+        .collect()
+}
+
+/// The decision by GPU time among `candidates`: their intervals (the same under either
+/// statistic here) decide.
+fn decide_among(candidates: &[Candidate]) -> shading_study::Decision<'_> {
+    let all: Vec<&Candidate> = candidates.iter().collect();
+    let decision = choose(&all, Ranking::GpuTime, Statistic::Median).expect("something meets the budget");
+    let by_minimum = choose(&all, Ranking::GpuTime, Statistic::Minimum).expect("something meets the budget");
+    assert_eq!((decision.chosen, decision.by), (by_minimum.chosen, by_minimum.by));
+    decision
+}
+
+#[test]
+fn costs_within_each_others_noise_are_a_tie_broken_by_evaluations() {
+    // Phong measured faster at the median, but Gouraud's interval reaches below Phong's
+    // upper end: the two are a tie, and Gouraud has fewer evaluations.
+    let sweep = meeting(&[
+        ("level-5", Gouraud, 14368, 10242, noisy(3.30, 2.90, 3.70)),
+        ("level-4", Phong, 240032, 2562, noisy(3.20, 3.10, 3.30)),
+    ]);
+    let d = decide_among(&sweep);
+    assert_eq!((d.chosen.choice.case.as_str(), d.by), ("level-5", DecidedBy::TieEvaluations));
+    assert_eq!(d.tied.iter().map(|c| c.choice.case.as_str()).collect::<Vec<_>>(), ["level-4"]);
+    // The statement names the tie with both costs and their spread, and the rule.
+    let t = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert_eq!(t.chosen[0].decided_by, DecidedBy::TieEvaluations);
+    assert_eq!(t.chosen[0].tied_with[0].case, "level-4");
+    assert!(
+        t.statement.starts_with(
+            "Gouraud at level 1 meets the budget against the reference at the lowest cost within noise; Gouraud at \
+             level 1, 2.90 ms (+0.80), and Phong at level 2, 3.10 ms (+0.20), cost the same within noise: Gouraud at \
+             level 1 for fewer evaluations (decided by a tie rule: 14368 against 240032)"
+        ),
+        "{}",
+        t.statement
+    );
+    // Equal evaluations: fewer vertices decides, and says so.
+    let even = meeting(&[
+        ("fine", Phong, 1000, 900, noisy(2.0, 1.8, 2.2)),
+        ("coarse", Phong, 1000, 300, noisy(2.1, 1.9, 2.3)),
+    ]);
+    let d = decide_among(&even);
+    assert_eq!((d.chosen.choice.case.as_str(), d.by), ("coarse", DecidedBy::TieVertices));
+}
+
+#[test]
+fn costs_apart_beyond_their_noise_rank_by_time() {
+    // Intervals 2.8–3.0 and 3.2–3.4 do not meet: the faster wins though it has 17× the
+    // evaluations.
+    let sweep = meeting(&[
+        ("level-5", Gouraud, 14368, 10242, noisy(3.30, 3.20, 3.40)),
+        ("level-4", Phong, 240032, 2562, noisy(2.90, 2.80, 3.00)),
+    ]);
+    let d = decide_among(&sweep);
+    assert_eq!((d.chosen.choice.case.as_str(), d.by), ("level-4", DecidedBy::GpuTime));
+    assert!(d.tied.is_empty());
+    assert_eq!(d.runner_up.map(|c| c.choice.case.as_str()), Some("level-5"));
+    // Touching intervals (one's upper end is the other's lower end) are within noise.
+    let touching = meeting(&[("a", Gouraud, 10, 10, noisy(3.1, 3.0, 3.2)), ("b", Phong, 20, 10, noisy(2.9, 2.8, 3.0))]);
+    assert_eq!(decide_among(&touching).by, DecidedBy::TieEvaluations);
+}
+
+#[test]
+fn a_tie_of_three_is_every_configuration_that_could_be_the_fastest() {
+    // The lowest upper end is a's 2.0: a, b and c start at or below it and could each be
+    // the fastest; d (from 2.1) overlaps b and c but is slower than a beyond noise.
+    let sweep = meeting(&[
+        ("a", Phong, 5000, 100, noisy(1.5, 1.0, 2.0)),
+        ("b", Phong, 3000, 100, noisy(2.0, 1.5, 2.5)),
+        ("c", Gouraud, 4000, 100, noisy(2.4, 1.9, 3.0)),
+        ("d", Gouraud, 100, 100, noisy(2.2, 2.1, 2.4)),
+    ]);
+    let d = decide_among(&sweep);
+    assert_eq!((d.chosen.choice.case.as_str(), d.by), ("b", DecidedBy::TieEvaluations));
+    let tied: Vec<&str> = d.tied.iter().map(|c| c.choice.case.as_str()).collect();
+    assert_eq!(tied, ["c", "a"], "the others in the tie, by the tie rule");
+    let t = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert!(
+        t.statement.contains(
+            "Phong at level 2, 1.50 ms (+1.00), Gouraud at level 3, 1.90 ms (+1.10), and Phong at level 1, 1.00 ms \
+             (+1.00), cost the same within noise: Phong at level 2 for fewer evaluations (decided by a tie rule: 3000 \
+             against 4000)"
+        ),
+        "{}",
+        t.statement
+    );
+}
+
+#[test]
+fn once_finalists_were_measured_again_only_they_compete() {
+    // "old" has a fast first measurement, but the finalists' round did not include it (its
+    // first measurement is all it has): the finalists decide among themselves.
+    let mut sweep = meeting(&[
+        ("new-a", Gouraud, 100, 10, noisy(3.0, 2.9, 3.1)),
+        ("new-b", Phong, 900, 10, noisy(4.0, 3.9, 4.1)),
+        ("old", Phong, 50, 10, noisy(1.0, 0.9, 1.1)),
+    ]);
+    sweep[2].remeasured = false;
+    let d = decide_among(&sweep);
+    assert_eq!((d.chosen.choice.case.as_str(), d.by), ("new-a", DecidedBy::GpuTime));
+    // Only one meets the budget: the budget decided.
+    let one = decide_among(&sweep[1..2]);
+    assert_eq!((one.chosen.choice.case.as_str(), one.by), ("new-b", DecidedBy::Budget));
+}
+
+#[test]
+fn finalists_are_the_plausibly_cheapest_and_each_models_fastest() {
+    // Fastest passes 1.0 (a), 2.5 (b), 3.1 (c), 9 (d, Gouraud), 2.0 (e, failing the budget).
+    let mut sweep = meeting(&[
+        ("a", Phong, 900, 10, noisy(1.2, 1.0, 1.5)),
+        ("b", Phong, 900, 10, noisy(2.7, 2.5, 3.0)),
+        ("c", Phong, 900, 10, noisy(3.2, 3.1, 3.4)),
+        ("d", Gouraud, 90, 10, noisy(9.5, 9.0, 10.0)),
+        ("e", Gouraud, 90, 10, noisy(2.1, 2.0, 2.2)),
+    ]);
+    sweep[4].measured.highlights.missed = 3;
+    let q = &questions(ReferencePer::Sweep, &sweep)[0];
+    let chosen: Vec<&str> = finalists(q, &Budget::default()).iter().map(|c| c.choice.case.as_str()).collect();
+    // Within 3× of a's 1.0: a and b (c is over, at 3.1); d as Gouraud's fastest that meets
+    // it; never e.
+    assert_eq!(chosen, ["a", "b", "d"]);
+    // Fewer than two meeting: nothing for time to decide.
+    let lone: Vec<Candidate> = sweep[..1].to_vec();
+    assert!(finalists(&questions(ReferencePer::Sweep, &lone)[0], &Budget::default()).is_empty());
+}
+
+#[test]
+fn a_timings_intervals_are_the_order_statistics_the_binomial_gives() {
+    // 1..=10 shuffled: the median's interval at ≥ 95 % is x(2)..x(9) (P(Bin(10, ½) ≤ 1) =
+    // 11/1024 ≤ 2.5 % < P(≤ 2) = 56/1024); the minimum's bootstrap interval reaches x(4)
+    // (0.6¹⁰ = 0.6 % ≤ 2.5 % < 0.7¹⁰ = 2.8 %).
+    let ten = [7.0, 3.0, 10.0, 1.0, 5.0, 9.0, 2.0, 8.0, 4.0, 6.0];
+    let t = Timing::of(&ten);
+    assert_eq!(
+        (t.median, t.median_low, t.median_high, t.min, t.min_high, t.max, t.repetitions),
+        (5.5, 2.0, 9.0, 1.0, 4.0, 10.0, 10)
+    );
+    let twenty: Vec<f64> = (1..=20).rev().map(f64::from).collect();
+    let t = Timing::of(&twenty);
+    assert_eq!((t.median, t.median_low, t.median_high, t.min_high), (10.5, 6.0, 15.0, 4.0));
+    assert_eq!(Timing::of(&[2.0]), Timing { repetitions: 1, ..exactly(2.0) });
+    // The rank against the binomial computed exactly, in integers, for every n to 100.
+    for n in 1..=100usize {
+        let mut choose = vec![1u128; n + 1];
+        for j in 1..=n {
+            choose[j] = choose[j - 1] * (n + 1 - j) as u128 / j as u128;
+        }
+        let total = 1u128 << n;
+        // The largest k ≤ n/2 with P(X < k) ≤ 2.5 %, and 1 when none is.
+        let expected = (1..=n.div_ceil(2))
+            .filter(|&k| k <= n / 2 || n == 1)
+            .filter(|&k| 40 * choose[..k].iter().sum::<u128>() <= total)
+            .max()
+            .unwrap_or(1);
+        assert_eq!(shading_study::median_interval_rank(n), expected, "n = {n}");
+    }
+    // Large n stays near the normal approximation n/2 − 0.98 √n, without underflow.
+    let k = shading_study::median_interval_rank(2000) as f64;
+    assert!((k - (1000.0 - 0.98 * 2000f64.sqrt())).abs() <= 2.0, "{k}");
+    for (n, m) in [(1, 1), (2, 2), (5, 3), (10, 4), (20, 4), (1000, 4)] {
+        assert_eq!(shading_study::minimum_interval_rank(n), m, "n = {n}");
+    }
 }
 
 #[test]
@@ -470,6 +678,36 @@ fn lighting_evaluations_are_bounded_by_the_geometry_from_both_sides() {
 }
 
 #[test]
+fn finalists_are_measured_with_their_repetitions_interleaved() {
+    let (ctx, renderer) = gpu();
+    let scenes = [plane(1), sphere(3), small(Scene::default())];
+    let meshes: Vec<shading_study::Mesh> = scenes.iter().map(|s| shading_study::load_mesh(s).unwrap()).collect();
+    let prepared: Vec<_> = scenes.iter().zip(&meshes).map(|(s, m)| renderer.prepare(s, m).unwrap()).collect();
+    let passes = [(&prepared[0], Phong), (&prepared[1], Gouraud), (&prepared[2], Phong)];
+    let measured = renderer.measure_interleaved(&passes, 5).unwrap();
+    let sizes: Vec<(ShadingModel, u32)> = measured.costs.iter().map(|c| (c.model, c.vertices)).collect();
+    let expected: Vec<(ShadingModel, u32)> =
+        passes.iter().zip(&meshes).map(|((_, model), mesh)| (*model, mesh.vertex_count() as u32)).collect();
+    assert_eq!(sizes, expected, "each cost is its own pass's");
+    match measured.costs.iter().map(|c| c.gpu_time_ms.as_ref()).collect::<Option<Vec<_>>>() {
+        Some(times) => {
+            // The GPU's own begin timestamps put the passes in rounds: 0 1 2 0 1 2 …
+            let rounds: Vec<usize> = (0..15).map(|k| k % 3).collect();
+            assert_eq!(measured.order, rounds);
+            assert!(times.iter().all(|t| t.repetitions == 5 && t.min <= t.median && t.median <= t.max));
+        }
+        None => {
+            assert!(ctx.report.backend != "vulkan", "lavapipe has timestamps: their absence is a failure");
+            assert!(measured.order.is_empty() && measured.costs.iter().all(|c| c.gpu_time_unavailable.is_some()));
+        }
+    }
+    // Pipeline statistics are each pass's own: the sphere's vertex count is not the plane's.
+    if let Some(stats) = measured.costs[1].pipeline_statistics.as_ref() {
+        assert!(stats.vertex_shader_invocations >= meshes[1].vertex_count() as u64);
+    }
+}
+
+#[test]
 fn a_specialized_pipeline_gives_the_general_pipelines_image() {
     let (_, renderer) = gpu();
     let mut no_specular = small(Scene::default());
@@ -552,6 +790,38 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
     let plane = summary.sweeps.iter().find(|s| s.name == "plane-grid").unwrap();
     assert_eq!(plane.answers.len(), 1);
     assert!(timings.wall_ms > 0.0 && timings.stages.render_ms > 0.0);
+    // Every answer says what decided it, and every finalists' round was interleaved.
+    assert!(timings.answers.iter().all(|a| !a.chosen.is_empty()));
+    for round in &timings.finalists {
+        assert!(round.error.is_none() && round.passes.len() >= 2, "{round:?}");
+        let n = round.passes.len() as u32;
+        if round.passes.iter().all(|p| p.gpu_time_ms.is_some()) {
+            assert_eq!(round.order, (0..round.rounds * n).map(|k| k % n).collect::<Vec<_>>());
+        }
+    }
+}
+
+#[test]
+fn two_runs_of_the_quick_suite_give_the_same_answers() {
+    let settings = RunSettings { suite: "quick".into(), quiet: true, ..RunSettings::default() };
+    let answers = || {
+        let out = tempfile::tempdir().unwrap();
+        let outcome = shading_study::app::run_suite_to(&settings, out.path()).unwrap();
+        let chosen: Vec<Vec<(String, ShadingModel)>> = outcome
+            .timings
+            .answers
+            .iter()
+            .map(|a| a.chosen.iter().map(|c| (c.choice.case.clone(), c.choice.model)).collect())
+            .collect();
+        (chosen, outcome.timings)
+    };
+    let (first, timings) = answers();
+    let (second, _) = answers();
+    assert_eq!(first, second, "the same cases chosen");
+    // Not vacuous: at least one answer had more than one configuration meeting the budget,
+    // so costs (or a tie rule) decided it rather than the budget alone.
+    let decided: Vec<DecidedBy> = timings.answers.iter().flat_map(|a| a.chosen.iter().map(|c| c.decided_by)).collect();
+    assert!(decided.iter().any(|d| *d != DecidedBy::Budget), "{decided:?}");
 }
 
 /// p99 (nearest rank) of the max-channel colour error over the pixels both frames cover,
