@@ -1,4 +1,5 @@
-// The exercise's lighting, equations (1)–(4), and the uniform block every pipeline binds.
+// The exercise's lighting, equations (1)–(4), summed over the scene's other lights with
+// KHR_lights_punctual's attenuation, and the uniform block every pipeline binds.
 // Pipelines are composed as this file followed by their own (gouraud.wgsl, phong.wgsl), so
 // the maths exists once. All vectors are in camera space.
 
@@ -18,6 +19,22 @@ struct SceneUniforms {
     light_color: vec3<f32>,
     // Pads the block to a multiple of 16 bytes.
     _pad0: f32,
+    // The scene's other lights: DIRECTIONAL_LIGHTS directional, then POINT_LIGHTS point,
+    // then SPOT_LIGHTS spot lights.
+    lights: array<Light, 8>,
+}
+
+// One of the scene's other lights, camera space.
+struct Light {
+    position: vec3<f32>,
+    // 0: no range.
+    range: f32,
+    // Where the light points.
+    direction: vec3<f32>,
+    cos_outer: f32,
+    // Colour times intensity.
+    radiance: vec3<f32>,
+    cos_inner: f32,
 }
 
 @group(0) @binding(0) var<uniform> scene: SceneUniforms;
@@ -29,6 +46,11 @@ struct SceneUniforms {
 override USE_AMBIENT: bool = true;
 override USE_DIFFUSE: bool = true;
 override USE_SPECULAR: bool = true;
+// How many of each kind of the other lights the scene has: a scene without them compiles
+// no loop over them.
+override DIRECTIONAL_LIGHTS: u32 = 0u;
+override POINT_LIGHTS: u32 = 0u;
+override SPOT_LIGHTS: u32 = 0u;
 
 struct Shading {
     color: vec3<f32>,
@@ -84,9 +106,65 @@ fn unit(v: vec3<f32>) -> vec3<f32> {
     return scaled * inverseSqrt(dot(scaled, scaled));
 }
 
-// Lighting at a camera-space position with a camera-space normal of any length.
+// KHR_lights_punctual's range window: clamp(1 − (d / range)⁴, 0, 1)², 1 without a range.
+fn range_window(d: f32, range: f32) -> f32 {
+    if range <= 0.0 {
+        return 1.0;
+    }
+    let q = d / range;
+    let w = clamp(1.0 - q * q * q * q, 0.0, 1.0);
+    return w * w;
+}
+
+// A spot's cone factor t², t = clamp((cos θ − cos outer) / max(1e-3, cos inner − cos outer), 0, 1).
+fn cone_factor(cos_theta: f32, cos_inner: f32, cos_outer: f32) -> f32 {
+    let t = clamp((cos_theta - cos_outer) / max(1e-3, cos_inner - cos_outer), 0.0, 1.0);
+    return t * t;
+}
+
+// What one other light adds, attenuated by a, from unit direction l toward it.
+fn punctual(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, a: f32, radiance: vec3<f32>) -> vec3<f32> {
+    let n_dot_l = dot(n, l);
+    var color = vec3(0.0);
+    if USE_DIFFUSE {
+        color += max(0.0, n_dot_l) * scene.kd * radiance * scene.material_color;
+    }
+    if USE_SPECULAR {
+        let r = unit(2.0 * n_dot_l * n - l);
+        color += specular_power(max(0.0, dot(r, v)), scene.shininess) * scene.ks * radiance;
+    }
+    return a * color;
+}
+
+// Attenuation 1/d² with the range window, and l toward a light at `position`.
+fn toward(light: Light, position: vec3<f32>) -> vec4<f32> {
+    let to_light = light.position - position;
+    let d = length(to_light);
+    return vec4(unit(to_light), range_window(d, light.range) / max(d * d, 1e-4));
+}
+
+// Lighting at a camera-space position with a camera-space normal of any length: the
+// exercise's lights, then the others summed. The factors are the exercise light's.
 fn shade(position: vec3<f32>, normal: vec3<f32>) -> Shading {
-    return lighting(unit(normal), unit(scene.light_direction), unit(-position));
+    let n = unit(normal);
+    let v = unit(-position);
+    var s = lighting(n, unit(scene.light_direction), v);
+    for (var k = 0u; k < DIRECTIONAL_LIGHTS; k++) {
+        let light = scene.lights[k];
+        s.color += punctual(n, unit(-light.direction), v, 1.0, light.radiance);
+    }
+    for (var k = DIRECTIONAL_LIGHTS; k < DIRECTIONAL_LIGHTS + POINT_LIGHTS; k++) {
+        let light = scene.lights[k];
+        let l = toward(light, position);
+        s.color += punctual(n, l.xyz, v, l.w, light.radiance);
+    }
+    for (var k = DIRECTIONAL_LIGHTS + POINT_LIGHTS; k < DIRECTIONAL_LIGHTS + POINT_LIGHTS + SPOT_LIGHTS; k++) {
+        let light = scene.lights[k];
+        let l = toward(light, position);
+        let cone = cone_factor(dot(unit(light.direction), -l.xyz), light.cos_inner, light.cos_outer);
+        s.color += punctual(n, l.xyz, v, l.w * cone, light.radiance);
+    }
+    return s;
 }
 
 // The interface both render pipelines share: one vertex layout, two exact-f32 targets.

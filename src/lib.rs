@@ -85,9 +85,13 @@ pub use report::{
     REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use scene::{
-    AmbientLight, Camera, DirectionalLight, Image, Material, MeshSource, Object, Rgb, Scene, SceneError, Transform,
+    AmbientLight, Camera, DirectionalLight, DirectionalSpec, Image, Light, Material, MeshSource, Object, PointSpec,
+    Rgb, Scene, SceneError, Space, SpotSpec, Transform, MAX_LIGHTS,
 };
-pub use shading::{displayed, lighting, shade, unit, LightingParams, Shading, ShadingModel, Specialization};
+pub use shading::{
+    cone_factor, displayed, lighting, punctual, range_window, shade, unit, LightKind, LightingParams, PunctualLight,
+    Shading, ShadingModel, Specialization,
+};
 pub use stability::{extremes, stability, Extreme};
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,

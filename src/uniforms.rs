@@ -12,10 +12,28 @@
 //! | `light_direction` | `uLightDirection` | toward the light, camera space |
 //! | `shininess` | `uShininess` | specular exponent m |
 //! | `light_color` | `uLightColor` | directional light colour |
+//! | `lights` | — | the scene's other lights, camera space, directional then point then spot |
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::scene::Scene;
+use crate::scene::{Scene, MAX_LIGHTS};
+use crate::shading::PunctualLight;
+
+/// The scene's other lights as the uniform block holds them.
+fn lights(scene: &Scene) -> [LightUniform; MAX_LIGHTS] {
+    let mut out = [LightUniform::zeroed(); MAX_LIGHTS];
+    for (slot, light) in out.iter_mut().zip(PunctualLight::of_scene(scene)) {
+        *slot = LightUniform {
+            position: light.position.as_vec3().to_array(),
+            range: light.range.unwrap_or(0.0) as f32,
+            direction: light.direction.as_vec3().to_array(),
+            cos_outer: light.cos_outer as f32,
+            radiance: light.radiance.as_vec3().to_array(),
+            cos_inner: light.cos_inner as f32,
+        };
+    }
+    out
+}
 
 /// `SceneUniforms` in `shaders/lighting.wgsl`, byte for byte (WGSL uniform layout: vec3
 /// and mat3 columns align to 16 bytes, so each vec3 shares its slot with a scalar).
@@ -44,6 +62,26 @@ pub struct SceneUniforms {
     pub light_color: [f32; 3],
     /// Padding to a 16-byte multiple.
     pub _pad0: f32,
+    /// The scene's other lights, in [`PunctualLight::of_scene`] order; unused slots zero.
+    pub lights: [LightUniform; MAX_LIGHTS],
+}
+
+/// `Light` in `shaders/lighting.wgsl`: one of the scene's other lights in camera space.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct LightUniform {
+    /// Position (point and spot).
+    pub position: [f32; 3],
+    /// Range; 0 for none.
+    pub range: f32,
+    /// Where it points (directional and spot).
+    pub direction: [f32; 3],
+    /// cos of the outer cone angle (spot).
+    pub cos_outer: f32,
+    /// Colour times intensity.
+    pub radiance: [f32; 3],
+    /// cos of the inner cone angle (spot).
+    pub cos_inner: f32,
 }
 
 impl SceneUniforms {
@@ -64,6 +102,7 @@ impl SceneUniforms {
             shininess: scene.material.shininess as f32,
             light_color: rgb(scene.directional_light.color),
             _pad0: 0.0,
+            lights: lights(scene),
         }
     }
 }

@@ -21,7 +21,7 @@ fn plane_scene(width: u32, height: u32) -> Scene {
 /// Camera-space point where the ray through pixel (x, y)'s centre meets the plane of the
 /// mesh's first triangle, and that plane's geometric normal (from the transformed corners,
 /// independent of any normal matrix).
-fn plane_point(scene: &Scene, mesh: &Mesh, x: u32, y: u32) -> (DVec3, DVec3) {
+pub(crate) fn plane_point(scene: &Scene, mesh: &Mesh, x: u32, y: u32) -> (DVec3, DVec3) {
     let mv = scene.model_view_matrix();
     let corner = |k: usize| mv.transform_point3(DVec3::from(mesh.positions[mesh.indices[k] as usize].map(f64::from)));
     let (p0, p1, p2) = (corner(0), corner(1), corner(2));
@@ -35,7 +35,7 @@ fn plane_point(scene: &Scene, mesh: &Mesh, x: u32, y: u32) -> (DVec3, DVec3) {
 
 /// Largest difference between the frame and `expected` (colour rgb and the three terms)
 /// over covered pixels, after checking coverage against the projected triangles.
-fn max_error(frame: &Frame, scene: &Scene, mesh: &Mesh, expected: impl Fn(u32, u32) -> [f64; 6]) -> f64 {
+pub(crate) fn max_error(frame: &Frame, scene: &Scene, mesh: &Mesh, expected: impl Fn(u32, u32) -> [f64; 6]) -> f64 {
     let mut worst: f64 = 0.0;
     for y in 0..frame.height {
         for x in 0..frame.width {
@@ -58,13 +58,13 @@ fn max_error(frame: &Frame, scene: &Scene, mesh: &Mesh, expected: impl Fn(u32, u
     worst
 }
 
-fn reference(params: &LightingParams, position: DVec3, normal: DVec3) -> [f64; 6] {
+pub(crate) fn reference(params: &LightingParams, position: DVec3, normal: DVec3) -> [f64; 6] {
     let s = shade(params, position, normal);
     [s.color.x, s.color.y, s.color.z, s.diffuse, s.specular, s.n_dot_l]
 }
 
 /// The Phong pass on a plane equals the f64 equations at the point the pixel centre sees.
-fn assert_phong_plane(scene: &Scene, mesh: &Mesh, tolerance: f64) -> Frame {
+pub(crate) fn assert_phong_plane(scene: &Scene, mesh: &Mesh, tolerance: f64) -> Frame {
     let (_, renderer) = gpu();
     let frame = renderer.render_scene(scene, mesh, ShadingModel::Phong).unwrap();
     let params = LightingParams::from_scene(scene);
@@ -125,7 +125,19 @@ fn non_uniform_scale_is_lit_with_the_normal_matrix() {
 
 #[test]
 fn gouraud_on_one_triangle_is_the_perspective_correct_interpolation_of_f64_vertex_colours() {
-    // Deep in z so perspective correction matters; normals fan out so colours vary.
+    let mut scene = plane_scene(96, 80);
+    scene.material.shininess = 10.0;
+    let colours = assert_gouraud_triangle(&scene, 1e-4);
+    // A screen-space (affine) interpolation would be off by far more than the tolerance.
+    let spread = colours.iter().map(|c| c[1]).fold(f64::NEG_INFINITY, f64::max)
+        - colours.iter().map(|c| c[1]).fold(f64::INFINITY, f64::min);
+    assert!(spread > 0.2, "vertex colours barely differ ({spread})");
+}
+
+/// Gouraud on one deep triangle (so perspective correction matters, normals fanned out so
+/// colours vary) equals the perspective-correct interpolation of the f64 vertex colours
+/// within `tolerance`; returns those colours (rgb and terms).
+pub(crate) fn assert_gouraud_triangle(scene: &Scene, tolerance: f64) -> [[f64; 6]; 3] {
     let mesh = Mesh {
         positions: vec![[-1.2, -1.0, 0.8], [1.2, -0.8, -2.0], [0.0, 1.1, 0.0]],
         normals: [[-0.4, -0.3, 1.0], [0.6, -0.2, 0.8], [0.1, 0.7, 0.7]]
@@ -133,12 +145,10 @@ fn gouraud_on_one_triangle_is_the_perspective_correct_interpolation_of_f64_verte
             .to_vec(),
         indices: vec![0, 1, 2],
     };
-    let mut scene = plane_scene(96, 80);
-    scene.material.shininess = 10.0;
     let (_, renderer) = gpu();
-    let frame = renderer.render_scene(&scene, &mesh, ShadingModel::Gouraud).unwrap();
+    let frame = renderer.render_scene(scene, &mesh, ShadingModel::Gouraud).unwrap();
 
-    let params = LightingParams::from_scene(&scene);
+    let params = LightingParams::from_scene(scene);
     let mv = scene.model_view_matrix();
     let nm = scene.normal_matrix();
     let vertex = |k: usize| {
@@ -146,9 +156,9 @@ fn gouraud_on_one_triangle_is_the_perspective_correct_interpolation_of_f64_verte
         reference(&params, p, nm * DVec3::from(mesh.normals[k].map(f64::from)))
     };
     let colours = [vertex(0), vertex(1), vertex(2)];
-    let ws = [0, 1, 2].map(|k| project(&scene, mesh.positions[k]).w);
-    let pixels = [0, 1, 2].map(|k| project(&scene, mesh.positions[k]).pixel);
-    let error = max_error(&frame, &scene, &mesh, |x, y| {
+    let ws = [0, 1, 2].map(|k| project(scene, mesh.positions[k]).w);
+    let pixels = [0, 1, 2].map(|k| project(scene, mesh.positions[k]).pixel);
+    let error = max_error(&frame, scene, &mesh, |x, y| {
         let centre = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
         let lambda = common::barycentric(pixels[0], pixels[1], pixels[2], centre);
         let weights = [0, 1, 2].map(|k| lambda[k] / ws[k]);
@@ -163,11 +173,8 @@ fn gouraud_on_one_triangle_is_the_perspective_correct_interpolation_of_f64_verte
     });
     // 1e-4: the rasterizer's f32 barycentrics, about 1e-6 relative, times colour spans ~1,
     // plus f32 vertex lighting, with margin for the driver's interpolation scheme.
-    assert!(error <= 1e-4, "Gouraud triangle: max error {error:e}");
-    // A screen-space (affine) interpolation would be off by far more than the tolerance.
-    let spread = colours.iter().map(|c| c[1]).fold(f64::NEG_INFINITY, f64::max)
-        - colours.iter().map(|c| c[1]).fold(f64::INFINITY, f64::min);
-    assert!(spread > 0.2, "vertex colours barely differ ({spread})");
+    assert!(error <= tolerance, "Gouraud triangle: max error {error:e} > {tolerance:e}");
+    colours
 }
 
 /// The exercise scene rendered both ways, once per test binary: (Gouraud, Phong).

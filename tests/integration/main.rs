@@ -9,6 +9,7 @@ mod common;
 mod diff;
 mod extremes;
 mod gpu;
+mod lights;
 mod mesh;
 mod refine;
 mod scene;

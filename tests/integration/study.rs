@@ -715,8 +715,8 @@ fn a_specialized_pipeline_gives_the_general_pipelines_image() {
     let mut no_ambient = small(Scene::default());
     no_ambient.ambient_light.color = shading_study::Rgb([0.0; 3]);
     for (scene, expected) in [
-        (no_specular, Specialization { ambient: true, diffuse: true, specular: false }),
-        (no_ambient, Specialization { ambient: false, diffuse: true, specular: true }),
+        (no_specular, Specialization { specular: false, ..Specialization::GENERAL }),
+        (no_ambient, Specialization { ambient: false, ..Specialization::GENERAL }),
     ] {
         let mesh = shading_study::load_mesh(&scene).unwrap();
         let prepared = renderer.prepare(&scene, &mesh).unwrap();

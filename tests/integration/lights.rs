@@ -1,0 +1,212 @@
+//! The scene's other lights: point, spot and directional, against the f64 equations on the
+//! GPU, their attenuation factors at closed-form points, and their validation.
+
+use std::path::Path;
+
+use crate::gpu::{assert_gouraud_triangle, assert_phong_plane};
+use shading_study::{
+    cone_factor, plane, range_window, DirectionalSpec, Light, LightingParams, MeshSource, PointSpec, Rgb, Scene, Space,
+    Specialization, SpotSpec,
+};
+
+/// A camera-facing quad lit only by `lights`, seen from off-axis so world and camera
+/// space differ.
+fn lit_quad(lights: Vec<Light>) -> Scene {
+    let mut scene = Scene::default();
+    scene.object.mesh = MeshSource::Plane { quads: 1 };
+    scene.ambient_light.color = Rgb([0.0; 3]);
+    scene.directional_light.color = Rgb([0.0; 3]);
+    scene.camera.eye = [0.4, 0.3, 3.0];
+    scene.image.width = 64;
+    scene.image.height = 64;
+    scene.lights = lights;
+    scene
+}
+
+fn point(position: [f64; 3], intensity: f64, range: Option<f64>) -> Light {
+    Light::Point(PointSpec { position, intensity, range, space: Space::World, ..PointSpec::default() })
+}
+
+fn spot(inner: f64, outer: f64) -> Light {
+    Light::Spot(SpotSpec {
+        position: [0.1, 0.0, 1.0],
+        direction: [0.0, 0.0, -1.0],
+        inner_cone_deg: inner,
+        outer_cone_deg: outer,
+        space: Space::World,
+        ..SpotSpec::default()
+    })
+}
+
+#[test]
+fn the_range_window_and_the_cone_factor_at_closed_form_points() {
+    assert_eq!(range_window(2.0, Some(2.0)), 0.0, "nothing at the range");
+    assert_eq!(range_window(3.0, Some(2.0)), 0.0, "nor beyond");
+    assert_eq!(range_window(1.0, Some(2.0)), (15.0f64 / 16.0).powi(2), "(1 − (1/2)⁴)² at half the range");
+    assert_eq!(range_window(0.0, Some(2.0)), 1.0);
+    assert_eq!(range_window(1e9, None), 1.0, "no range: no window");
+    let (inner, outer) = (20f64.to_radians().cos(), 30f64.to_radians().cos());
+    assert_eq!(cone_factor(inner, inner, outer), 1.0, "full at the inner cone");
+    assert_eq!(cone_factor(1.0, inner, outer), 1.0, "and inside it");
+    assert_eq!(cone_factor(outer, inner, outer), 0.0, "dark at the outer cone");
+    assert_eq!(cone_factor(0.0, inner, outer), 0.0, "and outside it");
+    let halfway = 0.5 * (inner + outer);
+    assert!((cone_factor(halfway, inner, outer) - 0.25).abs() < 1e-12, "t = ½ halfway in cos θ: t² = ¼");
+    // A hard edge (inner = outer) divides by 1e-3, not 0.
+    assert!((cone_factor(outer + 1e-4, outer, outer) - 0.01).abs() < 1e-9);
+}
+
+#[test]
+fn phong_under_point_and_spot_lights_equals_the_f64_equations() {
+    // The issue's pool: intensity 0.1 at 0.3 above the quad's centre; then one with a range
+    // that cuts it, a spot whose cone edge crosses the quad, and all of them with a
+    // directional light of the list at once.
+    let directional = Light::Directional(DirectionalSpec {
+        direction: [-0.3, -0.2, -1.0],
+        intensity: 0.5,
+        ..DirectionalSpec::default()
+    });
+    let scenes = [
+        vec![point([0.0, 0.0, 0.3], 0.1, None)],
+        vec![point([0.2, -0.1, 0.5], 0.3, Some(0.9))],
+        vec![spot(20.0, 30.0)],
+        vec![
+            directional.clone(),
+            point([0.0, 0.0, 0.3], 0.1, None),
+            spot(20.0, 30.0),
+            point([-0.5, 0.5, 0.4], 0.2, None),
+        ],
+    ];
+    for lights in scenes {
+        let scene = lit_quad(lights.clone());
+        // 1e-5, as for the directional light: f32 interpolation of the position and
+        // rounding of the sum; 1/d² at 0.3 scales colours by about 10, no more.
+        let frame = assert_phong_plane(&scene, &plane(1), 1e-5);
+        let brightest = frame.color.iter().map(|c| c[1]).fold(0.0, f32::max);
+        assert!(brightest > 0.3, "{lights:?}: the lights light nothing ({brightest})");
+    }
+}
+
+#[test]
+fn a_spot_lights_its_cone_and_nothing_outside() {
+    let scene = lit_quad(vec![spot(20.0, 30.0)]);
+    let (_, renderer) = crate::common::gpu();
+    let frame = renderer.render_scene(&scene, &plane(1), shading_study::ShadingModel::Phong).unwrap();
+    let params = LightingParams::from_scene(&scene);
+    // The cone of half-angle 30° from 1 above the quad meets it in a disc of radius
+    // tan 30° around (0.1, 0); the edge's pixels are where the f64 colour drops to 0.
+    let (mut inside, mut outside) = (0, 0);
+    for y in 0..frame.height {
+        for x in 0..frame.width {
+            let i = frame.index(x, y);
+            if !frame.is_covered(i) {
+                continue;
+            }
+            let (p, n) = crate::gpu::plane_point(&scene, &plane(1), x, y);
+            let world = scene.view_matrix().inverse().transform_point3(p);
+            let radius = (world.x - 0.1).hypot(world.y);
+            let lit = shading_study::shade(&params, p, n).color.max_element() > 0.0;
+            if radius < 30f64.to_radians().tan() - 0.02 {
+                inside += 1;
+                assert!(lit && frame.color[i][1] > 0.0, "pixel ({x}, {y}) inside the cone is dark");
+            } else if radius > 30f64.to_radians().tan() + 0.02 {
+                outside += 1;
+                assert!(!lit && frame.color[i] == [0.0, 0.0, 0.0, 1.0], "pixel ({x}, {y}) outside the cone is lit");
+            }
+        }
+    }
+    assert!(inside > 100 && outside > 100, "{inside} pixels inside, {outside} outside");
+}
+
+#[test]
+fn gouraud_under_a_point_light_interpolates_the_f64_vertex_colours() {
+    let mut scene = lit_quad(vec![point([0.2, 0.1, 1.2], 0.8, None), spot(10.0, 40.0)]);
+    scene.image.width = 96;
+    scene.image.height = 80;
+    scene.material.shininess = 10.0;
+    assert_gouraud_triangle(&scene, 1e-4);
+}
+
+#[test]
+fn lights_in_world_space_are_moved_into_camera_space() {
+    let world = lit_quad(vec![point([0.3, 0.2, 0.5], 1.0, None)]);
+    let camera_position = world.view_matrix().transform_point3(glam::DVec3::new(0.3, 0.2, 0.5));
+    let mut camera = world.clone();
+    camera.lights = vec![Light::Point(PointSpec {
+        position: camera_position.to_array(),
+        space: Space::Camera,
+        ..PointSpec::default()
+    })];
+    let (a, b) = (LightingParams::from_scene(&world), LightingParams::from_scene(&camera));
+    assert!((a.lights[0].position - b.lights[0].position).length() < 1e-12);
+    assert!((a.lights[0].position - glam::DVec3::new(0.3, 0.2, 0.5)).length() > 0.1, "the camera is off-axis");
+}
+
+#[test]
+fn a_pipeline_compiles_only_the_lights_the_scene_has() {
+    let scene = lit_quad(vec![spot(20.0, 30.0), point([0.0; 3], 1.0, None), point([0.0; 3], 1.0, None)]);
+    let s = Specialization::for_scene(&scene);
+    assert_eq!((s.directional_lights, s.point_lights, s.spot_lights), (0, 2, 1));
+    // The exercise light is black, but the others light diffuse and specular terms.
+    assert!(s.diffuse && s.specular && !s.ambient);
+    // The exercise needs no loop: its specialization (and its JSON) is what it was.
+    assert_eq!(Specialization::for_scene(&Scene::default()), Specialization::GENERAL);
+    assert_eq!(
+        serde_json::to_string(&Specialization::GENERAL).unwrap(),
+        r#"{"ambient":true,"diffuse":true,"specular":true}"#
+    );
+    // The uniforms hold them directional, point, spot.
+    let kinds: Vec<_> = LightingParams::from_scene(&scene).lights.iter().map(|l| l.kind).collect();
+    use shading_study::LightKind::{Point, Spot};
+    assert_eq!(kinds, [Point, Point, Spot]);
+}
+
+fn error_of(json: &str) -> String {
+    Scene::from_json(json, Path::new("scenes/test.json")).expect_err(json).to_string()
+}
+
+#[test]
+fn bad_lights_name_the_field_and_the_fix() {
+    let nine = format!(r#"{{"lights": [{}]}}"#, vec![r#"{"point": {}}"#; 9].join(", "));
+    let cases = [
+        (r#"{"lights": [{"point": {"intensity": -1}}]}"#, "lights[0].point.intensity", "negative"),
+        (r#"{"lights": [{"point": {"range": -2}}]}"#, "lights[0].point.range", "> 0"),
+        (r#"{"lights": [{"point": {"range": 0}}]}"#, "lights[0].point.range", "> 0"),
+        (
+            r#"{"lights": [{"point": {}}, {"spot": {"inner_cone_deg": 30, "outer_cone_deg": 20}}]}"#,
+            "lights[1].spot.outer_cone_deg",
+            "above inner_cone_deg",
+        ),
+        (
+            r#"{"lights": [{"spot": {"inner_cone_deg": 20, "outer_cone_deg": 20}}]}"#,
+            "lights[0].spot.outer_cone_deg",
+            "above",
+        ),
+        (r#"{"lights": [{"spot": {"outer_cone_deg": 91}}]}"#, "lights[0].spot.outer_cone_deg", "at most 90"),
+        (r#"{"lights": [{"spot": {"inner_cone_deg": -1}}]}"#, "lights[0].spot.inner_cone_deg", "0..90"),
+        (r#"{"lights": [{"spot": {"direction": [0, 0, 0]}}]}"#, "lights[0].spot.direction", "zero-length"),
+        (r#"{"lights": [{"directional": {"direction": [0, 0, 0]}}]}"#, "lights[0].directional.direction", "zero-length"),
+        (r#"{"lights": [{"point": {"color": [2, 0, 0]}}]}"#, "lights[0].point.color", "0..1"),
+        (r#"{"lights": [{"point": {"position": [0, 0, 1e999]}}]}"#, "lights[0].point.position", "out of range"),
+        (nine.as_str(), "lights", "at most 8"),
+    ];
+    for (json, field, fix) in cases {
+        let message = error_of(json);
+        assert!(message.starts_with(&format!("scenes/test.json: {field}")), "{json} gave: {message}");
+        assert!(message.contains(fix), "{json} gave: {message}");
+        assert!(!message.contains('\n'), "multi-line message: {message}");
+    }
+    for (json, unknown) in [
+        (r#"{"lights": [{"point": {"positon": [0, 0, 1]}}]}"#, "positon"),
+        (r#"{"lights": [{"area": {}}]}"#, "area"),
+        (r#"{"lights": [{"point": {"space": "object"}}]}"#, "object"),
+    ] {
+        let message = error_of(json);
+        assert!(message.contains(unknown) && message.contains("lights"), "{json} gave: {message}");
+    }
+    // A valid list round-trips, and an absent one is not written.
+    let scene = Scene::from_json(r#"{"lights": [{"spot": {"range": 4}}]}"#, Path::new("s.json")).unwrap();
+    let text = serde_json::to_string(&scene).unwrap();
+    assert_eq!(Scene::from_json(&text, Path::new("s.json")).unwrap(), scene);
+    assert!(!serde_json::to_string(&Scene::default()).unwrap().contains("lights"));
+}
