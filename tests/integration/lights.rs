@@ -167,7 +167,7 @@ fn error_of(json: &str) -> String {
 
 #[test]
 fn bad_lights_name_the_field_and_the_fix() {
-    let nine = format!(r#"{{"lights": [{}]}}"#, vec![r#"{"point": {}}"#; 9].join(", "));
+    let nine = format!(r#"{{"lights": [{}]}}"#, [r#"{"point": {}}"#; 9].join(", "));
     let cases = [
         (r#"{"lights": [{"point": {"intensity": -1}}]}"#, "lights[0].point.intensity", "negative"),
         (r#"{"lights": [{"point": {"range": -2}}]}"#, "lights[0].point.range", "> 0"),
