@@ -60,6 +60,8 @@ struct Shading {
     specular: f32,
     // n·l before clamping
     n_dot_l: f32,
+    // The largest channel of what the scene's other lights add: their lit pools.
+    others: f32,
 }
 
 // x^m for x ≥ 0 with 0^0 = 1, as f64 powf defines it: WGSL leaves pow(0, y) undefined.
@@ -91,7 +93,7 @@ fn lighting(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) -> Shading {
         specular = specular_power(max(0.0, dot(r, v)), scene.shininess);
         color += specular * scene.ks * scene.light_color;
     }
-    return Shading(color, diffuse, specular, n_dot_l);
+    return Shading(color, diffuse, specular, n_dot_l, 0.0);
 }
 
 // v / |v| without underflow or overflow: scaled by its largest component first, so
@@ -149,21 +151,24 @@ fn shade(position: vec3<f32>, normal: vec3<f32>) -> Shading {
     let n = unit(normal);
     let v = unit(-position);
     var s = lighting(n, unit(scene.light_direction), v);
+    var others = vec3(0.0);
     for (var k = 0u; k < DIRECTIONAL_LIGHTS; k++) {
         let light = scene.lights[k];
-        s.color += punctual(n, unit(-light.direction), v, 1.0, light.radiance);
+        others += punctual(n, unit(-light.direction), v, 1.0, light.radiance);
     }
     for (var k = DIRECTIONAL_LIGHTS; k < DIRECTIONAL_LIGHTS + POINT_LIGHTS; k++) {
         let light = scene.lights[k];
         let l = toward(light, position);
-        s.color += punctual(n, l.xyz, v, l.w, light.radiance);
+        others += punctual(n, l.xyz, v, l.w, light.radiance);
     }
     for (var k = DIRECTIONAL_LIGHTS + POINT_LIGHTS; k < DIRECTIONAL_LIGHTS + POINT_LIGHTS + SPOT_LIGHTS; k++) {
         let light = scene.lights[k];
         let l = toward(light, position);
         let cone = cone_factor(dot(unit(light.direction), -l.xyz), light.cos_inner, light.cos_outer);
-        s.color += punctual(n, l.xyz, v, l.w * cone, light.radiance);
+        others += punctual(n, l.xyz, v, l.w * cone, light.radiance);
     }
+    s.color += others;
+    s.others = max(others.x, max(others.y, others.z));
     return s;
 }
 
@@ -178,10 +183,10 @@ struct VertexInput {
 struct Targets {
     // (r, g, b, coverage)
     @location(0) color: vec4<u32>,
-    // (diffuse, specular, n·l, coverage)
+    // (diffuse, specular, n·l, what the other lights add)
     @location(1) terms: vec4<u32>,
 }
 
-fn write_targets(color: vec3<f32>, terms: vec3<f32>) -> Targets {
-    return Targets(bitcast<vec4<u32>>(vec4(color, 1.0)), bitcast<vec4<u32>>(vec4(terms, 1.0)));
+fn write_targets(color: vec3<f32>, terms: vec4<f32>) -> Targets {
+    return Targets(bitcast<vec4<u32>>(vec4(color, 1.0)), bitcast<vec4<u32>>(terms));
 }

@@ -20,7 +20,7 @@ fn vs_main(vertex: VertexInput) -> PhongVarying {
 @fragment
 fn fs_main(interpolated: PhongVarying) -> Targets {
     let s = shade(interpolated.position, interpolated.normal);
-    return write_targets(s.color, vec3(s.diffuse, s.specular, s.n_dot_l));
+    return write_targets(s.color, vec4(s.diffuse, s.specular, s.n_dot_l, s.others));
 }
 
 @fragment

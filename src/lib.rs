@@ -52,7 +52,7 @@ pub use diff::{
     analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, Compared, Coverage, Diff,
     DiffError, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis, Highlights, InLevels, Region, Statistics,
     TermWeights, Totals, Verdict, ATTENUATED_BELOW, DEFAULT_HEATMAP_SCALE, DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS,
-    MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
+    LIGHT_POOL_THRESHOLD, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
 };
 pub use frame::{to_level, Frame};
 pub use gpu::{

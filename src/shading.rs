@@ -202,6 +202,9 @@ pub struct Shading {
     pub specular: f64,
     /// n·l before clamping.
     pub n_dot_l: f64,
+    /// The largest channel of what the scene's other lights add (0 without them): their
+    /// lit pools, judged like highlights.
+    pub others: f64,
 }
 
 /// v / |v|, and the zero vector for vectors shorter than 1e-30 (the shaders' `unit`).
@@ -225,7 +228,7 @@ pub fn lighting(params: &LightingParams, n: DVec3, l: DVec3, v: DVec3) -> Shadin
     let color = params.ambient_color
         + diffuse * params.kd * params.light_color * params.material_color
         + specular * params.ks * params.light_color;
-    Shading { color, diffuse, specular, n_dot_l }
+    Shading { color, diffuse, specular, n_dot_l, others: 0.0 }
 }
 
 /// Lighting at a camera-space position with a camera-space normal of any length, as the
@@ -234,9 +237,9 @@ pub fn lighting(params: &LightingParams, n: DVec3, l: DVec3, v: DVec3) -> Shadin
 pub fn shade(params: &LightingParams, position: DVec3, normal: DVec3) -> Shading {
     let (n, v) = (unit(normal), unit(-position));
     let mut s = lighting(params, n, unit(params.light_direction), v);
-    for light in &params.lights {
-        s.color += punctual(params, light, position, n, v);
-    }
+    let others: DVec3 = params.lights.iter().map(|light| punctual(params, light, position, n, v)).sum();
+    s.color += others;
+    s.others = others.max_element();
     s
 }
 

@@ -122,6 +122,23 @@ pub struct Totals {
     pub spurious: u32,
 }
 
+impl Highlights {
+    /// The largest error and the verdict totals over these highlights and, where the scene
+    /// has other lights, their lit pools: what the budget judges.
+    pub fn with_pools(&self, pools: Option<&Highlights>) -> (f64, Totals) {
+        let Some(p) = pools else { return (self.max_error, self.totals.clone()) };
+        let (a, b) = (&self.totals, &p.totals);
+        let totals = Totals {
+            missed: a.missed + b.missed,
+            attenuated: a.attenuated + b.attenuated,
+            distorted: a.distorted + b.distorted,
+            captured: a.captured + b.captured,
+            spurious: a.spurious + b.spurious,
+        };
+        (self.max_error.max(p.max_error), totals)
+    }
+}
+
 /// Highlight regions and the label image they came from (0 = none, else region id).
 pub struct HighlightAnalysis {
     /// The comparison.

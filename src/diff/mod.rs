@@ -193,6 +193,12 @@ fn flip_map(reference: &[u8], test: &[u8], width: u32, height: u32, pixels_per_d
     bands.concat()
 }
 
+/// A pixel is in a lit pool where the colour the scene's other (point, spot and extra
+/// directional) lights add is at least this in its largest channel: 0.1, about 26 of 255
+/// levels, a pool a reader sees. Pools are judged as highlights are: peak ratio, extent
+/// overlap and the largest error inside.
+pub const LIGHT_POOL_THRESHOLD: f64 = 0.1;
+
 /// Everything a diff computes.
 pub struct Diff {
     /// Per-pixel colour errors and the compared-pixel mask.
@@ -209,6 +215,9 @@ pub struct Diff {
     pub attribution: Option<Attribution>,
     /// Highlight comparison; only when both frames carry terms.
     pub highlights: Option<HighlightAnalysis>,
+    /// The lit pools of the scene's other lights, compared like highlights; only when
+    /// both frames carry terms and the reference has such light somewhere.
+    pub light_pools: Option<HighlightAnalysis>,
 }
 
 /// Compares `test` against `reference`. `weights` enable the colour-error shares.
@@ -229,7 +238,7 @@ pub fn diff(
     let (width, height) = (error.width, error.height);
     let coverage = Coverage::of(reference, test);
 
-    let (attribution, highlights) = match (&reference.terms, &test.terms) {
+    let (attribution, highlights, light_pools) = match (&reference.terms, &test.terms) {
         (Some(reference_terms), Some(test_terms)) => {
             let factor = |k: usize| -> Vec<f32> {
                 reference_terms.iter().zip(test_terms).map(|(r, t)| (t[k] - r[k]).abs()).collect()
@@ -256,11 +265,17 @@ pub fn diff(
                 height,
                 options.threshold,
             );
-            (Some(attribution), Some(analysis))
+            let others = |terms: &[[f32; 4]]| terms.iter().map(|t| t[3]).collect::<Vec<f32>>();
+            let lit = reference_terms.iter().zip(&both_covered).any(|(t, &c)| c && t[3] > 0.0);
+            let pools = lit.then(|| {
+                let (reference, test) = (others(reference_terms), others(test_terms));
+                analyze(&reference, &test, &both_covered, &error.max_channel, width, height, LIGHT_POOL_THRESHOLD)
+            });
+            (Some(attribution), Some(analysis), pools)
         }
-        _ => (None, None),
+        _ => (None, None, None),
     };
-    Ok(Diff { error, max_channel, euclidean, coverage, flip, attribution, highlights })
+    Ok(Diff { error, max_channel, euclidean, coverage, flip, attribution, highlights, light_pools })
 }
 
 /// The specular fractions of Σ e² and of Σ e; see [`Attribution`]. Factor errors are

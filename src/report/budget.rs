@@ -52,11 +52,11 @@ pub struct Measured {
     pub p99: f64,
     /// Its maximum.
     pub max: f64,
-    /// Largest max-channel error inside any reference highlight region.
+    /// Largest max-channel error inside any reference highlight region or lit pool.
     pub highlight_max: f64,
     /// Pixels only one of the two covers, as a fraction of the reference's covered pixels.
     pub coverage_mismatch: f64,
-    /// Highlight verdicts against the reference's highlights.
+    /// Verdicts against the reference's highlights and lit pools.
     pub highlights: Totals,
 }
 
@@ -112,13 +112,15 @@ impl Measured {
 
     /// The numbers of a diff against the reference (`test` being the configuration).
     pub fn of(diff: &Diff) -> Measured {
-        let highlights = diff.highlights.as_ref().map(|h| &h.highlights);
+        let pools = diff.light_pools.as_ref().map(|h| &h.highlights);
+        let (highlight_max, highlights) =
+            diff.highlights.as_ref().map(|h| h.highlights.with_pools(pools)).unwrap_or_default();
         Measured {
             p99: diff.max_channel.p99,
             max: diff.max_channel.max,
-            highlight_max: highlights.map_or(0.0, |h| h.max_error),
+            highlight_max,
             coverage_mismatch: diff.coverage.mismatch_fraction(),
-            highlights: highlights.map(|h| h.totals.clone()).unwrap_or_default(),
+            highlights,
         }
     }
 }

@@ -38,6 +38,11 @@ pub struct DiffReport {
     pub attribution: Option<Attribution>,
     /// Highlight comparison; null when the inputs have no terms (plain images).
     pub highlights: Option<Highlights>,
+    /// The lit pools of the scene's other lights, compared as highlights are (threshold:
+    /// the colour they add, [`LIGHT_POOL_THRESHOLD`](crate::diff::LIGHT_POOL_THRESHOLD));
+    /// absent where the scene has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_pools: Option<Highlights>,
 }
 
 /// Settings of a diff.
@@ -91,17 +96,20 @@ impl DiffReport {
             flip: diff.flip.as_ref().map(|f| FlipSummary { mean: f.mean }),
             attribution: diff.attribution.clone(),
             highlights: diff.highlights.as_ref().map(|h| h.highlights.clone()),
+            light_pools: diff.light_pools.as_ref().map(|h| h.highlights.clone()),
         }
     }
 }
 
 impl DiffReport {
     /// A metric's value: the max-channel colour statistics, FLIP's mean, or a highlight
-    /// count (see [`Metric::REPORTED`]). `None` for a part the report lacks (FLIP turned
-    /// off, no highlights) and for coverage mismatch, which a diff does not judge.
+    /// count, lit pools included (see [`Metric::REPORTED`]). `None` for a part the report
+    /// lacks (FLIP turned off, no highlights) and for coverage mismatch, which a diff does
+    /// not judge.
     pub fn metric(&self, metric: Metric) -> Option<f64> {
         let s = &self.color.max_channel;
-        let totals = self.highlights.as_ref().map(|h| &h.totals);
+        let combined = self.highlights.as_ref().map(|h| h.with_pools(self.light_pools.as_ref()));
+        let totals = combined.as_ref().map(|c| &c.1);
         Some(match metric {
             Metric::Mean => s.mean,
             Metric::Rmse => s.rmse,
@@ -111,7 +119,7 @@ impl DiffReport {
             Metric::P99 => s.p99,
             Metric::P999 => s.p999,
             Metric::Flip => self.flip.as_ref()?.mean,
-            Metric::HighlightMax => self.highlights.as_ref()?.max_error,
+            Metric::HighlightMax => combined.as_ref()?.0,
             Metric::Missed => f64::from(totals?.missed),
             Metric::Attenuated => f64::from(totals?.attenuated),
             Metric::Distorted => f64::from(totals?.distorted),

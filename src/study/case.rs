@@ -210,7 +210,8 @@ fn metrics(r: &Rendered, report: &DiffReport, against_reference: AgainstReferenc
         None => Evaluations { gouraud: u64::from(r.vertices), phong: covered, source: EvaluationSource::LowerBound },
     };
     let s = &report.color.max_channel;
-    let highlights = report.highlights.as_ref().expect("rendered frames have terms");
+    let (highlight_max, highlights) =
+        report.highlights.as_ref().expect("rendered frames have terms").with_pools(report.light_pools.as_ref());
     CaseMetrics {
         vertices: r.vertices,
         triangles: r.triangles,
@@ -222,9 +223,9 @@ fn metrics(r: &Rendered, report: &DiffReport, against_reference: AgainstReferenc
         rmse: s.rmse,
         mean: s.mean,
         max: s.max,
-        highlight_max: highlights.max_error,
+        highlight_max,
         flip: report.flip.as_ref().map(|f| f.mean),
-        highlights: highlights.totals.clone(),
+        highlights,
         specular_share: report.attribution.as_ref().and_then(|a| a.specular_share),
         evaluations,
         against_reference,

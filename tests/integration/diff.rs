@@ -193,12 +193,68 @@ fn with_specular(width: u32, height: u32, specular: impl Fn(u32, u32) -> f32) ->
         for x in 0..width {
             let s = specular(x, y);
             let i = frame.index(x, y);
-            terms[i] = [0.0, s, 0.0, 1.0];
+            terms[i] = [0.0, s, 0.0, 0.0];
             frame.color[i] = [0.1 + 0.7 * s, 0.1 + 0.7 * s, 0.1 + 0.7 * s, 1.0];
         }
     }
     frame.terms = Some(terms);
     frame
+}
+
+/// A frame lit by other lights only: `pool(x, y)` is what they add (terms' fourth value and
+/// the colour over a 0.1 base), no specular, every pixel covered.
+fn with_pool(width: u32, height: u32, pool: impl Fn(u32, u32) -> f32) -> Frame {
+    let mut frame = flat(width, height, 0.1);
+    let mut terms = vec![[0.0; 4]; (width * height) as usize];
+    for y in 0..height {
+        for x in 0..width {
+            let (p, i) = (pool(x, y), frame.index(x, y));
+            terms[i] = [0.0, 0.0, 0.0, p];
+            frame.color[i] = [0.1 + p, 0.1 + p, 0.1 + p, 1.0];
+        }
+    }
+    frame.terms = Some(terms);
+    frame
+}
+
+#[test]
+fn a_small_lit_pool_that_p99_cannot_see_fails_the_budget_when_missed() {
+    // A pool of peak 0.8 and σ = 1.5 px: it is ≥ 0.1 (the pool threshold) out to r =
+    // 1.5·√(2 ln 8) = 3.06 px, about 29 of the 9409 pixels (0.3 %); p99 reads the error
+    // where the top 1 % (94 pixels, r ≈ 5.5) ends: 0.8·e^(−5.5²/4.5) ≈ 1e-3, under 2/255.
+    let reference = with_pool(97, 97, gaussian(0.8, 1.5));
+    let missed = with_pool(97, 97, |_, _| 0.0);
+    let options = DiffOptions { flip: false, ..Default::default() };
+    let d = diff(&reference, &missed, &options, None).unwrap();
+    let pools = &d.light_pools.as_ref().expect("the reference has a lit pool").highlights;
+    assert_eq!(pools.regions.len(), 1);
+    let area = pools.regions[0].area;
+    assert!((21..=37).contains(&area), "{area} pixels ≥ 0.1");
+    assert_eq!(pools.regions[0].verdict, Some(Verdict::Missed));
+    assert!((pools.max_error - 0.8).abs() < 1e-6, "the whole peak is lost: {}", pools.max_error);
+    let budget = shading_study::Budget::default();
+    let measured = shading_study::Measured::of(&d);
+    assert!(measured.p99 <= budget.p99, "p99 {} sees the pool", measured.p99);
+    let failed: Vec<&str> = shading_study::failures(&measured, &budget).iter().map(|f| f.criterion.name()).collect();
+    assert_eq!(failed, ["highlight_max", "missed"]);
+    // No specular highlight is involved: the specular analysis found nothing.
+    assert!(d.highlights.as_ref().unwrap().highlights.regions.is_empty());
+
+    // Reproduced exactly: captured, and the budget is met.
+    let exact = diff(&reference, &reference, &options, None).unwrap();
+    let pools = &exact.light_pools.as_ref().unwrap().highlights;
+    assert_eq!((pools.regions[0].verdict, pools.max_error), (Some(Verdict::Captured), 0.0));
+    assert!(shading_study::failures(&shading_study::Measured::of(&exact), &budget).is_empty());
+
+    // Half the peak: attenuated; smeared (a quarter of the peak at twice the width, the
+    // same energy): attenuated too, never captured.
+    let half = diff(&reference, &with_pool(97, 97, gaussian(0.4, 1.5)), &options, None).unwrap();
+    assert_eq!(half.light_pools.unwrap().highlights.regions[0].verdict, Some(Verdict::Attenuated));
+    let smeared = diff(&reference, &with_pool(97, 97, gaussian(0.2, 3.0)), &options, None).unwrap();
+    assert_ne!(smeared.light_pools.unwrap().highlights.regions[0].verdict, Some(Verdict::Captured));
+    // A scene without other lights has no pool analysis at all.
+    let plain = with_specular(97, 97, gaussian(1.0, 6.0));
+    assert!(diff(&plain, &plain, &options, None).unwrap().light_pools.is_none());
 }
 
 fn in_square(x: u32, y: u32, x0: u32, y0: u32, side: u32) -> bool {

@@ -197,10 +197,9 @@ fn default_scene_passes_share_coverage_and_differ_at_highlights() {
     let (gouraud, phong) = exercise_frames();
     assert_eq!((gouraud.width, gouraud.height), (512, 512));
     let coverage = crate::common::coverage;
-    // The terms target's coverage channel agrees with the colour target's.
+    // The exercise has no other lights: what they add (the terms' fourth value) is 0.
     for f in [gouraud, phong] {
-        let terms = f.terms.as_ref().unwrap();
-        assert!((0..f.color.len()).all(|i| (terms[i][3] > 0.5) == f.is_covered(i)));
+        assert!(f.terms.as_ref().unwrap().iter().all(|t| t[3] == 0.0));
     }
     assert_eq!(coverage(gouraud), coverage(phong), "the passes cover different pixels");
     // Suzanne fills a good part of the frame: a 2-unit-wide head at 3.5 units, 45° fov.

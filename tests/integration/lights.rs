@@ -185,7 +185,11 @@ fn bad_lights_name_the_field_and_the_fix() {
         (r#"{"lights": [{"spot": {"outer_cone_deg": 91}}]}"#, "lights[0].spot.outer_cone_deg", "at most 90"),
         (r#"{"lights": [{"spot": {"inner_cone_deg": -1}}]}"#, "lights[0].spot.inner_cone_deg", "0..90"),
         (r#"{"lights": [{"spot": {"direction": [0, 0, 0]}}]}"#, "lights[0].spot.direction", "zero-length"),
-        (r#"{"lights": [{"directional": {"direction": [0, 0, 0]}}]}"#, "lights[0].directional.direction", "zero-length"),
+        (
+            r#"{"lights": [{"directional": {"direction": [0, 0, 0]}}]}"#,
+            "lights[0].directional.direction",
+            "zero-length",
+        ),
         (r#"{"lights": [{"point": {"color": [2, 0, 0]}}]}"#, "lights[0].point.color", "0..1"),
         (r#"{"lights": [{"point": {"position": [0, 0, 1e999]}}]}"#, "lights[0].point.position", "out of range"),
         (nine.as_str(), "lights", "at most 8"),
@@ -209,4 +213,39 @@ fn bad_lights_name_the_field_and_the_fix() {
     let text = serde_json::to_string(&scene).unwrap();
     assert_eq!(Scene::from_json(&text, Path::new("s.json")).unwrap(), scene);
     assert!(!serde_json::to_string(&Scene::default()).unwrap().contains("lights"));
+}
+
+#[test]
+fn gouraud_on_one_quad_loses_a_close_point_lights_pool_and_the_budget_sees_it() {
+    // The issue's case: intensity 0.1 at 0.3 above the quad's centre, seen head-on from 3.
+    let mut scene = lit_quad(vec![point([0.0, 0.0, 0.3], 0.1, None)]);
+    scene.camera.eye = [0.0, 0.0, 3.0];
+    scene.image.width = 128;
+    scene.image.height = 128;
+    let (_, renderer) = crate::common::gpu();
+    let judge = |quads: u32| {
+        let mesh = plane(quads);
+        let prepared = renderer.prepare(&scene, &mesh).unwrap();
+        let g = renderer.render(&prepared, shading_study::ShadingModel::Gouraud).unwrap();
+        let p = renderer.render(&prepared, shading_study::ShadingModel::Phong).unwrap();
+        let options = shading_study::DiffOptions { flip: false, ..Default::default() };
+        let d = shading_study::diff(&p, &g, &options, None).unwrap();
+        let measured = shading_study::Measured::of(&d);
+        let failed: Vec<&str> = shading_study::failures(&measured, &shading_study::Budget::default())
+            .iter()
+            .map(|f| f.criterion.name())
+            .collect();
+        (d.light_pools.expect("the point light lights a pool").highlights, failed)
+    };
+    // One quad: the four corners are 1.4 units from the light, the centre 0.3; the pool
+    // (diffuse 0.7·0.1/0.09 = 0.78 at its centre) is lost.
+    let (pools, failed) = judge(1);
+    assert_eq!(pools.regions.len(), 1);
+    assert_eq!(pools.regions[0].verdict, Some(shading_study::Verdict::Missed));
+    assert!(pools.max_error > 0.7, "{}", pools.max_error);
+    assert!(failed.contains(&"missed") && failed.contains(&"highlight_max"), "{failed:?}");
+    // 256 quads per side sample it finely enough to meet the budget.
+    let (pools, failed) = judge(256);
+    assert_eq!(pools.regions[0].verdict, Some(shading_study::Verdict::Captured));
+    assert!(failed.is_empty(), "{failed:?}, pool error {}", pools.max_error);
 }

@@ -91,13 +91,14 @@ fn rust_uniform_struct_matches_wgsl_layout() {
         ("shininess", offset_of!(SceneUniforms, shininess)),
         ("light_color", offset_of!(SceneUniforms, light_color)),
         ("_pad0", offset_of!(SceneUniforms, _pad0)),
+        ("lights", offset_of!(SceneUniforms, lights)),
     ];
     let rust: Vec<(String, u32)> = rust.iter().map(|(n, o)| (n.to_string(), *o as u32)).collect();
     assert_eq!(members, rust);
     assert_eq!(span as usize, size_of::<SceneUniforms>());
-    // Hand-computed WGSL uniform layout: two mat4 (64 B each), mat3 (3 × 16 B), then four
-    // vec3 + f32 pairs of 16 B.
-    assert_eq!(span, 64 + 64 + 48 + 4 * 16);
+    // Hand-computed WGSL uniform layout: two mat4 (64 B each), mat3 (3 × 16 B), four vec3 +
+    // f32 pairs of 16 B, then 8 lights of three vec3 + f32 pairs (48 B each).
+    assert_eq!(span, 64 + 64 + 48 + 4 * 16 + 8 * 48);
 }
 
 #[test]

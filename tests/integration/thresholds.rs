@@ -20,7 +20,7 @@ fn frame(width: u32, height: u32, specular: impl Fn(u32, u32) -> f32) -> Frame {
     for y in 0..height {
         for x in 0..width {
             let (i, s) = (f.index(x, y), specular(x, y));
-            f.terms.as_mut().unwrap()[i] = [0.0, s, 0.0, 1.0];
+            f.terms.as_mut().unwrap()[i] = [0.0, s, 0.0, 0.0];
             f.color[i] = [0.1 + 0.7 * s, 0.1 + 0.7 * s, 0.1 + 0.7 * s, 1.0];
         }
     }
