@@ -95,10 +95,11 @@ pub use shading::{
 pub use stability::{extremes, stability, Extreme};
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,
-    name_rule, parameter_name, power_law, questions, refine, required_edge_angles, run_suite, timed_answer,
-    timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec, Decision, JudgedStep, MeshJudgement, Observer,
-    Question, RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions,
-    SuiteFile, SuiteOutcome, Sweep, Thumbnails, View, ViewPictures, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
+    name_rule, noise_interval, parameter_name, power_law, questions, refine, required_edge_angles, required_spacings,
+    run_suite, timed_answer, timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec, Decision, JudgedStep,
+    MeshJudgement, Observer, Question, RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource, Series,
+    Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View, ViewPictures, FINALIST_MARGIN,
+    MAX_FINALISTS, RANKED_STATISTIC, RUN_TO_RUN_NOISE,
 };
 pub use uniforms::SceneUniforms;
 

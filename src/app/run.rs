@@ -18,8 +18,11 @@ use crate::stability::stability;
 use crate::study::{refine, run_suite, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View};
 use crate::Error;
 
-/// Measured repetitions per pass unless told otherwise.
-pub const DEFAULT_REPETITIONS: u32 = 10;
+/// Measured repetitions per pass unless told otherwise: 6, the fewest whose extremes bound
+/// the median with 95 % confidence. Where time decides, the finalists' interleaved
+/// repetitions do; this first measurement picks the finalists (within 3× of the fastest)
+/// and gives each case's costs, and at 10 it took over half of the default suite's time.
+pub const DEFAULT_REPETITIONS: u32 = 6;
 pub use crate::study::DEFAULT_FINALIST_REPETITIONS;
 
 /// The error budget a configuration must meet against its reference, as given on the

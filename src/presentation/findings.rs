@@ -6,7 +6,7 @@ use crate::layout::{link, RunLayout};
 use crate::presentation::statements::views_verdict;
 use crate::presentation::words::{budget_text, show};
 use crate::report::{Ranking, StabilityReport, SummaryReport, TimedAnswer, TimingsReport};
-use crate::study::{parameter_name, power_law, required_edge_angles, RANKED_STATISTIC};
+use crate::study::{parameter_name, power_law, required_edge_angles, required_spacings, RANKED_STATISTIC};
 
 /// Phong's cost over Gouraud's on the chosen mesh (or the case itself): GPU time and
 /// evaluations ratios, as text.
@@ -161,6 +161,20 @@ fn requirements(md: &mut String, summary: &SummaryReport, timings: &TimingsRepor
 /// The fitted law of every sweep that has one.
 fn laws(md: &mut String, summary: &SummaryReport) {
     for sweep in &summary.sweeps {
+        let spacings = required_spacings(summary, sweep);
+        if let Some((k, c)) = power_law(&spacings) {
+            let series = summary.cases.iter().find(|c| c.sweep == sweep.name).and_then(|c| c.series_parameter.clone());
+            let _ = writeln!(
+                md,
+                "\n**The law ({}).** The vertex spacing of the coarsest plane on which Gouraud meets the budget \
+                 shrinks with the point light's height h ({}) as **{c:.3} · h^{k:.2}** (least squares in log–log \
+                 over h = {}, required quads per side {}; the pool's width goes as h, exponent 1).",
+                sweep.name,
+                series.unwrap_or_default(),
+                spacings.iter().map(|p| show(p.0)).collect::<Vec<_>>().join(", "),
+                spacings.iter().map(|p| show(2.0 / p.1)).collect::<Vec<_>>().join(", "),
+            );
+        }
         let points = required_edge_angles(summary, sweep);
         let Some((k, c)) = power_law(&points) else { continue };
         let all: Vec<f64> = sweep.answers.iter().filter_map(|a| a.series_value).collect();

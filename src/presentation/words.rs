@@ -5,6 +5,7 @@ use crate::gpu::{Statistic, Timing};
 use crate::metric::Metric;
 use crate::report::{Budget, Failure};
 use crate::shading::ShadingModel;
+use crate::study::noise_interval;
 pub use crate::study::value_text as show;
 
 /// A failure in words: errors in 8-bit levels, coverage in percent.
@@ -61,10 +62,10 @@ pub fn ratio_text(r: f64) -> String {
 }
 
 /// A GPU time with its noise, ranked by `statistic`: "3.20 ± 0.40 ms" (the median and
-/// half its confidence interval), or "1.10 ms (+0.30)" (the minimum and how far above it
-/// its interval reaches).
+/// half its interval), or "1.10 ms (+0.30)" (the minimum and how far above it its
+/// interval reaches): the interval the ranking compares ([`noise_interval`]).
 pub fn time_text(t: &Timing, statistic: Statistic) -> String {
-    let (low, high) = statistic.interval(t);
+    let (low, high) = noise_interval(t, statistic);
     match statistic {
         Statistic::Median => format!("{:.2} ± {:.2} ms", t.median, 0.5 * (high - low)),
         Statistic::Minimum => format!("{:.2} ms (+{:.2})", t.min, high - low),

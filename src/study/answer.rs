@@ -37,6 +37,23 @@ pub struct Candidate {
 /// least touched by it.
 pub const RANKED_STATISTIC: Statistic = Statistic::Minimum;
 
+/// How far a statistic moves between runs of the same suite, relative to its value: in
+/// bench/reproducible.sh the finalists' minimum moved by 17–26 % between runs at the median
+/// over passes and by 38–58 % at the largest, while one round's interval was often
+/// narrower; ranked by those intervals alone, one or two of the default suite's 17 answers
+/// changed in each of three sets of three runs (costs such as 0.82 against 0.99 ms in one
+/// run and 0.79 against 0.79 in the next). So no interval is taken narrower than the value
+/// to 50 % above it: costs closer than 1.5× are a tie on this kind of machine, whatever one
+/// round's spread says.
+pub const RUN_TO_RUN_NOISE: f64 = 0.5;
+
+/// The interval a cost is compared with: `statistic`'s interval in `t`, its upper end at
+/// least [`RUN_TO_RUN_NOISE`] above the value.
+pub fn noise_interval(t: &Timing, statistic: Statistic) -> (f64, f64) {
+    let (low, high) = statistic.interval(t);
+    (low, high.max(statistic.value(t) * (1.0 + RUN_TO_RUN_NOISE)))
+}
+
 /// A configuration whose fastest pass took more than this many times the fastest pass of
 /// the cheapest configuration is not a finalist: within one run here, passes of identical
 /// work measured up to 2.1 times apart.
@@ -105,9 +122,8 @@ pub struct Decision<'a> {
 }
 
 /// Chooses among `meeting` (the configurations that meet the budget) by `rank`. By GPU
-/// time, configurations are compared with their noise: those whose interval under
-/// `statistic` starts at or below the lowest upper end of any interval could each be the
-/// fastest, and when that is more than one, the tie rule decides. Where some were measured
+/// time, configurations are compared with their noise: those whose [`noise_interval`]
+/// starts at or below the lowest upper end of any could each be the fastest, and when that is more than one, the tie rule decides. Where some were measured
 /// again in a finalists' round, only those compete: the first measurement showed the rest
 /// far slower.
 pub fn choose<'a>(meeting: &[&'a Candidate], rank: Ranking, statistic: Statistic) -> Option<Decision<'a>> {
@@ -124,7 +140,7 @@ pub fn choose<'a>(meeting: &[&'a Candidate], rank: Ranking, statistic: Statistic
     let remeasured: Vec<&Candidate> = meeting.iter().copied().filter(|c| c.remeasured).collect();
     let pool = if remeasured.len() >= 2 { remeasured } else { meeting.to_vec() };
     let interval =
-        |c: &Candidate| c.gpu_time.as_ref().map_or((f64::INFINITY, f64::INFINITY), |t| statistic.interval(t));
+        |c: &Candidate| c.gpu_time.as_ref().map_or((f64::INFINITY, f64::INFINITY), |t| noise_interval(t, statistic));
     let lowest_high = pool.iter().map(|c| interval(c).1).fold(f64::INFINITY, f64::min);
     let mut contenders: Vec<&Candidate> = pool.iter().copied().filter(|c| interval(c).0 <= lowest_high).collect();
     contenders.sort_by(|a, b| by_tie_rule(a, b));

@@ -31,6 +31,20 @@ impl SuiteFile {
             if sweep.parameter.is_some() == sweep.values.is_empty() {
                 return Err(error("", "give both `parameter` and `values`, or neither for a single case".into()));
             }
+            if let Some(series) = &sweep.series {
+                for (path, values) in &series.with {
+                    if values.len() != series.values.len() {
+                        return Err(error(
+                            &format!(".series.with.{path}"),
+                            format!(
+                                "has {} values for the series' {}; give one per series value",
+                                values.len(),
+                                series.values.len()
+                            ),
+                        ));
+                    }
+                }
+            }
             match (sweep.reference_per(), sweep.reference, sweep.reference_value()) {
                 (ReferencePer::Value, Some(_), _) => {
                     return Err(error(

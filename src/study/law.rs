@@ -1,5 +1,7 @@
-//! The law behind a tessellation answer: how the edge angle per-vertex lighting needs
-//! falls as highlights sharpen (theory: a highlight's angular width goes as 1/√m).
+//! The laws behind tessellation answers: how the edge angle per-vertex lighting needs falls
+//! as highlights sharpen (theory: a highlight's angular width goes as 1/√m), and how the
+//! vertex spacing it needs under a point light shrinks as the light comes closer (the
+//! pool's width goes as the light's height).
 
 use crate::report::{ReferencePer, SummaryReport, SweepSummary};
 
@@ -40,4 +42,22 @@ pub fn required_edge_angles(summary: &SummaryReport, sweep: &SweepSummary) -> Ve
             Some((m, case.result()?.edge_angle_deg))
         })
         .collect()
+}
+
+/// The plane's side, [-1, 1]: its quads per side set the vertex spacing 2 / quads.
+const PLANE_SIDE: f64 = 2.0;
+
+/// For a plane tessellation sweep crossed with a series of a light's height (its world z,
+/// `lights.K.point.position.2`, the plane lying at z = 0): (series
+/// value, vertex spacing of Gouraud's required mesh, 2 / quads) for every series where
+/// Gouraud meets the budget.
+pub fn required_spacings(summary: &SummaryReport, sweep: &SweepSummary) -> Vec<(f64, f64)> {
+    let height_series = summary.cases.iter().any(|c| {
+        c.sweep == sweep.name
+            && c.series_parameter.as_deref().is_some_and(|p| p.starts_with("lights.") && p.ends_with(".position.2"))
+    });
+    if sweep.parameter.as_deref() != Some("object.mesh.plane.quads") || !height_series {
+        return Vec::new();
+    }
+    sweep.answers.iter().filter_map(|a| Some((a.series_value?, PLANE_SIDE / a.answer.gouraud_required?))).collect()
 }

@@ -14,12 +14,12 @@ mod suite;
 mod summarize;
 
 pub use answer::{
-    answer, cheaper, choose, decide, failures, finalists, meets, questions, timed_answer, timed_ranking, Candidate,
-    Decision, Question, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
+    answer, cheaper, choose, decide, failures, finalists, meets, noise_interval, questions, timed_answer,
+    timed_ranking, Candidate, Decision, Question, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC, RUN_TO_RUN_NOISE,
 };
 pub use case::Thumbnails;
 pub use checks::{check_name, name_rule};
-pub use law::{power_law, required_edge_angles};
+pub use law::{power_law, required_edge_angles, required_spacings};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
 pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};

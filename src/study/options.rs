@@ -31,7 +31,7 @@ impl Default for StudyOptions {
         StudyOptions {
             diff: DiffOptions::default(),
             heatmap_scale: crate::diff::DEFAULT_HEATMAP_SCALE,
-            repetitions: 10,
+            repetitions: 6,
             finalist_repetitions: DEFAULT_FINALIST_REPETITIONS,
             budget: Budget::default(),
             gouraud_specialization: None,

@@ -136,6 +136,18 @@ pub struct Series {
     pub parameter: String,
     /// Its values.
     pub values: Vec<f64>,
+    /// Fields that change with it, one value per series value: e.g. a light's intensity
+    /// scaled with its height.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub with: std::collections::BTreeMap<String, Vec<f64>>,
+}
+
+impl Series {
+    /// The linked fields' values at `series_value`.
+    pub fn linked(&self, series_value: f64) -> Vec<(String, f64)> {
+        let Some(k) = self.values.iter().position(|&v| v == series_value) else { return vec![] };
+        self.with.iter().filter_map(|(path, values)| values.get(k).map(|&v| (path.clone(), v))).collect()
+    }
 }
 
 /// Where a sweep's base scene comes from.
@@ -253,15 +265,21 @@ fn set_path(root: &mut serde_json::Map<String, Value>, path: &str, value: f64, d
                 let next = parts[k + 1];
                 let index: usize =
                     next.parse().map_err(|_| format!("`{at}` is a list; index it by position, e.g. `{at}.0`"))?;
-                if k + 2 != parts.len() {
-                    return Err(format!("`{at}.{next}` is a number; the path cannot go further"));
-                }
                 let len = items.len();
                 let slot = items
                     .get_mut(index)
                     .ok_or_else(|| format!("`{at}` has {len} elements; index {index} is past its end"))?;
-                *slot = number;
-                return Ok(());
+                if k + 2 == parts.len() {
+                    *slot = number;
+                    return Ok(());
+                }
+                // A list of groups (the lights): go on inside the element; the scene's own
+                // validation names any field that does not exist there.
+                let rest = parts[k + 2..].join(".");
+                return match slot {
+                    Value::Object(element) => set_path(element, &rest, value, &Value::Null),
+                    _ => Err(format!("`{at}.{next}` is a number; the path cannot go further")),
+                };
             }
             other => {
                 return Err(format!(
@@ -319,13 +337,16 @@ impl SuiteFile {
     /// The cases, in order; `read` loads a scene file's text. A case whose scene cannot be
     /// built carries the error, so the rest of the suite still runs.
     pub fn cases(&self, suite_file: &Path, read: impl Fn(&Path) -> Result<String, String>) -> Vec<CaseSpec> {
-        let defaults = serde_json::to_value(Scene::default()).expect("the default scene serializes");
+        let mut defaults = serde_json::to_value(Scene::default()).expect("the default scene serializes");
+        // The default scene has no other lights, so it does not write the list.
+        defaults["lights"] = Value::Array(vec![]);
         let mut cases = Vec::new();
         for sweep in &self.sweeps {
             let (base, origin) = base_scene(&sweep.scene, suite_file, &read);
             for (value, series_value) in sweep.case_keys() {
                 let parameter = sweep.parameter.clone().zip(value);
                 let series = sweep.series.as_ref().map(|s| s.parameter.clone()).zip(series_value);
+                let linked = sweep.series.as_ref().zip(series_value).map_or(vec![], |(s, v)| s.linked(v));
                 let id = sweep.case_id(value, series_value);
                 let reference = match sweep.reference_value() {
                     Some(reference) => sweep.case_id(Some(reference), series_value),
@@ -334,7 +355,7 @@ impl SuiteFile {
                 let scene = match &base {
                     Ok(base) => {
                         let mut json = base.clone();
-                        let set = parameter.iter().chain(series.iter()).try_for_each(|(path, v)| {
+                        let set = parameter.iter().chain(series.iter()).chain(&linked).try_for_each(|(path, v)| {
                             set_path(&mut json, path, *v, &defaults).map_err(|message| SceneError {
                                 file: origin.display().to_string(),
                                 field: path.clone(),

@@ -249,3 +249,85 @@ fn gouraud_on_one_quad_loses_a_close_point_lights_pool_and_the_budget_sees_it() 
     assert_eq!(pools.regions[0].verdict, Some(shading_study::Verdict::Captured));
     assert!(failed.is_empty(), "{failed:?}, pool error {}", pools.max_error);
 }
+
+/// The default suite's light sweeps alone, run through the application as `run` does.
+fn light_sweeps() -> shading_study::SummaryReport {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let default: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("assets/suites/default.json")).unwrap()).unwrap();
+    let mut sweeps: Vec<serde_json::Value> = default["sweeps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| ["point-light-height", "spot-cone-edge"].contains(&s["name"].as_str().unwrap()))
+        .cloned()
+        .collect();
+    assert_eq!(sweeps.len(), 2, "the default suite has both light sweeps");
+    for sweep in &mut sweeps {
+        let scene = root.join("assets/suites").join(sweep["scene"].as_str().unwrap());
+        sweep["scene"] = serde_json::Value::from(scene.to_str().unwrap());
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("lights.json");
+    std::fs::write(&suite, serde_json::json!({ "sweeps": sweeps }).to_string()).unwrap();
+    let settings = shading_study::app::RunSettings {
+        suite: suite.to_str().unwrap().into(),
+        quiet: true,
+        repetitions: 1,
+        finalist_repetitions: 1,
+        flip: false,
+        ..Default::default()
+    };
+    shading_study::app::run_suite_to(&settings, &dir.path().join("out")).unwrap().summary
+}
+
+#[test]
+fn the_required_tessellation_follows_the_light_the_height_law_and_the_cone_edge() {
+    let summary = light_sweeps();
+    let required = |sweep: &str| -> Vec<(f64, Option<f64>)> {
+        let s = summary.sweeps.iter().find(|s| s.name == sweep).unwrap();
+        s.answers.iter().map(|a| (a.series_value.unwrap(), a.answer.gouraud_required)).collect()
+    };
+    // A closer light (the intensity scaled as h², so the pool's peak stays 0.7 and nothing
+    // clamps) needs a finer plane; the spacing 2 / quads fits h^k with k within 1 ± 0.3.
+    let point = required("point-light-height");
+    let quads: Vec<f64> = point.iter().map(|p| p.1.expect("Gouraud meets the budget at some tessellation")).collect();
+    assert_eq!(point.iter().map(|p| p.0).collect::<Vec<_>>(), [0.1, 0.3, 1.0]);
+    assert!(quads.windows(2).all(|w| w[0] >= w[1]) && quads[0] > quads[2], "required quads {quads:?}");
+    let sweep = summary.sweeps.iter().find(|s| s.name == "point-light-height").unwrap();
+    let spacings = shading_study::required_spacings(&summary, sweep);
+    assert_eq!(spacings.len(), 3);
+    assert!(spacings.iter().zip(&quads).all(|(s, q)| (s.1 - 2.0 / q).abs() < 1e-12));
+    let (k, _) = shading_study::power_law(&spacings).unwrap();
+    assert!((k - 1.0).abs() <= 0.3, "spacing ∝ h^{k}");
+    // A sharper cone edge (inner → outer = 30°) never needs a coarser plane, and the
+    // sharpest needs a finer one than a soft cone.
+    let spot = required("spot-cone-edge");
+    let levels: Vec<f64> = spot.iter().map(|s| s.1.unwrap_or(f64::INFINITY)).collect();
+    assert_eq!(spot.iter().map(|s| s.0).collect::<Vec<_>>(), [0.0, 20.0, 28.0]);
+    assert!(levels.windows(2).all(|w| w[0] <= w[1]) && levels[2] > levels[0], "required quads {levels:?}");
+}
+
+#[test]
+fn refine_works_under_point_lights() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("lit.json");
+    let lit = r#"{"image": {"width": 96, "height": 96},
+        "lights": [{"point": {"position": [0.9, 0.7, 1.2], "intensity": 0.35, "space": "world"}}]}"#;
+    std::fs::write(&scene, lit).unwrap();
+    let out = dir.path().join("refined");
+    let output = crate::common::study()
+        .args(["refine", "--quiet", "--max-uniform-level", "2", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    // 0: the budget is met; 1: it is not, said in refine.json. Either way the loop ran.
+    assert!(matches!(output.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&output.stderr));
+    let report: shading_study::RefineReport =
+        serde_json::from_str(&std::fs::read_to_string(out.join("refine.json")).unwrap()).unwrap();
+    assert!(report.iterations.len() >= 2, "{}", report.statement);
+    assert!(report.refined.vertices > report.iterations[0].mesh.vertices, "{}", report.statement);
+    assert!(out.join("refined.obj").is_file());
+}

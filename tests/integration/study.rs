@@ -73,11 +73,11 @@ fn level_sweep() -> Vec<Candidate> {
         candidate("l1", 1.0, Gouraud, 12, 1.0, measured(0.2, 0.6, 1, 0.02)),
         candidate("l1", 1.0, Phong, 9000, 1.5, measured(0.02, 0.05, 0, 0.02)),
         candidate("l2", 2.0, Gouraud, 42, 1.1, measured(0.009, 0.2, 0, 0.004)), // p99 and highlight over
-        candidate("l2", 2.0, Phong, 9500, 1.6, measured(0.003, 0.02, 0, 0.004)), // within every limit
+        candidate("l2", 2.0, Phong, 9500, 2.0, measured(0.003, 0.02, 0, 0.004)), // within every limit
         candidate("l3", 3.0, Gouraud, 162, 1.2, measured(0.006, 0.03, 0, 0.001)),
-        candidate("l3", 3.0, Phong, 9800, 1.7, measured(0.001, 0.01, 0, 0.001)),
-        candidate("l4", 4.0, Gouraud, 642, 1.4, measured(0.002, 0.01, 0, 0.0)),
-        candidate("l4", 4.0, Phong, 9900, 1.8, Measured::exact()),
+        candidate("l3", 3.0, Phong, 9800, 2.1, measured(0.001, 0.01, 0, 0.001)),
+        candidate("l4", 4.0, Gouraud, 642, 2.2, measured(0.002, 0.01, 0, 0.0)),
+        candidate("l4", 4.0, Phong, 9900, 2.3, Measured::exact()),
     ]
 }
 
@@ -127,13 +127,13 @@ fn phong_on_a_coarse_mesh_fails_and_gouraud_on_a_finer_one_is_cheapest() {
     assert_eq!(t.chosen[0].decided_by, DecidedBy::GpuTime);
     assert!(
         t.statement.contains(
-            "1.20 ms (+0.00) and 162 evaluations (decided by GPU time: beyond noise below Gouraud at level 4, 1.40 \
-             ms (+0.00))"
+            "1.20 ms (+0.60) and 162 evaluations (decided by GPU time: beyond noise below Phong at level 2, 2.00 ms \
+             (+1.00))"
         ),
         "{}",
         t.statement
     );
-    assert!(t.statement.contains("takes 1.33× the GPU time and 59× the evaluations"), "{}", t.statement);
+    assert!(t.statement.contains("takes 1.67× the GPU time and 59× the evaluations"), "{}", t.statement);
 }
 
 #[test]
@@ -141,17 +141,18 @@ fn ranking_by_gpu_time_can_choose_phong_where_evaluations_choose_gouraud() {
     // Gouraud at level 3 has fewer evaluations but, measured, takes longer than Phong at
     // level 2 (vertex work on a dense mesh): the two rankings disagree, on purpose.
     let mut sweep = level_sweep();
-    sweep[4].gpu_time = Some(exactly(2.0));
-    sweep[6].gpu_time = Some(exactly(2.5));
+    for (k, ms) in [(4, 3.5), (5, 3.2), (6, 3.6), (7, 3.3)] {
+        sweep[k].gpu_time = Some(exactly(ms));
+    }
     let by_evaluations = stated("level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((by_evaluations.chosen[0].case.as_str(), by_evaluations.chosen[0].model), ("l3", Gouraud));
     let by_time = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((by_time.chosen[0].choice.case.as_str(), by_time.chosen[0].choice.model), ("l2", Phong));
     assert!(
         by_time.statement.starts_with(
-            "Phong at level 2 meets the budget against Phong at level 4 at the lowest cost: 1.60 ms (+0.00) and 9500 \
-             evaluations (decided by GPU time: beyond noise below Phong at level 3, 1.70 ms (+0.00)); the cheapest \
-             Gouraud that meets it, at level 3, takes 1.25× the GPU time"
+            "Phong at level 2 meets the budget against Phong at level 4 at the lowest cost: 2.00 ms (+1.00) and 9500 \
+             evaluations (decided by GPU time: beyond noise below Phong at level 3, 3.20 ms (+1.60)); the cheapest \
+             Gouraud that meets it, at level 3, takes 1.75× the GPU time"
         ),
         "{}",
         by_time.statement
@@ -287,7 +288,7 @@ fn costs_within_each_others_noise_are_a_tie_broken_by_evaluations() {
     // upper end: the two are a tie, and Gouraud has fewer evaluations.
     let sweep = meeting(&[
         ("level-5", Gouraud, 14368, 10242, noisy(3.30, 2.90, 3.70)),
-        ("level-4", Phong, 240032, 2562, noisy(3.20, 3.10, 3.30)),
+        ("level-4", Phong, 240032, 2562, noisy(3.20, 3.10, 3.90)),
     ]);
     let d = decide_among(&sweep);
     assert_eq!((d.chosen.choice.case.as_str(), d.by), ("level-5", DecidedBy::TieEvaluations));
@@ -299,7 +300,7 @@ fn costs_within_each_others_noise_are_a_tie_broken_by_evaluations() {
     assert!(
         t.statement.starts_with(
             "Gouraud at level 1 meets the budget against the reference at the lowest cost within noise; Gouraud at \
-             level 1, 2.90 ms (+0.80), and Phong at level 2, 3.10 ms (+0.20), cost the same within noise: Gouraud at \
+             level 1, 2.90 ms (+1.45), and Phong at level 2, 3.10 ms (+1.55), cost the same within noise: Gouraud at \
              level 1 for fewer evaluations (decided by a tie rule: 14368 against 240032)"
         ),
         "{}",
@@ -316,10 +317,10 @@ fn costs_within_each_others_noise_are_a_tie_broken_by_evaluations() {
 
 #[test]
 fn costs_apart_beyond_their_noise_rank_by_time() {
-    // Intervals 2.8–3.0 and 3.2–3.4 do not meet: the faster wins though it has 17× the
-    // evaluations.
+    // Intervals 2.8–4.2 (3.0, widened to the run-to-run floor of 50 %) and 4.5–4.7 do not
+    // meet: the faster wins though it has 17× the evaluations.
     let sweep = meeting(&[
-        ("level-5", Gouraud, 14368, 10242, noisy(3.30, 3.20, 3.40)),
+        ("level-5", Gouraud, 14368, 10242, noisy(4.60, 4.50, 4.70)),
         ("level-4", Phong, 240032, 2562, noisy(2.90, 2.80, 3.00)),
     ]);
     let d = decide_among(&sweep);
@@ -329,17 +330,23 @@ fn costs_apart_beyond_their_noise_rank_by_time() {
     // Touching intervals (one's upper end is the other's lower end) are within noise.
     let touching = meeting(&[("a", Gouraud, 10, 10, noisy(3.1, 3.0, 3.2)), ("b", Phong, 20, 10, noisy(2.9, 2.8, 3.0))]);
     assert_eq!(decide_among(&touching).by, DecidedBy::TieEvaluations);
+    // Two tight intervals 10 % apart: one round's spread says they differ, but costs move
+    // more than that between runs, so they are a tie.
+    let close = meeting(&[("a", Gouraud, 10, 10, noisy(2.2, 2.2, 2.25)), ("b", Phong, 20, 10, noisy(2.0, 2.0, 2.05))]);
+    assert_eq!(decide_among(&close).by, DecidedBy::TieEvaluations);
+    assert_eq!(shading_study::noise_interval(&noisy(2.0, 2.0, 2.05), Statistic::Minimum), (2.0, 3.0));
+    assert_eq!(shading_study::noise_interval(&noisy(2.0, 2.0, 3.5), Statistic::Minimum), (2.0, 3.5));
 }
 
 #[test]
 fn a_tie_of_three_is_every_configuration_that_could_be_the_fastest() {
     // The lowest upper end is a's 2.0: a, b and c start at or below it and could each be
-    // the fastest; d (from 2.1) overlaps b and c but is slower than a beyond noise.
+    // the fastest; d (from 2.3) overlaps b and c but is slower than a beyond noise.
     let sweep = meeting(&[
         ("a", Phong, 5000, 100, noisy(1.5, 1.0, 2.0)),
         ("b", Phong, 3000, 100, noisy(2.0, 1.5, 2.5)),
         ("c", Gouraud, 4000, 100, noisy(2.4, 1.9, 3.0)),
-        ("d", Gouraud, 100, 100, noisy(2.2, 2.1, 2.4)),
+        ("d", Gouraud, 100, 100, noisy(2.35, 2.3, 2.4)),
     ]);
     let d = decide_among(&sweep);
     assert_eq!((d.chosen.choice.case.as_str(), d.by), ("b", DecidedBy::TieEvaluations));
@@ -363,7 +370,7 @@ fn once_finalists_were_measured_again_only_they_compete() {
     // first measurement is all it has): the finalists decide among themselves.
     let mut sweep = meeting(&[
         ("new-a", Gouraud, 100, 10, noisy(3.0, 2.9, 3.1)),
-        ("new-b", Phong, 900, 10, noisy(4.0, 3.9, 4.1)),
+        ("new-b", Phong, 900, 10, noisy(5.0, 4.9, 5.1)),
         ("old", Phong, 50, 10, noisy(1.0, 0.9, 1.1)),
     ]);
     sweep[2].remeasured = false;
