@@ -92,7 +92,7 @@ pub use shading::{
     cone_factor, displayed, lighting, punctual, range_window, shade, unit, LightKind, LightingParams, PunctualLight,
     Shading, ShadingModel, Specialization,
 };
-pub use stability::{extremes, stability, Extreme};
+pub use stability::{extremes, probed_params, stability, Extreme};
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,
     name_rule, noise_interval, parameter_name, power_law, questions, refine, required_edge_angles, required_spacings,

@@ -5,8 +5,8 @@ use glam::{DVec3, Vec3};
 
 use crate::gpu::{AdapterReport, GpuError, Probe, ProbeInput, ProbeOutput};
 use crate::report::{StabilityCase, StabilityReport, STABILITY_SCHEMA};
-use crate::scene::{Rgb, Scene};
-use crate::shading::{shade, LightingParams};
+use crate::scene::{DirectionalSpec, Light, PointSpec, Rgb, Scene, SpotSpec};
+use crate::shading::{shade, LightingParams, PunctualLight, Specialization};
 use crate::uniforms::SceneUniforms;
 
 /// A case of the extremes matrix before it runs.
@@ -64,7 +64,155 @@ fn around_reflection() -> Vec<(DVec3, DVec3)> {
 
 /// The extremes matrix, in report order.
 pub fn extremes() -> Vec<Extreme> {
-    [shininess_specs(), angle_specs(), term_specs(), degenerate_specs()].into_iter().flatten().collect()
+    [shininess_specs(), angle_specs(), term_specs(), degenerate_specs(), light_specs()].into_iter().flatten().collect()
+}
+
+/// Relative rounding allowed where the other lights scale colours far from 1 (1/d² up to
+/// 1e4, intensities to 1e6): a hundred f32 ulps of the largest colour.
+const LIGHT_RELATIVE: f64 = 1e-5;
+
+/// The base scene lit only by `lights` (the exercise's lights black), and its points: on the
+/// plane z = −3 of camera space facing the viewer, at x = the given offsets.
+fn lit(lights: Vec<Light>, offsets: &[f64]) -> (Scene, Vec<(DVec3, DVec3)>) {
+    let mut scene = base();
+    scene.directional_light.color = Rgb([0.0; 3]);
+    scene.ambient_light.color = Rgb([0.0; 3]);
+    scene.lights = lights;
+    (scene, offsets.iter().map(|&x| (DVec3::new(x, 0.0, -DISTANCE), DVec3::Z)).collect())
+}
+
+fn point_at(position: [f64; 3], intensity: f64, range: Option<f64>) -> Light {
+    Light::Point(PointSpec { position, intensity, range, ..PointSpec::default() })
+}
+
+fn spot_at(position: [f64; 3], direction: [f64; 3], inner: f64, outer: f64) -> Light {
+    Light::Spot(SpotSpec { position, direction, inner_cone_deg: inner, outer_cone_deg: outer, ..SpotSpec::default() })
+}
+
+/// A light case: its tolerance is the largest of `floor` and [`LIGHT_RELATIVE`] of the
+/// largest colour channel the f64 reference gives on its inputs.
+fn light_case(name: &str, what: &str, (scene, inputs): (Scene, Vec<(DVec3, DVec3)>), floor: f64) -> Extreme {
+    let params = LightingParams::from_scene(&scene);
+    let peak = inputs.iter().map(|&(p, n)| shade(&params, p, n).color.max_element()).fold(0.0, f64::max);
+    Extreme { name: name.into(), what: what.into(), scene, inputs, tolerance: floor.max(LIGHT_RELATIVE * peak) }
+}
+
+/// The other lights at their extremes: a point light on and inside the surface, ranges
+/// tiny and huge, intensities 0 and 1e6, a hard cone edge, a spot pointing away, 8 at once.
+fn light_specs() -> Vec<Extreme> {
+    let near = [0.0, 1e-6, 1e-3, 1e-2, 0.1, 1.0];
+    let surface = -DISTANCE;
+    let base_tolerance = specular_tolerance(60.0);
+    // A hard edge divides by the floor 1e-3: f32's rounding of cos θ and of the cone's
+    // cosines (about 6e-8 each) becomes up to 1.2e-4 in t and 2.4e-4 in t², times the light.
+    // The spot is 1 above the surface: a point at x sees it at atan(x) from its axis.
+    let edge = [29.9f64, 29.99, 30.0, 30.01, 30.1].map(|a: f64| a.to_radians().tan());
+    vec![
+        light_case(
+            "point on the surface",
+            "point lights on the surface (d = 0 at the first point) and 1e-3 above it: d from 0 to 1, \
+             1/max(d², 1e-4) up to 1e4",
+            lit(vec![point_at([0.0, 0.0, surface], 1.0, None), point_at([0.0, 0.0, surface + 1e-3], 1.0, None)], &near),
+            base_tolerance,
+        ),
+        light_case(
+            "point inside the object",
+            "a point light 0.5 behind the surface: n·l < 0, nothing lit",
+            lit(vec![point_at([0.0, 0.0, surface - 0.5], 1.0, None)], &near),
+            base_tolerance,
+        ),
+        light_case(
+            "range tiny and huge",
+            "ranges 1e-30, 1e-6 (nothing lit) and 1e30 (window 1, (d/range)⁴ underflows)",
+            lit(
+                vec![
+                    point_at([0.0, 0.0, surface + 1.0], 1.0, Some(1e-30)),
+                    point_at([0.0, 0.0, surface + 1.0], 1.0, Some(1e-6)),
+                    point_at([0.0, 0.0, surface + 1.0], 1.0, Some(1e30)),
+                ],
+                &near,
+            ),
+            base_tolerance,
+        ),
+        light_case(
+            "intensity 0",
+            "a point light of intensity 0 at 1: nothing lit",
+            lit(vec![point_at([0.0, 0.0, surface + 1.0], 0.0, None)], &near),
+            base_tolerance,
+        ),
+        light_case(
+            "intensity 1e6",
+            "a point light of intensity 1e6 at 1: colours to 1e6",
+            lit(vec![point_at([0.0, 0.0, surface + 1.0], 1e6, None)], &near),
+            base_tolerance,
+        ),
+        light_case(
+            "hard cone edge",
+            "a spot with inner 30° and outer 30.000001° (cos inner − cos outer under the 1e-3 floor), points across \
+             the edge",
+            lit(vec![spot_at([0.0, 0.0, surface + 1.0], [0.0, 0.0, -1.0], 30.0, 30.000001)], &edge),
+            5e-4,
+        ),
+        light_case(
+            "spot pointing away",
+            "a spot 1 in front of the surface pointing away from it: nothing lit",
+            lit(vec![spot_at([0.0, 0.0, surface + 1.0], [0.0, 0.0, 1.0], 10.0, 30.0)], &near),
+            base_tolerance,
+        ),
+        light_case(
+            "8 lights at once",
+            "2 directional, 3 point and 3 spot lights summed",
+            lit(
+                vec![
+                    Light::Directional(DirectionalSpec { direction: [0.3, 0.0, -1.0], ..DirectionalSpec::default() }),
+                    Light::Directional(DirectionalSpec { direction: [-0.2, 0.4, -1.0], ..DirectionalSpec::default() }),
+                    point_at([0.3, 0.0, surface + 0.5], 0.2, None),
+                    point_at([-0.4, 0.2, surface + 0.8], 0.3, Some(2.0)),
+                    point_at([0.0, -0.5, surface + 0.3], 0.1, None),
+                    spot_at([0.0, 0.0, surface + 1.0], [0.0, 0.0, -1.0], 10.0, 40.0),
+                    spot_at([0.5, 0.0, surface + 1.0], [-0.3, 0.0, -1.0], 20.0, 25.0),
+                    spot_at([-0.5, 0.3, surface + 2.0], [0.2, -0.1, -1.0], 0.0, 15.0),
+                ],
+                &near,
+            ),
+            base_tolerance,
+        ),
+    ]
+}
+
+/// A scene's parameters as the GPU gets them, the uniforms' f32 values widened: the
+/// reference then differs from the GPU by the GPU's arithmetic alone, not by the rounding
+/// of its inputs (which a light 1e-3 from the surface amplifies by 1/d).
+pub fn probed_params(scene: &Scene) -> LightingParams {
+    let uniforms = SceneUniforms::from_scene(scene);
+    let mut params = LightingParams::from_scene(scene);
+    params.light_direction = DVec3::from(uniforms.light_direction.map(f64::from));
+    params.shininess = f64::from(uniforms.shininess);
+    params.kd = f64::from(uniforms.kd);
+    params.ks = f64::from(uniforms.ks);
+    params.material_color = DVec3::from(uniforms.material_color.map(f64::from));
+    params.ambient_color = DVec3::from(uniforms.light_ambient_color.map(f64::from));
+    params.light_color = DVec3::from(uniforms.light_color.map(f64::from));
+    params.lights = lights_as_uniforms(&uniforms, &params.lights);
+    params
+}
+
+/// The scene's other lights as the GPU gets them: the uniforms' f32 values, widened.
+fn lights_as_uniforms(uniforms: &SceneUniforms, lights: &[PunctualLight]) -> Vec<PunctualLight> {
+    let widen = |v: [f32; 3]| Vec3::from_array(v).as_dvec3();
+    lights
+        .iter()
+        .zip(&uniforms.lights)
+        .map(|(light, u)| PunctualLight {
+            kind: light.kind,
+            position: widen(u.position),
+            direction: widen(u.direction),
+            radiance: widen(u.radiance),
+            range: (u.range > 0.0).then_some(f64::from(u.range)),
+            cos_inner: f64::from(u.cos_inner),
+            cos_outer: f64::from(u.cos_outer),
+        })
+        .collect()
 }
 
 /// Shininess from 0 to 1e6, around the exact reflection.
@@ -188,17 +336,10 @@ pub fn stability(probe: &Probe, adapter: &AdapterReport) -> Result<StabilityRepo
     let mut cases = Vec::new();
     for spec in extremes() {
         let uniforms = SceneUniforms::from_scene(&spec.scene);
-        // The reference sees exactly the f32 values the GPU gets.
-        let mut params = LightingParams::from_scene(&spec.scene);
-        params.light_direction = DVec3::from(uniforms.light_direction.map(f64::from));
-        params.shininess = f64::from(uniforms.shininess);
-        params.kd = f64::from(uniforms.kd);
-        params.ks = f64::from(uniforms.ks);
-        params.material_color = DVec3::from(uniforms.material_color.map(f64::from));
-        params.ambient_color = DVec3::from(uniforms.light_ambient_color.map(f64::from));
-        params.light_color = DVec3::from(uniforms.light_color.map(f64::from));
+        let params = probed_params(&spec.scene);
         let inputs: Vec<ProbeInput> = spec.inputs.iter().map(|&(p, n)| ProbeInput::at(p, n)).collect();
-        let outputs = probe.run(&uniforms, &inputs)?;
+        let specialization = Specialization::GENERAL.with_lights_of(&spec.scene);
+        let outputs = probe.run_specialized(&uniforms, specialization, &inputs)?;
         let mut errors = [0f64; 4];
         let mut finite = true;
         for (input, out) in inputs.iter().zip(&outputs) {

@@ -5,6 +5,7 @@ use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
 use super::{Context, GpuError};
+use crate::shading::Specialization;
 use crate::uniforms::SceneUniforms;
 
 /// One input: a camera-space position and normal (xyz; w is padding).
@@ -36,11 +37,11 @@ pub struct ProbeOutput {
     pub specular_n_dot_l: [f32; 4],
 }
 
-/// The compute pipeline of `shaders/probe.wgsl`.
+/// The compute module of `shaders/probe.wgsl`; its pipelines are built per light counts.
 pub struct Probe {
     device: wgpu::Device,
     queue: wgpu::Queue,
-    pipeline: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
 }
 
 impl Probe {
@@ -52,22 +53,44 @@ impl Probe {
             label: Some("probe"),
             source: wgpu::ShaderSource::Wgsl(super::probe_source().into()),
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Device { what: "the probe pipeline", message: e.to_string() });
+        }
+        Ok(Probe { device, queue: ctx.queue.clone(), module })
+    }
+
+    /// The probe's pipeline for `specialization` (its terms and light counts).
+    fn pipeline(&self, specialization: Specialization) -> Result<wgpu::ComputePipeline, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let constants = specialization.constants();
+        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("probe"),
             layout: None,
-            module: &module,
+            module: &self.module,
             entry_point: Some("cs_main"),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
             cache: None,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device { what: "the probe pipeline", message: e.to_string() });
         }
-        Ok(Probe { device, queue: ctx.queue.clone(), pipeline })
+        Ok(pipeline)
     }
 
-    /// Runs `shade` on every input under `uniforms`.
+    /// Runs `shade` on every input under `uniforms`, every term on and no other lights.
     pub fn run(&self, uniforms: &SceneUniforms, inputs: &[ProbeInput]) -> Result<Vec<ProbeOutput>, GpuError> {
+        self.run_specialized(uniforms, Specialization::GENERAL, inputs)
+    }
+
+    /// Runs `shade` on every input under `uniforms`, compiled for `specialization` (the
+    /// lights the uniforms hold).
+    pub fn run_specialized(
+        &self,
+        uniforms: &SceneUniforms,
+        specialization: Specialization,
+        inputs: &[ProbeInput],
+    ) -> Result<Vec<ProbeOutput>, GpuError> {
+        let pipeline = self.pipeline(specialization)?;
         let device = &self.device;
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("probe uniforms"),
@@ -94,7 +117,7 @@ impl Probe {
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("probe"),
-            layout: &self.pipeline.get_bind_group_layout(0),
+            layout: &pipeline.get_bind_group_layout(0),
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: input.as_entire_binding() },
@@ -104,7 +127,7 @@ impl Probe {
         let mut encoder = device.create_command_encoder(&Default::default());
         {
             let mut pass = encoder.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups((inputs.len() as u32).div_ceil(64), 1, 1);
         }

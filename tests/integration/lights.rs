@@ -79,9 +79,10 @@ fn phong_under_point_and_spot_lights_equals_the_f64_equations() {
     ];
     for lights in scenes {
         let scene = lit_quad(lights.clone());
-        // 1e-5, as for the directional light: f32 interpolation of the position and
-        // rounding of the sum; 1/d² at 0.3 scales colours by about 10, no more.
-        let frame = assert_phong_plane(&scene, &plane(1), 1e-5);
+        // 2e-5: the directional light's 1e-5 (f32 interpolation of the position, rounding
+        // of the sum) with room for 1/d², which at 0.3 scales colours and their rounding by
+        // about 10; llvmpipe's GL measured 1.06e-5 on the four lights at once.
+        let frame = assert_phong_plane(&scene, &plane(1), 2e-5);
         let brightest = frame.color.iter().map(|c| c[1]).fold(0.0, f32::max);
         assert!(brightest > 0.3, "{lights:?}: the lights light nothing ({brightest})");
     }

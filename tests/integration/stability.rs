@@ -4,7 +4,9 @@
 use crate::common;
 
 use glam::Vec3;
-use shading_study::{extremes, shade, stability, unit, LightingParams, Probe, ProbeInput, Scene, SceneUniforms};
+use shading_study::{
+    extremes, shade, stability, unit, LightingParams, Probe, ProbeInput, Scene, SceneUniforms, Specialization,
+};
 
 /// Each dot product of two unit vectors on the GPU (n·l, and r·v after r is formed and
 /// normalized) is within 8 f32 ulps of 1 of the f64 value: each unit vector carries at most
@@ -32,7 +34,8 @@ fn every_quantity_of_every_extreme_case_is_within_its_own_derived_bound() {
     for case in &extremes {
         let params = LightingParams::from_scene(&case.scene);
         let inputs: Vec<ProbeInput> = case.inputs.iter().map(|&(p, n)| ProbeInput::at(p, n)).collect();
-        let outputs = probe.run(&SceneUniforms::from_scene(&case.scene), &inputs).unwrap();
+        let specialization = Specialization::GENERAL.with_lights_of(&case.scene);
+        let outputs = probe.run_specialized(&SceneUniforms::from_scene(&case.scene), specialization, &inputs).unwrap();
         for (input, out) in inputs.iter().zip(&outputs) {
             let widen = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]).as_dvec3();
             let (position, normal) = (widen(input.position), widen(input.normal));
@@ -58,6 +61,21 @@ fn every_quantity_of_every_extreme_case_is_within_its_own_derived_bound() {
                 "{what}: specular {got} vs {} (bound {specular:e})",
                 expected.specular
             );
+            if !case.scene.lights.is_empty() {
+                // The other lights scale colours far from 1: their sum is held to the case's
+                // own tolerance (a relative one), against the f64 equations on the f32
+                // inputs the GPU got (a light 1e-3 from the surface amplifies their rounding).
+                let exact = shade(&shading_study::probed_params(&case.scene), position, normal);
+                for (k, &got) in c.iter().take(3).enumerate() {
+                    let error = (f64::from(got) - exact.color[k]).abs();
+                    assert!(
+                        error <= case.tolerance,
+                        "{what}: channel {k} off by {error:e} (tolerance {:e})",
+                        case.tolerance
+                    );
+                }
+                continue;
+            }
             // Each channel: kd · light · material · Δdiffuse + ks · light · Δspecular + rounding.
             for (k, &got) in c.iter().take(3).enumerate() {
                 let light = params.light_color[k];
