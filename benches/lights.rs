@@ -1,0 +1,83 @@
+//! Cost per light: both shipped pipelines' GPU time and lighting evaluations with 0, 1, 2,
+//! 4 and 8 point lights besides the exercise's, on the exercise mesh (Suzanne, 507
+//! vertices) and on a fine icosphere (level 7, 163 842 vertices). All ten passes of a mesh
+//! are measured together, their repetitions interleaved, so drift hits them alike; the
+//! minimum of 20 is reported, and the added time per light from a least-squares line.
+//! The classic case for vertex lighting: its cost grows with vertices × lights, Phong's
+//! with pixels × lights. Needs a GPU adapter (lavapipe counts). Run with
+//! `cargo bench --bench lights`.
+
+use shading_study::{load_mesh, Context, Light, MeshSource, PointSpec, Renderer, Scene, ShadingModel, Space};
+
+/// Whole frames and maps in huge pages: far fewer page faults.
+#[global_allocator]
+static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
+
+const COUNTS: [usize; 5] = [0, 1, 2, 4, 8];
+
+/// `n` dim point lights around the object, in front of it.
+fn with_lights(mut scene: Scene, n: usize) -> Scene {
+    scene.lights = (0..n)
+        .map(|k| {
+            let angle = k as f64 / n as f64 * std::f64::consts::TAU;
+            Light::Point(PointSpec {
+                position: [1.2 * angle.cos(), 1.2 * angle.sin(), 1.5],
+                intensity: 0.1,
+                space: Space::World,
+                ..PointSpec::default()
+            })
+        })
+        .collect();
+    scene
+}
+
+/// Slope of the least-squares line through the points.
+fn slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+    let cov: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    cov / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>()
+}
+
+fn main() {
+    let _runtime = shading_study::app::private_runtime_dir();
+    let ctx = Context::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let renderer = Renderer::new(&ctx).unwrap();
+    println!("adapter: {} ({})", ctx.report.name, ctx.report.backend);
+    let mut icosphere = Scene::default();
+    icosphere.object.mesh = MeshSource::Icosphere { level: 7 };
+    for (name, base) in [("Suzanne (exercise)", Scene::default()), ("icosphere level 7", icosphere)] {
+        let scenes: Vec<Scene> = COUNTS.iter().map(|&n| with_lights(base.clone(), n)).collect();
+        let mesh = load_mesh(&base).unwrap();
+        let prepared: Vec<_> = scenes.iter().map(|s| renderer.prepare(s, &mesh).unwrap()).collect();
+        let passes: Vec<_> =
+            prepared.iter().flat_map(|p| ShadingModel::ALL.map(|model| (p, model))).collect();
+        let measured = renderer.measure_interleaved(&passes, 20).unwrap();
+        println!("\n{name}: {} vertices, {} triangles", mesh.vertex_count(), mesh.triangle_count());
+        println!("lights  Gouraud ms  Phong ms  Phong/Gouraud  vertex invocations  fragment invocations");
+        let mut lines = [Vec::new(), Vec::new()];
+        for (k, &n) in COUNTS.iter().enumerate() {
+            let (g, p) = (&measured.costs[2 * k], &measured.costs[2 * k + 1]);
+            let ms = |c: &shading_study::PassCost| c.gpu_time_ms.as_ref().map_or(f64::NAN, |t| t.min);
+            let stats = |c: &shading_study::PassCost, f: fn(&shading_study::PipelineStatistics) -> u64| {
+                c.pipeline_statistics.as_ref().map_or("—".to_owned(), |s| f(s).to_string())
+            };
+            lines[0].push((n as f64, ms(g)));
+            lines[1].push((n as f64, ms(p)));
+            println!(
+                "{n:>6}  {:>10.3}  {:>8.3}  {:>13.2}  {:>18}  {:>20}",
+                ms(g),
+                ms(p),
+                ms(p) / ms(g),
+                stats(g, |s| s.vertex_shader_invocations),
+                stats(p, |s| s.fragment_shader_invocations)
+            );
+        }
+        let (g, p) = (slope(&lines[0]), slope(&lines[1]));
+        println!(
+            "added per light: Gouraud {g:.3} ms ({:.1} % of its pass without lights), Phong {p:.3} ms ({:.1} %)",
+            100.0 * g / lines[0][0].1,
+            100.0 * p / lines[1][0].1
+        );
+    }
+}
