@@ -30,11 +30,11 @@ pub struct Candidate {
 
 /// The statistic of a pass's repetitions that GPU time is ranked by: of the median and the
 /// minimum, the one steadier from run to run of the default suite (bench/reproducible.sh on
-/// lavapipe; range over mean between runs, median over passes). Every case's first
-/// measurement: minimum 32, 27 and 46 %, median 40, 31 and 48 % in three sets of 3, 3 and 5
-/// runs; the finalists' interleaved rounds: minimum 19, 21 and 26 %, median 30, 16 and
-/// 27 %. Noise on a shared machine only ever adds time, so the fastest pass is the one
-/// least touched by it.
+/// lavapipe, seven sets of 3–5 runs; range over mean between runs, median over passes):
+/// every case's first measurement moved 34 % (mean over the sets) at its minimum and 37 %
+/// at its median, steadier at the minimum in 6 sets of 7; the finalists' interleaved
+/// rounds 21 % either way. Noise on a shared machine only ever adds time, so the fastest
+/// pass is the one least touched by it.
 pub const RANKED_STATISTIC: Statistic = Statistic::Minimum;
 
 /// How far a statistic moves between runs of the same suite, relative to its value: in
