@@ -50,8 +50,7 @@ fn main() {
         let scenes: Vec<Scene> = COUNTS.iter().map(|&n| with_lights(base.clone(), n)).collect();
         let mesh = load_mesh(&base).unwrap();
         let prepared: Vec<_> = scenes.iter().map(|s| renderer.prepare(s, &mesh).unwrap()).collect();
-        let passes: Vec<_> =
-            prepared.iter().flat_map(|p| ShadingModel::ALL.map(|model| (p, model))).collect();
+        let passes: Vec<_> = prepared.iter().flat_map(|p| ShadingModel::ALL.map(|model| (p, model))).collect();
         let measured = renderer.measure_interleaved(&passes, 20).unwrap();
         println!("\n{name}: {} vertices, {} triangles", mesh.vertex_count(), mesh.triangle_count());
         println!("lights  Gouraud ms  Phong ms  Phong/Gouraud  vertex invocations  fragment invocations");

@@ -1,6 +1,9 @@
 //! The probe: the render pipelines' lighting function run by a compute pass over test
 //! inputs, for measuring its numerical behaviour.
 
+use std::collections::HashMap;
+use std::sync::Mutex;
+
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
@@ -37,11 +40,13 @@ pub struct ProbeOutput {
     pub specular_n_dot_l: [f32; 4],
 }
 
-/// The compute module of `shaders/probe.wgsl`; its pipelines are built per light counts.
+/// The compute module of `shaders/probe.wgsl` and its pipelines, built once per
+/// specialization (terms and light counts) on first use.
 pub struct Probe {
     device: wgpu::Device,
     queue: wgpu::Queue,
     module: wgpu::ShaderModule,
+    built: Mutex<HashMap<Specialization, wgpu::ComputePipeline>>,
 }
 
 impl Probe {
@@ -56,11 +61,15 @@ impl Probe {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device { what: "the probe pipeline", message: e.to_string() });
         }
-        Ok(Probe { device, queue: ctx.queue.clone(), module })
+        Ok(Probe { device, queue: ctx.queue.clone(), module, built: Mutex::new(HashMap::new()) })
     }
 
     /// The probe's pipeline for `specialization` (its terms and light counts).
     fn pipeline(&self, specialization: Specialization) -> Result<wgpu::ComputePipeline, GpuError> {
+        let mut built = self.built.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let Some(pipeline) = built.get(&specialization) {
+            return Ok(pipeline.clone());
+        }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let constants = specialization.constants();
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -74,6 +83,7 @@ impl Probe {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device { what: "the probe pipeline", message: e.to_string() });
         }
+        built.insert(specialization, pipeline.clone());
         Ok(pipeline)
     }
 
