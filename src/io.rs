@@ -17,7 +17,7 @@ const BUILTIN_SUITES: [(&str, &str); 2] = [
     ("default", include_str!("../assets/suites/default.json")),
     ("quick", include_str!("../assets/suites/quick.json")),
 ];
-const BUILTIN_SCENES: [(&str, &str); 8] = [
+const BUILTIN_SCENES: [(&str, &str); 9] = [
     ("exercise.json", include_str!("../assets/scenes/exercise.json")),
     ("sphere.json", include_str!("../assets/scenes/sphere.json")),
     ("sphere-small.json", include_str!("../assets/scenes/sphere-small.json")),
@@ -26,6 +26,7 @@ const BUILTIN_SCENES: [(&str, &str); 8] = [
     ("point-light.json", include_str!("../assets/scenes/point-light.json")),
     ("spot-light.json", include_str!("../assets/scenes/spot-light.json")),
     ("exercise-point-lights.json", include_str!("../assets/scenes/exercise-point-lights.json")),
+    ("spot-sphere.json", include_str!("../assets/scenes/spot-sphere.json")),
 ];
 
 /// Where a built-in suite sits among the built-in assets: its scene paths

@@ -56,9 +56,10 @@ pub use diff::{
 };
 pub use frame::{to_level, Frame};
 pub use gpu::{
-    ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source, shader_source,
-    unpad_rows, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind, PipelineStatistics,
-    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, Statistic, Timing, SHADER_FILES,
+    generated_source, ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source,
+    shader_source, unpad_rows, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind,
+    PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing,
+    SHADER_FILES,
 };
 pub use io::{
     available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, create_dir, load_mesh,
@@ -71,10 +72,10 @@ pub use mesh::{
 };
 pub use metric::Metric;
 pub use presentation::{
-    answer_statement, budget_text, composite, describe, error_color, filmstrip_scale, filmstrips, findings,
-    heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap, plots, refine_pictures,
-    refine_statement, state_answers, state_refinement, verdict_color, wireframe, DiffImages, Filmstrip, Plot,
-    RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+    answer_statement, budget_text, composite, cost_per_light, describe, error_color, filmstrip_scale, filmstrips,
+    findings, heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap, plots, refine_pictures,
+    refine_statement, state_answers, state_refinement, verdict_color, wireframe, CostCurve, DiffImages, Filmstrip,
+    Plot, RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
 pub use report::{
     limit_out_of_range, to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings,

@@ -10,7 +10,9 @@ mod render;
 
 pub use context::{AdapterReport, Context};
 pub use cost::{median_interval_rank, minimum_interval_rank, PassCost, PipelineStatistics, Statistic, Timing};
-pub use pipeline::{ids_source, probe_source, shader_source, PipelineKind, SHADER_FILES};
+pub use pipeline::{
+    generated_source, ids_source, probe_source, shader_source, PipelineKind, SpecializeBy, SHADER_FILES,
+};
 pub use probe::{Probe, ProbeInput, ProbeOutput};
 pub use readback::{padded_bytes_per_row, unpad_rows};
 pub use render::{Interleaved, PreparedScene, Renderer};

@@ -99,18 +99,60 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 /// Interleaved position and normal, three f32 each.
 pub(crate) const VERTEX_STRIDE: u64 = 24;
 
-/// The shared bind group layout, one shader module per model, and the pipelines built
-/// from them for each specialization a scene asks for (built on first use).
+/// How a pipeline is given its specialization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpecializeBy {
+    /// One shader module per model; each pipeline sets the module's override constants.
+    /// What the study uses: see the README's "Specialization" for the measurement.
+    OverrideConstants,
+    /// One shader module per specialization, its overrides written as constants of their
+    /// values ([`generated_source`]): what a shader generator would emit.
+    GeneratedSource,
+}
+
+/// `source` with each override named in `constants` declared as a `const` of its value:
+/// the WGSL a generator would write for one specialization.
+pub fn generated_source(source: &str, constants: &[(&str, f64)]) -> String {
+    source
+        .lines()
+        .map(|line| {
+            let Some(rest) = line.strip_prefix("override ") else { return line.to_owned() };
+            let Some((name, ty)) = rest.split_once(':') else { return line.to_owned() };
+            let ty = ty.split('=').next().unwrap_or("").trim();
+            match constants.iter().find(|(n, _)| *n == name.trim()) {
+                Some(&(_, value)) => {
+                    let value = match ty {
+                        "bool" => (value != 0.0).to_string(),
+                        "u32" => format!("{}u", value as u32),
+                        _ => format!("{value:?}"),
+                    };
+                    format!("const {}: {ty} = {value};", name.trim())
+                }
+                None => line.to_owned(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The shading modules: shared by every specialization, or none, built per pipeline.
+enum Modules {
+    Shared([wgpu::ShaderModule; 2]),
+    PerSpecialization,
+}
+
+/// The shared bind group layout, the shader modules, and the pipelines built from them
+/// for each specialization a scene asks for (built on first use).
 pub(crate) struct Pipelines {
     pub bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
-    modules: [wgpu::ShaderModule; 2],
+    modules: Modules,
     ids_module: wgpu::ShaderModule,
     built: Mutex<HashMap<(ShadingModel, PipelineKind, Specialization), wgpu::RenderPipeline>>,
 }
 
 impl Pipelines {
-    pub fn new(device: &wgpu::Device) -> Self {
+    pub fn new(device: &wgpu::Device, by: SpecializeBy) -> Self {
         let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene uniforms"),
             entries: &[wgpu::BindGroupLayoutEntry {
@@ -129,12 +171,15 @@ impl Pipelines {
             bind_group_layouts: &[Some(&bind_group_layout)],
             immediate_size: 0,
         });
-        let modules = ShadingModel::ALL.map(|model| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(model.name()),
-                source: wgpu::ShaderSource::Wgsl(shader_source(model).into()),
-            })
-        });
+        let modules = match by {
+            SpecializeBy::OverrideConstants => Modules::Shared(ShadingModel::ALL.map(|model| {
+                device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(model.name()),
+                    source: wgpu::ShaderSource::Wgsl(shader_source(model).into()),
+                })
+            })),
+            SpecializeBy::GeneratedSource => Modules::PerSpecialization,
+        };
         let ids_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("triangle ids"),
             source: wgpu::ShaderSource::Wgsl(ids_source().into()),
@@ -158,12 +203,27 @@ impl Pipelines {
         let mut built = self.built.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         built
             .entry((model, kind, specialization))
-            .or_insert_with(|| {
-                let module = match kind {
-                    PipelineKind::TriangleIds => &self.ids_module,
-                    _ => &self.modules[model as usize],
-                };
-                build_pipeline(device, &self.layout, module, model, kind, &specialization.constants())
+            .or_insert_with(|| match (kind, &self.modules) {
+                (PipelineKind::TriangleIds, _) => {
+                    build_pipeline(device, &self.layout, &self.ids_module, model, kind, &[])
+                }
+                (_, Modules::Shared(modules)) => build_pipeline(
+                    device,
+                    &self.layout,
+                    &modules[model as usize],
+                    model,
+                    kind,
+                    &specialization.constants(),
+                ),
+                (_, Modules::PerSpecialization) => {
+                    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some(model.name()),
+                        source: wgpu::ShaderSource::Wgsl(
+                            generated_source(&kind.source(model), &specialization.constants()).into(),
+                        ),
+                    });
+                    build_pipeline(device, &self.layout, &module, model, kind, &[])
+                }
             })
             .clone()
     }

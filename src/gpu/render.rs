@@ -4,7 +4,7 @@
 use wgpu::util::DeviceExt;
 
 use super::cost::{PassCost, PipelineStatistics, QueryReadback, Timing};
-use super::pipeline::{PipelineKind, Pipelines, DEPTH_FORMAT, IDS_FORMAT, SHIPPED_FORMAT, TARGET_FORMAT};
+use super::pipeline::{PipelineKind, Pipelines, SpecializeBy, DEPTH_FORMAT, IDS_FORMAT, SHIPPED_FORMAT, TARGET_FORMAT};
 use super::readback::{read_r32, read_rgba32, read_rgba8};
 use super::{Context, GpuError};
 use crate::frame::Frame;
@@ -47,8 +47,14 @@ struct Targets {
 impl Renderer {
     /// Compiles both shader modules on the context's device.
     pub fn new(ctx: &Context) -> Result<Renderer, GpuError> {
+        Renderer::specializing_by(ctx, SpecializeBy::OverrideConstants)
+    }
+
+    /// A renderer whose pipelines are specialized `by` override constants (what
+    /// [`Renderer::new`] gives) or by generated shader variants.
+    pub fn specializing_by(ctx: &Context, by: SpecializeBy) -> Result<Renderer, GpuError> {
         let device = ctx.device.clone();
-        let pipelines = checked(&device, "the shading pipelines", || Pipelines::new(&device))?;
+        let pipelines = checked(&device, "the shading pipelines", || Pipelines::new(&device, by))?;
         let renderer = Renderer { device, queue: ctx.queue.clone(), adapter: ctx.report.name.clone(), pipelines };
         // Build the general pipelines now, so shader errors surface here.
         for model in ShadingModel::ALL {
@@ -57,6 +63,18 @@ impl Renderer {
             })?;
         }
         Ok(renderer)
+    }
+
+    /// Builds both models' instrumented and shipped pipelines for `specialization` now
+    /// rather than on first use: what building a scene's pipelines costs.
+    pub fn build_pipelines(&self, specialization: Specialization) -> Result<(), GpuError> {
+        checked(&self.device, "the shading pipelines", || {
+            for model in ShadingModel::ALL {
+                for kind in [PipelineKind::Instrumented, PipelineKind::Shipped] {
+                    self.pipelines.get(&self.device, model, kind, specialization);
+                }
+            }
+        })
     }
 
     /// Uploads the mesh and the scene's uniforms.

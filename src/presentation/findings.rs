@@ -6,10 +6,12 @@ use crate::layout::{link, RunLayout};
 use crate::presentation::statements::views_verdict;
 use crate::presentation::words::{budget_text, show};
 use crate::report::{Ranking, StabilityReport, SummaryReport, TimedAnswer, TimingsReport};
+use crate::shading::ShadingModel;
 use crate::study::{parameter_name, power_law, required_edge_angles, required_spacings, RANKED_STATISTIC};
 
 /// Phong's cost over Gouraud's on the chosen mesh (or the case itself): GPU time and
-/// evaluations ratios, as text.
+/// evaluations ratios, as text. GPU times come from the same measurement the answer's
+/// statement quotes.
 fn ratios(summary: &SummaryReport, timings: &TimingsReport, answer: &TimedAnswer) -> (String, String) {
     let case_id = answer.chosen.first().map(|c| c.choice.case.clone()).or_else(|| {
         summary
@@ -20,9 +22,25 @@ fn ratios(summary: &SummaryReport, timings: &TimingsReport, answer: &TimedAnswer
     });
     let Some(id) = case_id else { return ("—".into(), "—".into()) };
     let metrics = summary.cases.iter().find(|c| c.id == id).and_then(|c| c.result());
+    // The answer's own measurement: its finalists' interleaved round where both models of
+    // the case were in it, else the first measurement.
+    let finalist = |model: ShadingModel| {
+        timings
+            .finalists
+            .iter()
+            .filter(|r| r.sweep == answer.sweep && r.series_value == answer.series_value)
+            .flat_map(|r| &r.passes)
+            .find(|p| p.case == id && p.model == model)
+            .and_then(|p| p.gpu_time_ms.as_ref())
+    };
     let passes = timings.cases.iter().find(|t| t.id == id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
-    let time = |k: usize| passes.get(k).and_then(|p| p.gpu_time_ms.as_ref()).map(|t| RANKED_STATISTIC.value(t));
-    let time_ratio = match (time(0), time(1)) {
+    let first = |k: usize| passes.get(k).and_then(|p| p.gpu_time_ms.as_ref());
+    let (gouraud, phong) = match (finalist(ShadingModel::Gouraud), finalist(ShadingModel::Phong)) {
+        (Some(g), Some(p)) => (Some(g), Some(p)),
+        _ => (first(0), first(1)),
+    };
+    let time = |t: Option<&crate::gpu::Timing>| t.map(|t| RANKED_STATISTIC.value(t));
+    let time_ratio = match (time(gouraud), time(phong)) {
         (Some(g), Some(p)) if g > 0.0 => format!("{:.2}×", p / g),
         _ => "—".into(),
     };

@@ -19,7 +19,7 @@ pub use heatmap::{
     DiffImages, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
 pub use page::index;
-pub use plots::{plots, Plot};
+pub use plots::{cost_per_light, plots, CostCurve, Plot};
 pub use refinement::{refine_pictures, wireframe, RefinePictures};
 pub use statements::{answer_statement, refine_statement, views_verdict};
 pub use words::{budget_text, describe};

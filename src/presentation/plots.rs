@@ -310,6 +310,75 @@ fn pareto(root: &Root, sweep: &SweepSummary, cases: &[&CaseSummary], limit: f64)
     Ok(entries)
 }
 
+/// One curve of a cost-per-light figure: what one pipeline costs on one mesh at each
+/// number of lights.
+pub struct CostCurve {
+    /// The mesh, as its panel is captioned.
+    pub mesh: String,
+    /// Gouraud (filled markers, solid line) or Phong (hollow, dashed).
+    pub gouraud: bool,
+    /// (lights, cost) at each measured count.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Cost against the number of lights: one panel per mesh (their costs are thousands of
+/// times apart), linear axes from zero so a reader sees how each grows, one colour per
+/// model.
+pub fn cost_per_light(cost: &str, curves: &[CostCurve]) -> Option<RgbImage> {
+    register_font();
+    let mut meshes: Vec<&str> = Vec::new();
+    for curve in curves {
+        if !meshes.contains(&curve.mesh.as_str()) {
+            meshes.push(&curve.mesh);
+        }
+    }
+    draw(|root| {
+        let panels = root.split_evenly((1, meshes.len().max(1)));
+        for (panel, mesh) in panels.iter().zip(&meshes) {
+            let own: Vec<&CostCurve> = curves.iter().filter(|c| c.mesh == *mesh).collect();
+            let all = || own.iter().flat_map(|c| c.points.iter().copied());
+            let (x_min, x_max) = range(all().map(|p| p.0));
+            let (_, y_max) = range(all().map(|p| p.1));
+            let mut chart = ChartBuilder::on(panel)
+                .caption(*mesh, ("sans-serif", 15))
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(56)
+                .build_cartesian_2d(x_min - 0.3..x_max + 0.3, 0.0..y_max * 1.1)
+                .map_err(text)?;
+            chart
+                .configure_mesh()
+                .x_desc("lights")
+                .y_desc(cost)
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .draw()
+                .map_err(text)?;
+            for curve in own {
+                let color = SERIES_COLORS[usize::from(!curve.gouraud)];
+                let style = color.stroke_width(if curve.gouraud { 2 } else { 1 });
+                let line = curve.points.clone();
+                if curve.gouraud {
+                    chart.draw_series(LineSeries::new(line.clone(), style)).map_err(text)?;
+                } else {
+                    chart.draw_series(DashedLineSeries::new(line.clone(), 6, 4, style)).map_err(text)?;
+                }
+                chart
+                    .draw_series(line.iter().map(|&p| Circle::new(p, 4, marker_style(curve.gouraud, color))))
+                    .map_err(text)?;
+            }
+        }
+        Ok([true, false]
+            .map(|gouraud| Entry {
+                label: (if gouraud { "Gouraud" } else { "Phong" }).to_owned(),
+                color: SERIES_COLORS[usize::from(!gouraud)],
+                marker: Some(gouraud),
+                dashed: Some(!gouraud),
+            })
+            .into())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::tick;

@@ -79,10 +79,11 @@ fn phong_under_point_and_spot_lights_equals_the_f64_equations() {
     ];
     for lights in scenes {
         let scene = lit_quad(lights.clone());
-        // 2e-5: the directional light's 1e-5 (f32 interpolation of the position, rounding
-        // of the sum) with room for 1/d², which at 0.3 scales colours and their rounding by
-        // about 10; llvmpipe's GL measured 1.06e-5 on the four lights at once.
-        let frame = assert_phong_plane(&scene, &plane(1), 2e-5);
+        // One light is held to the directional light's 1e-5 (f32 interpolation of the
+        // position, rounding of the sum); four at once sum four roundings, and llvmpipe's
+        // GL measured 1.06e-5 on them: 2e-5.
+        let tolerance = if lights.len() == 1 { 1e-5 } else { 2e-5 };
+        let frame = assert_phong_plane(&scene, &plane(1), tolerance);
         let brightest = frame.color.iter().map(|c| c[1]).fold(0.0, f32::max);
         assert!(brightest > 0.3, "{lights:?}: the lights light nothing ({brightest})");
     }
@@ -251,8 +252,16 @@ fn gouraud_on_one_quad_loses_a_close_point_lights_pool_and_the_budget_sees_it() 
     assert!(failed.is_empty(), "{failed:?}, pool error {}", pools.max_error);
 }
 
-/// The default suite's light sweeps alone, run through the application as `run` does.
-fn light_sweeps() -> shading_study::SummaryReport {
+const LIGHT_SWEEPS: [&str; 3] = ["point-light-height", "spot-cone-edge", "spot-cone-sphere"];
+
+/// The default suite's light sweeps alone, run through the application as `run` does
+/// (once for every test that reads them).
+fn light_sweeps() -> &'static shading_study::SuiteOutcome {
+    static OUTCOME: std::sync::OnceLock<shading_study::SuiteOutcome> = std::sync::OnceLock::new();
+    OUTCOME.get_or_init(run_light_sweeps)
+}
+
+fn run_light_sweeps() -> shading_study::SuiteOutcome {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let default: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("assets/suites/default.json")).unwrap()).unwrap();
@@ -260,10 +269,10 @@ fn light_sweeps() -> shading_study::SummaryReport {
         .as_array()
         .unwrap()
         .iter()
-        .filter(|s| ["point-light-height", "spot-cone-edge"].contains(&s["name"].as_str().unwrap()))
+        .filter(|s| LIGHT_SWEEPS.contains(&s["name"].as_str().unwrap()))
         .cloned()
         .collect();
-    assert_eq!(sweeps.len(), 2, "the default suite has both light sweeps");
+    assert_eq!(sweeps.len(), LIGHT_SWEEPS.len(), "the default suite has every light sweep");
     for sweep in &mut sweeps {
         let scene = root.join("assets/suites").join(sweep["scene"].as_str().unwrap());
         sweep["scene"] = serde_json::Value::from(scene.to_str().unwrap());
@@ -279,12 +288,12 @@ fn light_sweeps() -> shading_study::SummaryReport {
         flip: false,
         ..Default::default()
     };
-    shading_study::app::run_suite_to(&settings, &dir.path().join("out")).unwrap().summary
+    shading_study::app::run_suite_to(&settings, &dir.path().join("out")).unwrap()
 }
 
 #[test]
 fn the_required_tessellation_follows_the_light_the_height_law_and_the_cone_edge() {
-    let summary = light_sweeps();
+    let summary = &light_sweeps().summary;
     let required = |sweep: &str| -> Vec<(f64, Option<f64>)> {
         let s = summary.sweeps.iter().find(|s| s.name == sweep).unwrap();
         s.answers.iter().map(|a| (a.series_value.unwrap(), a.answer.gouraud_required)).collect()
@@ -296,17 +305,60 @@ fn the_required_tessellation_follows_the_light_the_height_law_and_the_cone_edge(
     assert_eq!(point.iter().map(|p| p.0).collect::<Vec<_>>(), [0.1, 0.3, 1.0]);
     assert!(quads.windows(2).all(|w| w[0] >= w[1]) && quads[0] > quads[2], "required quads {quads:?}");
     let sweep = summary.sweeps.iter().find(|s| s.name == "point-light-height").unwrap();
-    let spacings = shading_study::required_spacings(&summary, sweep);
+    let spacings = shading_study::required_spacings(summary, sweep);
     assert_eq!(spacings.len(), 3);
     assert!(spacings.iter().zip(&quads).all(|(s, q)| (s.1 - 2.0 / q).abs() < 1e-12));
     let (k, _) = shading_study::power_law(&spacings).unwrap();
     assert!((k - 1.0).abs() <= 0.3, "spacing ∝ h^{k}");
     // A sharper cone edge (inner → outer = 30°) never needs a coarser plane, and the
     // sharpest needs a finer one than a soft cone.
-    let spot = required("spot-cone-edge");
-    let levels: Vec<f64> = spot.iter().map(|s| s.1.unwrap_or(f64::INFINITY)).collect();
-    assert_eq!(spot.iter().map(|s| s.0).collect::<Vec<_>>(), [0.0, 20.0, 28.0]);
-    assert!(levels.windows(2).all(|w| w[0] <= w[1]) && levels[2] > levels[0], "required quads {levels:?}");
+    // So on the sphere (inner → outer = 12°), whose curvature the cone's edge crosses.
+    for (sweep, inner) in [("spot-cone-edge", [0.0, 20.0, 28.0]), ("spot-cone-sphere", [0.0, 8.0, 11.0])] {
+        let spot = required(sweep);
+        let levels: Vec<f64> = spot.iter().map(|s| s.1.unwrap_or(f64::INFINITY)).collect();
+        assert_eq!(spot.iter().map(|s| s.0).collect::<Vec<_>>(), inner);
+        assert!(levels.windows(2).all(|w| w[0] <= w[1]) && levels[2] > levels[0], "{sweep}: required {levels:?}");
+    }
+}
+
+#[test]
+fn the_findings_time_ratio_is_the_measurement_the_statement_quotes() {
+    // Where both models of the chosen configuration were re-measured as finalists, the
+    // FINDINGS column is their ratio in that round, as the statement's own ratios are.
+    let outcome = light_sweeps();
+    let stability = shading_study::StabilityReport {
+        schema: shading_study::STABILITY_SCHEMA.into(),
+        adapter: outcome.summary.adapter.clone(),
+        cases: Vec::new(),
+    };
+    let findings = shading_study::findings(&outcome.summary, &outcome.timings, &stability);
+    let mut checked = 0;
+    for answer in &outcome.timings.answers {
+        let Some(chosen) = answer.chosen.first() else { continue };
+        let round = outcome.timings.finalists.iter().find(|r| {
+            r.sweep == answer.sweep
+                && r.series_value == answer.series_value
+                && r.passes.iter().any(|p| p.case == chosen.choice.case)
+        });
+        let time = |model| {
+            round?
+                .passes
+                .iter()
+                .find(|p| p.case == chosen.choice.case && p.model == model)?
+                .gpu_time_ms
+                .as_ref()
+                .map(|t| t.min)
+        };
+        let (Some(g), Some(p)) = (time(shading_study::ShadingModel::Gouraud), time(shading_study::ShadingModel::Phong))
+        else {
+            continue;
+        };
+        let row = findings.lines().find(|l| l.contains(&answer.statement)).expect("the answer's row");
+        let cell = row.rsplit('|').nth(2).unwrap().trim();
+        assert_eq!(cell, format!("{:.2}×", p / g), "{row}");
+        checked += 1;
+    }
+    assert!(checked >= 1, "no answer had both models of its choice among the finalists");
 }
 
 #[test]

@@ -109,3 +109,28 @@ fn both_pipelines_declare_the_same_uniform_layout() {
     assert_eq!(uniform_binding(&modules[0]), uniform_binding(&modules[1]));
     assert_eq!(uniform_layout(&modules[0]), uniform_layout(&modules[1]));
 }
+
+#[test]
+fn a_generated_variant_declares_every_override_as_the_constant_of_its_value() {
+    let specialization = shading_study::Specialization {
+        specular: false,
+        point_lights: 3,
+        spot_lights: 1,
+        ..shading_study::Specialization::GENERAL
+    };
+    for model in ShadingModel::ALL {
+        let source = shading_study::generated_source(&shader_source(model), &specialization.constants());
+        assert!(!source.contains("override "), "{}: an override is left", model.name());
+        for line in [
+            "const USE_AMBIENT: bool = true;",
+            "const USE_SPECULAR: bool = false;",
+            "const DIRECTIONAL_LIGHTS: u32 = 0u;",
+            "const POINT_LIGHTS: u32 = 3u;",
+            "const SPOT_LIGHTS: u32 = 1u;",
+        ] {
+            assert!(source.lines().any(|l| l == line), "{}: no `{line}`", model.name());
+        }
+        let module = parse_and_validate(model.name(), &source);
+        assert!(module.overrides.is_empty(), "{}: naga still sees overrides", model.name());
+    }
+}
