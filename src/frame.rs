@@ -27,6 +27,22 @@ impl Frame {
         self.color[i][3] > 0.5
     }
 
+    /// The frame with only the pixels `keep` accepts covered: the rest become background
+    /// with coverage 0 and no terms, so a diff of two masked frames judges those pixels
+    /// alone.
+    pub fn masked(&self, keep: impl Fn(usize) -> bool) -> Frame {
+        let mut out = self.clone();
+        for i in 0..out.color.len() {
+            if !keep(i) {
+                out.color[i][3] = 0.0;
+                if let Some(terms) = &mut out.terms {
+                    terms[i] = [0.0; 4];
+                }
+            }
+        }
+        out
+    }
+
     /// Number of covered pixels.
     pub fn covered_count(&self) -> usize {
         self.color.iter().filter(|c| c[3] > 0.5).count()

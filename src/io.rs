@@ -17,7 +17,7 @@ const BUILTIN_SUITES: [(&str, &str); 2] = [
     ("default", include_str!("../assets/suites/default.json")),
     ("quick", include_str!("../assets/suites/quick.json")),
 ];
-const BUILTIN_SCENES: [(&str, &str); 9] = [
+const BUILTIN_SCENES: [(&str, &str); 10] = [
     ("exercise.json", include_str!("../assets/scenes/exercise.json")),
     ("sphere.json", include_str!("../assets/scenes/sphere.json")),
     ("sphere-small.json", include_str!("../assets/scenes/sphere-small.json")),
@@ -27,6 +27,7 @@ const BUILTIN_SCENES: [(&str, &str); 9] = [
     ("spot-light.json", include_str!("../assets/scenes/spot-light.json")),
     ("exercise-point-lights.json", include_str!("../assets/scenes/exercise-point-lights.json")),
     ("spot-sphere.json", include_str!("../assets/scenes/spot-sphere.json")),
+    ("still-life.json", include_str!("../assets/scenes/still-life.json")),
 ];
 
 /// Where a built-in suite sits among the built-in assets: its scene paths
@@ -119,18 +120,44 @@ pub fn read_text(path: &Path) -> Result<String, IoError> {
 
 /// Reads and validates a scene file.
 pub fn load_scene(path: &Path) -> Result<Scene, crate::Error> {
-    Ok(Scene::from_json(&read_text(path)?, path)?)
+    let mut scene = Scene::from_json(&read_text(path)?, path)?;
+    crate::asset::resolve(&mut scene, &path.display().to_string())?;
+    Ok(scene)
 }
 
-/// Builds the scene object's mesh: its source, then its subdivision.
+/// Builds the scene's mesh: each object's source, then its subdivision; several objects
+/// become the parts of one mesh, in order.
 pub fn load_mesh(scene: &Scene) -> Result<Mesh, crate::Error> {
-    let object = &scene.object;
+    if scene.objects.is_empty() {
+        return object_mesh(&scene.object);
+    }
+    let meshes = scene
+        .objects
+        .iter()
+        .map(|named| {
+            let object = named.as_object();
+            let mut mesh = object_mesh(&object)?;
+            // A mirroring placement turns the triangles inside out: wind them back.
+            if (Scene { object, ..Scene::default() }).model_matrix().determinant() < 0.0 {
+                for t in mesh.indices.chunks_exact_mut(3) {
+                    t.swap(1, 2);
+                }
+            }
+            Ok(mesh)
+        })
+        .collect::<Result<Vec<_>, crate::Error>>()?;
+    Ok(Mesh::concatenate(&meshes))
+}
+
+/// One object's mesh: its source, then its subdivision.
+fn object_mesh(object: &crate::scene::Object) -> Result<Mesh, crate::Error> {
     let base = match &object.mesh {
         MeshSource::Suzanne => mesh::parse_obj(SUZANNE_OBJ, "suzanne (built in)")?,
         MeshSource::Obj(path) => mesh::parse_obj(&read_text(path)?, &path.display().to_string())?,
         MeshSource::UvSphere { segments, rings } => mesh::uv_sphere(*segments, *rings),
         MeshSource::Icosphere { level } => mesh::icosphere(*level),
         MeshSource::Plane { quads } => mesh::plane(*quads),
+        MeshSource::Gltf { file, mesh, primitive } => crate::asset::primitive_mesh(file, *mesh, *primitive)?.0,
     };
     Ok(mesh::subdivide(&base, object.subdivide))
 }

@@ -11,8 +11,8 @@ use crate::shading::ShadingModel;
 
 /// The names a run's folder uses for its own files and folders: no sweep or refinement may
 /// take one (compared without case, for case-insensitive file systems).
-pub const RESERVED: [&str; 7] =
-    ["plots", "figures", "refine", "summary.json", "timings.json", "index.html", "FINDINGS.md"];
+pub const RESERVED: [&str; 8] =
+    ["plots", "figures", "refine", "plan", "summary.json", "timings.json", "index.html", "FINDINGS.md"];
 
 /// Whether `path` lies inside `root`: below it by plain names only (no `..`, no root, no
 /// drive), judged on the text of the paths, before anything touches the disk.
@@ -100,6 +100,11 @@ impl RunLayout {
     pub fn refinement(&self, name: &str) -> RefineLayout {
         RefineLayout { dir: self.root.join("refine").join(name) }
     }
+
+    /// The folder of the suite plan `name`: its images.
+    pub fn plan(&self, name: &str) -> PathBuf {
+        self.root.join("plan").join(name)
+    }
 }
 
 /// A case's folder: its renders and its diff's files.
@@ -122,6 +127,11 @@ impl CaseLayout {
     /// A model's render.
     pub fn render(&self, model: ShadingModel) -> PathBuf {
         render_file(&self.dir, model)
+    }
+
+    /// `objects.png`: which object each pixel shows (scenes of several objects).
+    pub fn objects(&self) -> PathBuf {
+        self.dir.join("objects.png")
     }
 
     /// The diff's files in the same folder.
@@ -200,6 +210,11 @@ impl RefineLayout {
     /// `refined.obj`.
     pub fn mesh(&self) -> PathBuf {
         self.dir.join("refined.obj")
+    }
+
+    /// `refined.glb`: a refined scene of several objects, one node each.
+    pub fn glb(&self) -> PathBuf {
+        self.dir.join("refined.glb")
     }
 
     /// `refine.json`.

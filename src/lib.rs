@@ -30,6 +30,7 @@
 // vocabulary modules frame, metric and layout sit beside the flow).
 mod allocator;
 pub mod app;
+mod asset;
 mod check;
 mod diff;
 mod frame;
@@ -47,6 +48,7 @@ mod study;
 mod uniforms;
 
 pub use allocator::HugePages;
+pub use asset::{gltf_material, import as import_gltf, primitive_mesh, Imported, MAX_SHININESS};
 pub use check::{check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict};
 pub use diff::{
     analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, Compared, Coverage, Diff,
@@ -80,14 +82,15 @@ pub use presentation::{
 pub use report::{
     limit_out_of_range, to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings,
     Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FinalistPass,
-    FinalistRound, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, Ranking, ReferencePer, RefineIteration,
-    RefineReport, RefineTiming, RefineVerdict, SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport,
-    SweepSummary, TiedChoice, TimedAnswer, TimedChoice, TimingsReport, UniformLevel, ViewJudged, DIFF_SCHEMA,
-    REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    FinalistRound, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, ObjectPlan, PlanOption, PlanReport,
+    PlanShading, PlanTiming, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
+    SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TiedChoice, TimedAnswer,
+    TimedChoice, TimingsReport, UniformLevel, ViewJudged, WholeImage, DIFF_SCHEMA, PLAN_SCHEMA, REFINE_SCHEMA,
+    STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use scene::{
-    AmbientLight, Camera, DirectionalLight, DirectionalSpec, Image, Light, Material, MeshSource, Object, PointSpec,
-    Rgb, Scene, SceneError, Space, SpotSpec, Transform, MAX_LIGHTS,
+    AmbientLight, Camera, DirectionalLight, DirectionalSpec, Image, Light, Material, MaterialOverride, MeshSource,
+    NamedObject, Object, PointSpec, Rgb, Scene, SceneError, Space, SpotSpec, Transform, MAX_LIGHTS,
 };
 pub use shading::{
     cone_factor, displayed, lighting, punctual, range_window, shade, unit, LightKind, LightingParams, PunctualLight,
@@ -96,11 +99,11 @@ pub use shading::{
 pub use stability::{extremes, probed_params, stability, Extreme};
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,
-    name_rule, noise_interval, parameter_name, power_law, questions, refine, required_edge_angles, required_spacings,
-    run_suite, timed_answer, timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec, Decision, JudgedStep,
-    MeshJudgement, Observer, Question, RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource, Series,
-    Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View, ViewPictures, FINALIST_MARGIN,
-    MAX_FINALISTS, RANKED_STATISTIC, RUN_TO_RUN_NOISE,
+    name_rule, noise_interval, object_ids, parameter_name, plan, power_law, questions, refine, required_edge_angles,
+    required_spacings, run_suite, timed_answer, timed_ranking, value_text, Candidate, CaseArtifacts, CaseSpec,
+    Decision, JudgedStep, MeshJudgement, Observer, Planned, Question, RefineOptions, RefineSpec, RefineTarget,
+    Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep, Thumbnails, View,
+    ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC, RUN_TO_RUN_NOISE,
 };
 pub use uniforms::SceneUniforms;
 

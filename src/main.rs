@@ -73,6 +73,12 @@ enum Command {
     /// Example: shading-study refine --scene assets/scenes/exercise.json --out refined/
     ///          shading-study refine --suite lights.json --sweep light-around --out refined/
     Refine(RefineArgs),
+    /// Plan a scene of several objects: each object's cheapest shading that meets the
+    /// budget on its pixels (Gouraud, Gouraud subdivided, Phong), then the plan as one
+    /// image, judged against all-Phong and measured. Exits 1 when it breaks the budget.
+    ///
+    /// Example: shading-study plan --scene assets/scenes/still-life.json --out plan/
+    Plan(app::PlanSettings),
     /// Probe the lighting function at the extremes on the GPU against the f64 reference;
     /// exit 1 when a case exceeds its tolerance or produces a non-finite value.
     ///
@@ -210,6 +216,7 @@ fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
             app::check_command(&app::CheckSettings { baseline, current, tolerances, suite, bless, all })
         }
         Some(Command::Refine(args)) => app::refine_command(&refine_settings(args)),
+        Some(Command::Plan(settings)) => app::plan_command(&settings),
         Some(Command::Stability { out }) => app::stability_command(&out),
         Some(Command::Diff { reference, test, out, diff, flip, fail_above }) => {
             let options = DiffOptions { threshold: diff.threshold, flip, ..DiffOptions::default() };

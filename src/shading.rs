@@ -288,6 +288,13 @@ impl Specialization {
 
     /// The terms a scene's uniforms can make non-zero, and its lights.
     pub fn for_scene(scene: &Scene) -> Specialization {
+        // Several objects share one pass: what any of their materials needs.
+        if !scene.objects.is_empty() {
+            return (0..scene.object_count())
+                .map(|k| Specialization::for_scene(&scene.object_scene(k)))
+                .reduce(Specialization::union)
+                .unwrap_or(Specialization::GENERAL);
+        }
         let p = LightingParams::from_scene(scene);
         let nonzero = |v: DVec3| v.max_element() > 0.0;
         let lit = p.lights.iter().fold(p.light_color, |sum, l| sum + l.radiance);
@@ -299,6 +306,18 @@ impl Specialization {
             directional_lights: count(LightKind::Directional),
             point_lights: count(LightKind::Point),
             spot_lights: count(LightKind::Spot),
+        }
+    }
+
+    /// Every term either needs, and the lights of both.
+    pub fn union(self, other: Specialization) -> Specialization {
+        Specialization {
+            ambient: self.ambient || other.ambient,
+            diffuse: self.diffuse || other.diffuse,
+            specular: self.specular || other.specular,
+            directional_lights: self.directional_lights.max(other.directional_lights),
+            point_lights: self.point_lights.max(other.point_lights),
+            spot_lights: self.spot_lights.max(other.spot_lights),
         }
     }
 

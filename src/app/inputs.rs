@@ -85,6 +85,23 @@ impl LoadedSuite {
     }
 }
 
+impl LoadedSuite {
+    /// Every plan with its scene built and checked.
+    pub fn checked_plans(&self) -> Result<Vec<(&crate::study::PlanSpec, Scene)>, Error> {
+        self.suite
+            .plans
+            .iter()
+            .enumerate()
+            .map(|(k, spec)| {
+                let scene = self.suite.plan_scene(spec, &self.path, |p| self.read(p))?;
+                let where_ = || format!("{}: plans[{k}] ({})", self.path.display(), spec.name);
+                within(crate::io::load_mesh(&scene), where_)?;
+                Ok((spec, scene))
+            })
+            .collect()
+    }
+}
+
 /// A suite's refinement, ready to run.
 pub struct CheckedRefinement<'a> {
     /// As the suite gives it.

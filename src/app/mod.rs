@@ -6,6 +6,7 @@ mod args;
 mod check;
 mod diff;
 mod inputs;
+mod plan;
 mod progress;
 mod refine;
 mod render;
@@ -19,6 +20,7 @@ pub use args::{
 pub use check::{check_command, load_summary, CheckSettings};
 pub use diff::{diff_command, DiffCommand};
 pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, LoadedScene, LoadedSuite};
+pub use plan::{plan_command, PlanSettings};
 pub use progress::private_runtime_dir;
 pub use refine::{refine_command, RefineInput, RefineSettings};
 pub use render::render_command;

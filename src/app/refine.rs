@@ -90,12 +90,13 @@ pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
     let lines = if settings.quiet { Lines::Quiet } else { Lines::Stderr };
     let refinement = run_refinement(&ctx, &renderer, &target, &options, lines, "")?;
     let layout = RefineLayout::new(&settings.out);
-    write_refinement(&layout, &refinement, options.heatmap_scale)?;
+    write_refinement(&layout, &refinement, &target.views[0].scene, options.heatmap_scale)?;
     write_timings(&layout, &ctx, &refinement)?;
     lines.say(&format!(
-        "refinement {:.1} s, uniform comparison {:.1} s; wrote refined.obj and refine.json to {}",
+        "refinement {:.1} s, uniform comparison {:.1} s; wrote refined.obj{} and refine.json to {}",
         refinement.refine_ms / 1e3,
         refinement.uniform_ms / 1e3,
+        if target.views[0].scene.objects.is_empty() { "" } else { ", refined.glb" },
         settings.out.display()
     ));
     Ok(Outcome::from_ok(refinement.report.meets_budget))
@@ -111,6 +112,7 @@ fn write_timings(layout: &RefineLayout, ctx: &Context, refinement: &crate::study
         finalists: Vec::new(),
         answers: Vec::new(),
         refinements: vec![refine_timing("refine", refinement)],
+        plans: Vec::new(),
     };
     Ok(write_atomic(&layout.timings(), to_json(&timings).as_bytes())?)
 }

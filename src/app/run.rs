@@ -130,6 +130,7 @@ pub fn run_command(settings: &RunSettings) -> Result<Outcome, Error> {
 pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, Error> {
     let loaded = builtin_or_file_suite(&settings.suite)?;
     let refinements = loaded.checked_refinements()?;
+    let plans = loaded.checked_plans()?;
     let cases = loaded.checked_cases()?;
     let ctx = Context::new()?;
     let renderer = Renderer::new(&ctx)?;
@@ -168,9 +169,31 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         let refinement = run_refinement(&ctx, &renderer, &target, &refine_options, lines, &prefix)?;
         let files = layout.refinement(&spec.name);
         inside(&layout, files.dir())?;
-        write_refinement(&files, &refinement, refine_options.heatmap_scale)?;
+        write_refinement(&files, &refinement, &target.views[0].scene, refine_options.heatmap_scale)?;
         outcome.timings.refinements.push(refine_timing(&spec.name, &refinement));
         outcome.summary.refinements.push(refinement.report);
+    }
+    for (spec, scene) in plans {
+        lines.say(&format!("plan {}: shading each object", spec.name));
+        let levels = spec.levels.unwrap_or(crate::study::DEFAULT_PLAN_LEVELS);
+        let rounds = settings.finalist_repetitions;
+        let mut planned = crate::study::plan(&ctx, &renderer, &spec.name, &scene, &options.budget, levels, rounds)?;
+        planned.report.statement = crate::presentation::plan_statement(&planned.report, None);
+        lines.say(&format!(
+            "plan {}: {}",
+            spec.name,
+            crate::presentation::plan_statement(&planned.report, Some(&planned.timing))
+        ));
+        let dir = layout.plan(&spec.name);
+        inside(&layout, &dir)?;
+        create_dir(&dir)?;
+        crate::io::write_frame_png(&dir.join("plan.png"), &planned.frames.0)?;
+        crate::io::write_frame_png(&dir.join("phong.png"), &planned.frames.1)?;
+        let (width, height) = (planned.frames.1.width, planned.frames.1.height);
+        let map = crate::presentation::object_map(&scene.object_names(), &planned.object_ids, width, height);
+        crate::io::write_png(&dir.join("objects.png"), &map)?;
+        outcome.timings.plans.push(planned.timing);
+        outcome.summary.plans.push(planned.report);
     }
     state_answers(&mut outcome.summary, &mut outcome.timings);
     // The probe takes milliseconds: the findings always carry a fresh stability summary.

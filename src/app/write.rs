@@ -5,11 +5,14 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::asset::{to_glb, GlbObject};
 use crate::frame::Frame;
 use crate::io::{copy_atomic, create_dir, write_atomic, write_frame_png, write_png, IoError};
 use crate::layout::{is_inside, CaseLayout, DiffLayout, RefineLayout, RunLayout};
-use crate::presentation::{filmstrips, findings, images, index, plots, refine_pictures, DiffImages};
+use crate::mesh::Mesh;
+use crate::presentation::{filmstrips, findings, images, index, object_map, plots, refine_pictures, DiffImages};
 use crate::report::{to_json, DiffReport, StabilityReport, Stages};
+use crate::scene::Scene;
 use crate::shading::ShadingModel;
 use crate::study::{CaseArtifacts, Refinement, SuiteOutcome};
 use crate::Error;
@@ -63,20 +66,43 @@ pub fn write_case(layout: &RunLayout, case: &CaseArtifacts, scale: f64, stages: 
     inside(layout, files.dir())?;
     write_renders(&files, &[(ShadingModel::Gouraud, case.gouraud), (ShadingModel::Phong, case.phong)])?;
     write_diff_outputs(&files.diff(), case.report, &pictures)?;
+    if let Some((names, ids)) = case.objects {
+        write_png(&files.objects(), &object_map(names, ids, case.phong.width, case.phong.height))?;
+    }
     stages.write_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(())
 }
 
 /// A refinement's files: refined.obj, refine.json and each view's pictures (heatmaps on
-/// 0..`scale`).
-pub fn write_refinement(layout: &RefineLayout, refinement: &Refinement, scale: f64) -> Result<(), IoError> {
+/// 0..`scale`); for a scene of several objects (`scene`, the first view's) also
+/// refined.glb, each object its own node, and refined.obj in world space.
+pub fn write_refinement(
+    layout: &RefineLayout,
+    refinement: &Refinement,
+    scene: &Scene,
+    scale: f64,
+) -> Result<(), IoError> {
     create_dir(layout.dir())?;
     let report = &refinement.report;
     let comment = format!(
         "shading-study refine: {}\n{} vertices, {} triangles",
         report.source, report.refined.vertices, report.refined.triangles
     );
-    write_atomic(&layout.mesh(), crate::mesh::to_obj(&refinement.mesh, &comment).as_bytes())?;
+    if scene.objects.is_empty() {
+        write_atomic(&layout.mesh(), crate::mesh::to_obj(&refinement.mesh, &comment).as_bytes())?;
+    } else {
+        let names = scene.object_names();
+        let parts: Vec<(Mesh, Scene)> =
+            (0..scene.object_count()).map(|k| (refinement.mesh.part(k), scene.object_scene(k))).collect();
+        let objects: Vec<GlbObject> = parts
+            .iter()
+            .zip(&names)
+            .map(|((mesh, own), name)| GlbObject { name, mesh, matrix: own.model_matrix(), material: &own.material })
+            .collect();
+        write_atomic(&layout.glb(), &to_glb(&objects, "shading-study refine"))?;
+        let world: Vec<Mesh> = parts.iter().map(|(mesh, own)| in_world(mesh, own.model_matrix())).collect();
+        write_atomic(&layout.mesh(), crate::mesh::to_obj(&Mesh::concatenate(&world), &comment).as_bytes())?;
+    }
     write_atomic(&layout.report(), to_json(report).as_bytes())?;
     let views = refinement.pictures.len();
     for (k, view) in refinement.pictures.iter().enumerate() {
@@ -86,6 +112,24 @@ pub fn write_refinement(layout: &RefineLayout, refinement: &Refinement, scale: f
         write_png(&layout.wireframe(k, views), &pictures.wireframe)?;
     }
     Ok(())
+}
+
+/// `mesh` placed by `matrix`: positions moved, normals by the inverse transpose, unit.
+fn in_world(mesh: &Mesh, matrix: glam::DMat4) -> Mesh {
+    let mut out = mesh.clone();
+    out.parts.clear();
+    // Renormalizing would move the normals by an ulp where nothing moves them.
+    if matrix == glam::DMat4::IDENTITY {
+        return out;
+    }
+    let normal = glam::DMat3::from_mat4(matrix).inverse().transpose();
+    for p in &mut out.positions {
+        *p = matrix.transform_point3(glam::Vec3::from(*p).as_dvec3()).as_vec3().to_array();
+    }
+    for n in &mut out.normals {
+        *n = (normal * glam::Vec3::from(*n).as_dvec3()).normalize_or_zero().as_vec3().to_array();
+    }
+    out
 }
 
 /// A suite run's own files beside its cases: summary.json, timings.json, the plots and

@@ -28,7 +28,9 @@ pub struct PreparedScene {
     indices: wgpu::Buffer,
     index_count: u32,
     vertex_count: u32,
-    bind_group: wgpu::BindGroup,
+    /// Each object's triangles, its uniforms (its own material and placement) and the
+    /// terms its material requires.
+    parts: Vec<(std::ops::Range<u32>, wgpu::BindGroup, Specialization)>,
     width: u32,
     height: u32,
     background: [f32; 3],
@@ -89,6 +91,13 @@ impl Renderer {
                 adapter: self.adapter.clone(),
             });
         }
+        let ranges = mesh.part_ranges();
+        if ranges.len() != scene.object_count() {
+            return Err(GpuError::Device {
+                what: "the scene's buffers",
+                message: format!("the mesh has {} objects but the scene {}", ranges.len(), scene.object_count()),
+            });
+        }
         let vertex_data: Vec<f32> =
             mesh.positions.iter().zip(&mesh.normals).flat_map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]]).collect();
         let device = &self.device;
@@ -103,22 +112,30 @@ impl Renderer {
                 contents: bytemuck::cast_slice(&mesh.indices),
                 usage: wgpu::BufferUsages::INDEX,
             });
-            let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene uniforms"),
-                contents: bytemuck::bytes_of(&SceneUniforms::from_scene(scene)),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("scene uniforms"),
-                layout: &self.pipelines.bind_group_layout,
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
-            });
+            let parts = ranges
+                .iter()
+                .enumerate()
+                .map(|(k, range)| {
+                    let own = if scene.objects.is_empty() { scene.clone() } else { scene.object_scene(k) };
+                    let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("scene uniforms"),
+                        contents: bytemuck::bytes_of(&SceneUniforms::from_scene(&own)),
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    });
+                    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("scene uniforms"),
+                        layout: &self.pipelines.bind_group_layout,
+                        entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() }],
+                    });
+                    (range.clone(), bind_group, Specialization::for_scene(&own))
+                })
+                .collect();
             PreparedScene {
                 vertices,
                 indices,
                 index_count: mesh.indices.len() as u32,
                 vertex_count: mesh.positions.len() as u32,
-                bind_group,
+                parts,
                 width,
                 height,
                 background: scene.image.background.to_vec().as_vec3().to_array(),
@@ -164,7 +181,7 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         targets: &Targets,
         prepared: &PreparedScene,
-        pipeline: &wgpu::RenderPipeline,
+        pipelines: &[wgpu::RenderPipeline],
         queries: Option<(&QueryReadback, u32)>,
     ) {
         let clear = match targets.kind {
@@ -207,11 +224,14 @@ impl Renderer {
         if let Some((set, k)) = statistics {
             pass.begin_pipeline_statistics_query(set, k);
         }
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, &prepared.bind_group, &[]);
         pass.set_vertex_buffer(0, prepared.vertices.slice(..));
         pass.set_index_buffer(prepared.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..prepared.index_count, 0, 0..1);
+        // One pipeline for every object, or one each (a shading plan).
+        for (k, (range, bind_group, _)) in prepared.parts.iter().enumerate() {
+            pass.set_pipeline(&pipelines[k]);
+            pass.set_bind_group(0, bind_group, &[]);
+            pass.draw_indexed(3 * range.start..3 * range.end, 0, 0..1);
+        }
         if statistics.is_some() {
             pass.end_pipeline_statistics_query();
         }
@@ -241,7 +261,22 @@ impl Renderer {
         model: ShadingModel,
         specialization: Specialization,
     ) -> Result<(Frame, std::time::Duration), GpuError> {
-        let targets = self.draw(prepared, model, PipelineKind::Instrumented, specialization)?;
+        self.render_parts(prepared, &[model], specialization)
+    }
+
+    /// Draws each object with its own model (`models[k]` for object k: a shading plan)
+    /// into the instrumented targets.
+    pub fn render_plan(&self, prepared: &PreparedScene, models: &[ShadingModel]) -> Result<Frame, GpuError> {
+        Ok(self.render_parts(prepared, models, prepared.specialization)?.0)
+    }
+
+    fn render_parts(
+        &self,
+        prepared: &PreparedScene,
+        models: &[ShadingModel],
+        specialization: Specialization,
+    ) -> Result<(Frame, std::time::Duration), GpuError> {
+        let targets = self.draw(prepared, models, PipelineKind::Instrumented, specialization)?;
         let readback = std::time::Instant::now();
         let mut color = read_rgba32(&self.device, &self.queue, &targets.colors[0], &self.adapter)?;
         let terms = read_rgba32(&self.device, &self.queue, &targets.colors[1], &self.adapter)?;
@@ -259,7 +294,7 @@ impl Renderer {
     /// the scene) and reads its output back: RGBA, row-major, the background where nothing
     /// is drawn.
     pub fn render_shipped(&self, prepared: &PreparedScene, model: ShadingModel) -> Result<Vec<[u8; 4]>, GpuError> {
-        let targets = self.draw(prepared, model, PipelineKind::Shipped, prepared.specialization)?;
+        let targets = self.draw(prepared, &[model], PipelineKind::Shipped, prepared.specialization)?;
         read_rgba8(&self.device, &self.queue, &targets.colors[0], &self.adapter)
     }
 
@@ -269,25 +304,45 @@ impl Renderer {
     pub fn triangle_ids(&self, scene: &Scene, mesh: &Mesh) -> Result<Vec<u32>, GpuError> {
         let prepared = self.prepare(scene, &mesh.deindexed())?;
         let targets =
-            self.draw(&prepared, ShadingModel::Gouraud, PipelineKind::TriangleIds, Specialization::GENERAL)?;
+            self.draw(&prepared, &[ShadingModel::Gouraud], PipelineKind::TriangleIds, Specialization::GENERAL)?;
         read_r32(&self.device, &self.queue, &targets.colors[0], &self.adapter)
+    }
+
+    /// Each object's pipeline: its model (`models[k]`, or the one model for all) with the
+    /// terms its own material requires, unless a specialization other than the scene's is
+    /// asked for, which every object then uses.
+    fn part_pipelines(
+        &self,
+        prepared: &PreparedScene,
+        models: &[ShadingModel],
+        kind: PipelineKind,
+        specialization: Specialization,
+    ) -> Vec<wgpu::RenderPipeline> {
+        prepared
+            .parts
+            .iter()
+            .enumerate()
+            .map(|(k, (_, _, own))| {
+                let chosen = if specialization == prepared.specialization { *own } else { specialization };
+                self.pipelines.get(&self.device, models[k.min(models.len() - 1)], kind, chosen)
+            })
+            .collect()
     }
 
     /// One pass into fresh targets, waited for.
     fn draw(
         &self,
         prepared: &PreparedScene,
-        model: ShadingModel,
+        models: &[ShadingModel],
         kind: PipelineKind,
         specialization: Specialization,
     ) -> Result<Targets, GpuError> {
         let device = &self.device;
         let targets = self.targets(prepared, kind)?;
         checked(device, "the draw", || {
-            let pipeline = self.pipelines.get(device, model, kind, specialization);
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(model.name()) });
-            self.encode_pass(&mut encoder, &targets, prepared, &pipeline, None);
+            let pipelines = self.part_pipelines(prepared, models, kind, specialization);
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("draw") });
+            self.encode_pass(&mut encoder, &targets, prepared, &pipelines, None);
             self.queue.submit([encoder.finish()]);
         })?;
         device
@@ -323,14 +378,26 @@ impl Renderer {
         passes: &[(&PreparedScene, ShadingModel)],
         rounds: u32,
     ) -> Result<Interleaved, GpuError> {
+        let plans: Vec<(&PreparedScene, Vec<ShadingModel>)> = passes.iter().map(|&(p, m)| (p, vec![m])).collect();
+        self.measure_plans(&plans, rounds)
+    }
+
+    /// [`Renderer::measure_interleaved`] for passes that draw each object with its own
+    /// model (`models[k]` for object k; one model for all). A pass's cost carries its first
+    /// object's model.
+    pub fn measure_plans(
+        &self,
+        passes: &[(&PreparedScene, Vec<ShadingModel>)],
+        rounds: u32,
+    ) -> Result<Interleaved, GpuError> {
         let rounds = rounds.max(1);
         let n = passes.len() as u32;
         let device = &self.device;
         let mut encoded = Vec::with_capacity(passes.len());
-        for &(prepared, model) in passes {
+        for (prepared, models) in passes {
             let targets = self.targets(prepared, PipelineKind::Shipped)?;
-            let pipeline = self.pipelines.get(device, model, PipelineKind::Shipped, prepared.specialization);
-            encoded.push((prepared, targets, pipeline));
+            let pipelines = self.part_pipelines(prepared, models, PipelineKind::Shipped, prepared.specialization);
+            encoded.push((*prepared, targets, pipelines));
         }
         let queries = QueryReadback::new(device, n * rounds);
         checked(device, "the measured passes", || {
@@ -357,7 +424,8 @@ impl Renderer {
             ticks.chunks_exact(2).map(|t| (t[0], t[1].saturating_sub(t[0]) as f64 * period_ns / 1e6)).collect()
         });
         let mut costs = Vec::with_capacity(passes.len());
-        for (k, &(prepared, model)) in passes.iter().enumerate() {
+        for (k, (prepared, models)) in passes.iter().enumerate() {
+            let model = models.first().copied().unwrap_or(ShadingModel::Gouraud);
             let millis = slots.as_ref().map(|slots| {
                 let own: Vec<f64> = slots.iter().skip(k).step_by(passes.len()).map(|s| s.1).collect();
                 Timing::of(&own)

@@ -24,6 +24,9 @@ pub struct Mesh {
     pub normals: Vec<[f32; 3]>,
     /// Three indices per triangle.
     pub indices: Vec<u32>,
+    /// The mesh's objects: how many triangles each has, in index order (object k's
+    /// triangles follow object k − 1's). Empty for a mesh of one object.
+    pub parts: Vec<u32>,
 }
 
 /// A mesh that cannot be used. Displays as `source: where: problem`.
@@ -72,7 +75,71 @@ impl Mesh {
     pub fn deindexed(&self) -> Mesh {
         let corner = |i: &u32| (self.positions[*i as usize], self.normals[*i as usize]);
         let (positions, normals) = self.indices.iter().map(corner).unzip();
-        Mesh { positions, normals, indices: (0..self.indices.len() as u32).collect() }
+        Mesh { positions, normals, indices: (0..self.indices.len() as u32).collect(), parts: self.parts.clone() }
+    }
+
+    /// Each object's triangles as a range of triangle indices: one range over all of them
+    /// for a mesh of one object.
+    pub fn part_ranges(&self) -> Vec<std::ops::Range<u32>> {
+        if self.parts.is_empty() {
+            return std::iter::once(0..self.triangle_count() as u32).collect();
+        }
+        let mut start = 0;
+        self.parts
+            .iter()
+            .map(|&n| {
+                start += n;
+                start - n..start
+            })
+            .collect()
+    }
+
+    /// The object each triangle belongs to.
+    pub fn triangle_parts(&self) -> Vec<u32> {
+        self.part_ranges().iter().enumerate().flat_map(|(k, r)| std::iter::repeat_n(k as u32, r.len())).collect()
+    }
+
+    /// Vertices the triangles of each object use.
+    pub fn part_vertex_counts(&self) -> Vec<usize> {
+        self.part_ranges()
+            .iter()
+            .map(|r| {
+                let mut used: Vec<u32> = self.indices[3 * r.start as usize..3 * r.end as usize].to_vec();
+                used.sort_unstable();
+                used.dedup();
+                used.len()
+            })
+            .collect()
+    }
+
+    /// The meshes concatenated as the objects of one mesh, each keeping its own vertices.
+    pub fn concatenate(meshes: &[Mesh]) -> Mesh {
+        let mut out = Mesh::default();
+        for mesh in meshes {
+            let base = out.positions.len() as u32;
+            out.positions.extend_from_slice(&mesh.positions);
+            out.normals.extend_from_slice(&mesh.normals);
+            out.indices.extend(mesh.indices.iter().map(|i| i + base));
+            out.parts.push(mesh.triangle_count() as u32);
+        }
+        out
+    }
+
+    /// Object `k` alone, with only the vertices it uses.
+    pub fn part(&self, k: usize) -> Mesh {
+        let range = self.part_ranges()[k].clone();
+        let mut remap = std::collections::HashMap::new();
+        let mut part = Mesh::default();
+        for &i in &self.indices[3 * range.start as usize..3 * range.end as usize] {
+            let next = part.positions.len() as u32;
+            let j = *remap.entry(i).or_insert_with(|| {
+                part.positions.push(self.positions[i as usize]);
+                part.normals.push(self.normals[i as usize]);
+                next
+            });
+            part.indices.push(j);
+        }
+        part
     }
 
     /// Mean angle between the unit normals at the two ends of each triangle edge, in

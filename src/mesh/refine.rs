@@ -14,6 +14,8 @@ use super::Mesh;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Refiner {
     split: SplitMesh,
+    /// The object of each original triangle (see [`Mesh::parts`]).
+    original_parts: Vec<u32>,
     leaves: Vec<[u32; 3]>,
     /// The original triangle each leaf lies in.
     origins: Vec<u32>,
@@ -41,7 +43,8 @@ impl Refiner {
         let mut split = SplitMesh::new(mesh);
         let leaves = std::mem::take(&mut split.indices).chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
         let origins = (0..mesh.triangle_count() as u32).collect();
-        Refiner { split, leaves, origins, midpoints: HashMap::new() }
+        let original_parts = if mesh.parts.is_empty() { Vec::new() } else { mesh.triangle_parts() };
+        Refiner { split, original_parts, leaves, origins, midpoints: HashMap::new() }
     }
 
     /// Number of leaves.
@@ -78,6 +81,14 @@ impl Refiner {
         }
         let mut mesh = self.split.to_mesh();
         mesh.indices = indices;
+        // Leaves keep the order of their origins, so each object's triangles stay together.
+        if !self.original_parts.is_empty() {
+            let objects = self.original_parts.iter().max().map_or(0, |&m| m as usize + 1);
+            mesh.parts = vec![0; objects];
+            for &o in &origin {
+                mesh.parts[self.original_parts[o as usize] as usize] += 1;
+            }
+        }
         Conforming { mesh, leaf, origin }
     }
 

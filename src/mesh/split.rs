@@ -46,6 +46,7 @@ impl SplitMesh {
             positions: self.positions.clone(),
             normals: self.normals.iter().map(|n| n.normalize_or_zero().as_vec3().to_array()).collect(),
             indices: self.indices.clone(),
+            parts: Vec::new(),
         }
     }
 }

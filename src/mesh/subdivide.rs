@@ -10,7 +10,7 @@ use super::Mesh;
 /// their position (unnormalized averages carried through the levels, normalized once at
 /// the end), so Gouraud on the subdivided mesh converges to Phong on the mesh as authored.
 /// Shared edges share their midpoint; triangle k of the input becomes triangles
-/// 4k..4k+3, wound the same way.
+/// 4k..4k+3, wound the same way, so each object keeps its triangles together.
 pub fn subdivide(mesh: &Mesh, levels: u32) -> Mesh {
     if levels == 0 {
         return mesh.clone();
@@ -19,7 +19,9 @@ pub fn subdivide(mesh: &Mesh, levels: u32) -> Mesh {
     for _ in 0..levels {
         subdivide_once(&mut split);
     }
-    split.to_mesh()
+    let mut out = split.to_mesh();
+    out.parts = mesh.parts.iter().map(|&n| n << (2 * levels)).collect();
+    out
 }
 
 fn subdivide_once(mesh: &mut SplitMesh) {

@@ -69,6 +69,7 @@ pub fn findings(summary: &SummaryReport, timings: &TimingsReport, stability: &St
     requirements(&mut md, summary, timings);
     laws(&mut md, summary);
     refinements(&mut md, summary, timings);
+    plans(&mut md, summary, timings);
     stability_table(&mut md, stability);
     md
 }
@@ -244,6 +245,32 @@ fn refinements(md: &mut String, summary: &SummaryReport, timings: &TimingsReport
         for m in r.meshes() {
             let _ = writeln!(md, "| {} | {} | {} | {} |", m.label, m.mesh.vertices, m.mesh.triangles, fails(m.views));
         }
+    }
+}
+
+/// Each shading plan: its answer, its objects, its image.
+fn plans(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
+    for r in &summary.plans {
+        let _ = writeln!(md, "\n## Shading `{}` per object\n", r.name);
+        let timing = timings.plans.iter().find(|t| t.name == r.name);
+        let _ = writeln!(
+            md,
+            "Each object is judged on its own pixels against all-Phong; the cheapest shading by lighting \
+             evaluations (vertices for Gouraud, covered pixels for Phong) that meets the budget is chosen, and the \
+             plan is drawn as one image, each object with its own pipeline. {}\n",
+            crate::presentation::plan_statement(r, timing)
+        );
+        let _ = writeln!(md, "| object | vertices | pixels | shading | what fails |\n|---|---|---|---|---|");
+        for o in &r.objects {
+            let _ = writeln!(md, "| {} |", crate::presentation::object_cells(o).join(" | "));
+        }
+        let dir = RunLayout::relative().plan(&r.name);
+        let _ = writeln!(
+            md,
+            "\n![the plan's image, each object shaded as planned]({}) ![all-Phong, the reference]({})",
+            link(&dir.join("plan.png")),
+            link(&dir.join("phong.png"))
+        );
     }
 }
 

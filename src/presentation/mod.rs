@@ -6,7 +6,9 @@ mod draw;
 mod filmstrip;
 mod findings;
 mod heatmap;
+mod objects;
 mod page;
+mod plan;
 mod plots;
 mod refinement;
 mod statements;
@@ -18,7 +20,9 @@ pub use heatmap::{
     composite, error_color, heatmap_image, highlight_overlay, images, place_labels, plain_heatmap, verdict_color,
     DiffImages, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
 };
+pub use objects::object_map;
 pub use page::index;
+pub use plan::{object_cells, plan_statement};
 pub use plots::{cost_per_light, plots, CostCurve, Plot};
 pub use refinement::{refine_pictures, wireframe, RefinePictures};
 pub use statements::{answer_statement, refine_statement, views_verdict};

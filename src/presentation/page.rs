@@ -125,6 +125,7 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
 
     sweep_sections(&mut page, summary, timings, plots);
     refinement_sections(&mut page, summary);
+    plan_sections(&mut page, summary);
     for case in &summary.cases {
         case_section(&mut page, case, timings, &adapter);
     }
@@ -153,6 +154,42 @@ fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsR
             let _ = write!(page, "<img src=\"{src}\" alt=\"{}\"{width}>", escape(plot));
         }
         page.push_str("</section>\n");
+    }
+}
+
+/// Each plan's statement, objects and images.
+fn plan_sections(page: &mut String, summary: &SummaryReport) {
+    for r in &summary.plans {
+        let name = escape(&r.name);
+        let _ = write!(
+            page,
+            "<section id=\"plan-{name}\"><h2>shading plan <code>{name}</code></h2><p class=\"answer\">{}</p>",
+            escape(&r.statement)
+        );
+        let dir = RunLayout::relative().plan(&r.name);
+        let src = |file: &str| escape(&link(&dir.join(file)));
+        let _ = write!(
+            page,
+            "<div class=\"pictures\"><figure><img src=\"{}\" alt=\"the plan\"><figcaption>the plan: each object \
+             with its own pipeline</figcaption></figure><figure><img src=\"{}\" alt=\"all-Phong\"><figcaption>\
+             all-Phong, the reference</figcaption></figure><figure><img src=\"{}\" alt=\"objects\"><figcaption>\
+             which object each pixel shows</figcaption></figure></div>",
+            src("plan.png"),
+            src("phong.png"),
+            src("objects.png")
+        );
+        page.push_str(
+            "<table><thead><tr><th>object</th><th>vertices</th><th>pixels</th><th>shading</th><th>what fails</th>\
+             </tr></thead><tbody>",
+        );
+        for o in &r.objects {
+            page.push_str("<tr>");
+            for cell in crate::presentation::object_cells(o) {
+                let _ = write!(page, "<td>{}</td>", escape(&cell));
+            }
+            page.push_str("</tr>");
+        }
+        page.push_str("</tbody></table></section>\n");
     }
 }
 

@@ -3,6 +3,7 @@
 
 mod budget;
 mod diff;
+mod plan;
 mod refine;
 mod stability;
 mod summary;
@@ -10,13 +11,14 @@ mod timings;
 
 pub use budget::{limit_out_of_range, Budget, Failure, Measured};
 pub use diff::{ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA};
+pub use plan::{ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, WholeImage, PLAN_SCHEMA};
 pub use refine::{
     JudgedMesh, MeshSize, RefineIteration, RefineReport, RefineVerdict, UniformLevel, ViewJudged, REFINE_SCHEMA,
 };
 pub use stability::{StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use summary::{
     AgainstReference, Answer, CaseMetrics, CaseOutcome, CaseSummary, Choice, EvaluationSource, Evaluations, Judged,
-    ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
+    ObjectMetrics, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
 };
 pub use timings::{
     CaseTimings, DecidedBy, FinalistPass, FinalistRound, Ranking, RefineTiming, Stages, TiedChoice, TimedAnswer,

@@ -27,6 +27,9 @@ pub struct SummaryReport {
     pub sweeps: Vec<SweepSummary>,
     /// The suite's refinements (its `refine` list), each as its `refine.json`.
     pub refinements: Vec<RefineReport>,
+    /// Every plan of the suite, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plans: Vec<super::PlanReport>,
 }
 
 /// One case: where it sits in its suite and what came of it.
@@ -205,6 +208,23 @@ pub struct CaseMetrics {
     pub evaluations: Evaluations,
     /// Both models against the sweep's reference: what the answer is judged on.
     pub against_reference: AgainstReference,
+    /// A scene of several objects: Gouraud against Phong on each object's own pixels.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub objects: Vec<ObjectMetrics>,
+}
+
+/// One object of a case, judged on the pixels it covers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectMetrics {
+    /// Its name in the scene.
+    pub name: String,
+    /// Pixels it covers.
+    pub pixels: u64,
+    /// Gouraud against Phong on those pixels.
+    pub gouraud: Measured,
+    /// The budget criteria Gouraud breaks there.
+    pub failures: Vec<Failure>,
 }
 
 /// Both models of a case measured against the reference of its sweep.

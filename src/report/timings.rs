@@ -31,6 +31,9 @@ pub struct TimingsReport {
     pub answers: Vec<TimedAnswer>,
     /// Each refinement's wall time.
     pub refinements: Vec<RefineTiming>,
+    /// Every plan's GPU times.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plans: Vec<super::PlanTiming>,
 }
 
 /// How long a refinement took.

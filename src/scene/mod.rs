@@ -1,8 +1,10 @@
-//! The scene a study renders: one object, its material, the exercise's ambient and
+//! The scene a study renders: one object and its material (or several objects, each with
+//! its own, written out or taken from a glTF file), the exercise's ambient and
 //! directional light and up to eight more lights (directional, point and spot, named after
 //! glTF's KHR_lights_punctual), a perspective camera and the image. Every field defaults to
 //! the exercise, so `{}` is the exercise scene.
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -20,7 +22,19 @@ pub use lights::{DirectionalSpec, Light, PointSpec, Space, SpotSpec, MAX_LIGHTS}
 pub struct Scene {
     /// The one object.
     pub object: Object,
-    /// The object's material.
+    /// Several objects instead of `object`, each with its own mesh, transform and
+    /// material.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub objects: Vec<NamedObject>,
+    /// A glTF 2.0 file (`.gltf` or `.glb`, relative to the scene file) whose default
+    /// scene's triangles become objects after `objects`; its lights and first camera are
+    /// used where the scene gives none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gltf: Option<PathBuf>,
+    /// Material fields replacing an object's own, by object name.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub materials: BTreeMap<String, MaterialOverride>,
+    /// The object's material, and that of every object without its own.
     pub material: Material,
     /// The ambient light.
     pub ambient_light: AmbientLight,
@@ -33,6 +47,63 @@ pub struct Scene {
     pub camera: Camera,
     /// The rendered image.
     pub image: Image,
+    /// Whether a scene with `gltf` gives its camera (the glTF's camera, or a framing of
+    /// its bounds, is used when it does not); false without `gltf`.
+    #[serde(skip)]
+    pub camera_given: bool,
+}
+
+/// One of several objects: a name, a mesh, its placement and its material.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NamedObject {
+    /// How reports name it; unique in the scene.
+    pub name: String,
+    /// Where the triangles come from.
+    pub mesh: MeshSource,
+    /// Levels of midpoint subdivision.
+    pub subdivide: u32,
+    /// Model transform: scale, then rotation, then translation.
+    pub transform: Transform,
+    /// A column-major model matrix instead of `transform` (what glTF nodes give).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<[f64; 16]>,
+    /// Its material; the scene's `material` when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub material: Option<Material>,
+    /// What importing it changed or left out (flat shading, textures), for the report.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
+/// Material fields that replace an object's own; absent ones are kept.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MaterialOverride {
+    /// Replaces `color`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub color: Option<Rgb>,
+    /// Replaces `kd`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd: Option<f64>,
+    /// Replaces `ks`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ks: Option<f64>,
+    /// Replaces `shininess`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shininess: Option<f64>,
+}
+
+impl MaterialOverride {
+    /// `material` with the given fields replaced.
+    pub fn apply(&self, material: &Material) -> Material {
+        Material {
+            color: self.color.unwrap_or(material.color),
+            kd: self.kd.unwrap_or(material.kd),
+            ks: self.ks.unwrap_or(material.ks),
+            shininess: self.shininess.unwrap_or(material.shininess),
+        }
+    }
 }
 
 /// The object: a mesh, optionally subdivided, placed by a model transform.
@@ -45,6 +116,9 @@ pub struct Object {
     pub subdivide: u32,
     /// Model transform: scale, then rotation, then translation.
     pub transform: Transform,
+    /// A column-major model matrix instead of `transform`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<[f64; 16]>,
 }
 
 /// Where an object's triangles come from.
@@ -72,6 +146,15 @@ pub enum MeshSource {
     Plane {
         /// Quads along each side (≥ 1).
         quads: u32,
+    },
+    /// One triangle primitive of a glTF mesh, in the mesh's own space.
+    Gltf {
+        /// The `.gltf` or `.glb` file; a relative path is relative to the scene file.
+        file: PathBuf,
+        /// Index into the file's `meshes`.
+        mesh: usize,
+        /// Index into that mesh's `primitives`.
+        primitive: usize,
     },
 }
 
@@ -284,11 +367,24 @@ impl Scene {
             };
             SceneError { file: file_name.clone(), field, message: json_message(&inner) }
         })?;
-        if let MeshSource::Obj(path) = &mut scene.object.mesh {
+        let folder = file.parent().unwrap_or(Path::new(""));
+        let anchor = |path: &mut PathBuf| {
             if path.is_relative() {
-                *path = file.parent().unwrap_or(Path::new("")).join(&*path);
+                *path = folder.join(&*path);
+            }
+        };
+        for mesh in std::iter::once(&mut scene.object.mesh).chain(scene.objects.iter_mut().map(|o| &mut o.mesh)) {
+            match mesh {
+                MeshSource::Obj(path) | MeshSource::Gltf { file: path, .. } => anchor(path),
+                _ => {}
             }
         }
+        if let Some(path) = &mut scene.gltf {
+            anchor(path);
+        }
+        // Only a glTF's camera can stand in for the scene's.
+        scene.camera_given = scene.gltf.is_some()
+            && serde_json::from_str::<serde_json::Value>(text).is_ok_and(|v| v.get("camera").is_some());
         scene.validate(&file_name)?;
         Ok(scene)
     }
@@ -296,11 +392,37 @@ impl Scene {
     /// Checks every value the renderer relies on. `file` names the source in errors.
     pub fn validate(&self, file: &str) -> Result<(), SceneError> {
         let check = Checks { file };
-        check.object(&self.object)?;
-        check.unit_color("material.color", self.material.color)?;
-        check.non_negative("material.kd", self.material.kd)?;
-        check.non_negative("material.ks", self.material.ks)?;
-        check.non_negative("material.shininess", self.material.shininess)?;
+        check.object("object", &self.object)?;
+        check.material("material", &self.material)?;
+        if !self.objects.is_empty() && self.object != Object::default() {
+            return Err(check.fail("object", "is given with `objects`; move it into the `objects` list".into()));
+        }
+        let mut names: Vec<&str> = Vec::new();
+        for (k, named) in self.objects.iter().enumerate() {
+            let at = format!("objects[{k}]");
+            if named.name.trim().is_empty() {
+                return Err(check.fail(&format!("{at}.name"), "is empty; name the object, e.g. \"floor\"".into()));
+            }
+            if names.contains(&named.name.as_str()) {
+                return Err(check.fail(
+                    &format!("{at}.name"),
+                    format!("`{}` names another object too; give each object its own name", named.name),
+                ));
+            }
+            names.push(&named.name);
+            check.object(&at, &named.as_object())?;
+            if let Some(material) = &named.material {
+                check.material(&format!("{at}.material"), material)?;
+            }
+        }
+        for (name, replacement) in &self.materials {
+            let at = format!("materials.{name}");
+            check.material(&at, &replacement.apply(&self.material))?;
+            // glTF objects are named only once the file is read (`check_material_names`).
+            if self.gltf.is_none() && !self.object_names().contains(name) {
+                return Err(check.fail(&at, format!("names no object; use one of {}", self.object_names().join(", "))));
+            }
+        }
         check.unit_color("ambient_light.color", self.ambient_light.color)?;
         check.unit_color("directional_light.color", self.directional_light.color)?;
         let direction = self.directional_light.direction;
@@ -367,8 +489,11 @@ impl Scene {
         })
     }
 
-    /// Model matrix: translation · Rx · Ry · Rz · scale.
+    /// Model matrix: the object's `matrix`, or translation · Rx · Ry · Rz · scale.
     pub fn model_matrix(&self) -> DMat4 {
+        if let Some(matrix) = self.object.matrix {
+            return DMat4::from_cols_array(&matrix);
+        }
         let t = &self.object.transform;
         let [rx, ry, rz] = t.rotation_deg.map(f64::to_radians);
         DMat4::from_translation(DVec3::from_array(t.translation))
@@ -399,6 +524,71 @@ impl Scene {
         let c = &self.camera;
         let aspect = f64::from(self.image.width) / f64::from(self.image.height);
         DMat4::perspective_rh(c.fov_y_deg.to_radians(), aspect, c.near, c.far)
+    }
+}
+
+impl NamedObject {
+    /// Its mesh, subdivision and placement.
+    pub fn as_object(&self) -> Object {
+        Object {
+            mesh: self.mesh.clone(),
+            subdivide: self.subdivide,
+            transform: self.transform.clone(),
+            matrix: self.matrix,
+        }
+    }
+}
+
+impl Scene {
+    /// How many objects the scene draws.
+    pub fn object_count(&self) -> usize {
+        self.objects.len().max(1)
+    }
+
+    /// The objects' names: `object` for the one object.
+    pub fn object_names(&self) -> Vec<String> {
+        if self.objects.is_empty() {
+            return vec!["object".to_owned()];
+        }
+        self.objects.iter().map(|o| o.name.clone()).collect()
+    }
+
+    /// Each object's mesh source, subdivision and placement.
+    pub fn object_list(&self) -> Vec<Object> {
+        if self.objects.is_empty() {
+            return vec![self.object.clone()];
+        }
+        self.objects.iter().map(NamedObject::as_object).collect()
+    }
+
+    /// Object `k` alone, with its own material: what its draw's uniforms are built from.
+    pub fn object_scene(&self, k: usize) -> Scene {
+        let mut scene = Scene { objects: Vec::new(), materials: BTreeMap::new(), gltf: None, ..self.clone() };
+        let name = match self.objects.get(k) {
+            Some(named) => {
+                scene.object = named.as_object();
+                scene.material = named.material.clone().unwrap_or_else(|| self.material.clone());
+                named.name.clone()
+            }
+            None => "object".to_owned(),
+        };
+        if let Some(replacement) = self.materials.get(&name) {
+            scene.material = replacement.apply(&scene.material);
+        }
+        scene
+    }
+
+    /// Rejects material replacements naming no object, once every object is known.
+    pub fn check_material_names(&self, file: &str) -> Result<(), SceneError> {
+        let names = self.object_names();
+        match self.materials.keys().find(|name| !names.contains(name)) {
+            Some(name) => Err(SceneError {
+                file: file.to_owned(),
+                field: format!("materials.{name}"),
+                message: format!("names no object; use one of {}", names.join(", ")),
+            }),
+            None => Ok(()),
+        }
     }
 }
 
@@ -453,28 +643,43 @@ impl Checks<'_> {
         }
     }
 
-    fn object(&self, object: &Object) -> Result<(), SceneError> {
+    fn material(&self, at: &str, material: &Material) -> Result<(), SceneError> {
+        self.unit_color(&format!("{at}.color"), material.color)?;
+        self.non_negative(&format!("{at}.kd"), material.kd)?;
+        self.non_negative(&format!("{at}.ks"), material.ks)?;
+        self.non_negative(&format!("{at}.shininess"), material.shininess)
+    }
+
+    fn object(&self, at: &str, object: &Object) -> Result<(), SceneError> {
         match &object.mesh {
-            MeshSource::Suzanne | MeshSource::Obj(_) => {}
+            MeshSource::Suzanne | MeshSource::Obj(_) | MeshSource::Gltf { .. } => {}
             MeshSource::UvSphere { segments, rings } => {
-                self.count("object.mesh.uv_sphere.segments", *segments, 3..=MAX_GRID, "out of range")?;
-                self.count("object.mesh.uv_sphere.rings", *rings, 2..=MAX_GRID, "out of range")?;
+                self.count(&format!("{at}.mesh.uv_sphere.segments"), *segments, 3..=MAX_GRID, "out of range")?;
+                self.count(&format!("{at}.mesh.uv_sphere.rings"), *rings, 2..=MAX_GRID, "out of range")?;
             }
             MeshSource::Icosphere { level } => {
-                self.count("object.mesh.icosphere.level", *level, 0..=MAX_ICOSPHERE_LEVEL, "too fine")?;
+                self.count(&format!("{at}.mesh.icosphere.level"), *level, 0..=MAX_ICOSPHERE_LEVEL, "too fine")?;
             }
             MeshSource::Plane { quads } => {
-                self.count("object.mesh.plane.quads", *quads, 1..=MAX_GRID, "out of range")?
+                self.count(&format!("{at}.mesh.plane.quads"), *quads, 1..=MAX_GRID, "out of range")?
             }
         }
-        self.count("object.subdivide", object.subdivide, 0..=MAX_SUBDIVIDE, "too many levels")?;
+        self.count(&format!("{at}.subdivide"), object.subdivide, 0..=MAX_SUBDIVIDE, "too many levels")?;
+        if let Some(matrix) = object.matrix {
+            if !matrix.iter().all(|v| v.is_finite()) || DMat4::from_cols_array(&matrix).determinant().abs() < 1e-12 {
+                return Err(self.fail(
+                    &format!("{at}.matrix"),
+                    "is not an invertible finite matrix; give 16 column-major numbers of a placement".into(),
+                ));
+            }
+        }
         let transform = &object.transform;
-        self.finite3("object.transform.translation", transform.translation)?;
-        self.finite3("object.transform.rotation_deg", transform.rotation_deg)?;
-        self.finite3("object.transform.scale", transform.scale)?;
+        self.finite3(&format!("{at}.transform.translation"), transform.translation)?;
+        self.finite3(&format!("{at}.transform.rotation_deg"), transform.rotation_deg)?;
+        self.finite3(&format!("{at}.transform.scale"), transform.scale)?;
         if transform.scale.contains(&0.0) {
             return Err(self.fail(
-                "object.transform.scale",
+                &format!("{at}.transform.scale"),
                 format!(
                     "{:?} has a zero component, which flattens the object and leaves no normal matrix; use non-zero scales",
                     transform.scale

@@ -49,6 +49,8 @@ pub(crate) struct Rendered {
     degenerate: u32,
     edge_angle_deg: f64,
     specialization: crate::shading::Specialization,
+    /// A scene of several objects: their names and each pixel's object + 1.
+    objects: Option<(Vec<String>, Vec<u32>)>,
 }
 
 /// A case's scene and mesh, checked against the device's limits and the memory here.
@@ -99,6 +101,10 @@ pub(crate) fn draw_case(
         .into());
     }
     stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
+    let objects = match scene.object_count() {
+        1 => None,
+        _ => Some((scene.object_names(), crate::study::object_ids(renderer, &scene, &mesh)?)),
+    };
     stages.render_ms = millis(start) - stages.readback_ms;
     let rendered = Rendered {
         gouraud,
@@ -110,6 +116,7 @@ pub(crate) fn draw_case(
         degenerate: mesh.degenerate_triangle_count() as u32,
         edge_angle_deg: mesh.mean_edge_angle_deg(),
         specialization: prepared.specialization,
+        objects,
     };
     Ok((rendered, prepared))
 }
@@ -192,13 +199,43 @@ pub(crate) fn finish_case(
             return (failed(case, message), timings(stages, r.costs.to_vec()), None);
         }
     };
+    let objects = match object_metrics(&r, options) {
+        Ok(o) => o,
+        Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
+    };
     stages.diff_ms = millis(start);
-    let artifacts = CaseArtifacts { id: &case.id, gouraud: &r.gouraud, phong: &r.phong, diff: &own, report: &report };
+    let artifacts = CaseArtifacts {
+        id: &case.id,
+        gouraud: &r.gouraud,
+        phong: &r.phong,
+        diff: &own,
+        report: &report,
+        objects: r.objects.as_ref().map(|(names, ids)| (names.as_slice(), ids.as_slice())),
+    };
     if let Err(e) = observer.case_ran(&artifacts, &mut stages) {
         return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None);
     }
-    let metrics = metrics(&r, &report, against);
+    let mut metrics = metrics(&r, &report, against);
+    metrics.objects = objects;
     (summary(case, CaseOutcome::Ran(Box::new(metrics))), timings(stages, r.costs.to_vec()), Some(thumbnails))
+}
+
+/// Gouraud against Phong on each object's pixels, for a scene of several objects.
+fn object_metrics(r: &Rendered, options: &StudyOptions) -> Result<Vec<crate::report::ObjectMetrics>, Error> {
+    let Some((names, ids)) = &r.objects else { return Ok(Vec::new()) };
+    let diff_options = DiffOptions { flip: false, ..options.diff };
+    names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let own = |i: usize| ids[i] == k as u32 + 1;
+            let d = diff(&r.phong.masked(own), &r.gouraud.masked(own), &diff_options, None)?;
+            let gouraud = Measured::of(&d);
+            let failures = crate::study::failures(&gouraud, &options.budget);
+            let pixels = ids.iter().filter(|&&id| id == k as u32 + 1).count() as u64;
+            Ok(crate::report::ObjectMetrics { name: name.clone(), pixels, gouraud, failures })
+        })
+        .collect()
 }
 
 /// The numbers `summary.json` keeps of a case that ran.
@@ -229,5 +266,6 @@ fn metrics(r: &Rendered, report: &DiffReport, against_reference: AgainstReferenc
         specular_share: report.attribution.as_ref().and_then(|a| a.specular_share),
         evaluations,
         against_reference,
+        objects: Vec::new(),
     }
 }

@@ -134,7 +134,7 @@ fn shortened(name: &str) -> String {
 /// budget, the sweeps (names, values, case ids), the refinements.
 fn check_suite(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
     let fail = |field: String, message: String| SceneError { file: file.display().to_string(), field, message };
-    if suite.sweeps.is_empty() && suite.refine.is_empty() {
+    if suite.sweeps.is_empty() && suite.refine.is_empty() && suite.plans.is_empty() {
         return Err(fail(
             "sweeps".into(),
             "the suite has no sweeps and no refinements: nothing to do; add a sweep".into(),
@@ -150,6 +150,13 @@ fn check_suite(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
     }
     let refine_names: Vec<&str> = suite.refine.iter().map(|r| r.name.as_str()).collect();
     unique_names(&refine_names, "refine", "refinement").map_err(|(field, m)| fail(field, m))?;
+    let plan_names: Vec<&str> = suite.plans.iter().map(|r| r.name.as_str()).collect();
+    unique_names(&plan_names, "plans", "plan").map_err(|(field, m)| fail(field, m))?;
+    for (k, spec) in suite.plans.iter().enumerate() {
+        if let Some(levels) = spec.levels.filter(|&l| l > 4) {
+            return Err(fail(format!("plans[{k}].levels"), format!("{levels} is too many levels; use 0..=4")));
+        }
+    }
     for (k, spec) in suite.refine.iter().enumerate() {
         let field = |part: &str| format!("refine[{k}]{part}");
         if let Some(v) = spec.max_vertices.filter(|&v| v < 3) {

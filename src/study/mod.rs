@@ -8,6 +8,7 @@ mod finalists;
 mod law;
 mod observer;
 mod options;
+mod plan;
 mod refine;
 mod run;
 mod suite;
@@ -22,10 +23,11 @@ pub use checks::{check_name, name_rule};
 pub use law::{power_law, required_edge_angles, required_spacings};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
+pub use plan::{object_ids, plan, Planned, DEFAULT_PLAN_LEVELS};
 pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
 pub use run::{run_suite, SuiteOutcome};
 pub use suite::{
-    changes_mesh, parameter_name, value_text, CaseSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep,
+    changes_mesh, parameter_name, value_text, CaseSpec, PlanSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep,
 };
 pub use summarize::{answers, candidates};
 

@@ -18,6 +18,8 @@ pub struct CaseArtifacts<'a> {
     pub diff: &'a Diff,
     /// Its report.
     pub report: &'a DiffReport,
+    /// A scene of several objects: their names and each pixel's object + 1.
+    pub objects: Option<(&'a [String], &'a [u32])>,
 }
 
 /// Which mesh of a refinement was judged.

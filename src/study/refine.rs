@@ -106,6 +106,13 @@ fn size(mesh: &Mesh) -> MeshSize {
     MeshSize { vertices: mesh.vertex_count() as u32, triangles: mesh.triangle_count() as u32 }
 }
 
+/// A view's reference: Phong on the original mesh and, for a scene of several objects,
+/// which object each of its pixels shows.
+struct Reference {
+    frame: Frame,
+    objects: Option<Vec<u32>>,
+}
+
 /// Gouraud on `mesh` in every view, diffed against the views' references.
 struct Judgement {
     frames: Vec<Frame>,
@@ -122,7 +129,7 @@ impl Judgement {
 fn judge(
     renderer: &Renderer,
     views: &[View],
-    references: &[Frame],
+    references: &[Reference],
     mesh: &Mesh,
     options: &RefineOptions,
 ) -> Result<Judgement, Error> {
@@ -132,7 +139,16 @@ fn judge(
     for (view, reference) in views.iter().zip(references) {
         let prepared = renderer.prepare(&view.scene, mesh)?;
         let gouraud = renderer.render(&prepared, ShadingModel::Gouraud)?;
-        let d = diff(reference, &gouraud, &diff_options, None)?;
+        // A pixel a split hands from one object to another is coverage the mesh changed,
+        // not an error of either object's shading: off the reference, it counts as
+        // coverage mismatch.
+        let d = match &reference.objects {
+            Some(before) => {
+                let now = crate::study::object_ids(renderer, &view.scene, mesh)?;
+                diff(&reference.frame.masked(|i| before[i] == now[i]), &gouraud, &diff_options, None)?
+            }
+            None => diff(&reference.frame, &gouraud, &diff_options, None)?,
+        };
         let measured = Measured::of(&d);
         let failures = failures(&measured, &options.budget);
         judgement.views.push(ViewJudged { view: view.name.clone(), measured, failures });
@@ -143,18 +159,23 @@ fn judge(
 }
 
 /// The pixels of one view that break the budget: above the p99 limit (when p99 fails),
-/// inside a reference highlight and above the highlight limit (when that fails), in a
-/// highlight whose verdict the budget rejects, in a spurious highlight (when those fail).
+/// inside a reference highlight or lit pool and above the highlight limit (when that
+/// fails), in a highlight or pool whose verdict the budget rejects, in a spurious one (when
+/// those fail).
 fn breaking_pixels(d: &Diff, failures: &[Failure], budget: &Budget) -> Vec<bool> {
     let fails = |criterion: Metric| failures.iter().any(|f| f.criterion == criterion);
-    let analysis = d.highlights.as_ref();
     let verdict_fails = |region: &crate::diff::Region| match region.verdict {
         Some(crate::diff::Verdict::Missed) => fails(Metric::Missed),
         Some(crate::diff::Verdict::Attenuated) => fails(Metric::Attenuated),
         Some(crate::diff::Verdict::Distorted) => fails(Metric::Distorted),
         _ => false,
     };
-    let rejected: Vec<bool> = analysis.map_or(Vec::new(), |a| a.highlights.regions.iter().map(verdict_fails).collect());
+    // Highlights and lit pools alike: the budget counts both.
+    let analyses: Vec<(&crate::diff::HighlightAnalysis, Vec<bool>)> = [d.highlights.as_ref(), d.light_pools.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|a| (a, a.highlights.regions.iter().map(verdict_fails).collect()))
+        .collect();
     let (p99, highlight, spurious) = (fails(Metric::P99), fails(Metric::HighlightMax), fails(Metric::Spurious));
     (0..d.error.mask.len())
         .map(|i| {
@@ -162,11 +183,12 @@ fn breaking_pixels(d: &Diff, failures: &[Failure], budget: &Budget) -> Vec<bool>
                 return false;
             }
             let e = f64::from(d.error.max_channel[i]);
-            let region = analysis.map_or(0, |a| a.reference_labels[i]);
-            let in_spurious = analysis.is_some_and(|a| a.spurious_labels[i] != 0);
-            (p99 && e > budget.p99)
-                || (region != 0 && ((highlight && e > budget.highlight_max) || rejected[region as usize - 1]))
-                || (spurious && in_spurious)
+            let in_region = analyses.iter().any(|(a, rejected)| {
+                let region = a.reference_labels[i];
+                region != 0 && ((highlight && e > budget.highlight_max) || rejected[region as usize - 1])
+            });
+            let in_spurious = analyses.iter().any(|(a, _)| a.spurious_labels[i] != 0);
+            (p99 && e > budget.p99) || in_region || (spurious && in_spurious)
         })
         .collect()
 }
@@ -214,7 +236,7 @@ fn marked_leaves(
 fn adapt(
     renderer: &Renderer,
     target: &RefineTarget,
-    references: &[Frame],
+    references: &[Reference],
     options: &RefineOptions,
     observer: &dyn Observer,
 ) -> Result<Adapted, Error> {
@@ -274,7 +296,7 @@ fn adapt(
 fn uniform_levels(
     renderer: &Renderer,
     target: &RefineTarget,
-    references: &[Frame],
+    references: &[Reference],
     original: &RefineIteration,
     options: &RefineOptions,
     observer: &dyn Observer,
@@ -314,10 +336,17 @@ pub fn refine(
     observer: &dyn Observer,
 ) -> Result<Refinement, Error> {
     let started = Instant::now();
-    let references: Vec<Frame> = target
+    let references: Vec<Reference> = target
         .views
         .iter()
-        .map(|v| renderer.render(&renderer.prepare(&v.scene, &target.mesh)?, ShadingModel::Phong))
+        .map(|v| {
+            let frame = renderer.render(&renderer.prepare(&v.scene, &target.mesh)?, ShadingModel::Phong)?;
+            let objects = match v.scene.object_count() {
+                1 => None,
+                _ => Some(crate::study::object_ids(renderer, &v.scene, &target.mesh)?),
+            };
+            Ok::<_, Error>(Reference { frame, objects })
+        })
         .collect::<Result<_, _>>()?;
     let adapted = adapt(renderer, target, &references, options, observer)?;
     let mut pictures = Vec::new();

@@ -89,6 +89,7 @@ pub fn run_suite(
         cases: summaries,
         sweeps,
         refinements: Vec::new(),
+        plans: Vec::new(),
     };
     let timings = TimingsReport {
         schema: TIMINGS_SCHEMA.to_owned(),
@@ -99,6 +100,7 @@ pub fn run_suite(
         finalists,
         answers: timed,
         refinements: Vec::new(),
+        plans: Vec::new(),
     };
     SuiteOutcome { summary, timings, thumbnails, failed }
 }

@@ -23,6 +23,22 @@ pub struct SuiteFile {
     /// Meshes to refine where vertex lighting fails, after the sweeps.
     #[serde(default)]
     pub refine: Vec<RefineSpec>,
+    /// Scenes of several objects to plan, shading per object, after the refinements.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plans: Vec<PlanSpec>,
+}
+
+/// A scene to plan (`shading-study plan`) as part of a suite's run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanSpec {
+    /// Name: the output folder under `plan/`.
+    pub name: String,
+    /// The scene: a path relative to the suite file, or an inline scene object.
+    pub scene: SceneSource,
+    /// Extra subdivision levels Gouraud may use on an object (default 3).
+    #[serde(default)]
+    pub levels: Option<u32>,
 }
 
 /// A mesh to refine where vertex lighting fails (`shading-study refine`), as part of a
@@ -307,12 +323,30 @@ impl SuiteFile {
                 let (base, origin) = base_scene(source, suite_file, &read);
                 let scene = base
                     .map_err(|message| scene_error(&origin, message))
-                    .and_then(|json| Scene::from_json(&Value::Object(json).to_string(), &origin))?;
+                    .and_then(|json| Scene::from_json(&Value::Object(json).to_string(), &origin))
+                    .and_then(|mut scene| {
+                        crate::asset::resolve(&mut scene, &origin.display().to_string()).map(|()| scene)
+                    })?;
                 Ok(vec![("scene".to_owned(), scene)])
             }
             (None, Some(sweep)) => self.sweep_views(sweep, suite_file, read),
             (None, None) => Err(scene_error(suite_file, "the refinement names no scene and no sweep".into())),
         }
+    }
+
+    /// The scene of a plan, built and checked.
+    pub fn plan_scene(
+        &self,
+        spec: &PlanSpec,
+        suite_file: &Path,
+        read: impl Fn(&Path) -> Result<String, String>,
+    ) -> Result<Scene, SceneError> {
+        let (base, origin) = base_scene(&spec.scene, suite_file, &read);
+        let mut scene = base
+            .map_err(|message| scene_error(&origin, message))
+            .and_then(|json| Scene::from_json(&Value::Object(json).to_string(), &origin))?;
+        crate::asset::resolve(&mut scene, &origin.display().to_string())?;
+        Ok(scene)
     }
 
     /// Every case of the sweep `name` as a view: (case id, scene).
@@ -330,7 +364,7 @@ impl SuiteFile {
                 message: format!("no sweep `{name}`; use one of {}", names.join(", ")),
             });
         };
-        let one = SuiteFile { budget: self.budget, sweeps: vec![sweep.clone()], refine: Vec::new() };
+        let one = SuiteFile { budget: self.budget, sweeps: vec![sweep.clone()], refine: Vec::new(), plans: Vec::new() };
         one.cases(suite_file, read).into_iter().map(|c| c.scene.map(|scene| (c.id, scene))).collect()
     }
 
@@ -362,7 +396,11 @@ impl SuiteFile {
                                 message,
                             })
                         });
-                        set.and_then(|()| Scene::from_json(&Value::Object(json).to_string(), &origin))
+                        set.and_then(|()| Scene::from_json(&Value::Object(json).to_string(), &origin)).and_then(
+                            |mut scene| {
+                                crate::asset::resolve(&mut scene, &origin.display().to_string()).map(|()| scene)
+                            },
+                        )
                     }
                     Err(message) => Err(scene_error(&origin, message.clone())),
                 };

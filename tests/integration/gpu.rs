@@ -109,6 +109,7 @@ fn non_uniform_scale_is_lit_with_the_normal_matrix() {
         positions: vec![[-1.0, -1.0, 0.5], [1.0, -1.0, -0.5], [1.0, 1.0, -0.5], [-1.0, 1.0, 0.5]],
         normals: vec![normal; 4],
         indices: vec![0, 1, 2, 0, 2, 3],
+        ..Default::default()
     };
     let mut scene = plane_scene(64, 64);
     scene.object.transform.scale = [1.5, 1.0, 1.0];
@@ -144,6 +145,7 @@ pub(crate) fn assert_gouraud_triangle(scene: &Scene, tolerance: f64) -> [[f64; 6
             .map(|n| DVec3::from_array(n).normalize().as_vec3().to_array())
             .to_vec(),
         indices: vec![0, 1, 2],
+        ..Default::default()
     };
     let (_, renderer) = gpu();
     let frame = renderer.render_scene(scene, &mesh, ShadingModel::Gouraud).unwrap();

@@ -384,3 +384,22 @@ fn refine_works_under_point_lights() {
     assert!(report.refined.vertices > report.iterations[0].mesh.vertices, "{}", report.statement);
     assert!(out.join("refined.obj").is_file());
 }
+
+#[test]
+fn refinement_splits_where_a_lit_pool_breaks_the_budget() {
+    // The exercise with three point lights at 512 × 512: its pools' pixels are marked for
+    // splitting as highlights' are, so refinement meets the budget (it stopped with 5 pools
+    // distorted when only highlights were marked).
+    let dir = tempfile::tempdir().unwrap();
+    let output = crate::common::study()
+        .args(["refine", "--quiet", "--max-uniform-level", "0", "--scene", "assets/scenes/exercise-point-lights.json"])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(0), "{}", String::from_utf8_lossy(&output.stderr));
+    let report: shading_study::RefineReport =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("refine.json")).unwrap()).unwrap();
+    assert!(report.meets_budget, "{}", report.statement);
+    assert!(report.refined.vertices < 40_000, "{}", report.statement);
+}

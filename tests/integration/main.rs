@@ -11,6 +11,7 @@ mod extremes;
 mod gpu;
 mod lights;
 mod mesh;
+mod objects;
 mod refine;
 mod scene;
 mod setup;

@@ -126,6 +126,7 @@ fn subdivision_keeps_the_surface_and_averages_edge_normals() {
         positions: vec![[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]],
         normals: vec![[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
         indices: vec![0, 1, 2],
+        ..Default::default()
     };
     let out = subdivide(&mesh, 1);
     assert_eq!(out.triangle_count(), 4);
@@ -147,6 +148,7 @@ fn subdivided_vertices_take_the_original_triangles_interpolated_normal() {
         positions: corners.map(|c| c.as_vec3().to_array()).to_vec(),
         normals: normals.map(|n| n.as_vec3().to_array()).to_vec(),
         indices: vec![0, 1, 2],
+        ..Default::default()
     };
     for levels in 1..=4u32 {
         let out = subdivide(&mesh, levels);
@@ -245,6 +247,7 @@ fn a_fold_keeps_one_sides_normal_whatever_the_normals_lengths() {
         positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
         normals: vec![[1e6, 0.0, 0.0], [-1e6, 1e-7, 0.0], [0.0, 0.0, 1.0]],
         indices: vec![0, 1, 2],
+        ..Default::default()
     };
     let split = subdivide(&mesh, 1);
     let midpoint = split.positions.iter().position(|p| *p == [0.5, 0.0, 0.0]).expect("the midpoint of edge 0–1");

@@ -163,6 +163,7 @@ fn a_split_triangle_closes_its_neighbours_and_a_twice_split_edge_splits_its_neig
         positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
         normals: vec![[0.0, 0.0, 1.0]; 4],
         indices: vec![0, 1, 2, 2, 1, 3],
+        ..Default::default()
     };
     let mut refiner = Refiner::new(&square);
     refiner.split(&[true, false]);

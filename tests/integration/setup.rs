@@ -16,10 +16,11 @@ fn the_readme_prerequisite_line_is_what_ci_installs() {
     let readme_line = install_line(setup);
     let ci_line = install_line(include_str!("../../.ci/run"));
     assert_eq!(readme_line, ci_line, "README.md and .ci/run install different packages");
-    // It covers what the tests use: both drivers and the browser.
+    // It covers what the tests use: both drivers, the browser and the glTF validator.
     for package in ["mesa-vulkan-drivers", "libegl-mesa0", "libgl1-mesa-dri", "chromium"] {
         assert!(readme_line.split_whitespace().any(|w| w == package), "the line lacks {package}");
     }
+    assert!(readme_line.contains("npm ci --prefix tests/node"), "the line does not install tests/node");
 }
 
 #[test]

@@ -1,0 +1,114 @@
+//! Writing objects as a binary glTF 2.0 file: one node per object (its placement as a
+//! matrix), one mesh with one indexed triangle primitive each (positions with their
+//! bounds, normals, u32 indices), one metallic–roughness material each.
+
+use glam::DMat4;
+use serde_json::{json, Value};
+
+use crate::mesh::Mesh;
+use crate::scene::Material;
+
+use super::gltf_in::MAX_SHININESS;
+
+/// An object to write: its name, its mesh in its own space, its placement and material.
+pub struct GlbObject<'a> {
+    /// The node's and mesh's name.
+    pub name: &'a str,
+    /// Triangles in the object's space.
+    pub mesh: &'a Mesh,
+    /// Object to world.
+    pub matrix: DMat4,
+    /// Its material, written as metallic–roughness by the inverse of the import rule.
+    pub material: &'a Material,
+}
+
+/// The import rule (`gltf_material`) inverted: metallic from ks, roughness from the
+/// shininess; kd is what 1 − metallic gives back, and the exact values ride along in
+/// `extras`.
+fn material_json(name: &str, material: &Material) -> Value {
+    let metallic = ((material.ks - 0.04) / 0.96).clamp(0.0, 1.0);
+    let shininess = material.shininess.clamp(1.0, MAX_SHININESS);
+    let alpha = (2.0 / (4.0 * shininess + 2.0)).sqrt();
+    let [r, g, b] = material.color.0;
+    json!({
+        "name": name,
+        "pbrMetallicRoughness": {
+            "baseColorFactor": [r, g, b, 1.0],
+            "metallicFactor": metallic,
+            "roughnessFactor": alpha.sqrt(),
+        },
+        "extras": { "kd": material.kd, "ks": material.ks, "shininess": material.shininess },
+    })
+}
+
+/// The objects as the bytes of a `.glb`, `generator` naming what wrote it.
+pub fn to_glb(objects: &[GlbObject], generator: &str) -> Vec<u8> {
+    let mut bin: Vec<u8> = Vec::new();
+    let (mut views, mut accessors, mut meshes, mut nodes, mut materials) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (k, object) in objects.iter().enumerate() {
+        let mut view = |bytes: &[u8], target: u32| {
+            views.push(json!({ "buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len(), "target": target }));
+            bin.extend_from_slice(bytes);
+            views.len() - 1
+        };
+        let mesh = object.mesh;
+        let floats = |v: &[[f32; 3]]| v.iter().flatten().flat_map(|f| f.to_le_bytes()).collect::<Vec<u8>>();
+        let positions = view(&floats(&mesh.positions), 34962);
+        let normals = view(&floats(&mesh.normals), 34962);
+        let indices = view(&mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect::<Vec<u8>>(), 34963);
+        let bound = |pick: fn(f32, f32) -> f32, start: f32| {
+            (0..3).map(|c| mesh.positions.iter().map(|p| p[c]).fold(start, pick)).collect::<Vec<f32>>()
+        };
+        let base = accessors.len();
+        accessors.push(json!({
+            "bufferView": positions, "componentType": 5126, "count": mesh.positions.len(), "type": "VEC3",
+            "min": bound(f32::min, f32::MAX), "max": bound(f32::max, f32::MIN),
+        }));
+        accessors
+            .push(json!({ "bufferView": normals, "componentType": 5126, "count": mesh.normals.len(), "type": "VEC3" }));
+        accessors.push(
+            json!({ "bufferView": indices, "componentType": 5125, "count": mesh.indices.len(), "type": "SCALAR" }),
+        );
+        meshes.push(json!({
+            "name": object.name,
+            "primitives": [{ "attributes": { "POSITION": base, "NORMAL": base + 1 }, "indices": base + 2, "material": k, "mode": 4 }],
+        }));
+        let mut node = json!({ "name": object.name, "mesh": k });
+        if object.matrix != DMat4::IDENTITY {
+            node["matrix"] = json!(object.matrix.to_cols_array());
+        }
+        nodes.push(node);
+        materials.push(material_json(object.name, object.material));
+    }
+    let doc = json!({
+        "asset": { "version": "2.0", "generator": generator },
+        "scene": 0,
+        "scenes": [{ "nodes": (0..objects.len()).collect::<Vec<_>>() }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials,
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{ "byteLength": bin.len() }],
+    });
+    let mut text = serde_json::to_vec(&doc).expect("the document serializes");
+    // Chunks are 4-byte aligned: JSON padded with spaces, BIN with zeros.
+    while !text.len().is_multiple_of(4) {
+        text.push(b' ');
+    }
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let mut out = Vec::with_capacity(28 + text.len() + bin.len());
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&((12 + 8 + text.len() + 8 + bin.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}

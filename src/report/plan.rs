@@ -1,0 +1,108 @@
+//! `plan.json` (and each suite plan in `summary.json`): a scene of several objects
+//! shaded per object, the cheapest shading that meets the budget on each object's own
+//! pixels, and the plan judged as one image against all-Phong. GPU times live in
+//! `timings.json` (`PlanTiming`).
+
+use serde::{Deserialize, Serialize};
+
+use super::budget::{Failure, Measured};
+use crate::gpu::Timing;
+
+/// The schema of `plan.json`.
+pub const PLAN_SCHEMA: &str = "shading-study/plan/1";
+
+/// One way to shade an object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PlanShading {
+    /// Per vertex, on the mesh subdivided `subdivide` more levels than authored.
+    Gouraud {
+        /// Extra levels of midpoint subdivision (0: the mesh as authored).
+        subdivide: u32,
+    },
+    /// Per vertex, on the mesh `shading-study refine` split where Gouraud failed.
+    GouraudRefined,
+    /// Per fragment, on the mesh as authored.
+    Phong,
+}
+
+/// One option for one object, judged on that object's pixels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanOption {
+    /// The shading.
+    pub shading: PlanShading,
+    /// Lighting evaluations: the object's vertices (Gouraud) or its covered pixels (Phong).
+    pub evaluations: u64,
+    /// Errors against all-Phong on the object's pixels.
+    pub measured: Measured,
+    /// The budget criteria it breaks.
+    pub failures: Vec<Failure>,
+}
+
+/// One object's plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectPlan {
+    /// Its name in the scene.
+    pub name: String,
+    /// What importing it changed or left out.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+    /// Vertices as authored.
+    pub vertices: u64,
+    /// Pixels it covers in the reference.
+    pub pixels: u64,
+    /// Every option: Gouraud by level, Gouraud refined, then Phong.
+    pub options: Vec<PlanOption>,
+    /// The cheapest option (fewest evaluations) that meets the budget.
+    pub chosen: PlanShading,
+}
+
+/// A whole image judged against all-Phong.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WholeImage {
+    /// Lighting evaluations of every object, as counted for the options.
+    pub evaluations: u64,
+    /// Errors against all-Phong over the whole image.
+    pub measured: Measured,
+    /// The budget criteria it breaks.
+    pub failures: Vec<Failure>,
+}
+
+/// A scene's shading plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanReport {
+    /// Always [`PLAN_SCHEMA`].
+    pub schema: String,
+    /// The plan's name (the suite entry's, or `plan`).
+    pub name: String,
+    /// Every object, in scene order.
+    pub objects: Vec<ObjectPlan>,
+    /// The plan rendered as one image, each object with its chosen shading.
+    pub plan: WholeImage,
+    /// Every object Gouraud as authored.
+    pub all_gouraud: WholeImage,
+    /// Every object Phong: the reference, so its errors are 0.
+    pub all_phong: WholeImage,
+    /// The sentence that answers (filled by the presentation).
+    #[serde(default)]
+    pub statement: String,
+}
+
+/// GPU times of a plan's three images, measured together with their repetitions
+/// interleaved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanTiming {
+    /// The plan's name.
+    pub name: String,
+    /// The plan, ms.
+    pub plan_ms: Option<Timing>,
+    /// All-Gouraud as authored, ms.
+    pub all_gouraud_ms: Option<Timing>,
+    /// All-Phong, ms.
+    pub all_phong_ms: Option<Timing>,
+}

@@ -1,0 +1,472 @@
+//! Scenes of several objects: written out as `objects` or taken from glTF files (node
+//! transforms, flat shading, refusals of malformed files), and the shading plan.
+
+use std::path::Path;
+
+use base64::Engine as _;
+use serde_json::{json, Value};
+use shading_study::{load_mesh, load_scene, plane, Budget, Mesh, PlanShading, Scene, ShadingModel};
+
+/// A glTF document holding `meshes` (positions, normals unless `flat`, u16 indices) in one
+/// base64 buffer, with `nodes` and `scene_nodes` as given.
+fn gltf(meshes: &[&Mesh], flat: bool, nodes: Value, scene_nodes: Value) -> (Value, Vec<u8>) {
+    let mut bin: Vec<u8> = Vec::new();
+    let (mut views, mut accessors, mut json_meshes) = (Vec::new(), Vec::new(), Vec::new());
+    for mesh in meshes {
+        let mut attributes = serde_json::Map::new();
+        let mut push = |bytes: Vec<u8>, count: usize, kind: &str, component: u32, bounds: Option<(Value, Value)>| {
+            while !bin.len().is_multiple_of(4) {
+                bin.push(0);
+            }
+            views.push(json!({ "buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len() }));
+            bin.extend_from_slice(&bytes);
+            let mut accessor =
+                json!({ "bufferView": views.len() - 1, "componentType": component, "count": count, "type": kind });
+            if let Some((min, max)) = bounds {
+                accessor["min"] = min;
+                accessor["max"] = max;
+            }
+            accessors.push(accessor);
+            accessors.len() - 1
+        };
+        let floats = |v: &[[f32; 3]]| v.iter().flatten().flat_map(|f| f.to_le_bytes()).collect::<Vec<u8>>();
+        let lo = (0..3).map(|c| mesh.positions.iter().map(|p| p[c]).fold(f32::MAX, f32::min)).collect::<Vec<_>>();
+        let hi = (0..3).map(|c| mesh.positions.iter().map(|p| p[c]).fold(f32::MIN, f32::max)).collect::<Vec<_>>();
+        let position = push(floats(&mesh.positions), mesh.positions.len(), "VEC3", 5126, Some((json!(lo), json!(hi))));
+        attributes.insert("POSITION".into(), json!(position));
+        if !flat {
+            let normal = push(floats(&mesh.normals), mesh.normals.len(), "VEC3", 5126, None);
+            attributes.insert("NORMAL".into(), json!(normal));
+        }
+        let indices = push(
+            mesh.indices.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(),
+            mesh.indices.len(),
+            "SCALAR",
+            5123,
+            None,
+        );
+        json_meshes.push(json!({ "primitives": [{ "attributes": attributes, "indices": indices }] }));
+    }
+    let uri =
+        format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bin));
+    let doc = json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": scene_nodes }],
+        "nodes": nodes,
+        "meshes": json_meshes,
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{ "byteLength": bin.len(), "uri": uri }],
+    });
+    (doc, bin)
+}
+
+fn write(dir: &Path, name: &str, value: &Value) -> std::path::PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string_pretty(value).unwrap()).unwrap();
+    path
+}
+
+fn render(scene: &Scene, model: ShadingModel) -> shading_study::Frame {
+    let (_, renderer) = crate::common::gpu();
+    renderer.render_scene(scene, &load_mesh(scene).unwrap(), model).unwrap()
+}
+
+/// Camera and lights every scene of these tests shares: an off-axis view, a point light.
+fn stage() -> Value {
+    json!({
+        "camera": { "eye": [0.6, 0.4, 4.0] },
+        "lights": [{ "point": { "position": [0.4, 0.6, 1.5], "intensity": 0.8, "space": "world" } }],
+        "image": { "width": 96, "height": 96 },
+        "material": { "shininess": 20 }
+    })
+}
+
+fn scene_with(dir: &Path, name: &str, fields: Value) -> Scene {
+    let mut value = stage();
+    for (k, v) in fields.as_object().unwrap() {
+        value[k] = v.clone();
+    }
+    load_scene(&write(dir, name, &value)).unwrap()
+}
+
+#[test]
+fn one_object_in_the_list_renders_as_the_object_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let transform = json!({ "translation": [0.2, -0.1, 0], "rotation_deg": [10, 20, 30], "scale": [0.8, 0.8, 0.8] });
+    let single = scene_with(
+        dir.path(),
+        "a.json",
+        json!({ "object": { "mesh": { "icosphere": { "level": 2 } }, "transform": transform } }),
+    );
+    let listed = scene_with(
+        dir.path(),
+        "b.json",
+        json!({ "objects": [{ "name": "ball", "mesh": { "icosphere": { "level": 2 } }, "transform": transform }] }),
+    );
+    for model in ShadingModel::ALL {
+        assert!(render(&single, model).color == render(&listed, model).color, "{}", model.name());
+    }
+}
+
+#[test]
+fn gltf_node_transforms_render_as_the_same_objects_written_out() {
+    // The same mesh placed by a matrix, by TRS and by a two-level hierarchy (a parent's
+    // translation and a child's scale), with values exact in f32 so both routes agree to
+    // the bit.
+    let dir = tempfile::tempdir().unwrap();
+    let quad = plane(2);
+    let nodes = json!([
+        { "name": "by matrix", "mesh": 0, "matrix": [0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, -0.75, 0.5, 0, 1] },
+        { "name": "by TRS", "mesh": 0, "translation": [0.75, 0.5, 0], "rotation": [0, 0, 1, 0], "scale": [0.5, 0.5, 0.5] },
+        { "name": "parent", "translation": [0, -0.75, 0.25], "children": [3] },
+        { "name": "child", "mesh": 0, "scale": [0.25, 0.5, 1] }
+    ]);
+    let (doc, _) = gltf(&[&quad], false, nodes, json!([0, 1, 2]));
+    write(dir.path(), "quads.gltf", &doc);
+    let from_gltf = scene_with(dir.path(), "gltf.json", json!({ "gltf": "quads.gltf" }));
+    assert_eq!(from_gltf.object_names(), ["by matrix", "by TRS", "child"]);
+    std::fs::write(dir.path().join("quad.obj"), shading_study::to_obj(&quad, "quad")).unwrap();
+    let matrices = [
+        [0.5, 0., 0., 0., 0., 0.5, 0., 0., 0., 0., 0.5, 0., -0.75, 0.5, 0., 1.],
+        [-0.5, 0., 0., 0., 0., -0.5, 0., 0., 0., 0., 0.5, 0., 0.75, 0.5, 0., 1.],
+        [0.25, 0., 0., 0., 0., 0.5, 0., 0., 0., 0., 1., 0., 0., -0.75, 0.25, 1.],
+    ];
+    // glTF's default material: white, metallic 1, roughness 1 → kd 0, ks 1, shininess 1.
+    let material = json!({ "color": [1, 1, 1], "kd": 0, "ks": 1, "shininess": 1 });
+    let objects: Vec<Value> = matrices
+        .iter()
+        .zip(["by matrix", "by TRS", "child"])
+        .map(|(m, name)| json!({ "name": name, "mesh": { "obj": "quad.obj" }, "matrix": m, "material": material }))
+        .collect();
+    let written = scene_with(dir.path(), "written.json", json!({ "objects": objects }));
+    for model in ShadingModel::ALL {
+        let (a, b) = (render(&from_gltf, model), render(&written, model));
+        assert!(a.covered_count() > 500, "the quads are seen");
+        assert!(a.color == b.color, "{}: the glTF scene renders differently", model.name());
+    }
+}
+
+#[test]
+fn a_glb_with_two_objects_renders_as_the_json_scene_with_obj_meshes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ball, quad) = (shading_study::icosphere(2), plane(1));
+    let nodes = json!([
+        { "name": "ball", "mesh": 0, "translation": [0.5, 0, 0], "scale": [0.5, 0.5, 0.5] },
+        { "name": "floor", "mesh": 1, "translation": [0, -0.5, 0], "rotation": [0, 0, 0, 1] }
+    ]);
+    let (mut doc, bin) = gltf(&[&ball, &quad], false, nodes, json!([0, 1]));
+    doc["buffers"][0].as_object_mut().unwrap().remove("uri");
+    std::fs::write(dir.path().join("two.glb"), glb(&doc, &bin)).unwrap();
+    let from_glb = scene_with(
+        dir.path(),
+        "glb.json",
+        json!({ "gltf": "two.glb", "materials": { "ball": { "kd": 0.7, "ks": 0.7, "shininess": 20 }, "floor": { "kd": 0.5, "ks": 0.1 } } }),
+    );
+    std::fs::write(dir.path().join("ball.obj"), shading_study::to_obj(&ball, "ball")).unwrap();
+    std::fs::write(dir.path().join("floor.obj"), shading_study::to_obj(&quad, "floor")).unwrap();
+    let written = scene_with(
+        dir.path(),
+        "written.json",
+        json!({ "objects": [
+            { "name": "ball", "mesh": { "obj": "ball.obj" }, "transform": { "translation": [0.5, 0, 0], "scale": [0.5, 0.5, 0.5] },
+              "material": { "color": [1, 1, 1], "kd": 0.7, "ks": 0.7, "shininess": 20 } },
+            { "name": "floor", "mesh": { "obj": "floor.obj" }, "transform": { "translation": [0, -0.5, 0] },
+              "material": { "color": [1, 1, 1], "kd": 0.5, "ks": 0.1, "shininess": 1 } }
+        ] }),
+    );
+    for model in ShadingModel::ALL {
+        assert!(render(&from_glb, model).color == render(&written, model).color, "{}", model.name());
+    }
+}
+
+/// A binary glTF: the JSON chunk and the BIN chunk, each padded to 4 bytes.
+fn glb(doc: &Value, bin: &[u8]) -> Vec<u8> {
+    let mut text = serde_json::to_vec(doc).unwrap();
+    while !text.len().is_multiple_of(4) {
+        text.push(b' ');
+    }
+    let mut body = bin.to_vec();
+    while !body.len().is_multiple_of(4) {
+        body.push(0);
+    }
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&((12 + 8 + text.len() + 8 + body.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&(body.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&body);
+    out
+}
+
+#[test]
+fn a_primitive_without_normals_is_shaded_flat_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let ball = shading_study::icosphere(1);
+    let (doc, _) = gltf(&[&ball], true, json!([{ "name": "gem", "mesh": 0 }]), json!([0]));
+    write(dir.path(), "gem.gltf", &doc);
+    let scene = scene_with(dir.path(), "gem.json", json!({ "gltf": "gem.gltf" }));
+    assert!(scene.objects[0].notes.iter().any(|n| n.contains("flat")), "{:?}", scene.objects[0].notes);
+    let mesh = load_mesh(&scene).unwrap();
+    assert_eq!(mesh.vertex_count(), 3 * ball.triangle_count(), "de-indexed faces");
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| glam::Vec3::from(mesh.positions[i as usize]));
+        let face = (b - a).cross(c - a).normalize();
+        for &i in t {
+            assert!((glam::Vec3::from(mesh.normals[i as usize]) - face).length() < 1e-6);
+        }
+    }
+}
+
+/// `render` on a scene naming `asset`: exit 2, one line naming `expected`, nothing written.
+fn refused(dir: &Path, asset: &str, expected: &str) {
+    let scene = write(dir, &format!("{asset}.json"), &json!({ "gltf": asset }));
+    let out = dir.join(format!("{asset}-out"));
+    let output =
+        crate::common::study().args(["render", "--scene"]).arg(&scene).arg("--out").arg(&out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{asset}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{asset}: {stderr}");
+    assert!(lines[0].contains(expected), "{asset}: {stderr}");
+    assert!(!out.exists(), "{asset}: wrote {}", out.display());
+}
+
+#[test]
+fn malformed_gltf_files_are_refused_with_one_line_and_nothing_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let quad = plane(1);
+    let one = |doc: &Value, name: &str| write(dir.path(), name, doc);
+    // Points.
+    let (mut points, _) = gltf(&[&quad], false, json!([{ "mesh": 0 }]), json!([0]));
+    points["meshes"][0]["primitives"][0]["mode"] = json!(0);
+    one(&points, "points.gltf");
+    refused(dir.path(), "points.gltf", "meshes[0].primitives[0].mode");
+    // A truncated .glb.
+    let (mut doc, bin) = gltf(&[&quad], false, json!([{ "mesh": 0 }]), json!([0]));
+    doc["buffers"][0].as_object_mut().unwrap().remove("uri");
+    let whole = glb(&doc, &bin);
+    std::fs::write(dir.path().join("truncated.glb"), &whole[..whole.len() - 20]).unwrap();
+    refused(dir.path(), "truncated.glb", "truncated.glb");
+    // A missing buffer file.
+    let (mut missing, _) = gltf(&[&quad], false, json!([{ "mesh": 0 }]), json!([0]));
+    missing["buffers"][0]["uri"] = json!("quad.bin");
+    one(&missing, "missing.gltf");
+    refused(dir.path(), "missing.gltf", "buffers[0].uri");
+    // An accessor out of its view.
+    let (mut range, _) = gltf(&[&quad], false, json!([{ "mesh": 0 }]), json!([0]));
+    range["accessors"][0]["count"] = json!(400);
+    one(&range, "range.gltf");
+    refused(dir.path(), "range.gltf", "accessors[0]");
+    // A NaN position.
+    let mut nan = quad.clone();
+    nan.positions[2][1] = f32::NAN;
+    let (doc, _) = gltf(&[&nan], false, json!([{ "mesh": 0 }]), json!([0]));
+    let text = serde_json::to_string(&doc).unwrap().replace("NaN", "0").replace("null", "0");
+    std::fs::write(dir.path().join("nan.gltf"), text).unwrap();
+    refused(dir.path(), "nan.gltf", "not finite");
+    // A buffer reaching above the asset's folder.
+    let (mut above, _) = gltf(&[&quad], false, json!([{ "mesh": 0 }]), json!([0]));
+    above["buffers"][0]["uri"] = json!("../secret.bin");
+    one(&above, "above.gltf");
+    refused(dir.path(), "above.gltf", "not a file beside the asset");
+}
+
+#[test]
+fn the_plan_lights_a_matte_floor_per_vertex_and_a_glossy_ball_per_fragment() {
+    // A flat, matte floor under the directional light alone is one colour, which Gouraud
+    // on two triangles reproduces exactly; a glossy ball close to a point light has a
+    // highlight its 162 vertices cannot carry.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = load_scene(&write(
+        dir.path(),
+        "plan.json",
+        &json!({
+            "objects": [
+                { "name": "floor", "mesh": { "plane": { "quads": 1 } }, "transform": { "translation": [0, -0.2, -0.5], "scale": [1.6, 1.6, 1] },
+                  "material": { "color": "#8080ff", "kd": 0.8, "ks": 0 } },
+                { "name": "ball", "mesh": { "icosphere": { "level": 2 } }, "transform": { "scale": [0.5, 0.5, 0.5] },
+                  "material": { "ks": 0.9, "shininess": 200 } }
+            ],
+            "directional_light": { "direction": [0, 0, 1] },
+            "image": { "width": 128, "height": 128 }
+        }),
+    ))
+    .unwrap();
+    let (ctx, renderer) = crate::common::gpu();
+    let planned = shading_study::plan(ctx, renderer, "plan", &scene, &Budget::default(), 2, 2).unwrap();
+    let report = &planned.report;
+    let chosen: Vec<(&str, PlanShading)> = report.objects.iter().map(|o| (o.name.as_str(), o.chosen)).collect();
+    assert_eq!(chosen, [("floor", PlanShading::Gouraud { subdivide: 0 }), ("ball", PlanShading::Phong)]);
+    assert_eq!(report.objects[0].vertices, 4);
+    assert!(report.plan.failures.is_empty(), "the plan as one image: {:?}", report.plan.failures);
+    assert!(!report.all_gouraud.failures.is_empty(), "all-Gouraud fails on the ball");
+    assert!(report.plan.evaluations < report.all_phong.evaluations, "the floor's pixels are saved");
+    // The floor's pixels are the plan's saving: its evaluations drop from its pixels to 4.
+    let floor_pixels = report.objects[0].pixels;
+    assert_eq!(report.plan.evaluations, report.all_phong.evaluations - floor_pixels + 4);
+    // Object ids cover exactly the covered pixels.
+    let covered = planned.frames.1.covered_count();
+    assert_eq!(planned.object_ids.iter().filter(|&&id| id > 0).count(), covered);
+}
+
+/// The Khronos glTF-Validator's verdict on `file`: (errors, its report line).
+fn validate(file: &Path) -> (bool, String) {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/validate.mjs");
+    let output = std::process::Command::new("node").arg(&script).arg(file).output().unwrap_or_else(|e| {
+        panic!("node cannot run ({e}); install Node.js and run `npm ci --prefix tests/node` (see README, Set-up)")
+    });
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !stderr.contains("ERR_MODULE_NOT_FOUND"),
+        "gltf-validator is not installed: run `npm ci --prefix tests/node` (see README, Set-up)"
+    );
+    (output.status.success(), format!("{stdout}{stderr}"))
+}
+
+#[test]
+fn refine_of_a_gltf_scene_writes_a_valid_glb_that_renders_as_its_obj() {
+    // Two objects without node transforms, so refined.obj (world space) and refined.glb
+    // (object space and identity nodes) hold the same numbers; one material for both, so
+    // the OBJ's single object draws them alike.
+    let dir = tempfile::tempdir().unwrap();
+    let mut ball = shading_study::icosphere(1);
+    for p in &mut ball.positions {
+        *p = [0.35 * p[0] + 0.3, 0.35 * p[1], 0.35 * p[2] + 0.4];
+    }
+    let quad = plane(1);
+    let (doc, _) = gltf(
+        &[&quad, &ball],
+        false,
+        json!([{ "name": "floor", "mesh": 0 }, { "name": "ball", "mesh": 1 }]),
+        json!([0, 1]),
+    );
+    write(dir.path(), "two.gltf", &doc);
+    let material = json!({ "color": "#40c040", "kd": 0.7, "ks": 0.5, "shininess": 30 });
+    let camera = json!({ "eye": [0.3, 0.2, 3.2] });
+    let lights = json!([{ "point": { "position": [-0.2, 0.1, 0.6], "intensity": 0.3, "space": "world" } }]);
+    let scene = write(
+        dir.path(),
+        "two.json",
+        &json!({ "gltf": "two.gltf", "camera": camera, "lights": lights, "materials": { "floor": material, "ball": material },
+                 "image": { "width": 64, "height": 64 } }),
+    );
+    let out = dir.path().join("refined");
+    let output = crate::common::study()
+        .args(["refine", "--quiet", "--max-uniform-level", "1", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(matches!(output.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&output.stderr));
+    let glb = out.join("refined.glb");
+    let (valid, report) = validate(&glb);
+    assert!(valid, "refined.glb: {report}");
+    assert!(report.contains("\"errors\":0"), "{report}");
+    let refined = std::fs::read_to_string(out.join("refine.json")).unwrap();
+    assert!(refined.contains("\"iterations\""), "the refinement ran");
+    let from_glb = scene_with(
+        dir.path(),
+        "from-glb.json",
+        json!({ "gltf": glb, "camera": camera, "lights": lights, "materials": { "floor": material, "ball": material },
+                "image": { "width": 64, "height": 64 } }),
+    );
+    let from_obj = scene_with(
+        dir.path(),
+        "from-obj.json",
+        json!({ "object": { "mesh": { "obj": out.join("refined.obj") } }, "camera": camera, "lights": lights, "material": material,
+                "image": { "width": 64, "height": 64 } }),
+    );
+    assert_eq!(load_mesh(&from_glb).unwrap().vertex_count(), load_mesh(&from_obj).unwrap().vertex_count());
+    for model in ShadingModel::ALL {
+        let (a, b) = (render(&from_glb, model), render(&from_obj, model));
+        assert!(a.covered_count() > 200);
+        assert!(a.color == b.color, "{}: refined.glb and refined.obj render differently", model.name());
+    }
+}
+
+#[test]
+fn a_case_of_several_objects_is_judged_per_object_and_maps_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = write(
+        dir.path(),
+        "suite.json",
+        &json!({ "sweeps": [{ "name": "pair", "scene": {
+            "objects": [
+                { "name": "floor", "mesh": { "plane": { "quads": 1 } }, "transform": { "translation": [0, -0.2, -0.5], "scale": [1.6, 1.6, 1] },
+                  "material": { "kd": 0.8, "ks": 0 } },
+                { "name": "ball", "mesh": { "icosphere": { "level": 2 } }, "transform": { "scale": [0.5, 0.5, 0.5] },
+                  "material": { "ks": 0.9, "shininess": 200 } }
+            ],
+            "directional_light": { "direction": [0, 0, 1] },
+            "image": { "width": 96, "height": 96 }
+        } }] }),
+    );
+    let settings = shading_study::app::RunSettings {
+        suite: suite.to_str().unwrap().into(),
+        quiet: true,
+        repetitions: 1,
+        finalist_repetitions: 1,
+        flip: false,
+        ..Default::default()
+    };
+    let out = dir.path().join("out");
+    let outcome = shading_study::app::run_suite_to(&settings, &out).unwrap();
+    let metrics = outcome.summary.cases[0].result().expect("the case ran");
+    let objects = &metrics.objects;
+    assert_eq!(objects.iter().map(|o| o.name.as_str()).collect::<Vec<_>>(), ["floor", "ball"]);
+    // Every covered pixel belongs to exactly one object.
+    assert_eq!(objects.iter().map(|o| o.pixels).sum::<u64>(), metrics.covered_pixels);
+    // The matte floor under a directional light is one colour: Gouraud is exact there.
+    assert_eq!(objects[0].gouraud.max, 0.0, "{:?}", objects[0].gouraud);
+    assert!(objects[0].failures.is_empty());
+    assert!(!objects[1].failures.is_empty(), "the glossy ball's highlight is Gouraud's failure");
+    let map = image::open(out.join("pair").join("objects.png")).unwrap().to_rgb8();
+    assert_eq!(map.dimensions(), (96, 96));
+    assert_eq!(map.get_pixel(0, 0).0, [0, 0, 0], "no object in the corner");
+}
+
+#[test]
+fn the_shipped_asset_brings_its_camera_lights_and_materials() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = load_scene(&root.join("assets/scenes/still-life.json")).unwrap();
+    assert_eq!(scene.object_names(), ["floor", "hero", "pebble"]);
+    // The camera node: at (0, 0.55, 3.2), turned 12° down, yfov 0.75 rad.
+    let eye = glam::DVec3::from_array(scene.camera.eye);
+    assert!((eye - glam::DVec3::new(0.0, 0.55, 3.2)).length() < 1e-6, "{eye}");
+    let forward = (glam::DVec3::from_array(scene.camera.target) - eye).normalize();
+    assert!((forward.y - (-12f64).to_radians().sin()).abs() < 1e-6, "{forward}");
+    assert!((scene.camera.fov_y_deg - 0.75f64.to_degrees()).abs() < 1e-4);
+    // A sun, a key spot of 9°–12° and a fill point light, as the nodes place them.
+    let kinds: Vec<&str> = scene
+        .lights
+        .iter()
+        .map(|l| match l {
+            shading_study::Light::Directional(_) => "directional",
+            shading_study::Light::Point(_) => "point",
+            shading_study::Light::Spot(_) => "spot",
+        })
+        .collect();
+    assert_eq!(kinds, ["directional", "spot", "point"]);
+    if let shading_study::Light::Spot(spot) = &scene.lights[1] {
+        assert!((spot.inner_cone_deg - 9.0).abs() < 1e-4 && (spot.outer_cone_deg - 12.0).abs() < 1e-4);
+        let d = glam::DVec3::from_array(spot.direction);
+        assert!((d - glam::DVec3::new(0.0, 0.15, -1.0).normalize()).length() < 1e-6, "{d}");
+    }
+    // The hero's metallic 0.6, roughness 0.25: kd = 0.4, ks = 0.04 + 0.96·0.6, and
+    // m = (2/α² − 2)/4 with α = 0.25² = 0.0625: (512 − 2)/4 = 127.5.
+    let hero = scene.object_scene(1).material;
+    assert!((hero.kd - 0.4).abs() < 1e-6 && (hero.ks - 0.616).abs() < 1e-6, "{hero:?}");
+    assert!((hero.shininess - 127.5).abs() < 1e-3, "{}", hero.shininess);
+    // The scene replaces the floor's ks, and only that.
+    let floor = scene.object_scene(0).material;
+    assert_eq!(floor.ks, 0.0);
+    assert!((floor.kd - 1.0).abs() < 1e-9);
+}
