@@ -219,8 +219,15 @@ pub struct CaseMetrics {
 pub struct ObjectMetrics {
     /// Its name in the scene.
     pub name: String,
+    /// What importing it changed or left out (flat shading, textures not sampled).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
     /// Pixels it covers.
     pub pixels: u64,
+    /// RMSE of the max-channel error on those pixels.
+    pub rmse: f64,
+    /// Mean of the max-channel error on those pixels.
+    pub mean: f64,
     /// Gouraud against Phong on those pixels.
     pub gouraud: Measured,
     /// The budget criteria Gouraud breaks there.

@@ -51,6 +51,8 @@ pub(crate) struct Rendered {
     specialization: crate::shading::Specialization,
     /// A scene of several objects: their names and each pixel's object + 1.
     objects: Option<(Vec<String>, Vec<u32>)>,
+    /// Each object's import notes.
+    notes: Vec<Vec<String>>,
 }
 
 /// A case's scene and mesh, checked against the device's limits and the memory here.
@@ -117,6 +119,7 @@ pub(crate) fn draw_case(
         edge_angle_deg: mesh.mean_edge_angle_deg(),
         specialization: prepared.specialization,
         objects,
+        notes: scene.objects.iter().map(|o| o.notes.clone()).collect(),
     };
     Ok((rendered, prepared))
 }
@@ -233,7 +236,9 @@ fn object_metrics(r: &Rendered, options: &StudyOptions) -> Result<Vec<crate::rep
             let gouraud = Measured::of(&d);
             let failures = crate::study::failures(&gouraud, &options.budget);
             let pixels = ids.iter().filter(|&&id| id == k as u32 + 1).count() as u64;
-            Ok(crate::report::ObjectMetrics { name: name.clone(), pixels, gouraud, failures })
+            let notes = r.notes.get(k).cloned().unwrap_or_default();
+            let (rmse, mean) = (d.max_channel.rmse, d.max_channel.mean);
+            Ok(crate::report::ObjectMetrics { name: name.clone(), notes, pixels, rmse, mean, gouraud, failures })
         })
         .collect()
 }

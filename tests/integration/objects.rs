@@ -470,3 +470,107 @@ fn the_shipped_asset_brings_its_camera_lights_and_materials() {
     assert_eq!(floor.ks, 0.0);
     assert!((floor.kd - 1.0).abs() < 1e-9);
 }
+
+#[test]
+fn strips_and_fans_become_triangle_lists_wound_as_gltf_says() {
+    let dir = tempfile::tempdir().unwrap();
+    // A unit quad facing +z, its corners in strip order and in fan order.
+    let corners = |order: [[f32; 3]; 4]| Mesh {
+        positions: order.to_vec(),
+        normals: vec![[0.0, 0.0, 1.0]; 4],
+        indices: vec![0, 1, 2, 3],
+        ..Default::default()
+    };
+    let strip = corners([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [-1.0, 1.0, 0.0], [1.0, 1.0, 0.0]]);
+    let fan = corners([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]]);
+    for (name, mesh, mode, expected) in
+        [("strip", &strip, 5, [0u32, 1, 2, 2, 1, 3]), ("fan", &fan, 6, [1, 2, 0, 2, 3, 0])]
+    {
+        let (mut doc, _) = gltf(&[mesh], false, json!([{ "name": name, "mesh": 0 }]), json!([0]));
+        doc["meshes"][0]["primitives"][0]["mode"] = json!(mode);
+        write(dir.path(), &format!("{name}.gltf"), &doc);
+        let scene = scene_with(dir.path(), &format!("{name}.json"), json!({ "gltf": format!("{name}.gltf") }));
+        let loaded = load_mesh(&scene).unwrap();
+        assert_eq!(loaded.indices, expected, "{name}");
+        // Both triangles counter-clockwise seen from +z, where their normals point.
+        for t in loaded.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| glam::Vec3::from(loaded.positions[i as usize]));
+            assert!((b - a).cross(c - a).z > 0.0, "{name}: triangle {t:?} faces away");
+        }
+    }
+}
+
+#[test]
+fn without_a_camera_the_view_frames_the_assets_bounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let ball = shading_study::icosphere(1);
+    let nodes = json!([{ "name": "far ball", "mesh": 0, "translation": [4, 2, -3], "scale": [2, 2, 2] }]);
+    let (doc, _) = gltf(&[&ball], false, nodes, json!([0]));
+    write(dir.path(), "far.gltf", &doc);
+    let scene = load_scene(&write(dir.path(), "far.json", &json!({ "gltf": "far.gltf" }))).unwrap();
+    let target = glam::DVec3::from_array(scene.camera.target);
+    assert!((target - glam::DVec3::new(4.0, 2.0, -3.0)).length() < 0.05, "looks at the bounds' centre: {target}");
+    // Every vertex, placed, lands inside the image and between the clip planes.
+    let clip = scene.projection_matrix() * scene.view_matrix() * scene.object_scene(0).model_matrix();
+    for p in &ball.positions {
+        let c = clip * glam::Vec3::from(*p).as_dvec3().extend(1.0);
+        let ndc = c.truncate() / c.w;
+        assert!(ndc.x.abs() < 1.0 && ndc.y.abs() < 1.0 && (0.0..1.0).contains(&ndc.z), "{ndc} is outside the view");
+    }
+    // A camera given by the scene wins over the framing.
+    let given = load_scene(&write(
+        dir.path(),
+        "given.json",
+        &json!({ "gltf": "far.gltf", "camera": { "eye": [0, 0, 9], "target": [4, 2, -3] } }),
+    ))
+    .unwrap();
+    assert_eq!(given.camera.eye, [0.0, 0.0, 9.0]);
+}
+
+#[test]
+fn a_textured_material_uses_its_factors_and_says_its_textures_are_not_sampled() {
+    let dir = tempfile::tempdir().unwrap();
+    let quad = plane(1);
+    let (mut doc, _) = gltf(&[&quad], false, json!([{ "name": "tiles", "mesh": 0 }]), json!([0]));
+    doc["meshes"][0]["primitives"][0]["material"] = json!(0);
+    // The image is never read: a missing file is no error.
+    doc["images"] = json!([{ "uri": "tiles.png" }]);
+    doc["textures"] = json!([{ "source": 0 }]);
+    doc["materials"] = json!([{ "pbrMetallicRoughness": {
+        "baseColorFactor": [0.5, 0.25, 1, 1], "baseColorTexture": { "index": 0 }, "metallicFactor": 0, "roughnessFactor": 0.5 } }]);
+    write(dir.path(), "tiles.gltf", &doc);
+    let scene = scene_with(dir.path(), "tiles.json", json!({ "gltf": "tiles.gltf" }));
+    assert!(
+        scene.objects[0].notes.iter().any(|n| n.contains("textures are not sampled")),
+        "{:?}",
+        scene.objects[0].notes
+    );
+    let material = scene.object_scene(0).material;
+    assert_eq!(material.color.0, [0.5, 0.25, 1.0]);
+    // roughness 0.5: α = 0.25, m = (2/0.0625 − 2)/4 = 7.5.
+    assert!((material.shininess - 7.5).abs() < 1e-9 && material.kd == 1.0, "{material:?}");
+}
+
+#[test]
+fn bad_object_lists_name_the_field_and_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (json!({ "objects": [{ "name": "" }] }), "objects[0].name", "name the object"),
+        (json!({ "objects": [{ "name": "a" }, { "name": "a" }] }), "objects[1].name", "its own name"),
+        (json!({ "object": { "subdivide": 1 }, "objects": [{ "name": "a" }] }), "object", "into the `objects` list"),
+        (json!({ "objects": [{ "name": "a", "material": { "kd": -1 } }] }), "objects[0].material.kd", ""),
+        (json!({ "objects": [{ "name": "a" }], "materials": { "b": { "ks": 0 } } }), "materials.b", "use one of a"),
+        (
+            json!({ "objects": [{ "name": "a", "matrix": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1] }] }),
+            "objects[0].matrix",
+            "invertible",
+        ),
+    ];
+    for (k, (scene, field, fix)) in cases.into_iter().enumerate() {
+        let path = write(dir.path(), &format!("bad-{k}.json"), &scene);
+        let error = load_scene(&path).unwrap_err().to_string();
+        assert!(error.contains(&format!(": {field}: ")), "{scene}: {error}");
+        assert!(error.contains(fix), "{scene}: {error}");
+        assert_eq!(error.lines().count(), 1, "{error}");
+    }
+}
