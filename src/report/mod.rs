@@ -18,7 +18,7 @@ pub use refine::{
 pub use stability::{StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use summary::{
     AgainstReference, Answer, CaseMetrics, CaseOutcome, CaseSummary, Choice, EvaluationSource, Evaluations, Judged,
-    ObjectMetrics, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
+    ObjectAgainst, ObjectMetrics, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
 };
 pub use timings::{
     CaseTimings, DecidedBy, FinalistPass, FinalistRound, Ranking, RefineTiming, Stages, TiedChoice, TimedAnswer,

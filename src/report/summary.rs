@@ -245,6 +245,23 @@ pub struct AgainstReference {
     pub gouraud: Measured,
     /// Phong on this case's mesh.
     pub phong: Measured,
+    /// A scene of several objects against another case's reference: both models on each
+    /// object's pixels (each frame's own object ids; a pixel another object takes is
+    /// coverage mismatch).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub objects: Vec<ObjectAgainst>,
+}
+
+/// One object of a case against the sweep's reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectAgainst {
+    /// Its name in the scene.
+    pub name: String,
+    /// Gouraud on this case's mesh, on the object's pixels.
+    pub gouraud: Measured,
+    /// Phong on this case's mesh, on the object's pixels.
+    pub phong: Measured,
 }
 
 /// Lighting evaluations of both models.

@@ -30,6 +30,13 @@ pub struct Thumbnails {
     pub phong: ErrorMap,
 }
 
+/// A reference case's Phong frame and, for a scene of several objects, its object ids.
+#[derive(Clone)]
+pub(crate) struct ReferenceFrame {
+    pub frame: Arc<Frame>,
+    pub objects: Option<Arc<Vec<u32>>>,
+}
+
 /// A finished case: its summary, timings and the filmstrip's thumbnails.
 pub(crate) type Finished = (CaseSummary, CaseTimings, Option<Thumbnails>);
 
@@ -50,7 +57,7 @@ pub(crate) struct Rendered {
     edge_angle_deg: f64,
     specialization: crate::shading::Specialization,
     /// A scene of several objects: their names and each pixel's object + 1.
-    objects: Option<(Vec<String>, Vec<u32>)>,
+    pub(crate) objects: Option<(Vec<String>, Arc<Vec<u32>>)>,
     /// Each object's import notes.
     notes: Vec<Vec<String>>,
 }
@@ -105,7 +112,7 @@ pub(crate) fn draw_case(
     stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
     let objects = match scene.object_count() {
         1 => None,
-        _ => Some((scene.object_names(), crate::study::object_ids(renderer, &scene, &mesh)?)),
+        _ => Some((scene.object_names(), Arc::new(crate::study::object_ids(renderer, &scene, &mesh)?))),
     };
     stages.render_ms = millis(start) - stages.readback_ms;
     let rendered = Rendered {
@@ -152,12 +159,16 @@ fn against_reference(
     case: &CaseSpec,
     r: &Rendered,
     own: &crate::diff::Diff,
-    reference: Option<&Frame>,
+    reference: Option<&ReferenceFrame>,
     options: &DiffOptions,
 ) -> Result<(AgainstReference, Thumbnails), Error> {
     let Some(reference) = reference else {
-        let against =
-            AgainstReference { reference: case.id.clone(), gouraud: Measured::of(own), phong: Measured::exact() };
+        let against = AgainstReference {
+            reference: case.id.clone(),
+            gouraud: Measured::of(own),
+            phong: Measured::exact(),
+            objects: Vec::new(),
+        };
         let thumbnails = Thumbnails {
             gouraud: reduce_to_height(&own.error, THUMBNAIL_SIDE),
             phong: reduce_to_height(&zero_map(&own.error), THUMBNAIL_SIDE),
@@ -165,10 +176,29 @@ fn against_reference(
         return Ok((against, thumbnails));
     };
     let options = DiffOptions { flip: false, compared: Compared::Both, ..*options };
-    let g = diff(reference, &r.gouraud, &options, None)?;
-    let p = diff(reference, &r.phong, &options, None)?;
-    let against =
-        AgainstReference { reference: case.reference.clone(), gouraud: Measured::of(&g), phong: Measured::of(&p) };
+    let g = diff(&reference.frame, &r.gouraud, &options, None)?;
+    let p = diff(&reference.frame, &r.phong, &options, None)?;
+    let mut objects = Vec::new();
+    if let (Some(before), Some((names, ids))) = (&reference.objects, &r.objects) {
+        for (k, name) in names.iter().enumerate() {
+            let id = k as u32 + 1;
+            let base = reference.frame.masked(|i| before[i] == id);
+            let measure = |test: &Frame| -> Result<Measured, Error> {
+                Ok(Measured::of(&diff(&base, &test.masked(|i| ids[i] == id), &options, None)?))
+            };
+            objects.push(crate::report::ObjectAgainst {
+                name: name.clone(),
+                gouraud: measure(&r.gouraud)?,
+                phong: measure(&r.phong)?,
+            });
+        }
+    }
+    let against = AgainstReference {
+        reference: case.reference.clone(),
+        gouraud: Measured::of(&g),
+        phong: Measured::of(&p),
+        objects,
+    };
     let thumbnails = Thumbnails {
         gouraud: reduce_to_height(&g.error, THUMBNAIL_SIDE),
         phong: reduce_to_height(&p.error, THUMBNAIL_SIDE),
@@ -182,7 +212,7 @@ fn against_reference(
 pub(crate) fn finish_case(
     case: &CaseSpec,
     r: Rendered,
-    reference: Option<Arc<Frame>>,
+    reference: Option<ReferenceFrame>,
     options: &StudyOptions,
     observer: &dyn Observer,
     mut stages: Stages,
@@ -195,7 +225,7 @@ pub(crate) fn finish_case(
         Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
     };
     let report = DiffReport::new(&own, "phong", "gouraud", &options.diff, options.heatmap_scale);
-    let (against, thumbnails) = match against_reference(case, &r, &own, reference.as_deref(), &options.diff) {
+    let (against, thumbnails) = match against_reference(case, &r, &own, reference.as_ref(), &options.diff) {
         Ok(a) => a,
         Err(e) => {
             let message = format!("against its reference {}: {e}", case.reference);

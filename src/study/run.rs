@@ -6,11 +6,10 @@ use std::collections::{HashMap, HashSet};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
 use crate::report::{CaseTimings, Stages, SummaryReport, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA};
 use crate::shading::ShadingModel;
-use crate::study::case::{draw_case, failed, finish_case, millis, Finished, Rendered, Thumbnails};
+use crate::study::case::{draw_case, failed, finish_case, millis, Finished, ReferenceFrame, Rendered, Thumbnails};
 use crate::study::finalists::measure_finalists;
 use crate::study::observer::Observer;
 use crate::study::options::StudyOptions;
@@ -34,7 +33,7 @@ pub struct SuiteOutcome {
 struct Waiting {
     index: usize,
     rendered: Rendered,
-    reference: Option<Arc<Frame>>,
+    reference: Option<ReferenceFrame>,
     stages: Stages,
     started: Instant,
 }
@@ -143,7 +142,7 @@ fn run_cases(
     let referenced: HashSet<&str> =
         cases.iter().filter(|c| c.reference != c.id).map(|c| c.reference.as_str()).collect();
     // The current sweep's reference frames, by case id; a failed reference is absent.
-    let mut references: HashMap<String, Arc<Frame>> = HashMap::new();
+    let mut references: HashMap<String, ReferenceFrame> = HashMap::new();
     let mut sweep = "";
     // A case's diffs run while the next case is drawn, never while a case is measured: on
     // a CPU adapter they would share its cores and inflate the measured GPU times.
@@ -171,7 +170,8 @@ fn run_cases(
             }
             Ok(rendered) => {
                 if referenced.contains(case.id.as_str()) {
-                    references.insert(case.id.clone(), Arc::clone(&rendered.phong));
+                    let objects = rendered.objects.as_ref().map(|(_, ids)| Arc::clone(ids));
+                    references.insert(case.id.clone(), ReferenceFrame { frame: Arc::clone(&rendered.phong), objects });
                 }
                 pending = Some(Waiting { index, rendered, reference, stages, started });
             }

@@ -141,7 +141,12 @@ impl Sweep {
 /// Whether a parameter changes the tessellation of one surface (subdivision, a shape's
 /// resolution) rather than what the scene looks like.
 pub fn changes_mesh(path: &str) -> bool {
-    path == "object.subdivide" || path.starts_with("object.mesh.")
+    // `objects.N.…` names one object of several.
+    let object = match path.strip_prefix("objects.") {
+        Some(rest) => rest.split_once('.').filter(|(k, _)| k.parse::<usize>().is_ok()).map_or("", |(_, field)| field),
+        None => path.strip_prefix("object.").unwrap_or(""),
+    };
+    object == "subdivide" || object.starts_with("mesh.")
 }
 
 /// The second parameter of a sweep.
@@ -372,8 +377,9 @@ impl SuiteFile {
     /// built carries the error, so the rest of the suite still runs.
     pub fn cases(&self, suite_file: &Path, read: impl Fn(&Path) -> Result<String, String>) -> Vec<CaseSpec> {
         let mut defaults = serde_json::to_value(Scene::default()).expect("the default scene serializes");
-        // The default scene has no other lights, so it does not write the list.
+        // The default scene has no other lights and one object, so it writes neither list.
         defaults["lights"] = Value::Array(vec![]);
+        defaults["objects"] = Value::Array(vec![]);
         let mut cases = Vec::new();
         for sweep in &self.sweeps {
             let (base, origin) = base_scene(&sweep.scene, suite_file, &read);

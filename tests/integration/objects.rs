@@ -574,3 +574,43 @@ fn bad_object_lists_name_the_field_and_the_fix() {
         assert_eq!(error.lines().count(), 1, "{error}");
     }
 }
+
+#[test]
+fn a_tessellation_sweep_of_several_objects_is_judged_per_object_against_its_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = write(
+        dir.path(),
+        "suite.json",
+        &json!({ "sweeps": [{ "name": "ball-level", "parameter": "objects.1.mesh.icosphere.level", "values": [1, 4],
+            "scene": {
+                "objects": [
+                    { "name": "floor", "mesh": { "plane": { "quads": 1 } }, "transform": { "translation": [0, -0.2, -0.5], "scale": [1.6, 1.6, 1] },
+                      "material": { "kd": 0.8, "ks": 0 } },
+                    { "name": "ball", "mesh": { "icosphere": { "level": 1 } }, "transform": { "scale": [0.5, 0.5, 0.5] },
+                      "material": { "ks": 0.9, "shininess": 200 } }
+                ],
+                "directional_light": { "direction": [0, 0, 1] },
+                "image": { "width": 96, "height": 96 }
+            } }] }),
+    );
+    let settings = shading_study::app::RunSettings {
+        suite: suite.to_str().unwrap().into(),
+        quiet: true,
+        repetitions: 1,
+        finalist_repetitions: 1,
+        flip: false,
+        ..Default::default()
+    };
+    let outcome = shading_study::app::run_suite_to(&settings, &dir.path().join("out")).unwrap();
+    let coarse = outcome.summary.cases.iter().find(|c| c.value == Some(1.0)).unwrap().result().unwrap();
+    let against = &coarse.against_reference;
+    assert_eq!(against.reference, "ball-level/level-4");
+    let names: Vec<&str> = against.objects.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["floor", "ball"]);
+    // The floor is the same quad in both cases, one colour: nothing differs on it.
+    assert_eq!(against.objects[0].gouraud.max, 0.0, "{:?}", against.objects[0]);
+    assert_eq!(against.objects[0].phong.max, 0.0);
+    // The coarse ball's facets and lost highlight are the error, on the ball alone.
+    assert!(against.objects[1].gouraud.highlight_max > 0.1, "{:?}", against.objects[1].gouraud);
+    assert!(against.objects[1].phong.p99 > 0.0, "Phong on 80 facets is not the finer sphere");
+}
