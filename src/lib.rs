@@ -34,6 +34,7 @@ mod asset;
 mod check;
 mod diff;
 mod frame;
+mod fuzzy;
 mod gpu;
 mod io;
 mod layout;
@@ -57,6 +58,7 @@ pub use diff::{
     LIGHT_POOL_THRESHOLD, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
 };
 pub use frame::{to_level, Frame};
+pub use fuzzy::{measure as fuzzy_measure, Fuzzy, FuzzyResult, Range};
 pub use gpu::{
     generated_source, ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source,
     shader_source, unpad_rows, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind,

@@ -1,11 +1,10 @@
 //! The `shading-study` command line: arguments in, an application call, exit code out.
 
-use std::path::PathBuf;
-use std::process::ExitCode;
+use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, Subcommand};
 use shading_study::app::{self, BudgetOverrides, Outcome, RefineInput, RunSettings};
-use shading_study::{DiffOptions, Metric, RefineOptions};
+use shading_study::{DiffOptions, Fuzzy, Metric, RefineOptions};
 
 /// Measures what per-vertex (Gouraud) lighting costs in accuracy against per-fragment
 /// (Phong) lighting of the same scene. Without a subcommand, runs the default study.
@@ -111,6 +110,9 @@ enum Command {
         /// mean, rmse, max, p50, p90, p99, p999, flip.
         #[arg(long, value_name = "METRIC=VALUE", value_parser = app::parse_limit)]
         fail_above: Vec<(Metric, f64)>,
+        /// Exit 1 unless the largest difference (levels) and differing pixels lie in these ranges: 0-2,0-100.
+        #[arg(long, value_name = "MAXDIFF,PIXELS")]
+        fuzzy: Option<Fuzzy>,
     },
 }
 
@@ -218,7 +220,7 @@ fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
         Some(Command::Refine(args)) => app::refine_command(&refine_settings(args)),
         Some(Command::Plan(settings)) => app::plan_command(&settings),
         Some(Command::Stability { out }) => app::stability_command(&out),
-        Some(Command::Diff { reference, test, out, diff, flip, fail_above }) => {
+        Some(Command::Diff { reference, test, out, diff, flip, fail_above, fuzzy }) => {
             let options = DiffOptions { threshold: diff.threshold, flip, ..DiffOptions::default() };
             app::diff_command(&app::DiffCommand {
                 reference,
@@ -227,6 +229,7 @@ fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
                 options,
                 heatmap_scale: diff.scale,
                 fail_above,
+                fuzzy,
             })
         }
         None => app::run_command(&RunSettings::default()),

@@ -27,11 +27,13 @@ pub struct DiffCommand {
     pub heatmap_scale: f64,
     /// Gates: exit 1 when a metric exceeds its limit.
     pub fail_above: Vec<(Metric, f64)>,
+    /// A reftest-style gate: the largest difference and the differing pixels in ranges.
+    pub fuzzy: Option<crate::fuzzy::Fuzzy>,
 }
 
 /// Diffs the images, writes diff.json and the pictures, and applies the gates.
 pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
-    let DiffCommand { reference, test, out, heatmap_scale, fail_above, .. } = command;
+    let DiffCommand { reference, test, out, heatmap_scale, fail_above, fuzzy, .. } = command;
     let flip = command.options.flip || fail_above.iter().any(|(metric, _)| *metric == Metric::Flip);
     let options = DiffOptions { flip, ..command.options };
     let (reference_frame, test_frame) = rayon::join(|| load_png_frame(reference), || load_png_frame(test));
@@ -40,10 +42,25 @@ pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
         format!("{} vs {}", reference.display(), test.display())
     })?;
     let names = [test.display().to_string(), reference.display().to_string()];
-    let report = DiffReport::new(&d, &names[1], &names[0], &options, *heatmap_scale);
+    let mut report = DiffReport::new(&d, &names[1], &names[0], &options, *heatmap_scale);
+    report.fuzzy = fuzzy.map(|f| {
+        let (largest, pixels) = crate::fuzzy::measure(&d.error.max_channel, &d.error.mask);
+        f.judge(largest, pixels)
+    });
     let pictures = images(&d, &reference_frame, &test_frame, *heatmap_scale, [&names[0], &names[1]]);
     write_diff_outputs(&DiffLayout::new(out), &report, &pictures)?;
     let mut failed = false;
+    if let Some(result) = &report.fuzzy {
+        let measured = format!("maxDifference {}, totalPixels {}", result.max_difference, result.total_pixels);
+        match (&result.note, result.passed) {
+            (Some(note), false) => {
+                eprintln!("check failed: --fuzzy {}: {note}", result.annotation);
+                failed = true;
+            }
+            (Some(note), true) => eprintln!("note: --fuzzy {}: {measured} passes; {note}", result.annotation),
+            (None, _) => {}
+        }
+    }
     for (metric, limit) in fail_above {
         let Some(value) = report.metric(*metric) else {
             return Err(Error::Input(format!("--fail-above {metric}: the report has no {metric}")));

@@ -43,6 +43,10 @@ pub struct DiffReport {
     /// absent where the scene has none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub light_pools: Option<Highlights>,
+    /// `diff --fuzzy`'s gate: the annotation, the largest difference and differing pixels
+    /// measured, and the verdict; absent without `--fuzzy`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fuzzy: Option<crate::fuzzy::FuzzyResult>,
 }
 
 /// Settings of a diff.
@@ -97,6 +101,7 @@ impl DiffReport {
             attribution: diff.attribution.clone(),
             highlights: diff.highlights.as_ref().map(|h| h.highlights.clone()),
             light_pools: diff.light_pools.as_ref().map(|h| h.highlights.clone()),
+            fuzzy: None,
         }
     }
 }

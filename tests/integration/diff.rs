@@ -581,3 +581,53 @@ fn crowded_labels_are_placed_apart_or_left_out() {
     // A label larger than the image is never placed.
     assert_eq!(shading_study::place_labels(&[[0, 0, 1, 1]], &[(100, 10)], 64, 64), [None]);
 }
+
+#[test]
+fn fuzzy_gates_hold_the_largest_difference_and_the_differing_pixels_to_their_ranges() {
+    // 20 × 10 grey; the test image has 7 pixels 2 levels brighter and one 5 levels: the
+    // largest difference is 5 and 8 pixels differ.
+    let dir = tempfile::tempdir().unwrap();
+    let reference = image::RgbImage::from_pixel(20, 10, image::Rgb([100, 100, 100]));
+    let mut test = reference.clone();
+    for x in 0..7 {
+        test.put_pixel(x, 3, image::Rgb([100, 102, 100]));
+    }
+    test.put_pixel(12, 8, image::Rgb([95, 100, 100]));
+    let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+    reference.save(&a).unwrap();
+    test.save(&b).unwrap();
+    let run = |annotation: &str| {
+        let out = dir.path().join(format!("out-{annotation}"));
+        let output = crate::common::study()
+            .args(["diff", "--reference"])
+            .arg(&a)
+            .arg("--test")
+            .arg(&b)
+            .arg("--out")
+            .arg(&out)
+            .args(["--fuzzy", annotation])
+            .output()
+            .unwrap();
+        (output.status.code(), String::from_utf8_lossy(&output.stderr).into_owned(), out)
+    };
+    let (code, stderr, out) = run("0-5,0-8");
+    assert_eq!(code, Some(0), "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("diff.json")).unwrap()).unwrap();
+    assert_eq!(report["fuzzy"]["max_difference"], 5);
+    assert_eq!(report["fuzzy"]["total_pixels"], 8);
+    assert_eq!(report["fuzzy"]["passed"], true);
+    let (code, stderr, _) = run("0-4,0-100");
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("maxDifference 5 is above 4"), "{stderr}");
+    let (code, stderr, _) = run("maxDifference=0-5;totalPixels=0-7");
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("totalPixels 8 is above 7"), "{stderr}");
+    // Below both lower bounds: it passes, and says the annotation can be tightened.
+    let (code, stderr, _) = run("6-9,10-20");
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stderr.contains("can be tightened, e.g. to 0-5,0-8"), "{stderr}");
+    let (code, stderr, _) = run("2-1,0");
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("smaller bound first"), "{stderr}");
+}
