@@ -38,11 +38,15 @@ pub enum Metric {
     Spurious,
     /// Pixels only one of two frames covers, over the reference's covered pixels.
     CoverageMismatch,
+    /// Mean FLIP, as a budget criterion (off unless the budget sets it).
+    FlipMean,
+    /// The 99th percentile of FLIP, as a budget criterion (off unless the budget sets it).
+    FlipP99,
 }
 
 impl Metric {
     /// Every metric, in declaration order.
-    pub const ALL: [Metric; 14] = [
+    pub const ALL: [Metric; 16] = [
         Metric::Mean,
         Metric::Rmse,
         Metric::Max,
@@ -57,6 +61,8 @@ impl Metric {
         Metric::Distorted,
         Metric::Spurious,
         Metric::CoverageMismatch,
+        Metric::FlipMean,
+        Metric::FlipP99,
     ];
 
     /// What a diff report holds a value of (see `DiffReport::metric`): all but coverage
@@ -84,7 +90,7 @@ impl Metric {
         [Metric::Flip, Metric::HighlightMax, Metric::Max, Metric::Mean, Metric::P99, Metric::Rmse];
 
     /// The budget's criteria, in its field order.
-    pub const BUDGET: [Metric; 7] = [
+    pub const BUDGET: [Metric; 9] = [
         Metric::P99,
         Metric::HighlightMax,
         Metric::Missed,
@@ -92,6 +98,8 @@ impl Metric {
         Metric::Distorted,
         Metric::Spurious,
         Metric::CoverageMismatch,
+        Metric::FlipMean,
+        Metric::FlipP99,
     ];
 
     /// The name as written in JSON and on the command line.
@@ -111,6 +119,8 @@ impl Metric {
             Metric::Distorted => "distorted",
             Metric::Spurious => "spurious",
             Metric::CoverageMismatch => "coverage_mismatch",
+            Metric::FlipMean => "flip_mean",
+            Metric::FlipP99 => "flip_p99",
         }
     }
 

@@ -52,6 +52,12 @@ pub struct BudgetOverrides {
     /// covers [default: 0.005].
     #[arg(long = "budget-coverage-mismatch", value_name = "FRACTION", value_parser = parse_limit_value, allow_negative_numbers = true)]
     pub coverage_mismatch: Option<f64>,
+    /// Largest acceptable mean FLIP [default: off].
+    #[arg(long = "budget-flip-mean", value_name = "FLIP", value_parser = parse_limit_value, allow_negative_numbers = true)]
+    pub flip_mean: Option<f64>,
+    /// Largest acceptable 99th percentile of FLIP [default: off].
+    #[arg(long = "budget-flip-p99", value_name = "FLIP", value_parser = parse_limit_value, allow_negative_numbers = true)]
+    pub flip_p99: Option<f64>,
 }
 
 impl BudgetOverrides {
@@ -65,6 +71,8 @@ impl BudgetOverrides {
             distorted: self.distorted.unwrap_or(base.distorted),
             spurious: self.spurious.unwrap_or(base.spurious),
             coverage_mismatch: self.coverage_mismatch.unwrap_or(base.coverage_mismatch),
+            flip_mean: self.flip_mean.or(base.flip_mean),
+            flip_p99: self.flip_p99.or(base.flip_p99),
         }
     }
 }
@@ -132,6 +140,12 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     let refinements = loaded.checked_refinements()?;
     let plans = loaded.checked_plans()?;
     let cases = loaded.checked_cases()?;
+    let budget = settings.budget.over(loaded.suite.budget);
+    if budget.needs_flip() && !settings.flip {
+        return Err(Error::Input(
+            "--no-flip: the budget's flip_mean or flip_p99 needs FLIP; drop --no-flip or those criteria".into(),
+        ));
+    }
     let ctx = Context::new()?;
     let renderer = Renderer::new(&ctx)?;
     let layout = RunLayout::new(out);
@@ -141,7 +155,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         heatmap_scale: settings.heatmap_scale,
         repetitions: settings.repetitions,
         finalist_repetitions: settings.finalist_repetitions,
-        budget: settings.budget.over(loaded.suite.budget),
+        budget,
         gouraud_specialization: None,
     };
     let bar = case_bar(cases.len(), settings.quiet, &ctx.report.name);

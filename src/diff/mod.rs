@@ -157,6 +157,17 @@ fn flip_of_frames(reference: &Frame, test: &Frame, pixels_per_degree: f64) -> Ve
     flip_map(&reference_rgb, &test_rgb, reference.width, reference.height, pixels_per_degree, FLIP_BAND_ROWS)
 }
 
+/// The `q` quantile (nearest rank) of FLIP over the compared pixels of `mask`; 0 with none.
+pub fn flip_percentile(flip: &Flip, mask: &[bool], q: f64) -> f64 {
+    let mut values: Vec<f32> = flip.map.iter().zip(mask).filter(|(_, &m)| m).map(|(&f, _)| f).collect();
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_unstable_by(f32::total_cmp);
+    let rank = ((q * values.len() as f64).ceil() as usize).clamp(1, values.len());
+    f64::from(values[rank - 1])
+}
+
 /// FLIP's map with its mean over the compared pixels of `mask`.
 fn flip_with_mean(map: Vec<f32>, mask: &[bool]) -> Flip {
     let (mut sum, mut count) = (0f64, 0u64);

@@ -28,6 +28,13 @@ pub struct Budget {
     /// Largest accepted fraction of the reference's covered pixels that only one of the
     /// two frames covers (default 0.005): a coarser mesh's silhouette.
     pub coverage_mismatch: f64,
+    /// Largest accepted mean FLIP (off by default): the perceptual criterion wgpu's own
+    /// image tests use.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flip_mean: Option<f64>,
+    /// Largest accepted 99th percentile of FLIP (off by default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flip_p99: Option<f64>,
 }
 
 impl Default for Budget {
@@ -40,6 +47,8 @@ impl Default for Budget {
             distorted: 0,
             spurious: 0,
             coverage_mismatch: 0.005,
+            flip_mean: None,
+            flip_p99: None,
         }
     }
 }
@@ -58,6 +67,12 @@ pub struct Measured {
     pub coverage_mismatch: f64,
     /// Verdicts against the reference's highlights and lit pools.
     pub highlights: Totals,
+    /// Mean FLIP, where the diff computed FLIP.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flip_mean: Option<f64>,
+    /// The 99th percentile of FLIP over the compared pixels, where the diff computed FLIP.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flip_p99: Option<f64>,
 }
 
 impl Budget {
@@ -68,6 +83,8 @@ impl Budget {
             (Metric::P99, self.p99),
             (Metric::HighlightMax, self.highlight_max),
             (Metric::CoverageMismatch, self.coverage_mismatch),
+            (Metric::FlipMean, self.flip_mean.unwrap_or(0.0)),
+            (Metric::FlipP99, self.flip_p99.unwrap_or(0.0)),
         ]
         .into_iter()
         .find_map(|(criterion, v)| limit_out_of_range(v).map(|why| (criterion, why)))
@@ -84,8 +101,15 @@ impl Budget {
             Metric::Distorted => f64::from(self.distorted),
             Metric::Spurious => f64::from(self.spurious),
             Metric::CoverageMismatch => self.coverage_mismatch,
+            Metric::FlipMean => self.flip_mean?,
+            Metric::FlipP99 => self.flip_p99?,
             _ => return None,
         })
+    }
+
+    /// Whether a criterion reads FLIP, so the diffs it judges must compute it.
+    pub fn needs_flip(&self) -> bool {
+        self.flip_mean.is_some() || self.flip_p99.is_some()
     }
 }
 
@@ -101,13 +125,23 @@ impl Measured {
             Metric::Distorted => f64::from(t.distorted),
             Metric::Spurious => f64::from(t.spurious),
             Metric::CoverageMismatch => self.coverage_mismatch,
+            Metric::FlipMean => self.flip_mean?,
+            Metric::FlipP99 => self.flip_p99?,
             _ => return None,
         })
     }
 
     /// A configuration measured against itself.
     pub fn exact() -> Measured {
-        Measured { p99: 0.0, max: 0.0, highlight_max: 0.0, coverage_mismatch: 0.0, highlights: Totals::default() }
+        Measured {
+            p99: 0.0,
+            max: 0.0,
+            highlight_max: 0.0,
+            coverage_mismatch: 0.0,
+            highlights: Totals::default(),
+            flip_mean: None,
+            flip_p99: None,
+        }
     }
 
     /// The numbers of a diff against the reference (`test` being the configuration).
@@ -121,6 +155,8 @@ impl Measured {
             highlight_max,
             coverage_mismatch: diff.coverage.mismatch_fraction(),
             highlights,
+            flip_mean: diff.flip.as_ref().map(|f| f.mean),
+            flip_p99: diff.flip.as_ref().map(|f| crate::diff::flip_percentile(f, &diff.error.mask, 0.99)),
         }
     }
 }

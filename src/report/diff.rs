@@ -129,7 +129,8 @@ impl DiffReport {
             Metric::Attenuated => f64::from(totals?.attenuated),
             Metric::Distorted => f64::from(totals?.distorted),
             Metric::Spurious => f64::from(totals?.spurious),
-            Metric::CoverageMismatch => return None,
+            Metric::CoverageMismatch | Metric::FlipP99 => return None,
+            Metric::FlipMean => self.flip.as_ref()?.mean,
         })
     }
 }

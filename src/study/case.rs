@@ -161,6 +161,7 @@ fn against_reference(
     own: &crate::diff::Diff,
     reference: Option<&ReferenceFrame>,
     options: &DiffOptions,
+    flip: bool,
 ) -> Result<(AgainstReference, Thumbnails), Error> {
     let Some(reference) = reference else {
         let against = AgainstReference {
@@ -175,7 +176,7 @@ fn against_reference(
         };
         return Ok((against, thumbnails));
     };
-    let options = DiffOptions { flip: false, compared: Compared::Both, ..*options };
+    let options = DiffOptions { flip, compared: Compared::Both, ..*options };
     let g = diff(&reference.frame, &r.gouraud, &options, None)?;
     let p = diff(&reference.frame, &r.phong, &options, None)?;
     let mut objects = Vec::new();
@@ -225,13 +226,14 @@ pub(crate) fn finish_case(
         Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
     };
     let report = DiffReport::new(&own, "phong", "gouraud", &options.diff, options.heatmap_scale);
-    let (against, thumbnails) = match against_reference(case, &r, &own, reference.as_ref(), &options.diff) {
-        Ok(a) => a,
-        Err(e) => {
-            let message = format!("against its reference {}: {e}", case.reference);
-            return (failed(case, message), timings(stages, r.costs.to_vec()), None);
-        }
-    };
+    let (against, thumbnails) =
+        match against_reference(case, &r, &own, reference.as_ref(), &options.diff, options.budget.needs_flip()) {
+            Ok(a) => a,
+            Err(e) => {
+                let message = format!("against its reference {}: {e}", case.reference);
+                return (failed(case, message), timings(stages, r.costs.to_vec()), None);
+            }
+        };
     let objects = match object_metrics(&r, options) {
         Ok(o) => o,
         Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
@@ -256,7 +258,7 @@ pub(crate) fn finish_case(
 /// Gouraud against Phong on each object's pixels, for a scene of several objects.
 fn object_metrics(r: &Rendered, options: &StudyOptions) -> Result<Vec<crate::report::ObjectMetrics>, Error> {
     let Some((names, ids)) = &r.objects else { return Ok(Vec::new()) };
-    let diff_options = DiffOptions { flip: false, ..options.diff };
+    let diff_options = DiffOptions { flip: options.budget.needs_flip(), ..options.diff };
     names
         .iter()
         .enumerate()

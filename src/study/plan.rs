@@ -52,7 +52,7 @@ pub fn object_ids(renderer: &Renderer, scene: &Scene, mesh: &Mesh) -> Result<Vec
 /// subdivided mesh's edges can hand a silhouette pixel to a neighbouring object, which
 /// counts as coverage mismatch rather than as that object's error.
 fn judge(reference: &Frame, test: &Frame, budget: &Budget) -> Result<(Measured, Vec<crate::report::Failure>), Error> {
-    let options = DiffOptions { flip: false, compared: Compared::Both, ..DiffOptions::default() };
+    let options = DiffOptions { flip: budget.needs_flip(), compared: Compared::Both, ..DiffOptions::default() };
     let d = diff(reference, test, &options, None)?;
     let measured = Measured::of(&d);
     let failed = failures(&measured, budget);

@@ -133,8 +133,12 @@ fn judge(
     mesh: &Mesh,
     options: &RefineOptions,
 ) -> Result<Judgement, Error> {
-    let diff_options =
-        DiffOptions { threshold: options.threshold, flip: false, compared: Compared::Both, ..DiffOptions::default() };
+    let diff_options = DiffOptions {
+        threshold: options.threshold,
+        flip: options.budget.needs_flip(),
+        compared: Compared::Both,
+        ..DiffOptions::default()
+    };
     let mut judgement = Judgement { frames: Vec::new(), diffs: Vec::new(), views: Vec::new() };
     for (view, reference) in views.iter().zip(references) {
         let prepared = renderer.prepare(&view.scene, mesh)?;

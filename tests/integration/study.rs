@@ -40,6 +40,8 @@ fn measured(p99: f64, highlight_max: f64, missed: u32, coverage_mismatch: f64) -
         highlight_max,
         coverage_mismatch,
         highlights: Totals { missed, ..Totals::default() },
+        flip_mean: None,
+        flip_p99: None,
     }
 }
 
@@ -90,7 +92,10 @@ fn failures_name_each_broken_criterion_and_by_how_much() {
         highlight_max: 10.0 / 255.0,
         coverage_mismatch: 0.01,
         highlights: Totals { missed: 2, attenuated: 1, distorted: 0, captured: 3, spurious: 4 },
+        flip_mean: Some(0.3),
+        flip_p99: Some(0.9),
     };
+    // FLIP's criteria are off by default: the FLIP values break nothing.
     let f = failures(&m, &budget);
     let names: Vec<&str> = f.iter().map(|f| f.criterion.name()).collect();
     assert_eq!(names, ["p99", "highlight_max", "missed", "attenuated", "spurious", "coverage_mismatch"]);

@@ -188,3 +188,57 @@ fn a_parameter_whose_last_part_holds_a_slash_cannot_add_folders() {
         &["sweeps[1] (icosphere-level)", "case icosphere-level/quadsicos@here-level/level-3-2", "it holds '@'"],
     );
 }
+
+#[test]
+fn flip_criteria_in_the_budget_are_off_by_default_and_judge_when_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = |budget: serde_json::Value| {
+        let path = dir.path().join(format!("suite-{}.json", budget.to_string().len()));
+        let text = serde_json::json!({ "budget": budget, "sweeps": [{ "name": "grid", "scene": {
+            "object": { "mesh": { "plane": { "quads": 1 } } }, "directional_light": { "direction": [0.2, 0.3, 1] },
+            "image": { "width": 64, "height": 64 } },
+            "parameter": "object.mesh.plane.quads", "values": [1, 4] }] });
+        std::fs::write(&path, text.to_string()).unwrap();
+        path
+    };
+    let run = |path: &std::path::Path, flip: bool| {
+        let settings = shading_study::app::RunSettings {
+            suite: path.to_str().unwrap().into(),
+            quiet: true,
+            repetitions: 1,
+            finalist_repetitions: 1,
+            flip,
+            ..Default::default()
+        };
+        shading_study::app::run_suite_to(&settings, &dir.path().join("out"))
+    };
+    let failed_on = |summary: &shading_study::SummaryReport, criterion: &str| {
+        summary.sweeps[0].answers[0]
+            .answer
+            .configurations
+            .iter()
+            .filter(|c| c.failures.iter().any(|f| f.criterion.name() == criterion))
+            .count()
+    };
+    // Off by default: nothing fails on FLIP, and the budget does not write the fields.
+    let plain = run(&suite(serde_json::json!({})), true).unwrap().summary;
+    assert_eq!(failed_on(&plain, "flip_mean"), 0);
+    assert!(!serde_json::to_string(&plain.budget).unwrap().contains("flip"));
+    // A limit of 0: every configuration that differs from the reference at all fails it,
+    // with FLIP computed against the sweep's reference; Phong at the reference does not.
+    let strict = run(&suite(serde_json::json!({ "flip_mean": 0.0 })), true).unwrap().summary;
+    let configurations = &strict.sweeps[0].answers[0].answer.configurations;
+    let gouraud_coarse = configurations
+        .iter()
+        .find(|c| c.choice.value == Some(1.0) && c.choice.model == shading_study::ShadingModel::Gouraud);
+    let f =
+        gouraud_coarse.unwrap().failures.iter().find(|f| f.criterion.name() == "flip_mean").expect("flip_mean fails");
+    assert!(f.value > 0.0 && f.limit == 0.0 && (f.excess - f.value).abs() < 1e-15);
+    let reference = configurations
+        .iter()
+        .find(|c| c.choice.value == Some(4.0) && c.choice.model == shading_study::ShadingModel::Phong);
+    assert!(reference.unwrap().failures.is_empty(), "{:?}", reference.unwrap().failures);
+    // FLIP criteria with FLIP switched off is bad input.
+    let error = run(&suite(serde_json::json!({ "flip_p99": 0.1 })), false).err().expect("refused").to_string();
+    assert!(error.contains("--no-flip") && error.contains("flip_p99"), "{error}");
+}

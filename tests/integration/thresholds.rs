@@ -118,6 +118,8 @@ fn only(criterion: Metric, limit: f64) -> Budget {
         distorted: 100,
         spurious: 100,
         coverage_mismatch: 1.0,
+        flip_mean: None,
+        flip_p99: None,
     };
     match criterion {
         Metric::P99 => b.p99 = limit,
@@ -127,6 +129,8 @@ fn only(criterion: Metric, limit: f64) -> Budget {
         Metric::Distorted => b.distorted = limit as u32,
         Metric::Spurious => b.spurious = limit as u32,
         Metric::CoverageMismatch => b.coverage_mismatch = limit,
+        Metric::FlipMean => b.flip_mean = Some(limit),
+        Metric::FlipP99 => b.flip_p99 = Some(limit),
         other => panic!("{other} is not a budget criterion"),
     }
     b
