@@ -32,13 +32,19 @@ pub struct Tolerances {
     /// Per metric: `p99`, `rmse`, `mean`, `max`, `highlight_max`, `flip`
     /// ([`Metric::CHECKED`]).
     pub metrics: BTreeMap<Metric, Tolerance>,
+    /// A reftest-style annotation every current case's Gouraud-against-Phong diff must
+    /// meet: its largest difference in levels and its differing pixels (`"0-40,0-5000"`).
+    pub fuzzy: Option<crate::fuzzy::Fuzzy>,
 }
 
 /// A policy file as written: metric names not yet checked.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TolerancesFile {
+    #[serde(default)]
     metrics: BTreeMap<String, Tolerance>,
+    #[serde(default)]
+    fuzzy: Option<String>,
 }
 
 impl Tolerances {
@@ -50,6 +56,13 @@ impl Tolerances {
             message: e.to_string(),
         })?;
         let mut policy = Tolerances::default();
+        if let Some(annotation) = &given.fuzzy {
+            policy.fuzzy = Some(annotation.parse().map_err(|message| crate::scene::SceneError {
+                file: file.to_owned(),
+                field: "fuzzy".into(),
+                message,
+            })?);
+        }
         for (name, tolerance) in given.metrics {
             let metric = Metric::parse_among(&name, &Metric::CHECKED).map_err(|_| crate::scene::SceneError {
                 file: file.to_owned(),
@@ -84,7 +97,7 @@ impl Default for Tolerances {
         metrics.insert(Metric::Max, t(2.0 / 255.0));
         metrics.insert(Metric::HighlightMax, t(2.0 / 255.0));
         metrics.insert(Metric::Flip, t(0.002));
-        Tolerances { metrics }
+        Tolerances { metrics, fuzzy: None }
     }
 }
 
@@ -107,7 +120,7 @@ pub enum Verdict {
 pub struct Row {
     /// Case id.
     pub case: String,
-    /// Metric name, or `case` / `highlights`.
+    /// Metric name, or `case` / `highlights` / `fuzzy`.
     pub metric: String,
     /// Baseline value (text, so counts and absences read naturally).
     pub baseline: String,
@@ -245,6 +258,25 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
                 current: show(new),
                 tolerance: allowance,
                 verdict,
+            });
+        }
+        if let (Some(fuzzy), Some(r)) = (&tolerances.fuzzy, c.result()) {
+            let result = fuzzy.judge((r.max * 255.0).round() as u64, r.differing_pixels);
+            rows.push(Row {
+                case: b.id.clone(),
+                metric: "fuzzy".to_owned(),
+                baseline: "—".to_owned(),
+                current: format!("{},{}", result.max_difference, result.total_pixels),
+                tolerance: match &result.note {
+                    Some(note) if result.passed => format!("{} ({note})", result.annotation),
+                    _ => result.annotation.clone(),
+                },
+                // Below a lower bound: better than annotated, and the note says how to tighten.
+                verdict: match (result.passed, &result.note) {
+                    (false, _) => Verdict::Worse,
+                    (true, Some(_)) => Verdict::Improved,
+                    (true, None) => Verdict::Same,
+                },
             });
         }
         let (old, new) = (b.result().map(|r| &r.highlights), c.result().map(|r| &r.highlights));

@@ -185,6 +185,10 @@ pub struct CaseMetrics {
     pub edge_angle_deg: f64,
     /// Pixels the object covers.
     pub covered_pixels: u64,
+    /// Pixels where Gouraud and Phong differ by at least one level of 255 in some channel
+    /// (rounded): what a reftest's fuzzy pixel count reads. Absent in older summaries.
+    #[serde(default)]
+    pub differing_pixels: u64,
     /// The terms the pipelines evaluate.
     pub specialization: crate::shading::Specialization,
     /// Gouraud's max-channel error against Phong on the same mesh (the shading-only

@@ -252,6 +252,7 @@ pub(crate) fn finish_case(
     }
     let mut metrics = metrics(&r, &report, against);
     metrics.objects = objects;
+    metrics.differing_pixels = crate::fuzzy::measure(&own.error.max_channel, &own.error.mask).1;
     (summary(case, CaseOutcome::Ran(Box::new(metrics))), timings(stages, r.costs.to_vec()), Some(thumbnails))
 }
 
@@ -292,6 +293,7 @@ fn metrics(r: &Rendered, report: &DiffReport, against_reference: AgainstReferenc
         degenerate_triangles: r.degenerate,
         edge_angle_deg: r.edge_angle_deg,
         covered_pixels: covered,
+        differing_pixels: 0,
         specialization: r.specialization,
         p99: s.p99,
         rmse: s.rmse,

@@ -174,3 +174,31 @@ fn an_atomic_write_that_cannot_complete_leaves_the_target_and_no_temporary_file(
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, ["summary.json"]);
 }
+
+#[test]
+fn a_fuzzy_tolerance_holds_every_case_to_a_reftest_annotation() {
+    let mut current = baseline();
+    // One case 3 levels off at most on 12 pixels, the rest exact.
+    for (k, case) in current.cases.iter_mut().enumerate() {
+        let shading_study::CaseOutcome::Ran(r) = &mut case.outcome else { continue };
+        r.max = if k == 0 { 3.0 / 255.0 } else { 0.0 };
+        r.differing_pixels = if k == 0 { 12 } else { 0 };
+    }
+    let rows = |annotation: &str| {
+        let policy = Tolerances::from_json(&format!(r#"{{"fuzzy": "{annotation}"}}"#), "t.json").unwrap();
+        check(&baseline(), &current, &policy).rows.into_iter().filter(|r| r.metric == "fuzzy").collect::<Vec<_>>()
+    };
+    let within = rows("0-3,0-12");
+    assert_eq!(within.len(), current.cases.len());
+    assert!(within.iter().all(|r| r.verdict == shading_study::CheckVerdict::Same), "{within:?}");
+    assert_eq!(within[0].current, "3,12");
+    let over = rows("0-2,0-100");
+    assert_eq!(over[0].verdict, shading_study::CheckVerdict::Worse);
+    assert!(over[1..].iter().all(|r| r.verdict == shading_study::CheckVerdict::Same));
+    // Above the cases' differences on the low side: they pass and say so.
+    let loose = rows("1-9,1-100");
+    assert!(loose.iter().skip(1).all(|r| r.verdict == shading_study::CheckVerdict::Improved));
+    assert!(loose[1].tolerance.contains("can be tightened, e.g. to 0,0"), "{:?}", loose[1]);
+    let error = Tolerances::from_json(r#"{"fuzzy": "0-2"}"#, "t.json").unwrap_err().to_string();
+    assert!(error.contains("t.json: fuzzy:") && error.contains("MAXDIFF,PIXELS"), "{error}");
+}
