@@ -34,6 +34,11 @@ fn number(value: Option<f64>, digits: usize) -> String {
     value.map_or("—".to_owned(), |v| format!("{v:.digits$}"))
 }
 
+/// A colour error (0..1) in levels of 255, the unit the statements and the budget use.
+fn levels(value: f64) -> String {
+    format!("{:.1}", value * 255.0)
+}
+
 const STYLE: &str = "body{font-family:sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin:.5em 0}\
 th,td{border:1px solid #ccc;padding:.25em .5em;text-align:right}th{background:#eee;cursor:pointer}\
 td:first-child,th:first-child{text-align:left}.pictures{display:flex;gap:.5em;flex-wrap:wrap}\
@@ -69,8 +74,9 @@ if (location.search.includes('selfcheck')) {
       const img = button.closest('figure').querySelector('img'), before = img.getAttribute('src');
       toggle(button); toggled = img.getAttribute('src') !== before && img.getAttribute('src') === img.dataset.phong; toggle(button);
     }
+    const order = [...document.querySelectorAll('body > section')].map(s => s.id);
     document.getElementById('self-check').textContent =
-      JSON.stringify({images: images.length, loaded, rows, cases: Number(document.body.dataset.cases), toggled});
+      JSON.stringify({images: images.length, loaded, rows, cases: Number(document.body.dataset.cases), toggled, order});
   });
 }
 "#;
@@ -81,11 +87,11 @@ fn case_row(case: &CaseSummary) -> String {
         None => format!("<tr><td>{link}</td><td class=\"failed\" colspan=\"12\">failed: {}</td></tr>", escape(case.error().unwrap_or(""))),
         Some(r) => format!(
             "<tr><td>{link}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            number(Some(r.mean), 4),
-            number(Some(r.rmse), 4),
-            number(Some(r.p99), 4),
-            number(Some(r.max), 4),
-            number(Some(r.highlight_max), 4),
+            levels(r.mean),
+            levels(r.rmse),
+            levels(r.p99),
+            levels(r.max),
+            levels(r.highlight_max),
             number(r.flip, 4),
             r.highlights.missed,
             r.highlights.attenuated,
@@ -106,26 +112,28 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>shading-study: {suite}</title>\
          <style>{STYLE}</style></head>\n<body data-cases=\"{n}\"><h1>shading-study: suite <code>{suite}</code></h1>\
          <p>Gouraud (per vertex, the exercise) against Phong (per fragment, the reference) on {adapter}. Error budget: \
-         {budget}. The table is each case's shading-only error (Gouraud against Phong on the same mesh); each sweep's \
-         answer judges both models against the sweep's reference. Click a column header to sort.</p>\n",
+         {budget}. The answers come first, then each sweep's filmstrip and figures, then the table of every \
+         case's shading-only error (Gouraud against Phong on the same mesh, in levels of 255). Click a column \
+         header to sort.</p>\n",
         suite = escape(&summary.suite),
         n = summary.cases.len(),
         adapter = escape(&adapter),
         budget = escape(&budget_text(&summary.budget)),
     );
+    answers_section(&mut page, summary, timings);
+    sweep_sections(&mut page, summary, timings, plots);
+    refinement_sections(&mut page, summary);
+    plan_sections(&mut page, summary);
     page.push_str(
-        "<table id=\"summary\"><thead><tr><th>case</th><th>mean</th><th>RMSE</th><th>p99</th><th>max</th><th>highlight error</th><th>FLIP</th>\
+        "<section id=\"cases\"><h2>every case</h2><p>Errors in levels of 255 (FLIP 0..1).</p>\
+         <table id=\"summary\"><thead><tr><th>case</th><th>mean</th><th>RMSE</th><th>p99</th><th>max</th><th>highlight error</th><th>FLIP</th>\
          <th>missed</th><th>attenuated</th><th>distorted</th><th>spurious</th><th>specular share</th><th>Gouraud evaluations</th></tr></thead><tbody>\n",
     );
     for case in &summary.cases {
         page.push_str(&case_row(case));
         page.push('\n');
     }
-    page.push_str("</tbody></table>\n<pre id=\"self-check\"></pre>\n");
-
-    sweep_sections(&mut page, summary, timings, plots);
-    refinement_sections(&mut page, summary);
-    plan_sections(&mut page, summary);
+    page.push_str("</tbody></table></section>\n<pre id=\"self-check\"></pre>\n");
     for case in &summary.cases {
         case_section(&mut page, case, timings, &adapter);
     }
@@ -133,10 +141,39 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
     page
 }
 
+/// What each scene requires, first: every answer with both models' costs, and every
+/// plan's.
+fn answers_section(page: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
+    page.push_str("<section id=\"answers\"><h2>what each scene requires</h2>");
+    for a in &timings.answers {
+        let series = a.series_value.map_or(String::new(), |v| format!(" (series {})", show(v)));
+        let _ = write!(
+            page,
+            "<p><a href=\"#sweep-{}\"><code>{}</code></a>{}: <span class=\"answer\">{}</span></p>",
+            escape(&a.sweep),
+            escape(&a.sweep),
+            escape(&series),
+            escape(&a.statement)
+        );
+    }
+    for r in &summary.plans {
+        let statement = crate::presentation::plan_statement(r, timings.plans.iter().find(|t| t.name == r.name));
+        let _ = write!(
+            page,
+            "<p><a href=\"#plan-{}\"><code>{}</code></a> (a plan per object): <span class=\"answer\">{}</span></p>",
+            escape(&r.name),
+            escape(&r.name),
+            escape(&statement)
+        );
+    }
+    page.push_str("</section>\n");
+}
+
 /// Each sweep's answers and figures.
 fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsReport, plots: &[String]) {
     for sweep in &summary.sweeps {
-        let _ = write!(page, "<section><h2>sweep <code>{}</code></h2>", escape(&sweep.name));
+        let name = escape(&sweep.name);
+        let _ = write!(page, "<section id=\"sweep-{name}\"><h2>sweep <code>{name}</code></h2>");
         let parameter = sweep.parameter.as_deref().map_or("", parameter_name);
         let reference = match sweep.reference_value {
             Some(v) => format!("one reference: Phong at {parameter} {}", show(v)),
@@ -262,17 +299,17 @@ fn case_section(page: &mut String, case: &CaseSummary, timings: &TimingsReport, 
     );
     let _ = write!(
         page,
-        "<table><thead><tr><th>metric</th><th>value</th></tr></thead><tbody>\
+        "<table><thead><tr><th>metric (colour errors in levels of 255)</th><th>value</th></tr></thead><tbody>\
          <tr><td>mean</td><td>{}</td></tr><tr><td>RMSE</td><td>{}</td></tr><tr><td>p99</td><td>{}</td></tr>\
          <tr><td>max</td><td>{}</td></tr><tr><td>largest error inside a highlight</td><td>{}</td></tr>\
          <tr><td>FLIP mean</td><td>{}</td></tr>\
          <tr><td>highlights missed / attenuated / distorted / captured / spurious</td><td>{} / {} / {} / {} / {}</td></tr>\
          <tr><td>specular share of Σe²</td><td>{}</td></tr></tbody></table>",
-        number(Some(r.mean), 5),
-        number(Some(r.rmse), 5),
-        number(Some(r.p99), 5),
-        number(Some(r.max), 5),
-        number(Some(r.highlight_max), 5),
+        levels(r.mean),
+        levels(r.rmse),
+        levels(r.p99),
+        levels(r.max),
+        levels(r.highlight_max),
         number(r.flip, 5),
         r.highlights.missed,
         r.highlights.attenuated,

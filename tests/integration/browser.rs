@@ -52,6 +52,22 @@ fn the_index_page_loads_every_image_lists_every_case_and_flips_the_renders() {
     assert_eq!(check["rows"].as_u64(), Some(6), "{check}");
     assert_eq!(check["cases"].as_u64(), Some(6), "{check}");
     assert_eq!(check["toggled"], serde_json::Value::Bool(true), "the toggle did not swap the render: {check}");
+    // The page answers first: the answers, each sweep's filmstrip and figures, the
+    // refinement, then the table of cases and each case.
+    let order: Vec<String> =
+        check["order"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_owned()).collect();
+    let kind = |id: &str| id.split('-').next().unwrap().to_owned();
+    let mut kinds: Vec<String> = order.iter().map(|id| kind(id)).collect();
+    kinds.dedup();
+    assert_eq!(kinds, ["answers", "sweep", "refine", "cases", "case"], "{order:?}");
+    // One unit throughout: the table's p99 is the summary's in levels of 255.
+    let summary: shading_study::SummaryReport =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+    let first = &summary.cases[0];
+    let row_start = html.find(&format!(">{}</a></td>", first.id)).expect("the first case's row");
+    let row = &html[row_start..row_start + html[row_start..].find("</tr>").unwrap()];
+    let cells: Vec<&str> = row.split("<td>").skip(1).map(|c| c.trim_end_matches("</td>")).collect();
+    assert_eq!(cells[2], format!("{:.1}", first.result().unwrap().p99 * 255.0), "{row}");
 
     let screenshot = out.path().join("index.png");
     let shot = chromium(profile.path())
