@@ -138,7 +138,8 @@ pub fn write_run(layout: &RunLayout, outcome: &SuiteOutcome, stability: &Stabili
     let (summary, timings) = (&outcome.summary, &outcome.timings);
     write_atomic(&layout.summary(), to_json(summary).as_bytes())?;
     write_atomic(&layout.timings(), to_json(timings).as_bytes())?;
-    let mut figures: Vec<(String, image::RgbImage)> = plots(summary).into_iter().map(|p| (p.file, p.image)).collect();
+    let mut figures: Vec<(String, image::RgbImage)> =
+        plots(summary, timings).into_iter().map(|p| (p.file, p.image)).collect();
     let strips = filmstrips(summary, &timings.answers, &outcome.thumbnails);
     figures.extend(strips.into_iter().map(|f| (f.file, f.image)));
     if !figures.is_empty() {

@@ -1,6 +1,8 @@
 //! The study's figures, drawn with plotters into image buffers: for each tessellation
 //! sweep, the highlight error against the sweep's reference by vertex count (log axes), and
-//! the same error against lighting evaluations with the Pareto front of both models.
+//! the same error against GPU time (what the answers rank by) and against lighting
+//! evaluations, each series with its own colour and its own Pareto front (different series
+//! are different scenes, whose costs do not compete).
 
 use std::sync::Once;
 
@@ -8,7 +10,7 @@ use image::RgbImage;
 use plotters::prelude::*;
 
 use crate::presentation::words::show;
-use crate::report::{CaseSummary, SummaryReport, SweepSummary};
+use crate::report::{CaseSummary, SummaryReport, SweepSummary, TimingsReport};
 use crate::study::parameter_name;
 
 /// One figure, ready to encode.
@@ -64,7 +66,7 @@ pub fn tick(value: f64) -> String {
 }
 
 /// Figures for every sweep whose cases differ in vertex count (tessellation sweeps).
-pub fn plots(summary: &SummaryReport) -> Vec<Plot> {
+pub fn plots(summary: &SummaryReport, timings: &TimingsReport) -> Vec<Plot> {
     register_font();
     let mut out = Vec::new();
     for sweep in &summary.sweeps {
@@ -77,8 +79,21 @@ pub fn plots(summary: &SummaryReport) -> Vec<Plot> {
         if let Some(image) = draw(|root| error_vs_vertices(root, sweep, &cases, limit)) {
             out.push(Plot { file: format!("{}-error-vs-vertices.png", sweep.name), image });
         }
-        if let Some(image) = draw(|root| pareto(root, sweep, &cases, limit)) {
+        // GPU time of each configuration's pass, ranked as the answers rank it.
+        let time = |c: &CaseSummary, gouraud: bool| {
+            let passes = timings.cases.iter().find(|t| t.id == c.id).map(|t| t.passes.as_slice()).unwrap_or(&[]);
+            let pass = passes.get(if gouraud { 0 } else { 1 });
+            pass.and_then(|p| p.gpu_time_ms.as_ref()).map_or(f64::NAN, |t| crate::study::RANKED_STATISTIC.value(t))
+        };
+        let evaluations = |c: &CaseSummary, gouraud: bool| {
+            let e = &c.result().expect("cases that ran").evaluations;
+            (if gouraud { e.gouraud } else { e.phong }).max(1) as f64
+        };
+        if let Some(image) = draw(|root| pareto(root, sweep, &cases, limit, "GPU time, ms", &time)) {
             out.push(Plot { file: format!("{}-pareto.png", sweep.name), image });
+        }
+        if let Some(image) = draw(|root| pareto(root, sweep, &cases, limit, "lighting evaluations", &evaluations)) {
+            out.push(Plot { file: format!("{}-pareto-evaluations.png", sweep.name), image });
         }
     }
     out
@@ -277,35 +292,53 @@ where
     })
 }
 
-fn pareto(root: &Root, sweep: &SweepSummary, cases: &[&CaseSummary], limit: f64) -> Result<Vec<Entry>, String> {
-    let points = points(cases, |c, gouraud| {
-        let e = &c.result().expect("cases that ran").evaluations;
-        (if gouraud { e.gouraud } else { e.phong }).max(1) as f64
-    });
+fn pareto(
+    root: &Root,
+    sweep: &SweepSummary,
+    cases: &[&CaseSummary],
+    limit: f64,
+    cost: &str,
+    x: &dyn Fn(&CaseSummary, bool) -> f64,
+) -> Result<Vec<Entry>, String> {
+    let points: Vec<_> = points(cases, x).into_iter().filter(|p| p.3.is_finite() && p.3 > 0.0).collect();
+    if points.is_empty() {
+        return Err("no costs to plot".into());
+    }
     let (x_min, x_max) = range(points.iter().map(|p| p.3));
     let (_, y_max) = range(points.iter().map(|p| p.4));
-    let caption = format!("{}: {METRIC} against {} vs lighting evaluations", sweep.name, reference_name(sweep));
-    let mut chart = log_log_chart(root, &caption, "lighting evaluations", (x_min, x_max), y_max.max(limit))?;
+    let caption = format!("{}: {METRIC} against {} vs {cost}", sweep.name, reference_name(sweep));
+    let mut chart = log_log_chart(root, &caption, cost, (x_min, x_max), y_max.max(limit))?;
     let mut entries = vec![budget_line(&mut chart, x_min * 0.8, x_max * 1.25, limit)?];
-    // The front: points no other point beats on both cost and error.
-    let mut front: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|a| !points.iter().any(|b| (b.3 <= a.3 && b.4 < a.4) || (b.3 < a.3 && b.4 <= a.4)))
-        .map(|p| (p.3, p.4))
-        .collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    chart.draw_series(LineSeries::new(front, BLACK.stroke_width(1))).map_err(text)?;
-    entries.push(Entry { label: format!("{METRIC}: Pareto front"), color: BLACK, marker: None, dashed: Some(false) });
-    for (gouraud, label, color) in [(true, "Gouraud", SERIES_COLORS[0]), (false, "Phong", SERIES_COLORS[1])] {
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .filter(|p| p.2 == gouraud)
-                    .map(|p| Circle::new((p.3, p.4), 4, marker_style(gouraud, color))),
-            )
-            .map_err(text)?;
-        entries.push(Entry { label: format!("{METRIC}: {label}"), color, marker: Some(gouraud), dashed: None });
+    // One front per series: the points of that series no other of it beats on both cost
+    // and error. Without series the two models share the one front (one scene).
+    let series_of = |label: &str| label.split_once(", ").map_or(String::new(), |s| s.1.to_owned());
+    let mut series: Vec<String> = Vec::new();
+    for p in &points {
+        if !series.contains(&series_of(&p.0)) {
+            series.push(series_of(&p.0));
+        }
+    }
+    for name in series {
+        let own: Vec<_> = points.iter().filter(|p| series_of(&p.0) == name).collect();
+        let front_color = if name.is_empty() { BLACK } else { SERIES_COLORS[own[0].1 % SERIES_COLORS.len()] };
+        let mut front: Vec<(f64, f64)> = own
+            .iter()
+            .filter(|a| !own.iter().any(|b| (b.3 <= a.3 && b.4 < a.4) || (b.3 < a.3 && b.4 <= a.4)))
+            .map(|p| (p.3, p.4))
+            .collect();
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart.draw_series(LineSeries::new(front, front_color.stroke_width(1))).map_err(text)?;
+        for gouraud in [true, false] {
+            let mine: Vec<_> = own.iter().filter(|p| p.2 == gouraud).collect();
+            let Some(first) = mine.first() else { continue };
+            let color = SERIES_COLORS[first.1 % SERIES_COLORS.len()];
+            chart
+                .draw_series(mine.iter().map(|p| Circle::new((p.3, p.4), 4, marker_style(gouraud, color))))
+                .map_err(text)?;
+            entries.push(Entry { label: format!("{METRIC}: {}", first.0), color, marker: Some(gouraud), dashed: None });
+        }
+        let label = if name.is_empty() { "Pareto front".to_owned() } else { format!("Pareto front, {name}") };
+        entries.push(Entry { label, color: front_color, marker: None, dashed: Some(false) });
     }
     Ok(entries)
 }

@@ -45,9 +45,10 @@ fn the_index_page_loads_every_image_lists_every_case_and_flips_the_renders() {
     let check: serde_json::Value = serde_json::from_str(&dom[start..end])
         .unwrap_or_else(|e| panic!("the page's self-check did not run ({e}): {:?}", &dom[start..end]));
     let images = check["images"].as_u64().unwrap();
-    // Six cases with four pictures each, two plots and a filmstrip for each of two sweeps,
-    // and the refinement's heatmaps before and after and its wireframe.
-    assert_eq!(images, 6 * 4 + 2 * 3 + 3, "{check}");
+    // Six cases with four pictures each, three plots (error by vertices, by GPU time, by
+    // evaluations) and a filmstrip for each of two sweeps, and the refinement's heatmaps
+    // before and after and its wireframe.
+    assert_eq!(images, 6 * 4 + 2 * 4 + 3, "{check}");
     assert_eq!(check["loaded"].as_u64(), Some(images), "some images did not load: {check}");
     assert_eq!(check["rows"].as_u64(), Some(6), "{check}");
     assert_eq!(check["cases"].as_u64(), Some(6), "{check}");
