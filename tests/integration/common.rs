@@ -129,3 +129,20 @@ pub fn png(path: &std::path::Path, size: Option<(u32, u32)>) -> image::RgbImage 
     assert!(image.pixels().any(|p| p != first), "{}: one flat colour", path.display());
     image
 }
+
+/// A suite file run as `run` does, quietly, with one repetition and without FLIP: what
+/// tests that read a run's answers need, fast.
+pub fn run_quick(
+    suite: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<shading_study::SuiteOutcome, shading_study::Error> {
+    let settings = shading_study::app::RunSettings {
+        suite: suite.to_str().unwrap().into(),
+        quiet: true,
+        repetitions: 1,
+        finalist_repetitions: 1,
+        flip: false,
+        ..Default::default()
+    };
+    shading_study::app::run_suite_to(&settings, out)
+}

@@ -280,15 +280,7 @@ fn run_light_sweeps() -> shading_study::SuiteOutcome {
     let dir = tempfile::tempdir().unwrap();
     let suite = dir.path().join("lights.json");
     std::fs::write(&suite, serde_json::json!({ "sweeps": sweeps }).to_string()).unwrap();
-    let settings = shading_study::app::RunSettings {
-        suite: suite.to_str().unwrap().into(),
-        quiet: true,
-        repetitions: 1,
-        finalist_repetitions: 1,
-        flip: false,
-        ..Default::default()
-    };
-    shading_study::app::run_suite_to(&settings, &dir.path().join("out")).unwrap()
+    crate::common::run_quick(&suite, &dir.path().join("out")).unwrap()
 }
 
 #[test]

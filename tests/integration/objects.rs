@@ -409,16 +409,8 @@ fn a_case_of_several_objects_is_judged_per_object_and_maps_them() {
             "image": { "width": 96, "height": 96 }
         } }] }),
     );
-    let settings = shading_study::app::RunSettings {
-        suite: suite.to_str().unwrap().into(),
-        quiet: true,
-        repetitions: 1,
-        finalist_repetitions: 1,
-        flip: false,
-        ..Default::default()
-    };
     let out = dir.path().join("out");
-    let outcome = shading_study::app::run_suite_to(&settings, &out).unwrap();
+    let outcome = crate::common::run_quick(&suite, &out).unwrap();
     let metrics = outcome.summary.cases[0].result().expect("the case ran");
     let objects = &metrics.objects;
     assert_eq!(objects.iter().map(|o| o.name.as_str()).collect::<Vec<_>>(), ["floor", "ball"]);
@@ -593,15 +585,7 @@ fn a_tessellation_sweep_of_several_objects_is_judged_per_object_against_its_refe
                 "image": { "width": 96, "height": 96 }
             } }] }),
     );
-    let settings = shading_study::app::RunSettings {
-        suite: suite.to_str().unwrap().into(),
-        quiet: true,
-        repetitions: 1,
-        finalist_repetitions: 1,
-        flip: false,
-        ..Default::default()
-    };
-    let outcome = shading_study::app::run_suite_to(&settings, &dir.path().join("out")).unwrap();
+    let outcome = crate::common::run_quick(&suite, &dir.path().join("out")).unwrap();
     let coarse = outcome.summary.cases.iter().find(|c| c.value == Some(1.0)).unwrap().result().unwrap();
     let against = &coarse.against_reference;
     assert_eq!(against.reference, "ball-level/level-4");
