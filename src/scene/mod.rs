@@ -5,16 +5,18 @@
 //! the exercise, so `{}` is the exercise scene.
 
 use std::collections::BTreeMap;
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 use glam::{DMat3, DMat4, DVec3};
-use serde::de::{self, SeqAccess, Visitor};
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde::{Deserialize, Serialize};
 
+mod color;
 mod lights;
+mod objects;
 
+pub use color::Rgb;
 pub use lights::{DirectionalSpec, Light, PointSpec, Space, SpotSpec, MAX_LIGHTS};
+pub use objects::{MaterialOverride, NamedObject};
 
 /// A scene, as read from `assets/scenes/*.json`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -51,59 +53,6 @@ pub struct Scene {
     /// its bounds, is used when it does not); false without `gltf`.
     #[serde(skip)]
     pub camera_given: bool,
-}
-
-/// One of several objects: a name, a mesh, its placement and its material.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct NamedObject {
-    /// How reports name it; unique in the scene.
-    pub name: String,
-    /// Where the triangles come from.
-    pub mesh: MeshSource,
-    /// Levels of midpoint subdivision.
-    pub subdivide: u32,
-    /// Model transform: scale, then rotation, then translation.
-    pub transform: Transform,
-    /// A column-major model matrix instead of `transform` (what glTF nodes give).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub matrix: Option<[f64; 16]>,
-    /// Its material; the scene's `material` when absent.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub material: Option<Material>,
-    /// What importing it changed or left out (flat shading, textures), for the report.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub notes: Vec<String>,
-}
-
-/// Material fields that replace an object's own; absent ones are kept.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct MaterialOverride {
-    /// Replaces `color`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub color: Option<Rgb>,
-    /// Replaces `kd`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kd: Option<f64>,
-    /// Replaces `ks`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub ks: Option<f64>,
-    /// Replaces `shininess`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub shininess: Option<f64>,
-}
-
-impl MaterialOverride {
-    /// `material` with the given fields replaced.
-    pub fn apply(&self, material: &Material) -> Material {
-        Material {
-            color: self.color.unwrap_or(material.color),
-            kd: self.kd.unwrap_or(material.kd),
-            ks: self.ks.unwrap_or(material.ks),
-            shininess: self.shininess.unwrap_or(material.shininess),
-        }
-    }
 }
 
 /// The object: a mesh, optionally subdivided, placed by a model transform.
@@ -268,68 +217,6 @@ impl Default for Image {
     }
 }
 
-/// A linear RGB colour with components in 0..1, written `"#rrggbb"` or `[r, g, b]`.
-///
-/// Hex digits are raw values (`0x20` is 32/255): the exercise has no colour management.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rgb(pub [f64; 3]);
-
-impl Rgb {
-    /// `0xrrggbb` as raw 0..1 components.
-    pub fn from_hex(hex: u32) -> Self {
-        let channel = |shift: u32| f64::from((hex >> shift) & 0xff) / 255.0;
-        Rgb([channel(16), channel(8), channel(0)])
-    }
-
-    /// The components as a vector.
-    pub fn to_vec(self) -> DVec3 {
-        DVec3::from_array(self.0)
-    }
-}
-
-impl Serialize for Rgb {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        self.0.serialize(serializer)
-    }
-}
-
-impl<'de> Deserialize<'de> for Rgb {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct RgbVisitor;
-        impl<'de> Visitor<'de> for RgbVisitor {
-            type Value = Rgb;
-
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str(r##"a colour as "#rrggbb" or [r, g, b] with components in 0..1"##)
-            }
-
-            fn visit_str<E: de::Error>(self, text: &str) -> Result<Rgb, E> {
-                let digits = text.strip_prefix('#').unwrap_or("");
-                if digits.len() != 6 || !digits.chars().all(|c| c.is_ascii_hexdigit()) {
-                    return Err(E::custom(format!(
-                        r##"invalid colour "{text}": expected "#rrggbb" with six hex digits, e.g. "#00ff00""##
-                    )));
-                }
-                let hex = u32::from_str_radix(digits, 16).map_err(E::custom)?;
-                Ok(Rgb::from_hex(hex))
-            }
-
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Rgb, A::Error> {
-                let mut rgb = [0.0; 3];
-                for (i, slot) in rgb.iter_mut().enumerate() {
-                    *slot =
-                        seq.next_element()?.ok_or_else(|| de::Error::invalid_length(i, &"3 components [r, g, b]"))?;
-                }
-                if seq.next_element::<de::IgnoredAny>()?.is_some() {
-                    return Err(de::Error::invalid_length(4, &"3 components [r, g, b]"));
-                }
-                Ok(Rgb(rgb))
-            }
-        }
-        deserializer.deserialize_any(RgbVisitor)
-    }
-}
-
 /// A scene that could not be read or is not valid. Displays as `file: field: problem`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{file}: {field}: {message}")]
@@ -394,35 +281,7 @@ impl Scene {
         let check = Checks { file };
         check.object("object", &self.object)?;
         check.material("material", &self.material)?;
-        if !self.objects.is_empty() && self.object != Object::default() {
-            return Err(check.fail("object", "is given with `objects`; move it into the `objects` list".into()));
-        }
-        let mut names: Vec<&str> = Vec::new();
-        for (k, named) in self.objects.iter().enumerate() {
-            let at = format!("objects[{k}]");
-            if named.name.trim().is_empty() {
-                return Err(check.fail(&format!("{at}.name"), "is empty; name the object, e.g. \"floor\"".into()));
-            }
-            if names.contains(&named.name.as_str()) {
-                return Err(check.fail(
-                    &format!("{at}.name"),
-                    format!("`{}` names another object too; give each object its own name", named.name),
-                ));
-            }
-            names.push(&named.name);
-            check.object(&at, &named.as_object())?;
-            if let Some(material) = &named.material {
-                check.material(&format!("{at}.material"), material)?;
-            }
-        }
-        for (name, replacement) in &self.materials {
-            let at = format!("materials.{name}");
-            check.material(&at, &replacement.apply(&self.material))?;
-            // glTF objects are named only once the file is read (`check_material_names`).
-            if self.gltf.is_none() && !self.object_names().contains(name) {
-                return Err(check.fail(&at, format!("names no object; use one of {}", self.object_names().join(", "))));
-            }
-        }
+        check.objects(self)?;
         check.unit_color("ambient_light.color", self.ambient_light.color)?;
         check.unit_color("directional_light.color", self.directional_light.color)?;
         let direction = self.directional_light.direction;
@@ -524,71 +383,6 @@ impl Scene {
         let c = &self.camera;
         let aspect = f64::from(self.image.width) / f64::from(self.image.height);
         DMat4::perspective_rh(c.fov_y_deg.to_radians(), aspect, c.near, c.far)
-    }
-}
-
-impl NamedObject {
-    /// Its mesh, subdivision and placement.
-    pub fn as_object(&self) -> Object {
-        Object {
-            mesh: self.mesh.clone(),
-            subdivide: self.subdivide,
-            transform: self.transform.clone(),
-            matrix: self.matrix,
-        }
-    }
-}
-
-impl Scene {
-    /// How many objects the scene draws.
-    pub fn object_count(&self) -> usize {
-        self.objects.len().max(1)
-    }
-
-    /// The objects' names: `object` for the one object.
-    pub fn object_names(&self) -> Vec<String> {
-        if self.objects.is_empty() {
-            return vec!["object".to_owned()];
-        }
-        self.objects.iter().map(|o| o.name.clone()).collect()
-    }
-
-    /// Each object's mesh source, subdivision and placement.
-    pub fn object_list(&self) -> Vec<Object> {
-        if self.objects.is_empty() {
-            return vec![self.object.clone()];
-        }
-        self.objects.iter().map(NamedObject::as_object).collect()
-    }
-
-    /// Object `k` alone, with its own material: what its draw's uniforms are built from.
-    pub fn object_scene(&self, k: usize) -> Scene {
-        let mut scene = Scene { objects: Vec::new(), materials: BTreeMap::new(), gltf: None, ..self.clone() };
-        let name = match self.objects.get(k) {
-            Some(named) => {
-                scene.object = named.as_object();
-                scene.material = named.material.clone().unwrap_or_else(|| self.material.clone());
-                named.name.clone()
-            }
-            None => "object".to_owned(),
-        };
-        if let Some(replacement) = self.materials.get(&name) {
-            scene.material = replacement.apply(&scene.material);
-        }
-        scene
-    }
-
-    /// Rejects material replacements naming no object, once every object is known.
-    pub fn check_material_names(&self, file: &str) -> Result<(), SceneError> {
-        let names = self.object_names();
-        match self.materials.keys().find(|name| !names.contains(name)) {
-            Some(name) => Err(SceneError {
-                file: file.to_owned(),
-                field: format!("materials.{name}"),
-                message: format!("names no object; use one of {}", names.join(", ")),
-            }),
-            None => Ok(()),
-        }
     }
 }
 
