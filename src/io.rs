@@ -1,9 +1,11 @@
 //! The filesystem edge: reading scenes and meshes, writing PNGs atomically.
 
+use std::collections::HashMap;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::asset::GltfFile;
 use crate::frame::Frame;
 use crate::mesh::{self, Mesh};
 use crate::scene::{MeshSource, Scene};
@@ -126,17 +128,18 @@ pub fn load_scene(path: &Path) -> Result<Scene, crate::Error> {
 }
 
 /// Builds the scene's mesh: each object's source, then its subdivision; several objects
-/// become the parts of one mesh, in order.
+/// become the parts of one mesh, in order. Each glTF file is read once.
 pub fn load_mesh(scene: &Scene) -> Result<Mesh, crate::Error> {
+    let mut files = HashMap::new();
     if scene.objects.is_empty() {
-        return object_mesh(&scene.object);
+        return object_mesh(&scene.object, &mut files);
     }
     let meshes = scene
         .objects
         .iter()
         .map(|named| {
             let object = named.as_object();
-            let mut mesh = object_mesh(&object)?;
+            let mut mesh = object_mesh(&object, &mut files)?;
             // A mirroring placement turns the triangles inside out: wind them back.
             if (Scene { object, ..Scene::default() }).model_matrix().determinant() < 0.0 {
                 for t in mesh.indices.chunks_exact_mut(3) {
@@ -149,15 +152,21 @@ pub fn load_mesh(scene: &Scene) -> Result<Mesh, crate::Error> {
     Ok(Mesh::concatenate(&meshes))
 }
 
-/// One object's mesh: its source, then its subdivision.
-fn object_mesh(object: &crate::scene::Object) -> Result<Mesh, crate::Error> {
+/// One object's mesh: its source, then its subdivision; `files` keeps the glTF files read.
+fn object_mesh(object: &crate::scene::Object, files: &mut HashMap<PathBuf, GltfFile>) -> Result<Mesh, crate::Error> {
     let base = match &object.mesh {
         MeshSource::Suzanne => mesh::parse_obj(SUZANNE_OBJ, "suzanne (built in)")?,
         MeshSource::Obj(path) => mesh::parse_obj(&read_text(path)?, &path.display().to_string())?,
         MeshSource::UvSphere { segments, rings } => mesh::uv_sphere(*segments, *rings),
         MeshSource::Icosphere { level } => mesh::icosphere(*level),
         MeshSource::Plane { quads } => mesh::plane(*quads),
-        MeshSource::Gltf { file, mesh, primitive } => crate::asset::primitive_mesh(file, *mesh, *primitive)?.0,
+        MeshSource::Gltf { file, mesh, primitive } => {
+            let gltf = match files.entry(file.clone()) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(e) => e.insert(GltfFile::open(file)?),
+            };
+            gltf.primitive(*mesh, *primitive)?.0
+        }
     };
     Ok(mesh::subdivide(&base, object.subdivide))
 }

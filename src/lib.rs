@@ -49,7 +49,7 @@ mod study;
 mod uniforms;
 
 pub use allocator::HugePages;
-pub use asset::{gltf_material, import as import_gltf, primitive_mesh, Imported, MAX_SHININESS};
+pub use asset::{glb_container, gltf_material, import as import_gltf, GltfFile, Imported, MAX_SHININESS};
 pub use check::{check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict};
 pub use diff::{
     analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, Compared, Coverage, Diff,

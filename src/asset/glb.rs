@@ -92,8 +92,13 @@ pub fn to_glb(objects: &[GlbObject], generator: &str) -> Vec<u8> {
         "bufferViews": views,
         "buffers": [{ "byteLength": bin.len() }],
     });
-    let mut text = serde_json::to_vec(&doc).expect("the document serializes");
-    // Chunks are 4-byte aligned: JSON padded with spaces, BIN with zeros.
+    glb_container(&doc, bin)
+}
+
+/// A binary glTF of `doc` and its one buffer `bin`: the 12-byte header, then the JSON and
+/// BIN chunks, each padded to 4 bytes (JSON with spaces, BIN with zeros).
+pub fn glb_container(doc: &Value, mut bin: Vec<u8>) -> Vec<u8> {
+    let mut text = serde_json::to_vec(doc).expect("the document serializes");
     while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }

@@ -181,12 +181,24 @@ fn read_uri(path: &Path, folder: &Path, at: &str, uri: &str) -> Result<Vec<u8>, 
     })
 }
 
-/// The mesh of one triangle primitive, in its mesh's space, and whether it is shaded flat
-/// (the primitive has no normals: glTF says to shade it flat, so its faces are de-indexed
-/// with one normal each). Strips and fans become lists.
-pub fn primitive_mesh(path: &Path, mesh: usize, primitive: usize) -> Result<(Mesh, bool), SceneError> {
-    let loaded = load(path)?;
-    read_primitive(path, &loaded, mesh, primitive)
+/// A glTF file read and checked once, for the meshes of its primitives.
+pub struct GltfFile {
+    path: std::path::PathBuf,
+    loaded: Loaded,
+}
+
+impl GltfFile {
+    /// Reads and checks the file and its buffers.
+    pub fn open(path: &Path) -> Result<GltfFile, SceneError> {
+        Ok(GltfFile { path: path.to_owned(), loaded: load(path)? })
+    }
+
+    /// The mesh of one triangle primitive, in its mesh's space, and whether it is shaded
+    /// flat (the primitive has no normals: glTF says to shade it flat, so its faces are
+    /// de-indexed with one normal each). Strips and fans become lists.
+    pub fn primitive(&self, mesh: usize, primitive: usize) -> Result<(Mesh, bool), SceneError> {
+        read_primitive(&self.path, &self.loaded, mesh, primitive)
+    }
 }
 
 fn read_primitive(path: &Path, loaded: &Loaded, mesh: usize, primitive: usize) -> Result<(Mesh, bool), SceneError> {

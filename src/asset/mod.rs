@@ -5,5 +5,5 @@
 mod glb;
 mod gltf_in;
 
-pub use glb::{to_glb, GlbObject};
-pub use gltf_in::{gltf_material, import, primitive_mesh, resolve, Imported, MAX_SHININESS};
+pub use glb::{glb_container, to_glb, GlbObject};
+pub use gltf_in::{gltf_material, import, resolve, GltfFile, Imported, MAX_SHININESS};

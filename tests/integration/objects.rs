@@ -181,27 +181,9 @@ fn a_glb_with_two_objects_renders_as_the_json_scene_with_obj_meshes() {
     }
 }
 
-/// A binary glTF: the JSON chunk and the BIN chunk, each padded to 4 bytes.
+/// A binary glTF of `doc` and `bin`.
 fn glb(doc: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut text = serde_json::to_vec(doc).unwrap();
-    while !text.len().is_multiple_of(4) {
-        text.push(b' ');
-    }
-    let mut body = bin.to_vec();
-    while !body.len().is_multiple_of(4) {
-        body.push(0);
-    }
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&((12 + 8 + text.len() + 8 + body.len()) as u32).to_le_bytes());
-    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&text);
-    out.extend_from_slice(&(body.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&body);
-    out
+    shading_study::glb_container(doc, bin.to_vec())
 }
 
 #[test]
