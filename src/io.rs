@@ -195,6 +195,41 @@ pub fn copy_atomic(from: &Path, to: &Path) -> Result<(), IoError> {
     write_atomic(to, &bytes)
 }
 
+/// Removes the file at `path` where there is one.
+pub fn remove_if_present(path: &Path) -> Result<(), IoError> {
+    match fs::remove_file(path) {
+        Err(cause) if cause.kind() != std::io::ErrorKind::NotFound => {
+            Err(IoError::Write { path: path.to_owned(), cause })
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Copies the folder `from` into `to` (made where missing), file by file, each atomically.
+/// Only plain files and folders are copied: a link is an error, so a folder from elsewhere
+/// cannot make the copy read or write outside it.
+pub fn copy_tree(from: &Path, to: &Path) -> Result<(), IoError> {
+    let read_err = |path: &Path, cause| IoError::Read { path: path.to_owned(), cause, hint: "" };
+    create_dir(to)?;
+    let mut entries: Vec<fs::DirEntry> =
+        fs::read_dir(from).map_err(|e| read_err(from, e))?.collect::<Result<_, _>>().map_err(|e| read_err(from, e))?;
+    entries.sort_by_key(|e| e.file_name());
+    for entry in entries {
+        let path = entry.path();
+        let kind = entry.file_type().map_err(|e| read_err(&path, e))?;
+        let target = to.join(entry.file_name());
+        if kind.is_dir() {
+            copy_tree(&path, &target)?;
+        } else if kind.is_file() {
+            copy_atomic(&path, &target)?;
+        } else {
+            let cause = std::io::Error::other("not a plain file or folder (a link?); copy only plain files");
+            return Err(read_err(&path, cause));
+        }
+    }
+    Ok(())
+}
+
 /// Memory the system can still give this process, in bytes (Linux's MemAvailable); `None`
 /// where it cannot be read.
 pub fn available_memory() -> Option<u64> {

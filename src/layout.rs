@@ -11,8 +11,18 @@ use crate::shading::ShadingModel;
 
 /// The names a run's folder uses for its own files and folders: no sweep or refinement may
 /// take one (compared without case, for case-insensitive file systems).
-pub const RESERVED: [&str; 8] =
-    ["plots", "figures", "refine", "plan", "summary.json", "timings.json", "index.html", "FINDINGS.md"];
+pub const RESERVED: [&str; 10] = [
+    "plots",
+    "figures",
+    "refine",
+    "plan",
+    "summary.json",
+    "timings.json",
+    "index.html",
+    "FINDINGS.md",
+    "shard.json",
+    "thumbnails.bin",
+];
 
 /// Whether `path` lies inside `root`: below it by plain names only (no `..`, no root, no
 /// drive), judged on the text of the paths, before anything touches the disk.
@@ -49,6 +59,16 @@ impl RunLayout {
     /// `timings.json`.
     pub fn timings(&self) -> PathBuf {
         self.root.join("timings.json")
+    }
+
+    /// A shard's `shard.json`.
+    pub fn shard_report(&self) -> PathBuf {
+        self.root.join("shard.json")
+    }
+
+    /// A shard's `thumbnails.bin`.
+    pub fn thumbnails(&self) -> PathBuf {
+        self.root.join("thumbnails.bin")
     }
 
     /// `index.html`.

@@ -44,6 +44,7 @@ mod presentation;
 mod report;
 mod scene;
 mod shading;
+pub mod shard;
 mod stability;
 mod study;
 mod uniforms;
@@ -66,7 +67,7 @@ pub use gpu::{
     SHADER_FILES,
 };
 pub use io::{
-    available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, create_dir, load_mesh,
+    available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, copy_tree, create_dir, load_mesh,
     load_png_frame, load_scene, read_text, write_atomic, write_frame_png, write_png, IoError,
 };
 pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, RefineLayout, RunLayout, RESERVED};
@@ -90,6 +91,7 @@ pub use report::{
     TimedChoice, TimingsReport, UniformLevel, ViewJudged, WholeImage, DIFF_SCHEMA, PLAN_SCHEMA, REFINE_SCHEMA,
     STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
+pub use report::{MergedShards, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, DirectionalSpec, Image, Light, Material, MaterialOverride, MeshSource,
     NamedObject, Object, PointSpec, Rgb, Scene, SceneError, Space, SpotSpec, Transform, MAX_LIGHTS,

@@ -35,7 +35,13 @@ enum Command {
     /// and diffed into OUT/<case>/, then summary.json, timings.json and plots.
     ///
     /// Example: shading-study run --suite quick --out reports/latest
-    Run(RunArgs),
+    Run(app::RunArgs),
+    /// Combine the shards of a suite run (`run --shard I/N`) into everything one run writes:
+    /// summary.json (the same bytes as one run's on the same adapter), timings.json, the
+    /// answers, plots, filmstrips, FINDINGS.md and index.html.
+    ///
+    /// Example: shading-study merge shards/1 shards/2 shards/3 --out reports/latest
+    Merge(app::MergeArgs),
     /// Compare a suite's metrics with the committed baseline: exit 0 when all hold, 1 when
     /// an error metric got worse beyond its tolerance, a highlight verdict got worse or a
     /// case is missing, 2 on bad input.
@@ -101,7 +107,7 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         #[command(flatten)]
-        diff: DiffArgs,
+        diff: app::DiffArgs,
         /// Also compute FLIP (NVIDIA's perceptual metric) into diff.json: about ten times the
         /// rest of the diff's time on large images. Implied by --fail-above flip=….
         #[arg(long)]
@@ -144,55 +150,12 @@ struct RefineArgs {
     #[command(flatten)]
     budget: BudgetOverrides,
     #[command(flatten)]
-    diff: DiffArgs,
-}
-
-#[derive(clap::Args)]
-struct RunArgs {
-    /// Suite to run: a name in assets/suites (`default`, `quick`) or a suite file.
-    #[arg(long, default_value = "default")]
-    suite: String,
-    /// Output folder.
-    #[arg(long, default_value = "reports/latest")]
-    out: PathBuf,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    /// Measured repetitions per pass, after two warm-up passes.
-    #[arg(long, default_value_t = app::DEFAULT_REPETITIONS, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 1, 1000))]
-    repetitions: u32,
-    /// Interleaved repetitions of each finalist: the configurations meeting the budget that
-    /// are measured again together.
-    #[arg(long, default_value_t = app::DEFAULT_FINALIST_REPETITIONS, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 1, 1000))]
-    finalist_repetitions: u32,
-    #[command(flatten)]
-    budget: BudgetOverrides,
-    #[command(flatten)]
-    diff: DiffArgs,
-    /// Skip FLIP (the perceptual metric), the slowest part of a diff on large images.
-    #[arg(long)]
-    no_flip: bool,
-}
-
-#[derive(clap::Args, Clone, Copy)]
-struct DiffArgs {
-    /// Top of the heatmap's colour scale (max-channel error; higher errors show as its top).
-    #[arg(long, default_value_t = shading_study::DEFAULT_HEATMAP_SCALE, value_parser = app::parse_positive, allow_negative_numbers = true)]
-    scale: f64,
-    /// Specular factor at and above which a pixel counts as highlighted.
-    #[arg(long, default_value_t = DiffOptions::default().threshold, value_parser = app::parse_positive, allow_negative_numbers = true)]
-    threshold: f64,
+    diff: app::DiffArgs,
 }
 
 /// Whole frames and maps in huge pages: far fewer page faults.
 #[global_allocator]
 static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
-
-fn run_settings(args: RunArgs) -> RunSettings {
-    let RunArgs { suite, out, quiet, repetitions, finalist_repetitions, budget, diff, no_flip } = args;
-    let (heatmap_scale, threshold, flip) = (diff.scale, diff.threshold, !no_flip);
-    RunSettings { suite, out, quiet, repetitions, finalist_repetitions, budget, heatmap_scale, threshold, flip }
-}
 
 fn refine_settings(args: RefineArgs) -> app::RefineSettings {
     let input = match (args.scene, args.suite, args.sweep) {
@@ -213,7 +176,8 @@ fn refine_settings(args: RefineArgs) -> app::RefineSettings {
 fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
     match command {
         Some(Command::Render { scene, model, out }) => app::render_command(&scene, app::models_named(&model), &out),
-        Some(Command::Run(args)) => app::run_command(&run_settings(args)),
+        Some(Command::Run(args)) => app::run_command(&args.into()),
+        Some(Command::Merge(args)) => app::merge_command(&args.into()),
         Some(Command::Check { baseline, current, tolerances, suite, bless, all }) => {
             app::check_command(&app::CheckSettings { baseline, current, tolerances, suite, bless, all })
         }

@@ -42,6 +42,7 @@ pub struct LoadedSuite {
     /// The suite.
     pub suite: SuiteFile,
     builtin: bool,
+    text: String,
 }
 
 impl LoadedSuite {
@@ -59,6 +60,19 @@ impl LoadedSuite {
     /// The suite's name: its file stem.
     pub fn name(&self) -> String {
         self.path.file_stem().map_or("suite".to_owned(), |s| s.to_string_lossy().into_owned())
+    }
+
+    /// SHA-256 of the suite's text and of every case's scene as built (so the scene files
+    /// it reads count too), in hex: what shards of one study must share.
+    pub fn content_hash(&self, cases: &[CaseSpec]) -> String {
+        let mut bytes = self.text.clone().into_bytes();
+        for case in cases {
+            bytes.extend(case.id.as_bytes());
+            if let Ok(scene) = &case.scene {
+                bytes.extend(serde_json::to_vec(scene).expect("a scene serializes"));
+            }
+        }
+        crate::shard::sha256_hex(&bytes)
     }
 
     /// Every case, each scene built; the first that cannot be is an error naming the
@@ -128,7 +142,7 @@ pub fn builtin_or_file_suite(suite: &str) -> Result<LoadedSuite, Error> {
         }
     };
     let parsed = SuiteFile::from_json(&text, &path)?;
-    Ok(LoadedSuite { path, suite: parsed, builtin })
+    Ok(LoadedSuite { path, suite: parsed, builtin, text })
 }
 
 /// A suite is input: every case's scene must build before anything renders.

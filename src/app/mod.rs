@@ -4,8 +4,10 @@
 
 mod args;
 mod check;
+mod cli;
 mod diff;
 mod inputs;
+mod merge;
 mod plan;
 mod progress;
 mod refine;
@@ -18,8 +20,10 @@ pub use args::{
     models_named, parse_count, parse_count_in, parse_limit, parse_limit_value, parse_positive, MODEL_CHOICES,
 };
 pub use check::{check_command, load_summary, CheckSettings};
+pub use cli::{DiffArgs, MergeArgs, RunArgs};
 pub use diff::{diff_command, DiffCommand};
 pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, LoadedScene, LoadedSuite};
+pub use merge::{merge, merge_command, MergeSettings};
 pub use plan::{plan_command, PlanSettings};
 pub use progress::private_runtime_dir;
 pub use refine::{refine_command, RefineInput, RefineSettings};

@@ -6,14 +6,15 @@ use std::path::{Path, PathBuf};
 use crate::app::args::{parse_count, parse_limit_value};
 use crate::app::inputs::{builtin_or_file_suite, CheckedRefinement};
 use crate::app::progress::{case_bar, Lines, RefineLines, RunObserver};
-use crate::app::write::{inside, write_refinement, write_run};
+use crate::app::write::{inside, write_refinement, write_run, write_shard};
 use crate::app::Outcome;
 use crate::diff::{DiffOptions, DEFAULT_HEATMAP_SCALE};
 use crate::gpu::{Context, Probe, Renderer};
-use crate::io::create_dir;
+use crate::io::{create_dir, remove_if_present};
 use crate::layout::RunLayout;
 use crate::presentation::{state_answers, state_refinement};
-use crate::report::{Budget, RefineTiming};
+use crate::report::{Budget, RefineTiming, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
+use crate::shard::{plan_key, refinement_key, ShardRequest};
 use crate::stability::stability;
 use crate::study::{refine, run_suite, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View};
 use crate::Error;
@@ -98,6 +99,10 @@ pub struct RunSettings {
     pub threshold: f64,
     /// Whether to compute FLIP.
     pub flip: bool,
+    /// Run one shard of the suite (`--shard`); its answers wait for `merge`.
+    pub shard: Option<ShardRequest>,
+    /// The shard count `--shard auto` needs where the scheduler does not give it.
+    pub shard_count: Option<u32>,
 }
 
 impl Default for RunSettings {
@@ -112,6 +117,8 @@ impl Default for RunSettings {
             heatmap_scale: DEFAULT_HEATMAP_SCALE,
             threshold: DiffOptions::default().threshold,
             flip: true,
+            shard: None,
+            shard_count: None,
         }
     }
 }
@@ -119,6 +126,13 @@ impl Default for RunSettings {
 /// Runs the suite and prints its answers (unless quiet): exit 1 when a case failed.
 pub fn run_command(settings: &RunSettings) -> Result<Outcome, Error> {
     let outcome = run_suite_to(settings, &settings.out)?;
+    if settings.shard.is_some() {
+        if !settings.quiet {
+            let (n, out) = (outcome.summary.cases.len(), settings.out.display());
+            eprintln!("wrote this shard's {n} cases and shard.json to {out}; `shading-study merge` answers the sweeps");
+        }
+        return Ok(Outcome::from_ok(outcome.failed == 0));
+    }
     if !settings.quiet {
         for a in &outcome.timings.answers {
             let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
@@ -137,8 +151,15 @@ pub fn run_command(settings: &RunSettings) -> Result<Outcome, Error> {
 /// before the GPU opens or the folder is made.
 pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, Error> {
     let loaded = builtin_or_file_suite(&settings.suite)?;
-    let refinements = loaded.checked_refinements()?;
-    let plans = loaded.checked_plans()?;
+    let found = match settings.shard {
+        Some(request) => Some(request.resolve(settings.shard_count, |n| std::env::var(n).ok()).map_err(Error::Input)?),
+        None => None,
+    };
+    let owns = |key: String| found.as_ref().is_none_or(|f| f.shard.owns(&key));
+    let mut refinements = loaded.checked_refinements()?;
+    refinements.retain(|r| owns(refinement_key(&r.spec.name)));
+    let mut plans = loaded.checked_plans()?;
+    plans.retain(|(spec, _)| owns(plan_key(&spec.name)));
     let cases = loaded.checked_cases()?;
     let budget = settings.budget.over(loaded.suite.budget);
     if budget.needs_flip() && !settings.flip {
@@ -148,8 +169,15 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     }
     let ctx = Context::new()?;
     let renderer = Renderer::new(&ctx)?;
+    if let (Some(found), false) = (&found, settings.quiet) {
+        eprintln!("shard {} (from {})", found.shard, found.source);
+    }
     let layout = RunLayout::new(out);
     create_dir(layout.root())?;
+    if found.is_some() {
+        // A shard run again: until it finishes, its folder must not pass for a finished shard.
+        remove_if_present(&layout.shard_report())?;
+    }
     let options = StudyOptions {
         diff: DiffOptions { threshold: settings.threshold, flip: settings.flip, ..DiffOptions::default() },
         heatmap_scale: settings.heatmap_scale,
@@ -157,6 +185,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         finalist_repetitions: settings.finalist_repetitions,
         budget,
         gouraud_specialization: None,
+        shard: found.as_ref().map(|f| f.shard),
     };
     let bar = case_bar(cases.len(), settings.quiet, &ctx.report.name);
     let observer = RunObserver { layout: &layout, heatmap_scale: settings.heatmap_scale, bar: &bar };
@@ -212,11 +241,38 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     state_answers(&mut outcome.summary, &mut outcome.timings);
     // The probe takes milliseconds: the findings always carry a fresh stability summary.
     let stability = stability(&Probe::new(&ctx)?, &ctx.report)?;
-    write_run(&layout, &outcome, &stability)?;
+    match found {
+        Some(found) => {
+            let report = ShardReport {
+                schema: SHARD_SCHEMA.to_owned(),
+                version: env!("CARGO_PKG_VERSION").to_owned(),
+                suite: SuiteIdentity { source: settings.suite.clone(), sha256: loaded.content_hash(&cases) },
+                shard: found.shard,
+                shard_from: found.source,
+                settings: shard_settings(settings),
+                summary: outcome.summary.clone(),
+                timings: outcome.timings.clone(),
+                stability,
+            };
+            write_shard(&layout, &report, &outcome.thumbnails)?;
+        }
+        None => write_run(&layout, &outcome, &stability)?,
+    }
     for case in outcome.summary.cases.iter().filter(|c| !c.ran()) {
         eprintln!("case {} failed: {}", case.id, case.error().unwrap_or("unknown error"));
     }
     Ok(outcome)
+}
+
+/// The settings that change a run's results, which every shard of a study must share.
+pub(crate) fn shard_settings(settings: &RunSettings) -> ShardSettings {
+    ShardSettings {
+        repetitions: settings.repetitions,
+        finalist_repetitions: settings.finalist_repetitions,
+        threshold: settings.threshold,
+        heatmap_scale: settings.heatmap_scale,
+        flip: settings.flip,
+    }
 }
 
 /// Refines `target`, saying each mesh judged and the outcome after `prefix` on `lines`,

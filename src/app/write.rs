@@ -11,7 +11,7 @@ use crate::io::{copy_atomic, create_dir, write_atomic, write_frame_png, write_pn
 use crate::layout::{is_inside, CaseLayout, DiffLayout, RefineLayout, RunLayout};
 use crate::mesh::Mesh;
 use crate::presentation::{filmstrips, findings, images, index, object_map, plots, refine_pictures, DiffImages};
-use crate::report::{to_json, DiffReport, StabilityReport, Stages};
+use crate::report::{to_json, DiffReport, ShardReport, StabilityReport, Stages};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
 use crate::study::{CaseArtifacts, Refinement, SuiteOutcome};
@@ -130,6 +130,18 @@ fn in_world(mesh: &Mesh, matrix: glam::DMat4) -> Mesh {
         *n = (normal * glam::Vec3::from(*n).as_dvec3()).normalize_or_zero().as_vec3().to_array();
     }
     out
+}
+
+/// A shard's own files beside its cases: `thumbnails.bin`, then `shard.json`, last, so
+/// a shard that stopped early has none and `merge` calls it missing.
+pub fn write_shard(
+    layout: &RunLayout,
+    report: &ShardReport,
+    thumbnails: &[Option<crate::study::Thumbnails>],
+) -> Result<(), Error> {
+    write_atomic(&layout.thumbnails(), &crate::study::thumbnails_to_bytes(thumbnails))?;
+    write_atomic(&layout.shard_report(), to_json(report).as_bytes())?;
+    Ok(())
 }
 
 /// A suite run's own files beside its cases: summary.json, timings.json, the plots and

@@ -5,6 +5,7 @@ mod budget;
 mod diff;
 mod plan;
 mod refine;
+mod shard;
 mod stability;
 mod summary;
 mod timings;
@@ -15,14 +16,15 @@ pub use plan::{ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, Whol
 pub use refine::{
     JudgedMesh, MeshSize, RefineIteration, RefineReport, RefineVerdict, UniformLevel, ViewJudged, REFINE_SCHEMA,
 };
+pub use shard::{ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 pub use stability::{StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use summary::{
     AgainstReference, Answer, CaseMetrics, CaseOutcome, CaseSummary, Choice, EvaluationSource, Evaluations, Judged,
     ObjectAgainst, ObjectMetrics, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
 };
 pub use timings::{
-    CaseTimings, DecidedBy, FinalistPass, FinalistRound, Ranking, RefineTiming, Stages, TiedChoice, TimedAnswer,
-    TimedChoice, TimingsReport, TIMINGS_SCHEMA,
+    CaseTimings, DecidedBy, FinalistPass, FinalistRound, MergedShards, Ranking, RefineTiming, Stages, TiedChoice,
+    TimedAnswer, TimedChoice, TimingsReport, TIMINGS_SCHEMA,
 };
 
 use serde::Serialize;

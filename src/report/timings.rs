@@ -34,6 +34,21 @@ pub struct TimingsReport {
     /// Every plan's GPU times.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub plans: Vec<super::PlanTiming>,
+    /// Where `merge` combined shards: how many, and how the answers were ranked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub merged: Option<MergedShards>,
+}
+
+/// What `merge` combined, and why its answers rank as they do.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MergedShards {
+    /// The number of shards.
+    pub shards: u32,
+    /// Whether `merge --measure` measured the finalists again on its own machine (the
+    /// answers then rank by GPU time); otherwise the answers rank by evaluations, as GPU
+    /// times measured on different machines do not compare.
+    pub finalists_measured: bool,
 }
 
 /// How long a refinement took.
@@ -215,6 +230,23 @@ pub struct Stages {
     pub images_ms: f64,
     /// Encoding and writing the files.
     pub write_ms: f64,
+}
+
+impl Stages {
+    /// Stage totals over `cases`.
+    pub fn total<'a>(cases: impl IntoIterator<Item = &'a CaseTimings>) -> Stages {
+        let mut stages = Stages::default();
+        for t in cases {
+            stages.load_ms += t.stages.load_ms;
+            stages.render_ms += t.stages.render_ms;
+            stages.readback_ms += t.stages.readback_ms;
+            stages.measure_ms += t.stages.measure_ms;
+            stages.diff_ms += t.stages.diff_ms;
+            stages.images_ms += t.stages.images_ms;
+            stages.write_ms += t.stages.write_ms;
+        }
+        stages
+    }
 }
 
 /// One case's timings.

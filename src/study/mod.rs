@@ -13,6 +13,7 @@ mod refine;
 mod run;
 mod suite;
 mod summarize;
+mod thumbnails;
 
 pub use answer::{
     answer, cheaper, choose, decide, failures, finalists, meets, noise_interval, questions, timed_answer,
@@ -20,6 +21,7 @@ pub use answer::{
 };
 pub use case::Thumbnails;
 pub use checks::{check_name, name_rule};
+pub use finalists::measure_finalists;
 pub use law::{power_law, required_edge_angles, required_spacings};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
@@ -30,6 +32,7 @@ pub use suite::{
     changes_mesh, parameter_name, value_text, CaseSpec, PlanSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep,
 };
 pub use summarize::{answers, candidates};
+pub use thumbnails::{thumbnails_from_bytes, thumbnails_to_bytes};
 
 use crate::diff::{diff, DiffOptions, TermWeights};
 use crate::gpu::{Context, Renderer};

@@ -24,6 +24,9 @@ pub struct StudyOptions {
     /// Forces the Gouraud pipeline's specialization instead of the scene's: a mutation
     /// hook, so tests can show that a changed shader fails the regression check.
     pub gouraud_specialization: Option<crate::shading::Specialization>,
+    /// Runs only this shard's cases (and renders the references they need); the sweeps
+    /// are answered when the shards are merged.
+    pub shard: Option<crate::shard::Shard>,
 }
 
 impl Default for StudyOptions {
@@ -35,6 +38,7 @@ impl Default for StudyOptions {
             finalist_repetitions: DEFAULT_FINALIST_REPETITIONS,
             budget: Budget::default(),
             gouraud_specialization: None,
+            shard: None,
         }
     }
 }

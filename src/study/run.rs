@@ -67,7 +67,9 @@ pub fn run_suite(
     observer: &dyn Observer,
 ) -> SuiteOutcome {
     let started = Instant::now();
-    let finished = run_cases(ctx, renderer, cases, options, observer);
+    let owned: Vec<bool> =
+        cases.iter().map(|c| options.shard.is_none_or(|s| s.owns(&crate::shard::case_key(&c.id)))).collect();
+    let finished = run_cases(ctx, renderer, cases, &owned, options, observer);
     let mut summaries = Vec::with_capacity(finished.len());
     let mut case_timings = Vec::with_capacity(finished.len());
     let mut thumbnails = Vec::with_capacity(finished.len());
@@ -77,9 +79,15 @@ pub fn run_suite(
         thumbnails.push(thumbs);
     }
     let failed = summaries.iter().filter(|s| !s.ran()).count();
-    let stages = total_stages(&case_timings);
-    let finalists = measure_finalists(ctx, renderer, cases, &summaries, &case_timings, options, observer);
-    let (sweeps, timed) = answers(cases, &summaries, &case_timings, &finalists, &options.budget);
+    let stages = Stages::total(&case_timings);
+    // A shard holds part of each sweep: the merge answers them.
+    let (finalists, (sweeps, timed)) = if options.shard.is_some() {
+        (Vec::new(), (Vec::new(), Vec::new()))
+    } else {
+        let finalists = measure_finalists(ctx, renderer, cases, &summaries, &case_timings, options, observer);
+        let answered = answers(cases, &summaries, &case_timings, &finalists, &options.budget);
+        (finalists, answered)
+    };
     let summary = SummaryReport {
         schema: SUMMARY_SCHEMA.to_owned(),
         suite: suite.to_owned(),
@@ -100,31 +108,19 @@ pub fn run_suite(
         answers: timed,
         refinements: Vec::new(),
         plans: Vec::new(),
+        merged: None,
     };
     SuiteOutcome { summary, timings, thumbnails, failed }
 }
 
-/// Stage totals over all cases.
-fn total_stages(timings: &[CaseTimings]) -> Stages {
-    let mut stages = Stages::default();
-    for t in timings {
-        stages.load_ms += t.stages.load_ms;
-        stages.render_ms += t.stages.render_ms;
-        stages.readback_ms += t.stages.readback_ms;
-        stages.measure_ms += t.stages.measure_ms;
-        stages.diff_ms += t.stages.diff_ms;
-        stages.images_ms += t.stages.images_ms;
-        stages.write_ms += t.stages.write_ms;
-    }
-    stages
-}
-
-/// Draws and measures every case in render order; each case's diffs run while the next
-/// one is drawn. Returns the finished cases in suite order.
+/// Draws and measures every `owned` case in render order; each case's diffs run while the
+/// next one is drawn. A case not owned is only drawn, where an owned case needs its Phong
+/// frame as reference. Returns the owned cases finished, in suite order.
 fn run_cases(
     ctx: &Context,
     renderer: &Renderer,
     cases: &[CaseSpec],
+    owned: &[bool],
     options: &StudyOptions,
     observer: &dyn Observer,
 ) -> Vec<Finished> {
@@ -139,8 +135,12 @@ fn run_cases(
         timings.wall_ms = millis(p.started);
         record(p.index, (summary, timings, thumbnails));
     };
-    let referenced: HashSet<&str> =
-        cases.iter().filter(|c| c.reference != c.id).map(|c| c.reference.as_str()).collect();
+    let referenced: HashSet<&str> = cases
+        .iter()
+        .zip(owned)
+        .filter(|(c, &own)| own && c.reference != c.id)
+        .map(|(c, _)| c.reference.as_str())
+        .collect();
     // The current sweep's reference frames, by case id; a failed reference is absent.
     let mut references: HashMap<String, ReferenceFrame> = HashMap::new();
     let mut sweep = "";
@@ -152,6 +152,16 @@ fn run_cases(
         if case.sweep != sweep {
             references.clear();
             sweep = &case.sweep;
+        }
+        if !owned[index] {
+            if referenced.contains(case.id.as_str()) {
+                // Another shard's case: only its Phong frame is needed here.
+                if let Ok((rendered, _)) = draw_case(ctx, renderer, case, options, &mut Stages::default()) {
+                    let objects = rendered.objects.as_ref().map(|(_, ids)| Arc::clone(ids));
+                    references.insert(case.id.clone(), ReferenceFrame { frame: Arc::clone(&rendered.phong), objects });
+                }
+            }
+            continue;
         }
         let started = Instant::now();
         let mut stages = Stages::default();
@@ -181,7 +191,7 @@ fn run_cases(
         finish(last);
     }
     let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    results.into_iter().map(|r| r.expect("every case recorded")).collect()
+    results.into_iter().zip(owned).filter(|(_, &own)| own).map(|(r, _)| r.expect("every case recorded")).collect()
 }
 
 /// Draws a case both ways and measures both shipped pipelines. `has_reference` says

@@ -17,6 +17,7 @@ mod scene;
 mod setup;
 mod shaders;
 mod shading;
+mod shard;
 mod stability;
 mod study;
 mod suites;

@@ -1,0 +1,412 @@
+//! `merge`: shards of one study combined into everything one run writes. The shards are
+//! checked against each other and against the suite before anything is written.
+
+use std::path::{Path, PathBuf};
+
+use crate::app::inputs::builtin_or_file_suite;
+use crate::app::write::{inside, write_run};
+use crate::app::Outcome;
+use crate::diff::DiffOptions;
+use crate::gpu::{Context, Renderer};
+use crate::io::{copy_tree, create_dir, read_text};
+use crate::layout::RunLayout;
+use crate::presentation::state_answers;
+use crate::report::{
+    CaseSummary, CaseTimings, MergedShards, ShardReport, Stages, SummaryReport, TimingsReport, SHARD_SCHEMA,
+    SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+};
+use crate::shard::{case_key, plan_key, refinement_key, shard_of};
+use crate::study::{
+    answers, measure_finalists, thumbnails_from_bytes, CaseSpec, Silent, StudyOptions, SuiteOutcome, Thumbnails,
+};
+use crate::Error;
+
+/// What `merge` is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MergeSettings {
+    /// The shards' folders.
+    pub shards: Vec<PathBuf>,
+    /// The output folder.
+    pub out: PathBuf,
+    /// The suite, where it is not where the shards record it.
+    pub suite: Option<String>,
+    /// Measure the finalists again here (answers by GPU time) instead of ranking by
+    /// evaluations.
+    pub measure: bool,
+    /// No lines.
+    pub quiet: bool,
+}
+
+/// A shard as read: its folder and its report.
+struct ReadShard {
+    dir: PathBuf,
+    report: ShardReport,
+}
+
+/// Merges the shards and prints the answers (unless quiet): exit 1 when a case failed.
+pub fn merge_command(settings: &MergeSettings) -> Result<Outcome, Error> {
+    let outcome = merge(settings)?;
+    if !settings.quiet {
+        for a in &outcome.timings.answers {
+            let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
+            eprintln!("{}{series}: {}", a.sweep, a.statement);
+        }
+        let (n, shards) = (outcome.summary.cases.len(), settings.shards.len());
+        eprintln!("merged {shards} shards ({n} cases) into {}", settings.out.display());
+    }
+    Ok(Outcome::from_ok(outcome.failed == 0))
+}
+
+/// Checks the shards, combines them and writes the merged run into `settings.out`.
+pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
+    let shards = settings.shards.iter().map(|dir| read_shard(dir)).collect::<Result<Vec<_>, _>>()?;
+    check_same_study(&shards)?;
+    check_complete(&shards)?;
+    let base = &shards[0].report;
+    let source = settings.suite.clone().unwrap_or_else(|| base.suite.source.clone());
+    let loaded = crate::app::within(builtin_or_file_suite(&source), || {
+        "the shards' suite (give it with --suite where it is elsewhere here)".to_owned()
+    })?;
+    let cases = loaded.checked_cases()?;
+    let hash = loaded.content_hash(&cases);
+    if hash != base.suite.sha256 {
+        return Err(Error::Input(format!(
+            "suite {source}: its content (sha256 {}) is not what the shards ran ({}); merge with the suite they ran, \
+             or give it with --suite",
+            &hash[..12],
+            &base.suite.sha256[..12]
+        )));
+    }
+    for shard in &shards {
+        if is_same_folder(&shard.dir, &settings.out) {
+            return Err(Error::Input(format!(
+                "--out {}: it is a shard's folder; merge into another folder",
+                settings.out.display()
+            )));
+        }
+    }
+    let Gathered { summaries, timings: case_timings, thumbnails } = gather_cases(&shards, &cases)?;
+    let count = base.shard.count;
+    let refinements = loaded
+        .suite
+        .refine
+        .iter()
+        .map(|spec| {
+            let shard = owner(&shards, &refinement_key(&spec.name), count);
+            let report = shard.report.summary.refinements.iter().find(|r| r.name == spec.name);
+            let timing = shard.report.timings.refinements.iter().find(|r| r.name == spec.name);
+            match (report, timing) {
+                (Some(r), Some(t)) => Ok((r.clone(), t.clone())),
+                _ => Err(not_in_shard(shard, &format!("refinement {}", spec.name))),
+            }
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let plans = loaded
+        .suite
+        .plans
+        .iter()
+        .map(|spec| {
+            let shard = owner(&shards, &plan_key(&spec.name), count);
+            let report = shard.report.summary.plans.iter().find(|p| p.name == spec.name);
+            let timing = shard.report.timings.plans.iter().find(|p| p.name == spec.name);
+            match (report, timing) {
+                (Some(r), Some(t)) => Ok((r.clone(), t.clone())),
+                _ => Err(not_in_shard(shard, &format!("plan {}", spec.name))),
+            }
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+
+    let options = StudyOptions {
+        diff: DiffOptions { threshold: base.settings.threshold, flip: base.settings.flip, ..DiffOptions::default() },
+        heatmap_scale: base.settings.heatmap_scale,
+        repetitions: base.settings.repetitions,
+        finalist_repetitions: base.settings.finalist_repetitions,
+        budget: base.summary.budget,
+        gouraud_specialization: None,
+        shard: None,
+    };
+    let (finalists, measured_on) = if settings.measure {
+        let ctx = Context::new()?;
+        let renderer = Renderer::new(&ctx)?;
+        if !settings.quiet {
+            eprintln!("measuring the finalists again together on {}", ctx.report.name);
+        }
+        (
+            measure_finalists(&ctx, &renderer, &cases, &summaries, &case_timings, &options, &Silent),
+            Some(ctx.report.name),
+        )
+    } else {
+        (Vec::new(), None)
+    };
+    // Without a measurement of its own, the merge ranks by evaluations: the shards' GPU
+    // times were measured apart, perhaps on different machines.
+    let ranking_timings: Vec<CaseTimings> = match measured_on {
+        Some(_) => case_timings.clone(),
+        None => case_timings.iter().map(|t| CaseTimings { passes: Vec::new(), ..t.clone() }).collect(),
+    };
+    let (sweeps, timed) = answers(&cases, &summaries, &ranking_timings, &finalists, &options.budget);
+    let failed = summaries.iter().filter(|s| !s.ran()).count();
+    let mut summary = SummaryReport {
+        schema: SUMMARY_SCHEMA.to_owned(),
+        suite: base.summary.suite.clone(),
+        adapter: base.summary.adapter.clone(),
+        budget: base.summary.budget,
+        cases: summaries,
+        sweeps,
+        refinements: refinements.iter().map(|(r, _)| r.clone()).collect(),
+        plans: plans.iter().map(|(p, _)| p.clone()).collect(),
+    };
+    let mut timings = TimingsReport {
+        schema: TIMINGS_SCHEMA.to_owned(),
+        adapter: base.timings.adapter.clone(),
+        wall_ms: shards.iter().map(|s| s.report.timings.wall_ms).sum(),
+        stages: Stages::total(&case_timings),
+        cases: case_timings,
+        finalists,
+        answers: timed,
+        refinements: refinements.into_iter().map(|(_, t)| t).collect(),
+        plans: plans.into_iter().map(|(_, t)| t).collect(),
+        merged: Some(MergedShards { shards: count, finalists_measured: measured_on.is_some() }),
+    };
+    state_answers(&mut summary, &mut timings);
+    for answer in &mut timings.answers {
+        let round = timings.finalists.iter().any(|f| f.sweep == answer.sweep && f.series_value == answer.series_value);
+        answer.statement.push_str(&match (&measured_on, round) {
+            (Some(adapter), true) => format!(" (finalists measured again together by merge on {adapter})"),
+            (Some(_), false) => " (nothing for merge to measure again: at most one configuration meets the budget \
+                                 per question)"
+                .to_owned(),
+            (None, _) => "; the shards' GPU times were measured apart and do not compare (merge --measure \
+                          measures the finalists together)"
+                .to_owned(),
+        });
+    }
+    let outcome = SuiteOutcome { summary, timings, thumbnails, failed };
+    let layout = RunLayout::new(&settings.out);
+    create_dir(layout.root())?;
+    copy_folders(&shards, &outcome.summary, &layout)?;
+    write_run(&layout, &outcome, &base.stability)?;
+    Ok(outcome)
+}
+
+fn read_shard(dir: &Path) -> Result<ReadShard, Error> {
+    let layout = RunLayout::new(dir);
+    let path = layout.shard_report();
+    if !path.is_file() {
+        return Err(Error::Input(format!(
+            "{}: no shard.json; the shard did not finish or this is not a shard's folder; run it again with \
+             `run --shard I/N --out {}`",
+            dir.display(),
+            dir.display()
+        )));
+    }
+    let text = read_text(&path)?;
+    let schema = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v.get("schema").and_then(|s| s.as_str()).map(str::to_owned));
+    if schema.as_deref() != Some(SHARD_SCHEMA) {
+        return Err(Error::Input(format!(
+            "{}: schema {} is not {SHARD_SCHEMA}; run the shard again with this version",
+            path.display(),
+            schema.unwrap_or_else(|| "missing".into())
+        )));
+    }
+    let report: ShardReport = {
+        let mut de = serde_json::Deserializer::from_str(&text);
+        serde_path_to_error::deserialize(&mut de)
+            .map_err(|e| Error::Input(format!("{}: {}: {}", path.display(), e.path(), e.inner())))?
+    };
+    let version = env!("CARGO_PKG_VERSION");
+    if report.version != version {
+        return Err(Error::Input(format!(
+            "{}: written by shading-study {}, this is {version}; merge with the version that ran the shards",
+            path.display(),
+            report.version
+        )));
+    }
+    Ok(ReadShard { dir: dir.to_owned(), report })
+}
+
+/// Shards of one study share the suite, the adapter, the count and the settings.
+fn check_same_study(shards: &[ReadShard]) -> Result<(), Error> {
+    let first = &shards[0];
+    for other in &shards[1..] {
+        let (a, b) = (&first.report, &other.report);
+        let differs: Option<(&str, String, String)> = if a.suite.sha256 != b.suite.sha256 {
+            Some((
+                "suite",
+                format!("{} ({})", a.suite.source, &a.suite.sha256[..12]),
+                format!("{} ({})", b.suite.source, &b.suite.sha256[..12]),
+            ))
+        } else if a.summary.adapter != b.summary.adapter {
+            Some(("adapter", adapter_text(&a.summary.adapter), adapter_text(&b.summary.adapter)))
+        } else if a.shard.count != b.shard.count {
+            Some(("shard count", a.shard.count.to_string(), b.shard.count.to_string()))
+        } else if a.settings != b.settings || a.summary.budget != b.summary.budget {
+            Some((
+                "settings (repetitions, threshold, scale, FLIP, budget)",
+                format!("{:?}", a.settings),
+                format!("{:?}", b.settings),
+            ))
+        } else {
+            None
+        };
+        if let Some((what, x, y)) = differs {
+            return Err(Error::Input(format!(
+                "shards of different studies: {} has {what} {x}, {} has {y}; merge the shards of one run",
+                first.dir.display(),
+                other.dir.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn adapter_text(adapter: &crate::gpu::AdapterReport) -> String {
+    format!("{} ({}, driver {})", adapter.name, adapter.backend, adapter.driver)
+}
+
+/// Every shard of the count given once.
+fn check_complete(shards: &[ReadShard]) -> Result<(), Error> {
+    let count = shards[0].report.shard.count;
+    for (k, a) in shards.iter().enumerate() {
+        if let Some(b) = shards[..k].iter().find(|b| b.report.shard.index == a.report.shard.index) {
+            return Err(Error::Input(format!(
+                "shard {} given twice: {} and {}; give each shard once",
+                a.report.shard,
+                b.dir.display(),
+                a.dir.display()
+            )));
+        }
+    }
+    let missing: Vec<String> = (1..=count)
+        .filter(|i| !shards.iter().any(|s| s.report.shard.index == *i))
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::Input(format!(
+            "shard{} {} missing; give every shard's folder (run the missing ones with `run --shard I/{count}`)",
+            if missing.len() == 1 { "" } else { "s" },
+            missing.join(", ")
+        )));
+    }
+    Ok(())
+}
+
+/// The shard that runs `key`.
+fn owner<'a>(shards: &'a [ReadShard], key: &str, count: u32) -> &'a ReadShard {
+    let index = shard_of(key, count);
+    shards.iter().find(|s| s.report.shard.index == index).expect("every shard is present")
+}
+
+fn not_in_shard(shard: &ReadShard, what: &str) -> Error {
+    Error::Input(format!(
+        "{}: shard {} should hold {what} but does not; run that shard again",
+        shard.dir.display(),
+        shard.report.shard
+    ))
+}
+
+/// Each suite case's summary, timings and thumbnails from the shard that ran it, in suite
+/// order; a shard holding a case that is not its own, or not in the suite, is refused.
+fn gather_cases(shards: &[ReadShard], cases: &[CaseSpec]) -> Result<Gathered, Error> {
+    let count = shards[0].report.shard.count;
+    let mut thumbnails_of = Vec::with_capacity(shards.len());
+    for shard in shards {
+        let held = &shard.report.summary.cases;
+        for case in held {
+            let key = case_key(&case.id);
+            if !cases.iter().any(|c| c.id == case.id) || shard_of(&key, count) != shard.report.shard.index {
+                return Err(Error::Input(format!(
+                    "{}: holds case {}, which is not shard {}'s in this suite; merge the shards of one run",
+                    shard.dir.display(),
+                    case.id,
+                    shard.report.shard
+                )));
+            }
+        }
+        let path = RunLayout::new(&shard.dir).thumbnails();
+        let bytes = std::fs::read(&path).map_err(|cause| crate::io::IoError::Read {
+            path: path.clone(),
+            cause,
+            hint: "; run the shard again",
+        })?;
+        let thumbs = thumbnails_from_bytes(&bytes, held.len())
+            .map_err(|e| Error::Input(format!("{}: {e}; run the shard again", path.display())))?;
+        thumbnails_of.push(thumbs);
+    }
+    let mut summaries = Vec::with_capacity(cases.len());
+    let mut timings = Vec::with_capacity(cases.len());
+    let mut thumbnails = Vec::with_capacity(cases.len());
+    for case in cases {
+        let index = shard_of(&case_key(&case.id), count);
+        let k = shards.iter().position(|s| s.report.shard.index == index).expect("every shard is present");
+        let shard = &shards[k].report;
+        let at = shard.summary.cases.iter().position(|c| c.id == case.id);
+        let timing = shard.timings.cases.iter().find(|t| t.id == case.id);
+        let (Some(at), Some(timing)) = (at, timing) else {
+            return Err(not_in_shard(&shards[k], &format!("case {}", case.id)));
+        };
+        summaries.push(shard.summary.cases[at].clone());
+        timings.push(timing.clone());
+        thumbnails.push(thumbnails_of[k][at].clone());
+    }
+    Ok(Gathered { summaries, timings, thumbnails })
+}
+
+/// The suite's cases as the shards ran them, in suite order.
+struct Gathered {
+    summaries: Vec<CaseSummary>,
+    timings: Vec<CaseTimings>,
+    thumbnails: Vec<Option<Thumbnails>>,
+}
+
+/// A folder a shard wrote, which the merge copies.
+enum Folder<'a> {
+    Case(&'a str),
+    Refinement(&'a str),
+    Plan(&'a str),
+}
+
+impl Folder<'_> {
+    /// Which shard ran it: the key its name hashes from.
+    fn key(&self) -> String {
+        match self {
+            Folder::Case(id) => case_key(id),
+            Folder::Refinement(name) => refinement_key(name),
+            Folder::Plan(name) => plan_key(name),
+        }
+    }
+
+    fn path(&self, layout: &RunLayout) -> PathBuf {
+        match self {
+            Folder::Case(id) => layout.case(id).dir().to_owned(),
+            Folder::Refinement(name) => layout.refinement(name).dir().to_owned(),
+            Folder::Plan(name) => layout.plan(name),
+        }
+    }
+}
+
+/// Copies each case's, refinement's and plan's folder from the shard that wrote it.
+fn copy_folders(shards: &[ReadShard], summary: &SummaryReport, out: &RunLayout) -> Result<(), Error> {
+    let count = shards[0].report.shard.count;
+    let folders = (summary.cases.iter().filter(|c| c.ran()).map(|c| Folder::Case(&c.id)))
+        .chain(summary.refinements.iter().map(|r| Folder::Refinement(&r.name)))
+        .chain(summary.plans.iter().map(|p| Folder::Plan(&p.name)));
+    for folder in folders {
+        let shard = RunLayout::new(&owner(shards, &folder.key(), count).dir);
+        let (from, to) = (folder.path(&shard), folder.path(out));
+        inside(&shard, &from)?;
+        inside(out, &to)?;
+        copy_tree(&from, &to)?;
+    }
+    Ok(())
+}
+
+/// Whether `a` and `b` name one folder (judged on the disk where both exist).
+fn is_same_folder(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
+}

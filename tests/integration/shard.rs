@@ -1,0 +1,267 @@
+//! Sharded runs: each case, refinement and plan in exactly one shard; shards merged into
+//! the bytes of one run; the merge's refusals; `--shard auto` under each scheduler.
+
+use std::path::{Path, PathBuf};
+
+use shading_study::app::{merge, run_suite_to, MergeSettings, RunSettings};
+use shading_study::shard::{case_key, plan_key, refinement_key, Shard, ShardRequest};
+
+use crate::common::study;
+
+/// Every key of a built-in suite: its cases', refinements' and plans'.
+fn keys_of(suite: &str) -> Vec<String> {
+    let loaded = shading_study::app::builtin_or_file_suite(suite).unwrap();
+    let mut keys: Vec<String> = loaded.checked_cases().unwrap().iter().map(|c| case_key(&c.id)).collect();
+    keys.extend(loaded.suite.refine.iter().map(|r| refinement_key(&r.name)));
+    keys.extend(loaded.suite.plans.iter().map(|p| plan_key(&p.name)));
+    keys
+}
+
+#[test]
+fn every_case_refinement_and_plan_is_in_exactly_one_shard() {
+    let keys = keys_of("default");
+    assert!(keys.len() > 100, "{} keys", keys.len());
+    for count in 1..=7 {
+        let shards: Vec<Shard> = (1..=count).map(|i| Shard::new(i, count).unwrap()).collect();
+        for key in &keys {
+            let owners = shards.iter().filter(|s| s.owns(key)).count();
+            assert_eq!(owners, 1, "{key} is in {owners} of {count} shards");
+        }
+        // No shard of the default suite is left empty up to 7: the hash spreads its ids.
+        for s in &shards {
+            assert!(keys.iter().any(|k| s.owns(k)), "shard {s} has nothing");
+        }
+    }
+}
+
+#[test]
+fn adding_a_case_moves_no_other_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = |values: &str| {
+        let path = dir.path().join(format!("suite-{}.json", values.len()));
+        let text = format!(
+            r#"{{ "sweeps": [{{ "name": "grid", "scene": {{ "object": {{ "mesh": {{ "plane": {{ "quads": 1 }} }} }} }},
+                "parameter": "object.mesh.plane.quads", "values": [{values}] }}] }}"#
+        );
+        std::fs::write(&path, text).unwrap();
+        let loaded = shading_study::app::builtin_or_file_suite(path.to_str().unwrap()).unwrap();
+        loaded.checked_cases().unwrap().into_iter().map(|c| c.id).collect::<Vec<String>>()
+    };
+    let before = suite("1, 2, 4, 8, 16, 32, 64");
+    let after = suite("1, 2, 3, 4, 8, 16, 32, 64");
+    assert_eq!(after.len(), before.len() + 1);
+    for count in 2..=7 {
+        let assign = |ids: &[String]| -> std::collections::BTreeMap<String, u32> {
+            let owner = |id: &str| (1..=count).find(|&i| Shard::new(i, count).unwrap().owns(&case_key(id))).unwrap();
+            ids.iter().map(|id| (id.clone(), owner(id))).collect()
+        };
+        let (old, new) = (assign(&before), assign(&after));
+        let moved: Vec<&String> = old.keys().filter(|id| new.get(*id) != old.get(*id)).collect();
+        assert!(moved.is_empty(), "{count} shards: adding a case moved {moved:?}");
+    }
+}
+
+fn settings(out: &Path, shard: Option<Shard>) -> RunSettings {
+    RunSettings {
+        suite: "quick".into(),
+        out: out.to_owned(),
+        quiet: true,
+        repetitions: 1,
+        finalist_repetitions: 2,
+        flip: false,
+        shard: shard.map(ShardRequest::Given),
+        ..Default::default()
+    }
+}
+
+/// `merge`'s refusal on these arguments: exit 2 and one line naming `expected`.
+fn merge_refused(args: &[&Path], out: &Path, expected: &[&str]) {
+    let mut command = study();
+    command.arg("merge").args(args).arg("--out").arg(out);
+    let output = command.output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    for e in expected {
+        assert!(stderr.contains(e), "`{e}` not in: {stderr}");
+    }
+    assert!(!out.exists(), "a refused merge wrote {}", out.display());
+}
+
+/// A copy of shard folder `from` at `to` with `edit` applied to its shard.json.
+fn edited_copy(from: &Path, to: &Path, edit: impl Fn(&mut serde_json::Value)) {
+    shading_study::copy_tree(from, to).unwrap();
+    let path = to.join("shard.json");
+    let mut value: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    edit(&mut value);
+    std::fs::write(&path, serde_json::to_string_pretty(&value).unwrap()).unwrap();
+}
+
+#[test]
+fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    run_suite_to(&settings(&whole, None), &whole).unwrap();
+    let shards: Vec<PathBuf> = (1..=3).map(|i| dir.path().join(format!("shard-{i}"))).collect();
+    for (i, out) in shards.iter().enumerate() {
+        let shard = Shard::new(i as u32 + 1, 3).unwrap();
+        let outcome = run_suite_to(&settings(out, Some(shard)), out).unwrap();
+        assert!(outcome.summary.sweeps.is_empty(), "a shard answers nothing");
+        assert!(out.join("shard.json").is_file() && !out.join("summary.json").exists());
+    }
+    let merged = dir.path().join("merged");
+    let settings =
+        MergeSettings { shards: shards.clone(), out: merged.clone(), suite: None, measure: false, quiet: true };
+    let outcome = merge(&settings).unwrap();
+    let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    assert!(read(merged.join("summary.json")) == read(whole.join("summary.json")), "summary.json differs");
+    // Every case's folder came along, byte for byte.
+    for case in &outcome.summary.cases {
+        for file in ["diff.json", "heatmap.png", "gouraud.png", "phong.png"] {
+            let (a, b) = (whole.join(&case.id), merged.join(&case.id));
+            let (a, b) = if file == "diff.json" || file == "heatmap.png" {
+                (a.join("diff").join(file), b.join("diff").join(file))
+            } else {
+                (a.join(file), b.join(file))
+            };
+            if a.exists() {
+                assert!(read(a) == read(b), "{} {file}", case.id);
+            }
+        }
+    }
+    // The same figures and filmstrips, drawn from the same numbers; the page and findings.
+    let names = |d: &Path| {
+        let mut n: Vec<String> = std::fs::read_dir(d.join("plots"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        n.sort();
+        n
+    };
+    assert_eq!(names(&merged), names(&whole));
+    for strip in names(&whole).iter().filter(|n| n.contains("filmstrip")) {
+        assert!(read(merged.join("plots").join(strip)) == read(whole.join("plots").join(strip)), "{strip}");
+    }
+    for file in ["index.html", "FINDINGS.md", "timings.json"] {
+        assert!(merged.join(file).is_file(), "{file}");
+    }
+    assert!(merged.join("refine/exercise/refined.obj").is_file());
+    // Without --measure the answers rank by evaluations, and say so.
+    let timings = &outcome.timings;
+    assert_eq!(timings.merged.as_ref().map(|m| (m.shards, m.finalists_measured)), Some((3, false)));
+    assert!(!timings.answers.is_empty());
+    for a in &timings.answers {
+        assert_eq!(a.ranked_by, shading_study::Ranking::Evaluations, "{}", a.sweep);
+        assert!(a.statement.contains("ranked by evaluations"), "{}", a.statement);
+        assert!(a.statement.ends_with("(merge --measure measures the finalists together)"), "{}", a.statement);
+    }
+
+    // Refusals, each before anything is written.
+    let refused = dir.path().join("refused");
+    merge_refused(&[&shards[0], &shards[2]], &refused, &["shard 2/3 missing"]);
+    merge_refused(&[&shards[0], &shards[1], &shards[0], &shards[2]], &refused, &["shard 1/3 given twice", "shard-1"]);
+    merge_refused(&[&shards[0], &dir.path().join("nowhere")], &refused, &["nowhere", "no shard.json"]);
+    let other_suite = dir.path().join("other-suite");
+    edited_copy(&shards[1], &other_suite, |v| v["suite"]["sha256"] = "0".repeat(64).into());
+    merge_refused(&[&shards[0], &other_suite, &shards[2]], &refused, &["different studies", "suite", "other-suite"]);
+    let other_adapter = dir.path().join("other-adapter");
+    edited_copy(&shards[1], &other_adapter, |v| v["summary"]["adapter"]["name"] = "Another GPU".into());
+    merge_refused(&[&shards[0], &other_adapter, &shards[2]], &refused, &["adapter", "Another GPU", "other-adapter"]);
+    let other_version = dir.path().join("other-version");
+    edited_copy(&shards[1], &other_version, |v| v["version"] = "0.0.1".into());
+    merge_refused(&[&shards[0], &other_version, &shards[2]], &refused, &["0.0.1", "other-version"]);
+    let damaged = dir.path().join("damaged");
+    edited_copy(&shards[1], &damaged, |_| {});
+    let thumbs = std::fs::read(damaged.join("thumbnails.bin")).unwrap();
+    std::fs::write(damaged.join("thumbnails.bin"), &thumbs[..thumbs.len() / 2]).unwrap();
+    merge_refused(&[&shards[0], &damaged, &shards[2]], &refused, &["thumbnails.bin", "ends early"]);
+
+    // --measure: the finalists measured again here, and the answers say so.
+    let measured = dir.path().join("measured");
+    let settings = MergeSettings { shards, out: measured.clone(), suite: None, measure: true, quiet: true };
+    let outcome = merge(&settings).unwrap();
+    assert!(read(measured.join("summary.json")) == read(whole.join("summary.json")));
+    assert_eq!(outcome.timings.merged.as_ref().map(|m| m.finalists_measured), Some(true));
+    let timings = &outcome.timings;
+    for a in &timings.answers {
+        let round = timings.finalists.iter().find(|f| f.sweep == a.sweep && f.series_value == a.series_value);
+        match round {
+            Some(_) => assert!(a.statement.contains("measured again together by merge"), "{}", a.statement),
+            None => assert!(a.statement.contains("nothing for merge to measure again"), "{}", a.statement),
+        }
+    }
+}
+
+#[test]
+fn shard_auto_reads_slurm_and_kubernetes_and_refuses_without_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("tiny.json");
+    std::fs::write(
+        &suite,
+        r#"{ "sweeps": [{ "name": "grid", "scene": { "object": { "mesh": { "plane": { "quads": 1 } } },
+            "directional_light": { "direction": [0.2, 0.3, 1] }, "image": { "width": 32, "height": 32 } },
+            "parameter": "object.mesh.plane.quads", "values": [1, 2] }] }"#,
+    )
+    .unwrap();
+    let vars = [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_STEP",
+        "JOB_COMPLETION_INDEX",
+    ];
+    let run = |env: &[(&str, &str)], extra: &[&str], out: &Path| {
+        let mut command = study();
+        for v in vars {
+            command.env_remove(v);
+        }
+        command.envs(env.iter().copied());
+        command.args(["run", "--suite", suite.to_str().unwrap(), "--repetitions", "1", "--no-flip", "--shard", "auto"]);
+        command.args(extra).arg("--out").arg(out);
+        command.output().unwrap()
+    };
+    let shard_of = |out: &Path| {
+        let report: shading_study::ShardReport =
+            serde_json::from_slice(&std::fs::read(out.join("shard.json")).unwrap()).unwrap();
+        (report.shard, report.shard_from)
+    };
+    // Slurm: task 5 of the array 4..=5 is the second of two.
+    let out = dir.path().join("slurm");
+    let slurm = [("SLURM_ARRAY_TASK_ID", "5"), ("SLURM_ARRAY_TASK_MIN", "4"), ("SLURM_ARRAY_TASK_COUNT", "2")];
+    let output = run(&slurm, &[], &out);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("shard 2/2 (from Slurm array task SLURM_ARRAY_TASK_ID=5"), "{stderr}");
+    let (shard, from) = shard_of(&out);
+    assert_eq!(shard, Shard::new(2, 2).unwrap());
+    assert!(from.starts_with("Slurm"), "{from}");
+    // Kubernetes: index 0 of an Indexed Job of 2 completions is the first shard.
+    let out = dir.path().join("kubernetes");
+    let output = run(&[("JOB_COMPLETION_INDEX", "0")], &["--shard-count", "2"], &out);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("shard 1/2 (from Kubernetes Indexed Job JOB_COMPLETION_INDEX=0"), "{stderr}");
+    assert_eq!(shard_of(&out).0, Shard::new(1, 2).unwrap());
+    // The two are the whole suite: they merge.
+    let merged = dir.path().join("merged");
+    let settings = MergeSettings {
+        shards: vec![dir.path().join("slurm"), out.clone()],
+        out: merged.clone(),
+        suite: None,
+        measure: false,
+        quiet: true,
+    };
+    assert_eq!(merge(&settings).unwrap().summary.cases.len(), 2);
+    // Kubernetes without the count, and no scheduler at all: exit 2, one line, nothing run.
+    for (env, expected) in
+        [(&[("JOB_COMPLETION_INDEX", "1")][..], "--shard-count"), (&[][..], "no scheduler's variables are set")]
+    {
+        let out = dir.path().join("refused");
+        let output = run(env, &[], &out);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(expected), "{stderr}");
+        assert!(!out.exists());
+    }
+}
