@@ -87,34 +87,16 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
     }
     let Gathered { summaries, timings: case_timings, thumbnails } = gather_cases(&shards, &cases)?;
     let count = base.shard.count;
-    let refinements = loaded
-        .suite
-        .refine
-        .iter()
-        .map(|spec| {
-            let shard = owner(&shards, &refinement_key(&spec.name), count);
-            let report = shard.report.summary.refinements.iter().find(|r| r.name == spec.name);
-            let timing = shard.report.timings.refinements.iter().find(|r| r.name == spec.name);
-            match (report, timing) {
-                (Some(r), Some(t)) => Ok((r.clone(), t.clone())),
-                _ => Err(not_in_shard(shard, &format!("refinement {}", spec.name))),
-            }
-        })
-        .collect::<Result<Vec<_>, Error>>()?;
-    let plans = loaded
-        .suite
-        .plans
-        .iter()
-        .map(|spec| {
-            let shard = owner(&shards, &plan_key(&spec.name), count);
-            let report = shard.report.summary.plans.iter().find(|p| p.name == spec.name);
-            let timing = shard.report.timings.plans.iter().find(|p| p.name == spec.name);
-            match (report, timing) {
-                (Some(r), Some(t)) => Ok((r.clone(), t.clone())),
-                _ => Err(not_in_shard(shard, &format!("plan {}", spec.name))),
-            }
-        })
-        .collect::<Result<Vec<_>, Error>>()?;
+    let refinement_names: Vec<&str> = loaded.suite.refine.iter().map(|r| r.name.as_str()).collect();
+    let refinements = gather_named(&shards, &refinement_names, refinement_key, "refinement", |report, name| {
+        let summary = report.summary.refinements.iter().find(|r| r.name == name)?;
+        Some((summary.clone(), report.timings.refinements.iter().find(|r| r.name == name)?.clone()))
+    })?;
+    let plan_names: Vec<&str> = loaded.suite.plans.iter().map(|p| p.name.as_str()).collect();
+    let plans = gather_named(&shards, &plan_names, plan_key, "plan", |report, name| {
+        let summary = report.summary.plans.iter().find(|p| p.name == name)?;
+        Some((summary.clone(), report.timings.plans.iter().find(|p| p.name == name)?.clone()))
+    })?;
 
     let options = StudyOptions {
         diff: DiffOptions { threshold: base.settings.threshold, flip: base.settings.flip, ..DiffOptions::default() },
@@ -305,6 +287,25 @@ fn not_in_shard(shard: &ReadShard, what: &str) -> Error {
         shard.dir.display(),
         shard.report.shard
     ))
+}
+
+/// Each of `names` (refinements or plans, `what`), in suite order, as `pick` finds it in
+/// the report of the shard its key (`key`) names.
+fn gather_named<T>(
+    shards: &[ReadShard],
+    names: &[&str],
+    key: fn(&str) -> String,
+    what: &str,
+    pick: impl Fn(&ShardReport, &str) -> Option<T>,
+) -> Result<Vec<T>, Error> {
+    let count = shards[0].report.shard.count;
+    names
+        .iter()
+        .map(|name| {
+            let shard = owner(shards, &key(name), count);
+            pick(&shard.report, name).ok_or_else(|| not_in_shard(shard, &format!("{what} {name}")))
+        })
+        .collect()
 }
 
 /// Each suite case's summary, timings and thumbnails from the shard that ran it, in suite

@@ -1,5 +1,6 @@
-//! Texture readback: rows padded to wgpu's copy alignment on the GPU, unpadded here, in
-//! bands of rows when a whole image would exceed the largest buffer the device allows.
+//! Texture readback: rows padded to wgpu's copy alignment on the GPU, read here in bands of
+//! rows through one small staging buffer, each row decoded straight from the mapped
+//! memory (no copy of the frame's bytes on the way).
 
 use super::GpuError;
 
@@ -61,26 +62,31 @@ fn read_pixels<T, const N: usize>(
     decode: impl Fn(&[u8; N]) -> T,
 ) -> Result<Vec<T>, GpuError> {
     let mut pixels = Vec::with_capacity(texture.width() as usize * texture.height() as usize);
-    read_texture(device, queue, texture, N as u32, adapter, |bytes| {
-        pixels.extend(bytes.as_chunks::<N>().0.iter().map(&decode));
+    read_texture(device, queue, texture, N as u32, adapter, |row| {
+        pixels.extend(row.as_chunks::<N>().0.iter().map(&decode));
     })?;
     Ok(pixels)
 }
 
-/// Copies a texture back in bands of rows (as many as the largest buffer holds), handing
-/// each band's unpadded bytes to `band`, top band first.
+/// The most bytes a readback band stages: small beside a large frame (on a CPU adapter
+/// the staging buffer is host memory too), large enough that bands cost little.
+const READBACK_BAND_BYTES: u64 = 16 << 20;
+
+/// Copies a texture back in bands of rows, handing each row's bytes (without padding) to
+/// `row`, top row first.
 fn read_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
     bytes_per_pixel: u32,
     adapter: &str,
-    mut band: impl FnMut(&[u8]),
+    mut row: impl FnMut(&[u8]),
 ) -> Result<(), GpuError> {
     let (width, height) = (texture.width(), texture.height());
     let padded = padded_bytes_per_row(width, bytes_per_pixel);
     let max_buffer = device.limits().max_buffer_size;
-    let band_rows = (max_buffer / u64::from(padded)).min(u64::from(height)) as u32;
+    let fits = max_buffer / u64::from(padded);
+    let band_rows = (READBACK_BAND_BYTES / u64::from(padded)).max(1).min(fits).min(u64::from(height)) as u32;
     if band_rows == 0 {
         return Err(GpuError::TooLarge {
             what: format!("one {width}-pixel row of readback"),
@@ -118,8 +124,12 @@ fn read_texture(
         );
         queue.submit([encoder.finish()]);
         let size = u64::from(padded) * u64::from(rows);
-        let mapped = map_read(device, &staging, size, "readback")?;
-        band(&unpad_rows(&mapped, (width * bytes_per_pixel) as usize, padded as usize, rows as usize));
+        let row_bytes = (width * bytes_per_pixel) as usize;
+        with_mapped(device, &staging, size, "readback", |bytes| {
+            for padded_row in bytes.chunks(padded as usize).take(rows as usize) {
+                row(&padded_row[..row_bytes]);
+            }
+        })?;
         first_row += rows;
     }
     Ok(())
@@ -133,6 +143,18 @@ pub(crate) fn map_read(
     size: u64,
     what: &'static str,
 ) -> Result<Vec<u8>, GpuError> {
+    with_mapped(device, buffer, size, what, <[u8]>::to_vec)
+}
+
+/// Maps the first `size` bytes of a MAP_READ buffer, waits for the GPU, hands the mapped
+/// bytes to `read` and unmaps the buffer again.
+fn with_mapped<R>(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    size: u64,
+    what: &'static str,
+    read: impl FnOnce(&[u8]) -> R,
+) -> Result<R, GpuError> {
     let fail = |message: String| GpuError::Device { what, message };
     let slice = buffer.slice(..size);
     let (sender, receiver) = std::sync::mpsc::channel();
@@ -141,7 +163,7 @@ pub(crate) fn map_read(
     });
     device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| fail(e.to_string()))?;
     receiver.recv().map_err(|e| fail(e.to_string()))?.map_err(|e| fail(e.to_string()))?;
-    let bytes = slice.get_mapped_range().map_err(|e| fail(e.to_string()))?.to_vec();
+    let out = read(&slice.get_mapped_range().map_err(|e| fail(e.to_string()))?);
     buffer.unmap();
-    Ok(bytes)
+    Ok(out)
 }
