@@ -205,11 +205,32 @@ pub fn remove_if_present(path: &Path) -> Result<(), IoError> {
     }
 }
 
+/// Checks that the folder `from` holds only plain files and folders, so that copying it
+/// reads nothing outside it; the error names the first link or other file found.
+pub fn check_plain_tree(from: &Path) -> Result<(), IoError> {
+    let read_err = |path: &Path, cause| IoError::Read { path: path.to_owned(), cause, hint: "" };
+    let meta = fs::symlink_metadata(from).map_err(|e| read_err(from, e))?;
+    if meta.is_file() {
+        return Ok(());
+    }
+    if !meta.is_dir() {
+        return Err(read_err(from, std::io::Error::other("a link or special file, where plain files are expected")));
+    }
+    for entry in fs::read_dir(from).map_err(|e| read_err(from, e))? {
+        check_plain_tree(&entry.map_err(|e| read_err(from, e))?.path())?;
+    }
+    Ok(())
+}
+
 /// Copies the folder `from` into `to` (made where missing), file by file, each atomically.
 /// Only plain files and folders are copied: a link is an error, so a folder from elsewhere
 /// cannot make the copy read or write outside it.
 pub fn copy_tree(from: &Path, to: &Path) -> Result<(), IoError> {
     let read_err = |path: &Path, cause| IoError::Read { path: path.to_owned(), cause, hint: "" };
+    let root = fs::symlink_metadata(from).map_err(|e| read_err(from, e))?;
+    if !root.is_dir() {
+        return Err(read_err(from, std::io::Error::other("not a plain folder (a link?); copy only plain folders")));
+    }
     create_dir(to)?;
     let mut entries: Vec<fs::DirEntry> =
         fs::read_dir(from).map_err(|e| read_err(from, e))?.collect::<Result<_, _>>().map_err(|e| read_err(from, e))?;

@@ -67,8 +67,8 @@ pub use gpu::{
     SHADER_FILES,
 };
 pub use io::{
-    available_memory, builtin_scene, builtin_suite, builtin_suite_names, copy_atomic, copy_tree, create_dir, load_mesh,
-    load_png_frame, load_scene, read_text, write_atomic, write_frame_png, write_png, IoError,
+    available_memory, builtin_scene, builtin_suite, builtin_suite_names, check_plain_tree, copy_atomic, copy_tree,
+    create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic, write_frame_png, write_png, IoError,
 };
 pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, RefineLayout, RunLayout, RESERVED};
 pub use mesh::{

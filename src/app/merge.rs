@@ -8,7 +8,7 @@ use crate::app::write::{inside, write_run};
 use crate::app::Outcome;
 use crate::diff::DiffOptions;
 use crate::gpu::{Context, Renderer};
-use crate::io::{copy_tree, create_dir, read_text};
+use crate::io::{check_plain_tree, copy_tree, create_dir, read_text};
 use crate::layout::RunLayout;
 use crate::presentation::state_answers;
 use crate::report::{
@@ -165,8 +165,11 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
     }
     let outcome = SuiteOutcome { summary, timings, thumbnails, failed };
     let layout = RunLayout::new(&settings.out);
+    let folders = folders_to_copy(&shards, &outcome.summary, &layout)?;
     create_dir(layout.root())?;
-    copy_folders(&shards, &outcome.summary, &layout)?;
+    for (from, to) in folders {
+        copy_tree(&from, &to)?;
+    }
     write_run(&layout, &outcome, &base.stability)?;
     Ok(outcome)
 }
@@ -388,20 +391,38 @@ impl Folder<'_> {
     }
 }
 
-/// Copies each case's, refinement's and plan's folder from the shard that wrote it.
-fn copy_folders(shards: &[ReadShard], summary: &SummaryReport, out: &RunLayout) -> Result<(), Error> {
+/// Each case's, refinement's and plan's folder in the shard that wrote it and in `out`,
+/// checked: inside both folders, and plain folders and files all the way down, so the copy
+/// reads nothing outside the shard.
+fn folders_to_copy(
+    shards: &[ReadShard],
+    summary: &SummaryReport,
+    out: &RunLayout,
+) -> Result<Vec<(PathBuf, PathBuf)>, Error> {
     let count = shards[0].report.shard.count;
     let folders = (summary.cases.iter().filter(|c| c.ran()).map(|c| Folder::Case(&c.id)))
         .chain(summary.refinements.iter().map(|r| Folder::Refinement(&r.name)))
         .chain(summary.plans.iter().map(|p| Folder::Plan(&p.name)));
+    let mut pairs = Vec::new();
     for folder in folders {
         let shard = RunLayout::new(&owner(shards, &folder.key(), count).dir);
         let (from, to) = (folder.path(&shard), folder.path(out));
         inside(&shard, &from)?;
         inside(out, &to)?;
-        copy_tree(&from, &to)?;
+        let mut below = shard.root().to_owned();
+        for part in from.strip_prefix(shard.root()).unwrap_or(&from).components() {
+            below.push(part);
+            if std::fs::symlink_metadata(&below).is_ok_and(|m| !m.is_dir()) {
+                return Err(Error::Input(format!(
+                    "{}: not a plain folder (a link?), where a shard writes plain folders; run the shard again",
+                    below.display()
+                )));
+            }
+        }
+        check_plain_tree(&from)?;
+        pairs.push((from, to));
     }
-    Ok(())
+    Ok(pairs)
 }
 
 /// Whether `a` and `b` name one folder (judged on the disk where both exist).

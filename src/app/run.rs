@@ -14,7 +14,7 @@ use crate::io::{create_dir, remove_if_present};
 use crate::layout::RunLayout;
 use crate::presentation::{state_answers, state_refinement};
 use crate::report::{Budget, RefineTiming, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
-use crate::shard::{plan_key, refinement_key, ShardRequest};
+use crate::shard::{case_key, plan_key, refinement_key, ShardRequest};
 use crate::stability::stability;
 use crate::study::{refine, run_suite, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View};
 use crate::Error;
@@ -187,7 +187,8 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         gouraud_specialization: None,
         shard: found.as_ref().map(|f| f.shard),
     };
-    let bar = case_bar(cases.len(), settings.quiet, &ctx.report.name);
+    let owned = cases.iter().filter(|c| owns(case_key(&c.id))).count();
+    let bar = case_bar(owned, settings.quiet, &ctx.report.name);
     let observer = RunObserver { layout: &layout, heatmap_scale: settings.heatmap_scale, bar: &bar };
     let mut outcome = run_suite(&ctx, &renderer, &loaded.name(), &cases, &options, &observer);
     bar.finish_and_clear();
@@ -265,7 +266,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
 }
 
 /// The settings that change a run's results, which every shard of a study must share.
-pub(crate) fn shard_settings(settings: &RunSettings) -> ShardSettings {
+fn shard_settings(settings: &RunSettings) -> ShardSettings {
     ShardSettings {
         repetitions: settings.repetitions,
         finalist_repetitions: settings.finalist_repetitions,

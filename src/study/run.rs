@@ -57,7 +57,9 @@ fn render_order(cases: &[CaseSpec]) -> Vec<usize> {
 }
 
 /// Runs the cases and answers each sweep. The observer keeps each case's files and hears
-/// each case end; a failing case is recorded as failed and the others still run.
+/// each case end; a failing case is recorded as failed and the others still run. With
+/// `options.shard`, only that shard's cases run (in the outcome, in suite order), and no
+/// sweep is answered or finalist measured: that waits for the merge.
 pub fn run_suite(
     ctx: &Context,
     renderer: &Renderer,

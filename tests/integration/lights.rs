@@ -316,41 +316,56 @@ fn the_required_tessellation_follows_the_light_the_height_law_and_the_cone_edge(
 #[test]
 fn the_findings_time_ratio_is_the_measurement_the_statement_quotes() {
     // Where both models of the chosen configuration were re-measured as finalists, the
-    // FINDINGS column is their ratio in that round, as the statement's own ratios are.
+    // FINDINGS column is their ratio in that round, as the statement's own ratios are. Which
+    // answers have such a round depends on the machine's timings, so one is given here.
+    use shading_study::{FinalistPass, FinalistRound, ShadingModel, Timing};
     let outcome = light_sweeps();
     let stability = shading_study::StabilityReport {
         schema: shading_study::STABILITY_SCHEMA.into(),
         adapter: outcome.summary.adapter.clone(),
         cases: Vec::new(),
     };
-    let findings = shading_study::findings(&outcome.summary, &outcome.timings, &stability);
-    let mut checked = 0;
-    for answer in &outcome.timings.answers {
-        let Some(chosen) = answer.chosen.first() else { continue };
-        let round = outcome.timings.finalists.iter().find(|r| {
-            r.sweep == answer.sweep
-                && r.series_value == answer.series_value
-                && r.passes.iter().any(|p| p.case == chosen.choice.case)
-        });
-        let time = |model| {
-            round?
-                .passes
-                .iter()
-                .find(|p| p.case == chosen.choice.case && p.model == model)?
-                .gpu_time_ms
-                .as_ref()
-                .map(|t| t.min)
-        };
-        let (Some(g), Some(p)) = (time(shading_study::ShadingModel::Gouraud), time(shading_study::ShadingModel::Phong))
-        else {
-            continue;
-        };
-        let row = findings.lines().find(|l| l.contains(&answer.statement)).expect("the answer's row");
-        let cell = row.rsplit('|').nth(2).unwrap().trim();
-        assert_eq!(cell, format!("{:.2}×", p / g), "{row}");
-        checked += 1;
-    }
-    assert!(checked >= 1, "no answer had both models of its choice among the finalists");
+    let one_reference = |a: &&shading_study::TimedAnswer| {
+        outcome
+            .summary
+            .sweeps
+            .iter()
+            .any(|s| s.name == a.sweep && s.reference_per == shading_study::ReferencePer::Sweep)
+    };
+    let answer = outcome.timings.answers.iter().filter(one_reference).find(|a| !a.chosen.is_empty()).unwrap();
+    let case = answer.chosen[0].choice.case.clone();
+    let cell = |timings: &shading_study::TimingsReport| {
+        let findings = shading_study::findings(&outcome.summary, timings, &stability);
+        let row = findings.lines().find(|l| l.contains(&answer.statement)).expect("the answer's row").to_owned();
+        row.rsplit('|').nth(2).unwrap().trim().to_owned()
+    };
+    let mut timings = outcome.timings.clone();
+    timings.finalists.retain(|r| !(r.sweep == answer.sweep && r.series_value == answer.series_value));
+    let without_round = cell(&timings);
+    let phong = if without_round == "3.50×" { 9.0 } else { 7.0 };
+    let timing = |min: f64| Timing {
+        median: min,
+        median_low: min,
+        median_high: min,
+        min,
+        min_high: min,
+        max: min,
+        repetitions: 1,
+    };
+    let pass = |model, ms| FinalistPass { case: case.clone(), model, gpu_time_ms: Some(timing(ms)) };
+    timings.finalists.push(FinalistRound {
+        sweep: answer.sweep.clone(),
+        series_value: answer.series_value,
+        value: None,
+        rounds: 1,
+        passes: vec![pass(ShadingModel::Gouraud, 2.0), pass(ShadingModel::Phong, phong)],
+        order: vec![0, 1],
+        error: None,
+    });
+    assert_eq!(cell(&timings), format!("{:.2}×", phong / 2.0), "{}", answer.statement);
+    // A round holding only one of the two models leaves the first measurement's ratio.
+    timings.finalists.last_mut().unwrap().passes.pop();
+    assert_eq!(cell(&timings), without_round);
 }
 
 #[test]

@@ -176,6 +176,13 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     std::fs::write(damaged.join("thumbnails.bin"), &thumbs[..thumbs.len() / 2]).unwrap();
     merge_refused(&[&shards[0], &damaged, &shards[2]], &refused, &["thumbnails.bin", "ends early"]);
 
+    let linked = dir.path().join("linked");
+    edited_copy(&shards[1], &linked, |_| {});
+    let case = outcome.summary.cases.iter().find(|c| linked.join(&c.id).is_dir()).expect("shard 2 holds a case");
+    std::fs::remove_dir_all(linked.join(&case.id)).unwrap();
+    std::os::unix::fs::symlink(whole.join(&case.id), linked.join(&case.id)).unwrap();
+    merge_refused(&[&shards[0], &linked, &shards[2]], &refused, &["not a plain folder (a link?)", &case.id]);
+
     // --measure: the finalists measured again here, and the answers say so.
     let measured = dir.path().join("measured");
     let settings = MergeSettings { shards, out: measured.clone(), suite: None, measure: true, quiet: true };
