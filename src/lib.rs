@@ -62,9 +62,8 @@ pub use frame::{to_level, Frame};
 pub use fuzzy::{measure as fuzzy_measure, Fuzzy, FuzzyResult, Range};
 pub use gpu::{
     generated_source, ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source,
-    shader_source, unpad_rows, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind,
-    PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing,
-    SHADER_FILES,
+    shader_source, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind, PipelineStatistics,
+    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing, SHADER_FILES,
 };
 pub use io::{
     available_memory, builtin_scene, builtin_suite, builtin_suite_names, check_plain_tree, copy_atomic, copy_tree,

@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::app::inputs::builtin_or_file_suite;
+use crate::app::run::study_options;
 use crate::app::write::{inside, write_run};
 use crate::app::Outcome;
-use crate::diff::DiffOptions;
 use crate::gpu::{Context, Renderer};
 use crate::io::{check_plain_tree, copy_tree, create_dir, read_text};
 use crate::layout::RunLayout;
@@ -16,9 +16,7 @@ use crate::report::{
     SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 use crate::shard::{case_key, plan_key, refinement_key, shard_of};
-use crate::study::{
-    answers, measure_finalists, thumbnails_from_bytes, CaseSpec, Silent, StudyOptions, SuiteOutcome, Thumbnails,
-};
+use crate::study::{answers, measure_finalists, thumbnails_from_bytes, CaseSpec, Silent, SuiteOutcome, Thumbnails};
 use crate::Error;
 
 /// What `merge` is asked to do.
@@ -98,15 +96,7 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
         Some((summary.clone(), report.timings.plans.iter().find(|p| p.name == name)?.clone()))
     })?;
 
-    let options = StudyOptions {
-        diff: DiffOptions { threshold: base.settings.threshold, flip: base.settings.flip, ..DiffOptions::default() },
-        heatmap_scale: base.settings.heatmap_scale,
-        repetitions: base.settings.repetitions,
-        finalist_repetitions: base.settings.finalist_repetitions,
-        budget: base.summary.budget,
-        gouraud_specialization: None,
-        shard: None,
-    };
+    let options = study_options(&base.settings, base.summary.budget, None);
     let (finalists, measured_on) = if settings.measure {
         let ctx = Context::new()?;
         let renderer = Renderer::new(&ctx)?;

@@ -14,7 +14,7 @@ use crate::io::{create_dir, remove_if_present};
 use crate::layout::RunLayout;
 use crate::presentation::{state_answers, state_refinement};
 use crate::report::{Budget, RefineTiming, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
-use crate::shard::{case_key, plan_key, refinement_key, ShardRequest};
+use crate::shard::{case_key, plan_key, refinement_key, Shard, ShardRequest};
 use crate::stability::stability;
 use crate::study::{refine, run_suite, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View};
 use crate::Error;
@@ -178,15 +178,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         // A shard run again: until it finishes, its folder must not pass for a finished shard.
         remove_if_present(&layout.shard_report())?;
     }
-    let options = StudyOptions {
-        diff: DiffOptions { threshold: settings.threshold, flip: settings.flip, ..DiffOptions::default() },
-        heatmap_scale: settings.heatmap_scale,
-        repetitions: settings.repetitions,
-        finalist_repetitions: settings.finalist_repetitions,
-        budget,
-        gouraud_specialization: None,
-        shard: found.as_ref().map(|f| f.shard),
-    };
+    let options = study_options(&shard_settings(settings), budget, found.as_ref().map(|f| f.shard));
     let owned = cases.iter().filter(|c| owns(case_key(&c.id))).count();
     let bar = case_bar(owned, settings.quiet, &ctx.report.name);
     let observer = RunObserver { layout: &layout, heatmap_scale: settings.heatmap_scale, bar: &bar };
@@ -263,6 +255,19 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         eprintln!("case {} failed: {}", case.id, case.error().unwrap_or("unknown error"));
     }
     Ok(outcome)
+}
+
+/// The study's options from the settings that change a run's results.
+pub(crate) fn study_options(settings: &ShardSettings, budget: Budget, shard: Option<Shard>) -> StudyOptions {
+    StudyOptions {
+        diff: DiffOptions { threshold: settings.threshold, flip: settings.flip, ..DiffOptions::default() },
+        heatmap_scale: settings.heatmap_scale,
+        repetitions: settings.repetitions,
+        finalist_repetitions: settings.finalist_repetitions,
+        budget,
+        gouraud_specialization: None,
+        shard,
+    }
 }
 
 /// The settings that change a run's results, which every shard of a study must share.

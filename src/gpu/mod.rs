@@ -14,7 +14,7 @@ pub use pipeline::{
     generated_source, ids_source, probe_source, shader_source, PipelineKind, SpecializeBy, SHADER_FILES,
 };
 pub use probe::{Probe, ProbeInput, ProbeOutput};
-pub use readback::{padded_bytes_per_row, unpad_rows};
+pub use readback::padded_bytes_per_row;
 pub use render::{Interleaved, PreparedScene, Renderer};
 
 /// What went wrong on the GPU side.

@@ -11,15 +11,6 @@ pub fn padded_bytes_per_row(width: u32, bytes_per_pixel: u32) -> u32 {
     unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
 }
 
-/// Drops each row's padding: `rows` rows of `padded` bytes become rows of `row_bytes`.
-pub fn unpad_rows(padded_data: &[u8], row_bytes: usize, padded: usize, rows: usize) -> Vec<u8> {
-    let mut out = Vec::with_capacity(row_bytes * rows);
-    for row in padded_data.chunks(padded).take(rows) {
-        out.extend_from_slice(&row[..row_bytes]);
-    }
-    out
-}
-
 /// Reads a 16-byte-per-pixel texture (Rgba32Uint holding f32 bits) back as f32 RGBA.
 pub(crate) fn read_rgba32(
     device: &wgpu::Device,

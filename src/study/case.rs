@@ -101,19 +101,9 @@ pub(crate) fn draw_case(
     let (gouraud, gouraud_readback) =
         renderer.render_timed(&prepared, ShadingModel::Gouraud, gouraud_specialization)?;
     let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
-    if phong.covered_count() == 0 {
-        return Err(crate::scene::SceneError {
-            file: case.id.clone(),
-            field: "camera".into(),
-            message: "draws nothing: the object covers no pixel; aim the camera at it or move it into view".into(),
-        }
-        .into());
-    }
+    covers_something(case, &phong)?;
     stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
-    let objects = match scene.object_count() {
-        1 => None,
-        _ => Some((scene.object_names(), Arc::new(crate::study::object_ids(renderer, &scene, &mesh)?))),
-    };
+    let objects = object_ids(renderer, &scene, &mesh)?.map(|ids| (scene.object_names(), ids));
     stages.render_ms = millis(start) - stages.readback_ms;
     let rendered = Rendered {
         gouraud,
@@ -129,6 +119,41 @@ pub(crate) fn draw_case(
         notes: scene.objects.iter().map(|o| o.notes.clone()).collect(),
     };
     Ok((rendered, prepared))
+}
+
+/// A case's Phong frame and object ids alone, drawn as [`draw_case`] draws them: what a
+/// case of another shard needs of its reference.
+pub(crate) fn draw_reference(ctx: &Context, renderer: &Renderer, case: &CaseSpec) -> Result<ReferenceFrame, Error> {
+    let (scene, mesh) = load_case(ctx, case)?;
+    let prepared = renderer.prepare(&scene, &mesh)?;
+    let (phong, _) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
+    covers_something(case, &phong)?;
+    Ok(ReferenceFrame { frame: Arc::new(phong), objects: object_ids(renderer, &scene, &mesh)? })
+}
+
+/// A case whose Phong frame covers no pixel fails: there is nothing to compare.
+fn covers_something(case: &CaseSpec, phong: &Frame) -> Result<(), Error> {
+    if phong.covered_count() > 0 {
+        return Ok(());
+    }
+    Err(crate::scene::SceneError {
+        file: case.id.clone(),
+        field: "camera".into(),
+        message: "draws nothing: the object covers no pixel; aim the camera at it or move it into view".into(),
+    }
+    .into())
+}
+
+/// Each pixel's object + 1, for a scene of several objects.
+fn object_ids(
+    renderer: &Renderer,
+    scene: &crate::scene::Scene,
+    mesh: &crate::mesh::Mesh,
+) -> Result<Option<Arc<Vec<u32>>>, Error> {
+    match scene.object_count() {
+        1 => Ok(None),
+        _ => Ok(Some(Arc::new(crate::study::object_ids(renderer, scene, mesh)?))),
+    }
 }
 
 fn summary(case: &CaseSpec, outcome: CaseOutcome) -> CaseSummary {

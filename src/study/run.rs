@@ -9,7 +9,9 @@ use std::time::Instant;
 use crate::gpu::{Context, Renderer};
 use crate::report::{CaseTimings, Stages, SummaryReport, TimingsReport, SUMMARY_SCHEMA, TIMINGS_SCHEMA};
 use crate::shading::ShadingModel;
-use crate::study::case::{draw_case, failed, finish_case, millis, Finished, ReferenceFrame, Rendered, Thumbnails};
+use crate::study::case::{
+    draw_case, draw_reference, failed, finish_case, millis, Finished, ReferenceFrame, Rendered, Thumbnails,
+};
 use crate::study::finalists::measure_finalists;
 use crate::study::observer::Observer;
 use crate::study::options::StudyOptions;
@@ -158,9 +160,8 @@ fn run_cases(
         if !owned[index] {
             if referenced.contains(case.id.as_str()) {
                 // Another shard's case: only its Phong frame is needed here.
-                if let Ok((rendered, _)) = draw_case(ctx, renderer, case, options, &mut Stages::default()) {
-                    let objects = rendered.objects.as_ref().map(|(_, ids)| Arc::clone(ids));
-                    references.insert(case.id.clone(), ReferenceFrame { frame: Arc::clone(&rendered.phong), objects });
+                if let Ok(reference) = draw_reference(ctx, renderer, case) {
+                    references.insert(case.id.clone(), reference);
                 }
             }
             continue;

@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use shading_study::app::{merge, run_suite_to, MergeSettings, RunSettings};
 use shading_study::shard::{case_key, plan_key, refinement_key, Shard, ShardRequest};
 
+use shading_study::ShadingModel::{Gouraud, Phong};
+
 use crate::common::study;
 
 /// Every key of a built-in suite: its cases', refinements' and plans'.
@@ -116,17 +118,15 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     assert!(read(merged.join("summary.json")) == read(whole.join("summary.json")), "summary.json differs");
     // Every case's folder came along, byte for byte.
+    let (one, both) = (shading_study::RunLayout::new(&whole), shading_study::RunLayout::new(&merged));
     for case in &outcome.summary.cases {
-        for file in ["diff.json", "heatmap.png", "gouraud.png", "phong.png"] {
-            let (a, b) = (whole.join(&case.id), merged.join(&case.id));
-            let (a, b) = if file == "diff.json" || file == "heatmap.png" {
-                (a.join("diff").join(file), b.join("diff").join(file))
-            } else {
-                (a.join(file), b.join(file))
-            };
-            if a.exists() {
-                assert!(read(a) == read(b), "{} {file}", case.id);
-            }
+        assert!(case.ran(), "{}", case.id);
+        let files = |l: &shading_study::RunLayout| {
+            let c = l.case(&case.id);
+            [c.diff().report(), c.diff().heatmap(), c.render(Gouraud), c.render(Phong)]
+        };
+        for (a, b) in files(&one).into_iter().zip(files(&both)) {
+            assert!(read(a.clone()) == read(b), "{}", a.display());
         }
     }
     // The same figures and filmstrips, drawn from the same numbers; the page and findings.
@@ -139,7 +139,9 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
         n
     };
     assert_eq!(names(&merged), names(&whole));
-    for strip in names(&whole).iter().filter(|n| n.contains("filmstrip")) {
+    let strips: Vec<String> = names(&whole).into_iter().filter(|n| n.contains("filmstrip")).collect();
+    assert!(!strips.is_empty(), "the quick suite's sweeps have filmstrips");
+    for strip in &strips {
         assert!(read(merged.join("plots").join(strip)) == read(whole.join("plots").join(strip)), "{strip}");
     }
     for file in ["index.html", "FINDINGS.md", "timings.json"] {
