@@ -4,7 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use shading_study::{diff, images, DiffOptions, ErrorMap, Frame, TermWeights};
+use shading_study::{diff, images, DiffOptions, ErrorMap, Frame, Shown, TermWeights};
 
 /// Whole frames and maps in huge pages: far fewer page faults.
 #[global_allocator]
@@ -101,7 +101,8 @@ fn main() {
     let without = time(3, || diff(&reference, &test, &no_flip, weights).unwrap()).0;
     let full = time(3, || diff(&reference, &test, &DiffOptions::default(), weights).unwrap()).0;
     let result = diff(&reference, &test, &no_flip, weights).unwrap();
-    let pictures = time(3, || images(&result, &reference, &test, 0.25, ["gouraud", "phong"])).0;
+    let (shown_reference, shown_test) = (Shown::of(&reference), Shown::of(&test));
+    let pictures = time(3, || images(&result, &shown_reference, &shown_test, 0.25, ["gouraud", "phong"])).0;
     println!("whole diff (kernel, attribution, highlights): {:>8.1} ms", without.as_secs_f64() * 1e3);
     println!("the same with FLIP:                           {:>8.1} ms", full.as_secs_f64() * 1e3);
     println!("drawing the heatmap, overlay and composite:   {:>8.1} ms", pictures.as_secs_f64() * 1e3);

@@ -45,6 +45,7 @@ mod report;
 mod scene;
 mod shading;
 pub mod shard;
+mod shown;
 mod stability;
 mod study;
 mod uniforms;
@@ -53,10 +54,11 @@ pub use allocator::HugePages;
 pub use asset::{glb_container, gltf_material, import as import_gltf, GltfFile, Imported, MAX_SHININESS};
 pub use check::{check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict};
 pub use diff::{
-    analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, Compared, Coverage, Diff,
-    DiffError, DiffOptions, ErrorMap, FractionAbove, HighlightAnalysis, Highlights, InLevels, Region, Statistics,
-    TermWeights, Totals, Verdict, ATTENUATED_BELOW, DEFAULT_HEATMAP_SCALE, DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS,
-    LIGHT_POOL_THRESHOLD, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE, PERCENTILES,
+    analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, BandedDiff, Compared,
+    Coverage, Diff, DiffError, DiffOptions, DisplayedColours, ErrorMap, FractionAbove, HighlightAnalysis, Highlights,
+    InLevels, Region, Statistics, TermWeights, Totals, Verdict, ATTENUATED_BELOW, DEFAULT_HEATMAP_SCALE,
+    DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS, LIGHT_POOL_THRESHOLD, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE,
+    PERCENTILES,
 };
 pub use frame::{to_level, Frame};
 pub use fuzzy::{measure as fuzzy_measure, Fuzzy, FuzzyResult, Range};
@@ -79,7 +81,7 @@ pub use presentation::{
     answer_statement, budget_text, composite, cost_per_light, describe, error_color, filmstrip_scale, filmstrips,
     findings, heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap, plots, refine_pictures,
     refine_statement, state_answers, state_refinement, verdict_color, wireframe, CostCurve, DiffImages, Filmstrip,
-    Plot, RefinePictures, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+    Plot, RefinePictures, BACKGROUND_CHECKER,
 };
 pub use report::{
     limit_out_of_range, to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings,
@@ -99,6 +101,7 @@ pub use shading::{
     cone_factor, displayed, lighting, punctual, range_window, shade, unit, LightKind, LightingParams, PunctualLight,
     Shading, ShadingModel, Specialization,
 };
+pub use shown::{ReducedPanel, Shown, COMPOSITE_MAX_HEIGHT};
 pub use stability::{extremes, probed_params, stability, Extreme};
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,

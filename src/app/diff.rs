@@ -10,6 +10,7 @@ use crate::layout::DiffLayout;
 use crate::metric::Metric;
 use crate::presentation::images;
 use crate::report::DiffReport;
+use crate::shown::Shown;
 use crate::Error;
 
 /// What `diff` is asked to do.
@@ -47,7 +48,8 @@ pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
         let (largest, pixels) = crate::fuzzy::measure(&d.error.max_channel, &d.error.mask);
         f.judge(largest, pixels)
     });
-    let pictures = images(&d, &reference_frame, &test_frame, *heatmap_scale, [&names[0], &names[1]]);
+    let (shown_reference, shown_test) = rayon::join(|| Shown::of(&reference_frame), || Shown::of(&test_frame));
+    let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
     write_diff_outputs(&DiffLayout::new(out), &report, &pictures)?;
     let mut failed = false;
     if let Some(result) = &report.fuzzy {

@@ -9,6 +9,7 @@ use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
 use crate::layout::CaseLayout;
 use crate::shading::ShadingModel;
+use crate::shown::Shown;
 use crate::Error;
 
 /// Renders the scene file with each model into `out` (`gouraud.png`, `phong.png`).
@@ -20,14 +21,15 @@ pub fn render_command(scene: &Path, models: &[ShadingModel], out: &Path) -> Resu
     let file = loaded.path.display().to_string();
     loaded.scene.check_image_limit(&file, ctx.max_image_dimension(), &ctx.report.name)?;
     if let Some(available) = crate::io::available_memory() {
-        loaded.scene.check_memory(&file, available, ctx.is_cpu())?;
+        loaded.scene.check_memory(&file, available, true)?;
     }
     let prepared = within(renderer.prepare(&loaded.scene, &loaded.mesh), || file.clone())?;
     let frames: Vec<(ShadingModel, Frame)> = models
         .iter()
         .map(|&model| Ok((model, within(renderer.render(&prepared, model), || format!("{file}: {model}"))?)))
         .collect::<Result<_, Error>>()?;
-    let borrowed: Vec<(ShadingModel, &Frame)> = frames.iter().map(|(m, f)| (*m, f)).collect();
+    let shown: Vec<(ShadingModel, Shown)> = frames.iter().map(|(m, f)| (*m, Shown::of(f))).collect();
+    let borrowed: Vec<(ShadingModel, &Shown)> = shown.iter().map(|(m, f)| (*m, f)).collect();
     write_renders(&CaseLayout::at(out), &borrowed)?;
     Ok(Outcome::Success)
 }

@@ -6,14 +6,14 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::asset::{to_glb, GlbObject};
-use crate::frame::Frame;
-use crate::io::{copy_atomic, create_dir, write_atomic, write_frame_png, write_png, IoError};
+use crate::io::{copy_atomic, create_dir, write_atomic, write_png, IoError};
 use crate::layout::{is_inside, CaseLayout, DiffLayout, RefineLayout, RunLayout};
 use crate::mesh::Mesh;
 use crate::presentation::{filmstrips, findings, images, index, object_map, plots, refine_pictures, DiffImages};
 use crate::report::{to_json, DiffReport, ShardReport, StabilityReport, Stages};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
+use crate::shown::Shown;
 use crate::study::{CaseArtifacts, Refinement, SuiteOutcome};
 use crate::Error;
 
@@ -47,10 +47,10 @@ pub fn write_diff_outputs(layout: &DiffLayout, report: &DiffReport, images: &Dif
 }
 
 /// Writes each model's render into the layout's folder.
-pub fn write_renders(case: &CaseLayout, frames: &[(ShadingModel, &Frame)]) -> Result<(), IoError> {
+pub fn write_renders(case: &CaseLayout, frames: &[(ShadingModel, &Shown)]) -> Result<(), IoError> {
     create_dir(case.dir())?;
     for (model, frame) in frames {
-        write_frame_png(&case.render(*model), frame)?;
+        write_png(&case.render(*model), &frame.image)?;
     }
     Ok(())
 }
@@ -67,7 +67,8 @@ pub fn write_case(layout: &RunLayout, case: &CaseArtifacts, scale: f64, stages: 
     write_renders(&files, &[(ShadingModel::Gouraud, case.gouraud), (ShadingModel::Phong, case.phong)])?;
     write_diff_outputs(&files.diff(), case.report, &pictures)?;
     if let Some((names, ids)) = case.objects {
-        write_png(&files.objects(), &object_map(names, ids, case.phong.width, case.phong.height))?;
+        let (width, height) = case.phong.image.dimensions();
+        write_png(&files.objects(), &object_map(names, ids, width, height))?;
     }
     stages.write_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(())

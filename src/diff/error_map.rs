@@ -172,6 +172,29 @@ impl ErrorMap {
     }
 }
 
+impl ErrorMap {
+    /// Writes the errors of a band of rows of both frames (pixels `start`.. of this map),
+    /// leaving the statistics to be computed once the map is whole.
+    pub(crate) fn fill_band(&mut self, start: usize, reference: &Frame, test: &Frame, compared: Compared) {
+        let end = start + reference.color.len();
+        let inputs = reference.color.par_chunks(CHUNK).zip(test.color.par_chunks(CHUNK));
+        let outputs = self.mask[start..end]
+            .par_chunks_mut(CHUNK)
+            .zip(self.max_channel[start..end].par_chunks_mut(CHUNK))
+            .zip(self.euclidean[start..end].par_chunks_mut(CHUNK));
+        inputs.zip(outputs).for_each(|((reference, test), ((mask, max_channel), euclidean))| {
+            let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
+            let outputs = mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
+            for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
+                match compared {
+                    Compared::Either => errors_of_block::<false>(reference, test, mask, max_channel, euclidean),
+                    Compared::Both => errors_of_block::<true>(reference, test, mask, max_channel, euclidean),
+                };
+            }
+        });
+    }
+}
+
 /// Writes the errors of one block of pixels and returns how many are compared.
 fn errors_of_block<const BOTH: bool>(
     reference: &[[f32; 4]],

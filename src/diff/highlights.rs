@@ -150,9 +150,33 @@ pub struct HighlightAnalysis {
 }
 
 /// Labels the 8-connected components of `mask`, 1-based in row-major order of first pixel.
-fn label(mask: &[bool], width: u32, height: u32) -> Vec<u32> {
-    let image = GrayImage::from_fn(width, height, |x, y| Luma([u8::from(mask[(y * width + x) as usize])]));
-    connected_components(&image, Connectivity::Eight, Luma([0u8])).into_raw()
+/// Only the box around the set pixels is labelled (the labeller takes about 21 bytes a
+/// pixel): outside it every pixel is unset, so the components and their order are those of
+/// the whole image.
+fn label(mask: &[bool], width: u32) -> Vec<u32> {
+    let mut labels = vec![0u32; mask.len()];
+    let rows: Vec<bool> = mask.chunks(width.max(1) as usize).map(|row| row.contains(&true)).collect();
+    let (Some(top), Some(bottom)) = (rows.iter().position(|&r| r), rows.iter().rposition(|&r| r)) else {
+        return labels;
+    };
+    let (mut left, mut right) = (width as usize, 0);
+    for row in mask.chunks(width as usize).take(bottom + 1).skip(top) {
+        if let (Some(a), Some(b)) = (row.iter().position(|&m| m), row.iter().rposition(|&m| m)) {
+            (left, right) = (left.min(a), right.max(b));
+        }
+    }
+    let (box_width, box_height) = ((right - left + 1) as u32, (bottom - top + 1) as u32);
+    let at = |x: u32, y: u32| (top + y as usize) * width as usize + left + x as usize;
+    // One unset row below: the labeller sizes its forest by pixel count and a label may not
+    // reach it (a box of set pixels alone would).
+    let image =
+        GrayImage::from_fn(box_width, box_height + 1, |x, y| Luma([u8::from(y < box_height && mask[at(x, y)])]));
+    let boxed = connected_components(&image, Connectivity::Eight, Luma([0u8]));
+    for (y, row) in boxed.rows().take(box_height as usize).enumerate() {
+        let start = at(0, y as u32);
+        labels[start..start + box_width as usize].iter_mut().zip(row).for_each(|(l, p)| *l = p[0]);
+    }
+    labels
 }
 
 /// The per-pixel inputs of an analysis.
@@ -296,11 +320,11 @@ pub fn analyze(
     let tau = threshold as f32;
     let inputs = Inputs { reference, test, covered, error, width, height, threshold };
     let reference_mask: Vec<bool> = reference.iter().zip(covered).map(|(&s, &c)| c && s >= tau).collect();
-    let reference_labels = label(&reference_mask, width, height);
+    let reference_labels = label(&reference_mask, width);
     let regions_found = regions(&reference_labels, &inputs, true);
 
     let test_mask: Vec<bool> = test.iter().zip(covered).map(|(&s, &c)| c && s >= tau).collect();
-    let test_labels = label(&test_mask, width, height);
+    let test_labels = label(&test_mask, width);
     let test_regions = test_labels.iter().copied().max().unwrap_or(0) as usize;
     let mut touches_reference = vec![false; test_regions + 1];
     for (id, &in_reference) in test_labels.iter().zip(&reference_mask) {
@@ -330,5 +354,49 @@ pub fn analyze(
         highlights: Highlights { threshold, regions: regions_found, spurious, max_error, totals },
         reference_labels,
         spurious_labels,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The labeller on the whole image (and one unset row below it: imageproc 0.27 panics
+    /// on an image whose every pixel is set), rows of the image alone.
+    fn whole_image_labels(mask: &[bool], width: u32, height: u32) -> Vec<u32> {
+        let set = |x: u32, y: u32| y < height && mask[(y * width + x) as usize];
+        let image = GrayImage::from_fn(width, height + 1, |x, y| Luma([u8::from(set(x, y))]));
+        let mut labels = connected_components(&image, Connectivity::Eight, Luma([0u8])).into_raw();
+        labels.truncate((width * height) as usize);
+        labels
+    }
+
+    #[test]
+    fn labelling_the_box_around_the_set_pixels_gives_the_whole_images_labels() {
+        let mut state = 0x9e37_79b9_u32;
+        let mut random = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state
+        };
+        for (width, height) in [(1, 1), (1, 7), (9, 1), (5, 4), (23, 17)] {
+            let n = (width * height) as usize;
+            // Nothing set, everything set (the box is the image), one pixel in each corner,
+            // and random masks of several densities, some touching the edges.
+            let mut masks = vec![vec![false; n], vec![true; n]];
+            for corner in [0, width as usize - 1, n - width as usize, n - 1] {
+                let mut mask = vec![false; n];
+                mask[corner] = true;
+                masks.push(mask);
+            }
+            for density in [2, 4, 8] {
+                masks.push((0..n).map(|_| random() % density == 0).collect());
+            }
+            assert_eq!(label(&vec![true; n], width), vec![1; n], "{width}×{height}: one region");
+            for mask in masks {
+                assert_eq!(label(&mask, width), whole_image_labels(&mask, width, height), "{width}×{height}: {mask:?}");
+            }
+        }
     }
 }

@@ -2,12 +2,14 @@
 //! statistics → highlights. Pure functions on [`Frame`]s: no GPU, no files, no pictures
 //! (those are the presentation's), so it works on any two images.
 
+mod banded;
 mod error_map;
 mod highlights;
 mod lanes;
 mod reduce;
 mod stats;
 
+pub use banded::{BandedDiff, DisplayedColours};
 use error_map::check_sizes;
 pub use error_map::{Compared, ErrorMap};
 pub use highlights::{
@@ -98,6 +100,33 @@ pub enum DiffError {
         /// Test width and height.
         test: (u32, u32),
     },
+    /// A band that does not continue a banded diff.
+    #[error(
+        "a band of {band_width}×{band_height} at row {at} does not continue a {width}×{height} diff{terms}; give the \
+         frames' next rows at full width"
+    )]
+    Band {
+        /// The diff's width and height.
+        width: u32,
+        /// The diff's height.
+        height: u32,
+        /// Rows added so far.
+        at: u32,
+        /// The band's width.
+        band_width: u32,
+        /// The band's height.
+        band_height: u32,
+        /// What else is wrong: the band lacks the terms the diff was built for.
+        terms: &'static str,
+    },
+    /// A banded diff finished before its last band.
+    #[error("the diff has {rows} of its {height} rows; add every band before finishing it")]
+    Incomplete {
+        /// Rows added.
+        rows: u32,
+        /// Rows it needs.
+        height: u32,
+    },
 }
 
 /// How much one unit of each factor moves each colour channel, to split the colour error
@@ -150,12 +179,6 @@ pub struct Flip {
 
 /// Rows per band of a banded FLIP: enough that the margins add little.
 const FLIP_BAND_ROWS: u32 = 256;
-
-/// FLIP's error map of two frames' displayed 8-bit colours.
-fn flip_of_frames(reference: &Frame, test: &Frame, pixels_per_degree: f64) -> Vec<f32> {
-    let (reference_rgb, test_rgb) = rayon::join(|| reference.to_rgb8(), || test.to_rgb8());
-    flip_map(&reference_rgb, &test_rgb, reference.width, reference.height, pixels_per_degree, FLIP_BAND_ROWS)
-}
 
 /// The `q` quantile (nearest rank) of FLIP over the compared pixels of `mask`; 0 with none.
 pub fn flip_percentile(flip: &Flip, mask: &[bool], q: f64) -> f64 {
@@ -231,7 +254,8 @@ pub struct Diff {
     pub light_pools: Option<HighlightAnalysis>,
 }
 
-/// Compares `test` against `reference`. `weights` enable the colour-error shares.
+/// Compares `test` against `reference`. `weights` enable the colour-error shares. The
+/// frames are one band of a [`BandedDiff`]: the same values, however the rows arrive.
 pub fn diff(
     reference: &Frame,
     test: &Frame,
@@ -239,86 +263,10 @@ pub fn diff(
     weights: Option<TermWeights>,
 ) -> Result<Diff, DiffError> {
     check_sizes(reference, test)?;
-    // FLIP's bands and the rest of the diff share the cores.
-    let (kernel, flip_map) = rayon::join(
-        || ErrorMap::with_statistics_over(reference, test, options.compared),
-        || options.flip.then(|| flip_of_frames(reference, test, options.pixels_per_degree)),
-    );
-    let (error, max_channel, euclidean) = kernel?;
-    let flip = flip_map.map(|map| flip_with_mean(map, &error.mask));
-    let (width, height) = (error.width, error.height);
-    let coverage = Coverage::of(reference, test);
-
-    let (attribution, highlights, light_pools) = match (&reference.terms, &test.terms) {
-        (Some(reference_terms), Some(test_terms)) => {
-            let factor = |k: usize| -> Vec<f32> {
-                reference_terms.iter().zip(test_terms).map(|(r, t)| (t[k] - r[k]).abs()).collect()
-            };
-            let (diffuse_error, specular_error) = (factor(0), factor(1));
-            let shares =
-                weights.and_then(|w| specular_shares(reference, test, &error, &diffuse_error, &specular_error, &w));
-            let attribution = Attribution {
-                diffuse: statistics(&diffuse_error, &error.mask, width),
-                specular: statistics(&specular_error, &error.mask, width),
-                diffuse_share: shares.map(|s| 1.0 - s.0),
-                specular_share: shares.map(|s| s.0),
-                specular_share_of_mean: shares.map(|s| s.1),
-            };
-            let specular = |terms: &[[f32; 4]]| terms.iter().map(|t| t[1]).collect::<Vec<f32>>();
-            let both_covered: Vec<bool> =
-                reference.color.iter().zip(&test.color).map(|(r, t)| r[3] > 0.5 && t[3] > 0.5).collect();
-            let analysis = analyze(
-                &specular(reference_terms),
-                &specular(test_terms),
-                &both_covered,
-                &error.max_channel,
-                width,
-                height,
-                options.threshold,
-            );
-            let others = |terms: &[[f32; 4]]| terms.iter().map(|t| t[3]).collect::<Vec<f32>>();
-            let lit = reference_terms.iter().zip(&both_covered).any(|(t, &c)| c && t[3] > 0.0);
-            let pools = lit.then(|| {
-                let (reference, test) = (others(reference_terms), others(test_terms));
-                analyze(&reference, &test, &both_covered, &error.max_channel, width, height, LIGHT_POOL_THRESHOLD)
-            });
-            (Some(attribution), Some(analysis), pools)
-        }
-        _ => (None, None, None),
-    };
-    Ok(Diff { error, max_channel, euclidean, coverage, flip, attribution, highlights, light_pools })
-}
-
-/// The specular fractions of Σ e² and of Σ e; see [`Attribution`]. Factor errors are
-/// unsigned here because only their sizes split a pixel's error.
-fn specular_shares(
-    reference: &Frame,
-    test: &Frame,
-    error: &ErrorMap,
-    diffuse_error: &[f32],
-    specular_error: &[f32],
-    w: &TermWeights,
-) -> Option<(f64, f64)> {
-    let (mut squared, mut squared_specular, mut linear, mut linear_specular) = (0f64, 0f64, 0f64, 0f64);
-    for i in 0..error.mask.len() {
-        let e = f64::from(error.max_channel[i]);
-        if !error.mask[i] || e == 0.0 {
-            continue;
-        }
-        let shown = |c: usize| (test.color[i][c].clamp(0.0, 1.0) - reference.color[i][c].clamp(0.0, 1.0)).abs();
-        let channel = (0..3).max_by(|&a, &b| shown(a).total_cmp(&shown(b))).unwrap_or(0);
-        let d = f64::from(diffuse_error[i]) * w.diffuse[channel];
-        let s = f64::from(specular_error[i]) * w.specular[channel];
-        if d + s == 0.0 {
-            continue;
-        }
-        let fraction = s / (d + s);
-        squared += e * e;
-        squared_specular += e * e * fraction;
-        linear += e;
-        linear_specular += e * fraction;
-    }
-    (squared > 0.0).then(|| (squared_specular / squared, linear_specular / linear))
+    let terms = reference.terms.is_some() && test.terms.is_some();
+    let mut banded = BandedDiff::new(reference.width, reference.height, options, weights, terms, false);
+    banded.add_band(reference, test)?;
+    Ok(banded.finish()?.0)
 }
 
 /// A frame from 8-bit RGB pixels (as loaded from a PNG): colours k/255, coverage where

@@ -38,12 +38,27 @@ pub struct PreparedScene {
     pub specialization: Specialization,
 }
 
+/// The most bytes a band's instrumented targets take: on a CPU adapter "GPU memory" is
+/// host memory, so a large frame is drawn in bands of rows rather than at once.
+const BAND_TARGET_BYTES: u64 = 32 << 20;
+/// Colour and terms (two Rgba32Uint) and depth (Depth32Float).
+const INSTRUMENTED_BYTES_PER_PIXEL: u64 = 36;
+
 /// The attachments of a pass: the colour targets of its pipeline kind, then depth.
 struct Targets {
     kind: PipelineKind,
+    /// The frame's rows these targets hold: all of them, or a band.
+    rows: std::ops::Range<u32>,
     colors: Vec<wgpu::Texture>,
     color_views: Vec<wgpu::TextureView>,
     depth_view: wgpu::TextureView,
+}
+
+impl PreparedScene {
+    /// The frame's width and height in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
 }
 
 impl Renderer {
@@ -144,9 +159,14 @@ impl Renderer {
         })
     }
 
-    fn targets(&self, prepared: &PreparedScene, kind: PipelineKind) -> Result<Targets, GpuError> {
+    fn targets(
+        &self,
+        prepared: &PreparedScene,
+        kind: PipelineKind,
+        rows: std::ops::Range<u32>,
+    ) -> Result<Targets, GpuError> {
         let device = &self.device;
-        let size = wgpu::Extent3d { width: prepared.width, height: prepared.height, depth_or_array_layers: 1 };
+        let size = wgpu::Extent3d { width: prepared.width, height: rows.len() as u32, depth_or_array_layers: 1 };
         let texture = |label: &str, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -170,7 +190,7 @@ impl Renderer {
             };
             let depth = texture("depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
             let color_views = colors.iter().map(|t| t.create_view(&Default::default())).collect();
-            Targets { kind, colors, color_views, depth_view: depth.create_view(&Default::default()) }
+            Targets { kind, rows, colors, color_views, depth_view: depth.create_view(&Default::default()) }
         })
     }
 
@@ -220,6 +240,12 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        if targets.rows != (0..prepared.height) {
+            // The whole frame's viewport, shifted up so that the band's rows land on the
+            // targets: every pixel is rasterized where the whole frame puts it.
+            let top = -(targets.rows.start as f32);
+            pass.set_viewport(0.0, top, prepared.width as f32, prepared.height as f32, 0.0, 1.0);
+        }
         let statistics = queries.and_then(|(q, k)| q.statistics.as_ref().map(|set| (set, k)));
         if let Some((set, k)) = statistics {
             pass.begin_pipeline_statistics_query(set, k);
@@ -276,7 +302,43 @@ impl Renderer {
         models: &[ShadingModel],
         specialization: Specialization,
     ) -> Result<(Frame, std::time::Duration), GpuError> {
-        let targets = self.draw(prepared, models, PipelineKind::Instrumented, specialization)?;
+        let bands = self.bands(prepared);
+        if let [whole] = &bands[..] {
+            return self.render_rows(prepared, models, specialization, whole.clone());
+        }
+        let pixels = prepared.width as usize * prepared.height as usize;
+        let (mut color, mut terms) = (Vec::with_capacity(pixels), Vec::with_capacity(pixels));
+        let mut readback = std::time::Duration::ZERO;
+        for rows in bands {
+            let (band, took) = self.render_rows(prepared, models, specialization, rows)?;
+            color.extend_from_slice(&band.color);
+            terms.extend_from_slice(band.terms.as_deref().unwrap_or_default());
+            readback += took;
+        }
+        Ok((Frame { width: prepared.width, height: prepared.height, color, terms: Some(terms) }, readback))
+    }
+
+    /// The bands of rows a frame of `prepared` is drawn in, top to bottom: the whole frame
+    /// when its instrumented targets fit [`BAND_TARGET_BYTES`], else bands that do. A
+    /// band's pixels differ from a whole-frame draw's in the floats' last bits (the
+    /// rasterizer clips triangles at the band's edges), never where a frame fits.
+    pub fn bands(&self, prepared: &PreparedScene) -> Vec<std::ops::Range<u32>> {
+        let row_bytes = u64::from(prepared.width) * INSTRUMENTED_BYTES_PER_PIXEL;
+        let rows = (BAND_TARGET_BYTES / row_bytes.max(1)).clamp(1, u64::from(prepared.height.max(1))) as u32;
+        (0..prepared.height.div_ceil(rows)).map(|k| k * rows..((k + 1) * rows).min(prepared.height)).collect()
+    }
+
+    /// Draws rows `rows` of the frame alone (a band, as the whole frame would show it)
+    /// into targets of the band's size.
+    pub fn render_rows(
+        &self,
+        prepared: &PreparedScene,
+        models: &[ShadingModel],
+        specialization: Specialization,
+        rows: std::ops::Range<u32>,
+    ) -> Result<(Frame, std::time::Duration), GpuError> {
+        let height = rows.len() as u32;
+        let targets = self.draw(prepared, models, PipelineKind::Instrumented, specialization, rows)?;
         let readback = std::time::Instant::now();
         let mut color = read_rgba32(&self.device, &self.queue, &targets.colors[0], &self.adapter)?;
         let terms = read_rgba32(&self.device, &self.queue, &targets.colors[1], &self.adapter)?;
@@ -286,7 +348,7 @@ impl Renderer {
                 *c = [r, g, b, 0.0];
             }
         }
-        let frame = Frame { width: prepared.width, height: prepared.height, color, terms: Some(terms) };
+        let frame = Frame { width: prepared.width, height, color, terms: Some(terms) };
         Ok((frame, readback.elapsed()))
     }
 
@@ -294,7 +356,8 @@ impl Renderer {
     /// the scene) and reads its output back: RGBA, row-major, the background where nothing
     /// is drawn.
     pub fn render_shipped(&self, prepared: &PreparedScene, model: ShadingModel) -> Result<Vec<[u8; 4]>, GpuError> {
-        let targets = self.draw(prepared, &[model], PipelineKind::Shipped, prepared.specialization)?;
+        let targets =
+            self.draw(prepared, &[model], PipelineKind::Shipped, prepared.specialization, 0..prepared.height)?;
         read_rgba8(&self.device, &self.queue, &targets.colors[0], &self.adapter)
     }
 
@@ -303,8 +366,13 @@ impl Renderer {
     /// geometry, depth test and culling, from a de-indexed copy of the mesh.
     pub fn triangle_ids(&self, scene: &Scene, mesh: &Mesh) -> Result<Vec<u32>, GpuError> {
         let prepared = self.prepare(scene, &mesh.deindexed())?;
-        let targets =
-            self.draw(&prepared, &[ShadingModel::Gouraud], PipelineKind::TriangleIds, Specialization::GENERAL)?;
+        let targets = self.draw(
+            &prepared,
+            &[ShadingModel::Gouraud],
+            PipelineKind::TriangleIds,
+            Specialization::GENERAL,
+            0..prepared.height,
+        )?;
         read_r32(&self.device, &self.queue, &targets.colors[0], &self.adapter)
     }
 
@@ -336,9 +404,10 @@ impl Renderer {
         models: &[ShadingModel],
         kind: PipelineKind,
         specialization: Specialization,
+        rows: std::ops::Range<u32>,
     ) -> Result<Targets, GpuError> {
         let device = &self.device;
-        let targets = self.targets(prepared, kind)?;
+        let targets = self.targets(prepared, kind, rows)?;
         checked(device, "the draw", || {
             let pipelines = self.part_pipelines(prepared, models, kind, specialization);
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("draw") });
@@ -395,7 +464,7 @@ impl Renderer {
         let device = &self.device;
         let mut encoded = Vec::with_capacity(passes.len());
         for (prepared, models) in passes {
-            let targets = self.targets(prepared, PipelineKind::Shipped)?;
+            let targets = self.targets(prepared, PipelineKind::Shipped, 0..prepared.height)?;
             let pipelines = self.part_pipelines(prepared, models, PipelineKind::Shipped, prepared.specialization);
             encoded.push((*prepared, targets, pipelines));
         }

@@ -6,10 +6,10 @@ use imageproc::drawing::{draw_filled_rect_mut, draw_line_segment_mut};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
-use crate::diff::{max_reduce, Diff, ErrorMap, F32x4, HighlightAnalysis, Region, Verdict};
-use crate::frame::{to_level, Frame};
+use crate::diff::{max_reduce, Diff, ErrorMap, HighlightAnalysis, Region, Verdict};
 pub use crate::presentation::draw::error_color;
 use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER, TEXT_SIZE};
+use crate::shown::{composite_factor, Shown};
 
 /// Uncompared (background) pixels of a heatmap: an 8-pixel grey checkerboard, outside the
 /// colormap's hues so "no data" never reads as "no error".
@@ -80,18 +80,13 @@ pub fn plain_heatmap(map: &ErrorMap, scale: f32) -> RgbImage {
     error_image(map, scale, 0, 0)
 }
 
-/// A frame's displayed colours as an image.
-fn frame_image(frame: &Frame) -> RgbImage {
-    RgbImage::from_raw(frame.width, frame.height, frame.to_rgb8()).expect("frame buffer matches its size")
-}
-
 /// The reference with each highlight region's boundary drawn in its verdict's colour and
 /// its id beside it, and a legend strip below.
-pub fn highlight_overlay(reference: &Frame, analysis: &HighlightAnalysis) -> RgbImage {
-    let (w, h) = (reference.width, reference.height);
+pub fn highlight_overlay(reference: &Shown, analysis: &HighlightAnalysis) -> RgbImage {
+    let (w, h) = reference.image.dimensions();
     let legend = 22;
     let mut image = RgbImage::from_pixel(w.max(360), h + legend, PAPER);
-    paste(&mut image, &frame_image(reference), 0, 0);
+    paste(&mut image, &reference.image, 0, 0);
     let highlights = &analysis.highlights;
     let layers = [(&analysis.reference_labels, &highlights.regions), (&analysis.spurious_labels, &highlights.spurious)];
     for (labels, regions) in layers {
@@ -216,52 +211,12 @@ fn region_label(id: u32, spurious: bool) -> String {
     }
 }
 
-/// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
-/// composite stays viewable (the full-resolution heatmap is its own file).
-pub const COMPOSITE_MAX_HEIGHT: u32 = 1024;
-
-/// The integer reduction that brings `height` within [`COMPOSITE_MAX_HEIGHT`].
-fn composite_factor(height: u32) -> u32 {
-    height.div_ceil(COMPOSITE_MAX_HEIGHT).max(1)
-}
-
-/// A frame's displayed colours reduced by `k`: each k × k block (clipped at the edges)
-/// becomes its mean displayed colour, in 8-bit levels.
-fn reduced_frame_image(frame: &Frame, k: u32) -> RgbImage {
-    if k == 1 {
-        return frame_image(frame);
-    }
-    let (w, h) = (frame.width.div_ceil(k), frame.height.div_ceil(k));
-    let (k, source_width) = (k as usize, frame.width as usize);
-    let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
-    let mut out = RgbImage::new(w, h);
-    out.par_chunks_mut(w as usize * 3).enumerate().for_each(|(y, row)| {
-        let mut sums = vec![(zero, 0u32); w as usize];
-        for source in frame.color.chunks(source_width).skip(y * k).take(k) {
-            for ((sum, count), block) in sums.iter_mut().zip(source.chunks(k)) {
-                for &pixel in block {
-                    *sum = sum.add(F32x4::new(pixel).max(zero).min(one));
-                }
-                *count += block.len() as u32;
-            }
-        }
-        for (o, (sum, count)) in row.as_chunks_mut::<3>().0.iter_mut().zip(&sums) {
-            let mean = sum.to_array().map(|c| c / *count as f32);
-            *o = [to_level(mean[0]), to_level(mean[1]), to_level(mean[2])];
-        }
-    });
-    out
-}
-
 /// test | reference | heatmap side by side, each under its caption, reduced by
-/// ⌈height / [`COMPOSITE_MAX_HEIGHT`]⌉ when the frames are taller than that.
-pub fn composite(test: &Frame, reference: &Frame, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
-    let k = composite_factor(test.height);
-    let ((test, reference), heatmap) = rayon::join(
-        || rayon::join(|| reduced_frame_image(test, k), || reduced_frame_image(reference, k)),
-        || if k == 1 { heatmap_image(map, scale) } else { heatmap_image(&max_reduce(map, k), scale) },
-    );
-    let panels = [&test, &reference, &heatmap];
+/// ⌈height / [`crate::COMPOSITE_MAX_HEIGHT`]⌉ when the frames are taller than that.
+pub fn composite(test: &Shown, reference: &Shown, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
+    let k = composite_factor(test.image.height());
+    let heatmap = if k == 1 { heatmap_image(map, scale) } else { heatmap_image(&max_reduce(map, k), scale) };
+    let panels = [test.panel(), reference.panel(), &heatmap];
     let gap = 6;
     let width = panels.iter().map(|p| p.width()).sum::<u32>() + gap * 2;
     let height = CAPTION_HEIGHT + panels.iter().map(|p| p.height()).max().unwrap_or(0);
@@ -288,7 +243,7 @@ pub struct DiffImages {
 
 /// Draws a diff's heatmap (on 0..`scale`), highlight overlay and composite. `names` are
 /// what the test and the reference are, for the captions.
-pub fn images(diff: &Diff, reference: &Frame, test: &Frame, scale: f64, names: [&str; 2]) -> DiffImages {
+pub fn images(diff: &Diff, reference: &Shown, test: &Shown, scale: f64, names: [&str; 2]) -> DiffImages {
     let (heatmap, highlights) = rayon::join(
         || heatmap_image(&diff.error, scale as f32),
         || diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis)),

@@ -18,7 +18,7 @@ pub use filmstrip::{filmstrip_scale, filmstrips, Filmstrip};
 pub use findings::findings;
 pub use heatmap::{
     composite, error_color, heatmap_image, highlight_overlay, images, place_labels, plain_heatmap, verdict_color,
-    DiffImages, BACKGROUND_CHECKER, COMPOSITE_MAX_HEIGHT,
+    DiffImages, BACKGROUND_CHECKER,
 };
 pub use objects::object_map;
 pub use page::index;

@@ -319,17 +319,20 @@ impl Scene {
         Ok(())
     }
 
-    /// Bytes one study of this image holds at once: two frames of f32 colour and terms
-    /// (32 bytes a pixel each) and, on a CPU adapter whose "GPU memory" is host memory, the
-    /// two Rgba32Uint targets and the depth buffer (36 bytes a pixel).
-    pub fn memory_needed(&self, cpu_adapter: bool) -> u64 {
+    /// Bytes a study of this image may hold at once. With `whole` frames (a case another
+    /// is judged against, one of several objects, a render) two frames of f32 colour and
+    /// terms (32 bytes a pixel each) and the per-pixel maps of their diff (about 36 more);
+    /// a case diffed band by band as it is drawn keeps only the maps and the displayed
+    /// colours (measured at 54 bytes a pixel; 60 allowed). Render targets are bounded by a
+    /// band of rows on any adapter.
+    pub fn memory_needed(&self, whole: bool) -> u64 {
         let pixels = u64::from(self.image.width) * u64::from(self.image.height);
-        pixels * (64 + if cpu_adapter { 36 } else { 0 })
+        pixels * if whole { 100 } else { 60 }
     }
 
     /// Rejects an image whose frames would not fit in `available` bytes.
-    pub fn check_memory(&self, file: &str, available: u64, cpu_adapter: bool) -> Result<(), SceneError> {
-        let needed = self.memory_needed(cpu_adapter);
+    pub fn check_memory(&self, file: &str, available: u64, whole: bool) -> Result<(), SceneError> {
+        let needed = self.memory_needed(whole);
         if needed <= available {
             return Ok(());
         }
@@ -338,11 +341,11 @@ impl Scene {
             file: file.to_owned(),
             field: "image".to_owned(),
             message: format!(
-                "{} × {} needs about {:.1} GiB for its float frames{} but {:.1} GiB is available; use a smaller image",
+                "{} × {} needs about {:.1} GiB for its {} but {:.1} GiB is available; use a smaller image",
                 self.image.width,
                 self.image.height,
                 gib(needed),
-                if cpu_adapter { " and the CPU adapter's targets" } else { "" },
+                if whole { "float frames and their diff" } else { "diff" },
                 gib(available)
             ),
         })

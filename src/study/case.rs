@@ -4,7 +4,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::diff::{diff, reduce_to_height, Compared, DiffOptions, ErrorMap, TermWeights};
+use crate::diff::{diff, reduce_to_height, BandedDiff, Compared, DiffOptions, ErrorMap, TermWeights};
 use crate::frame::Frame;
 use crate::gpu::{Context, PassCost, PreparedScene, Renderer};
 use crate::report::{
@@ -12,6 +12,7 @@ use crate::report::{
     Measured, Stages,
 };
 use crate::shading::{LightingParams, ShadingModel};
+use crate::shown::{ReducedPanel, Shown};
 use crate::study::observer::{CaseArtifacts, Observer};
 use crate::study::options::StudyOptions;
 use crate::study::suite::CaseSpec;
@@ -44,10 +45,21 @@ pub(crate) fn millis(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
 
+/// A case's frames as its diffs need them.
+enum Drawn {
+    /// Both frames whole: the case is another's reference, is judged against another's,
+    /// or has several objects, whose diffs need the frames again.
+    Whole { gouraud: Frame, phong: Arc<Frame> },
+    /// Diffed against Phong band by band as it was drawn, keeping the per-pixel values the
+    /// diff needs and each frame as shown (Gouraud, Phong), never a whole float frame.
+    Banded { diff: Box<BandedDiff>, panels: [ReducedPanel; 2], diff_ms: f64 },
+    /// A banded case whose diff is finished: nothing is left of its frames.
+    Finished,
+}
+
 /// A case drawn (and, once `costs` is filled, measured), waiting for its diffs.
 pub(crate) struct Rendered {
-    gouraud: Frame,
-    pub(crate) phong: Arc<Frame>,
+    drawn: Drawn,
     /// Gouraud's and Phong's pass costs; empty until measured.
     pub(crate) costs: Vec<PassCost>,
     weights: TermWeights,
@@ -62,12 +74,53 @@ pub(crate) struct Rendered {
     notes: Vec<Vec<String>>,
 }
 
-/// A case's scene and mesh, checked against the device's limits and the memory here.
-pub(crate) fn load_case(ctx: &Context, case: &CaseSpec) -> Result<(crate::scene::Scene, crate::mesh::Mesh), Error> {
+impl Drawn {
+    /// The time the band-by-band diff took while the case was drawn.
+    fn band_diff_ms(&self) -> f64 {
+        match self {
+            Drawn::Banded { diff_ms, .. } => *diff_ms,
+            Drawn::Whole { .. } | Drawn::Finished => 0.0,
+        }
+    }
+}
+
+impl Rendered {
+    /// The Phong frame, where the case kept its frames.
+    pub(crate) fn phong(&self) -> Option<&Arc<Frame>> {
+        match &self.drawn {
+            Drawn::Whole { phong, .. } => Some(phong),
+            Drawn::Banded { .. } | Drawn::Finished => None,
+        }
+    }
+
+    /// Both frames (Gouraud, Phong), where the case kept them.
+    fn frames(&self) -> Result<(&Frame, &Frame), Error> {
+        match &self.drawn {
+            Drawn::Whole { gouraud, phong } => Ok((gouraud, phong)),
+            Drawn::Banded { .. } | Drawn::Finished => {
+                Err(Error::Input("the case was diffed in bands and kept no frame".into()))
+            }
+        }
+    }
+}
+
+/// Whether a case keeps its frames whole for later diffs: `referenced` (another case is
+/// judged against it), judged against another's, or of several objects.
+fn keeps_frames(case: &CaseSpec, scene: &crate::scene::Scene, referenced: bool) -> bool {
+    referenced || case.reference != case.id || scene.object_count() > 1
+}
+
+/// A case's scene and mesh, checked against the device's limits and the memory here (for
+/// whole frames when `referenced`: see [`keeps_frames`]).
+pub(crate) fn load_case(
+    ctx: &Context,
+    case: &CaseSpec,
+    referenced: bool,
+) -> Result<(crate::scene::Scene, crate::mesh::Mesh), Error> {
     let scene = case.scene.clone()?;
     scene.check_image_limit(&case.id, ctx.max_image_dimension(), &ctx.report.name)?;
     if let Some(available) = crate::io::available_memory() {
-        scene.check_memory(&case.id, available, ctx.is_cpu())?;
+        scene.check_memory(&case.id, available, keeps_frames(case, &scene, referenced))?;
     }
     let mesh = crate::io::load_mesh(&scene)?;
     let degenerate = mesh.degenerate_triangle_count();
@@ -84,32 +137,43 @@ pub(crate) fn load_case(ctx: &Context, case: &CaseSpec) -> Result<(crate::scene:
     Ok((scene, mesh))
 }
 
-/// Loads a case's mesh and draws it both ways; the prepared scene is for measuring.
+/// Loads a case's mesh and draws it both ways; the prepared scene is for measuring. A
+/// case whose frames no later diff needs (see [`keeps_frames`]; `referenced`: another
+/// case is judged against it) is diffed against Phong band by band as it is drawn.
 pub(crate) fn draw_case(
     ctx: &Context,
     renderer: &Renderer,
     case: &CaseSpec,
     options: &StudyOptions,
+    referenced: bool,
     stages: &mut Stages,
 ) -> Result<(Rendered, PreparedScene), Error> {
     let start = Instant::now();
-    let (scene, mesh) = load_case(ctx, case)?;
+    let (scene, mesh) = load_case(ctx, case, referenced)?;
     stages.load_ms = millis(start);
     let start = Instant::now();
     let prepared = renderer.prepare(&scene, &mesh)?;
     let gouraud_specialization = options.gouraud_specialization.unwrap_or(prepared.specialization);
-    let (gouraud, gouraud_readback) =
-        renderer.render_timed(&prepared, ShadingModel::Gouraud, gouraud_specialization)?;
-    let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
-    covers_something(case, &phong)?;
-    stages.readback_ms = (gouraud_readback + phong_readback).as_secs_f64() * 1e3;
+    let weights = TermWeights::from_params(&LightingParams::from_scene(&scene));
+    let (drawn, readback) = if keeps_frames(case, &scene, referenced) {
+        let (gouraud, gouraud_readback) =
+            renderer.render_timed(&prepared, ShadingModel::Gouraud, gouraud_specialization)?;
+        let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
+        covers_something(case, phong.covered_count())?;
+        (Drawn::Whole { gouraud, phong: Arc::new(phong) }, gouraud_readback + phong_readback)
+    } else {
+        draw_banded(renderer, &prepared, gouraud_specialization, &options.diff, weights)?
+    };
+    if let Drawn::Banded { diff, .. } = &drawn {
+        covers_something(case, diff.coverage().reference as usize)?;
+    }
+    stages.readback_ms = readback.as_secs_f64() * 1e3;
     let objects = object_ids(renderer, &scene, &mesh)?.map(|ids| (scene.object_names(), ids));
-    stages.render_ms = millis(start) - stages.readback_ms;
+    stages.render_ms = millis(start) - stages.readback_ms - drawn.band_diff_ms();
     let rendered = Rendered {
-        gouraud,
-        phong: Arc::new(phong),
+        drawn,
         costs: Vec::new(),
-        weights: TermWeights::from_params(&LightingParams::from_scene(&scene)),
+        weights,
         vertices: mesh.vertex_count() as u32,
         triangles: mesh.triangle_count() as u32,
         degenerate: mesh.degenerate_triangle_count() as u32,
@@ -121,19 +185,48 @@ pub(crate) fn draw_case(
     Ok((rendered, prepared))
 }
 
+/// Draws a case band by band, diffing Gouraud against Phong on each band as it arrives;
+/// also returns how long the readbacks took.
+fn draw_banded(
+    renderer: &Renderer,
+    prepared: &PreparedScene,
+    gouraud_specialization: crate::shading::Specialization,
+    options: &DiffOptions,
+    weights: TermWeights,
+) -> Result<(Drawn, std::time::Duration), Error> {
+    let (width, height) = prepared.size();
+    let mut diff = Box::new(BandedDiff::new(width, height, options, Some(weights), true, true));
+    let mut panels = [ReducedPanel::new(width, height), ReducedPanel::new(width, height)];
+    let (mut readback, mut diff_ms) = (std::time::Duration::ZERO, 0.0);
+    for rows in renderer.bands(prepared) {
+        let (gouraud, gouraud_readback) =
+            renderer.render_rows(prepared, &[ShadingModel::Gouraud], gouraud_specialization, rows.clone())?;
+        let (phong, phong_readback) =
+            renderer.render_rows(prepared, &[ShadingModel::Phong], prepared.specialization, rows)?;
+        readback += gouraud_readback + phong_readback;
+        let start = Instant::now();
+        diff.add_band(&phong, &gouraud)?;
+        panels[0].add_band(&gouraud);
+        panels[1].add_band(&phong);
+        diff_ms += millis(start);
+    }
+    Ok((Drawn::Banded { diff, panels, diff_ms }, readback))
+}
+
 /// A case's Phong frame and object ids alone, drawn as [`draw_case`] draws them: what a
 /// case of another shard needs of its reference.
 pub(crate) fn draw_reference(ctx: &Context, renderer: &Renderer, case: &CaseSpec) -> Result<ReferenceFrame, Error> {
-    let (scene, mesh) = load_case(ctx, case)?;
+    let (scene, mesh) = load_case(ctx, case, true)?;
     let prepared = renderer.prepare(&scene, &mesh)?;
     let (phong, _) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
-    covers_something(case, &phong)?;
+    covers_something(case, phong.covered_count())?;
     Ok(ReferenceFrame { frame: Arc::new(phong), objects: object_ids(renderer, &scene, &mesh)? })
 }
 
-/// A case whose Phong frame covers no pixel fails: there is nothing to compare.
-fn covers_something(case: &CaseSpec, phong: &Frame) -> Result<(), Error> {
-    if phong.covered_count() > 0 {
+/// A case whose Phong frame covers no pixel (of `covered`) fails: there is nothing to
+/// compare.
+fn covers_something(case: &CaseSpec, covered: usize) -> Result<(), Error> {
+    if covered > 0 {
         return Ok(());
     }
     Err(crate::scene::SceneError {
@@ -202,8 +295,9 @@ fn against_reference(
         return Ok((against, thumbnails));
     };
     let options = DiffOptions { flip, compared: Compared::Both, ..*options };
-    let g = diff(&reference.frame, &r.gouraud, &options, None)?;
-    let p = diff(&reference.frame, &r.phong, &options, None)?;
+    let (gouraud, phong) = r.frames()?;
+    let g = diff(&reference.frame, gouraud, &options, None)?;
+    let p = diff(&reference.frame, phong, &options, None)?;
     let mut objects = Vec::new();
     if let (Some(before), Some((names, ids))) = (&reference.objects, &r.objects) {
         for (k, name) in names.iter().enumerate() {
@@ -214,8 +308,8 @@ fn against_reference(
             };
             objects.push(crate::report::ObjectAgainst {
                 name: name.clone(),
-                gouraud: measure(&r.gouraud)?,
-                phong: measure(&r.phong)?,
+                gouraud: measure(gouraud)?,
+                phong: measure(phong)?,
             });
         }
     }
@@ -237,7 +331,7 @@ fn against_reference(
 /// it on the pixels both cover.
 pub(crate) fn finish_case(
     case: &CaseSpec,
-    r: Rendered,
+    mut r: Rendered,
     reference: Option<ReferenceFrame>,
     options: &StudyOptions,
     observer: &dyn Observer,
@@ -246,7 +340,8 @@ pub(crate) fn finish_case(
     let timings =
         |stages: Stages, passes: Vec<PassCost>| CaseTimings { id: case.id.clone(), wall_ms: 0.0, stages, passes };
     let start = Instant::now();
-    let own = match diff(&r.phong, &r.gouraud, &options.diff, Some(r.weights)) {
+    let band_diff_ms = r.drawn.band_diff_ms();
+    let (own, shown) = match own_diff(&mut r, options) {
         Ok(d) => d,
         Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
     };
@@ -263,11 +358,12 @@ pub(crate) fn finish_case(
         Ok(o) => o,
         Err(e) => return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None),
     };
-    stages.diff_ms = millis(start);
+    stages.diff_ms = millis(start) + band_diff_ms;
     let artifacts = CaseArtifacts {
         id: &case.id,
-        gouraud: &r.gouraud,
-        phong: &r.phong,
+        gouraud: &shown[0],
+        phong: &shown[1],
+        frames: r.frames().ok(),
         diff: &own,
         report: &report,
         objects: r.objects.as_ref().map(|(names, ids)| (names.as_slice(), ids.as_slice())),
@@ -275,22 +371,42 @@ pub(crate) fn finish_case(
     if let Err(e) = observer.case_ran(&artifacts, &mut stages) {
         return (failed(case, e.to_string()), timings(stages, r.costs.to_vec()), None);
     }
-    let mut metrics = metrics(&r, &report, against);
+    let mut metrics = metrics(&r, own.coverage.reference, &report, against);
     metrics.objects = objects;
     metrics.differing_pixels = crate::fuzzy::measure(&own.error.max_channel, &own.error.mask).1;
     (summary(case, CaseOutcome::Ran(Box::new(metrics))), timings(stages, r.costs.to_vec()), Some(thumbnails))
 }
 
+/// Gouraud against Phong on the case's own mesh, and both frames as shown (Gouraud,
+/// Phong): finished from the bands, or diffed from the whole frames.
+fn own_diff(r: &mut Rendered, options: &StudyOptions) -> Result<(crate::diff::Diff, [Shown; 2]), Error> {
+    if let Drawn::Whole { gouraud, phong } = &r.drawn {
+        let own = diff(phong, gouraud, &options.diff, Some(r.weights))?;
+        let (gouraud, phong) = rayon::join(|| Shown::of(gouraud), || Shown::of(phong));
+        return Ok((own, [gouraud, phong]));
+    }
+    match std::mem::replace(&mut r.drawn, Drawn::Finished) {
+        Drawn::Banded { diff, panels: [gouraud, phong], .. } => {
+            let (own, colours) = diff.finish()?;
+            // Phong is the reference of the case's own diff, Gouraud the test.
+            let colours = colours.ok_or_else(|| Error::Input("the banded diff kept no colours".into()))?;
+            Ok((own, [gouraud.finish(colours.test), phong.finish(colours.reference)]))
+        }
+        _ => Err(Error::Input("the case's diff was already finished".into())),
+    }
+}
+
 /// Gouraud against Phong on each object's pixels, for a scene of several objects.
 fn object_metrics(r: &Rendered, options: &StudyOptions) -> Result<Vec<crate::report::ObjectMetrics>, Error> {
     let Some((names, ids)) = &r.objects else { return Ok(Vec::new()) };
+    let (gouraud, phong) = r.frames()?;
     let diff_options = DiffOptions { flip: options.budget.needs_flip(), ..options.diff };
     names
         .iter()
         .enumerate()
         .map(|(k, name)| {
             let own = |i: usize| ids[i] == k as u32 + 1;
-            let d = diff(&r.phong.masked(own), &r.gouraud.masked(own), &diff_options, None)?;
+            let d = diff(&phong.masked(own), &gouraud.masked(own), &diff_options, None)?;
             let gouraud = Measured::of(&d);
             let failures = crate::study::failures(&gouraud, &options.budget);
             let pixels = ids.iter().filter(|&&id| id == k as u32 + 1).count() as u64;
@@ -302,8 +418,7 @@ fn object_metrics(r: &Rendered, options: &StudyOptions) -> Result<Vec<crate::rep
 }
 
 /// The numbers `summary.json` keeps of a case that ran.
-fn metrics(r: &Rendered, report: &DiffReport, against_reference: AgainstReference) -> CaseMetrics {
-    let covered = r.phong.covered_count() as u64;
+fn metrics(r: &Rendered, covered: u64, report: &DiffReport, against_reference: AgainstReference) -> CaseMetrics {
     let counted = r.costs[0].lighting_evaluations().zip(r.costs[1].lighting_evaluations());
     let evaluations = match counted {
         Some((gouraud, phong)) => Evaluations { gouraud, phong, source: EvaluationSource::PipelineStatistics },

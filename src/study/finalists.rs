@@ -75,7 +75,7 @@ fn measure_round(
             .iter()
             .find(|k| k.id == c.choice.case)
             .ok_or_else(|| format!("case {} is not in the suite", c.choice.case))?;
-        let (scene, mesh) = load_case(ctx, case).map_err(|e| e.to_string())?;
+        let (scene, mesh) = load_case(ctx, case, false).map_err(|e| e.to_string())?;
         prepared.push((case.id.clone(), renderer.prepare(&scene, &mesh).map_err(|e| e.to_string())?));
     }
     let passes: Vec<(&PreparedScene, crate::shading::ShadingModel)> = chosen

@@ -4,16 +4,21 @@
 use crate::diff::Diff;
 use crate::frame::Frame;
 use crate::report::{DiffReport, FinalistRound, MeshSize, Stages, ViewJudged};
+use crate::shown::Shown;
 use crate::Error;
 
 /// A case that ran, before its frames and diff are dropped.
 pub struct CaseArtifacts<'a> {
     /// Case id.
     pub id: &'a str,
-    /// The Gouraud frame.
-    pub gouraud: &'a Frame,
-    /// The Phong frame.
-    pub phong: &'a Frame,
+    /// The Gouraud frame, as shown.
+    pub gouraud: &'a Shown,
+    /// The Phong frame, as shown.
+    pub phong: &'a Shown,
+    /// The float frames (Gouraud, Phong) where the case kept them whole: judged against
+    /// another case's reference, another's reference itself, or of several objects. A
+    /// case diffed band by band as it was drawn has none.
+    pub frames: Option<(&'a Frame, &'a Frame)>,
     /// Gouraud against Phong on the same mesh.
     pub diff: &'a Diff,
     /// Its report.

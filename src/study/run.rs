@@ -174,7 +174,8 @@ fn run_cases(
             if let Some(previous) = previous {
                 scope.spawn(|_| finish(previous));
             }
-            draw_and_measure(ctx, renderer, case, reference.is_some(), options, &mut stages)
+            let is_referenced = referenced.contains(case.id.as_str());
+            draw_and_measure(ctx, renderer, case, reference.is_some(), is_referenced, options, &mut stages)
         });
         match drawn {
             Err(err) => {
@@ -182,9 +183,9 @@ fn run_cases(
                 record(index, (failed(case, err), timings, None));
             }
             Ok(rendered) => {
-                if referenced.contains(case.id.as_str()) {
+                if let Some(phong) = rendered.phong().filter(|_| referenced.contains(case.id.as_str())) {
                     let objects = rendered.objects.as_ref().map(|(_, ids)| Arc::clone(ids));
-                    references.insert(case.id.clone(), ReferenceFrame { frame: Arc::clone(&rendered.phong), objects });
+                    references.insert(case.id.clone(), ReferenceFrame { frame: Arc::clone(phong), objects });
                 }
                 pending = Some(Waiting { index, rendered, reference, stages, started });
             }
@@ -198,19 +199,22 @@ fn run_cases(
 }
 
 /// Draws a case both ways and measures both shipped pipelines. `has_reference` says
-/// whether a case judged against another's Phong frame has that frame.
+/// whether a case judged against another's Phong frame has that frame; `is_referenced`,
+/// whether other cases will be judged against this one's.
 fn draw_and_measure(
     ctx: &Context,
     renderer: &Renderer,
     case: &CaseSpec,
     has_reference: bool,
+    is_referenced: bool,
     options: &StudyOptions,
     stages: &mut Stages,
 ) -> Result<Rendered, String> {
     if case.reference != case.id && !has_reference {
         return Err(format!("its reference case {} did not render", case.reference));
     }
-    let (mut rendered, prepared) = draw_case(ctx, renderer, case, options, stages).map_err(|e| e.to_string())?;
+    let (mut rendered, prepared) =
+        draw_case(ctx, renderer, case, options, is_referenced, stages).map_err(|e| e.to_string())?;
     let start = Instant::now();
     rendered.costs = ShadingModel::ALL
         .iter()

@@ -484,7 +484,8 @@ fn tall_composites_are_reduced_to_fit() {
         flat(6, 2 * shading_study::COMPOSITE_MAX_HEIGHT + 2, 0.5),
     );
     let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
-    let image = shading_study::images(&d, &reference, &test, 0.25, ["t", "r"]);
+    let shown = |f| shading_study::Shown::of(f);
+    let image = shading_study::images(&d, &shown(&reference), &shown(&test), 0.25, ["t", "r"]);
     // ⌈2050 / 1024⌉ = 3: panels of ⌈2050 / 3⌉ = 684 rows under a 20-row caption.
     assert_eq!(image.composite.height(), 20 + 684);
     // The full-resolution heatmap keeps every row.

@@ -2,6 +2,7 @@
 //! of them (`common::gpu`). Each module tests one part; `common` holds what they share.
 
 mod architecture;
+mod banded;
 mod browser;
 mod check;
 mod cli;

@@ -921,9 +921,11 @@ struct FrameKeeper(std::sync::Mutex<std::collections::HashMap<(String, ShadingMo
 impl Observer for FrameKeeper {
     fn case_ran(&self, a: &CaseArtifacts, _: &mut Stages) -> Result<(), shading_study::Error> {
         let mut frames = self.0.lock().unwrap();
-        frames.insert((a.id.to_owned(), ShadingModel::Gouraud), a.gouraud.clone());
+        // Every case of the sweep is judged against its level-8 reference or is one.
+        let (gouraud, phong) = a.frames.expect("the sweep's cases keep their frames");
+        frames.insert((a.id.to_owned(), ShadingModel::Gouraud), gouraud.clone());
         if a.id.starts_with("icosphere-level/level-8_") {
-            frames.insert((a.id.to_owned(), ShadingModel::Phong), a.phong.clone());
+            frames.insert((a.id.to_owned(), ShadingModel::Phong), phong.clone());
         }
         Ok(())
     }

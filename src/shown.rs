@@ -1,0 +1,111 @@
+//! [`Shown`]: a frame as the pictures show it, built from the whole frame or band by band
+//! (so a large frame's floats never need to exist at once).
+
+use image::RgbImage;
+
+use crate::diff::F32x4;
+use crate::frame::{to_level, Frame};
+
+/// The tallest composite panel; taller frames are reduced by a whole factor.
+pub const COMPOSITE_MAX_HEIGHT: u32 = 1024;
+
+/// The integer reduction that brings `height` within [`COMPOSITE_MAX_HEIGHT`].
+pub(crate) fn composite_factor(height: u32) -> u32 {
+    height.div_ceil(COMPOSITE_MAX_HEIGHT).max(1)
+}
+
+/// A frame's displayed 8-bit colours and, for a frame taller than
+/// [`COMPOSITE_MAX_HEIGHT`], the composite's panel reduced from its float colours.
+pub struct Shown {
+    /// The displayed colours.
+    pub image: RgbImage,
+    /// The reduced panel; none when the frame fits the composite as it is.
+    reduced: Option<RgbImage>,
+}
+
+impl Shown {
+    /// A whole frame.
+    pub fn of(frame: &Frame) -> Shown {
+        let mut panel = ReducedPanel::new(frame.width, frame.height);
+        panel.add_band(frame);
+        panel.finish(frame.to_rgb8())
+    }
+
+    /// The composite's panel: the reduced one, or the image itself.
+    pub fn panel(&self) -> &RgbImage {
+        self.reduced.as_ref().unwrap_or(&self.image)
+    }
+}
+
+/// The composite's reduced panel, fed band by band: each k × k block (clipped at the
+/// edges) becomes its mean displayed colour, in 8-bit levels.
+pub struct ReducedPanel {
+    k: u32,
+    width: u32,
+    height: u32,
+    out: Vec<u8>,
+    /// The current output row's sums and pixel counts, one per block.
+    sums: Vec<(F32x4, u32)>,
+    /// Source rows added to the current output row.
+    rows_in_block: u32,
+}
+
+impl ReducedPanel {
+    /// The panel of a `width` × `height` frame.
+    pub fn new(width: u32, height: u32) -> ReducedPanel {
+        let k = composite_factor(height);
+        let blocks = if k == 1 { 0 } else { width.div_ceil(k) as usize };
+        ReducedPanel {
+            k,
+            width,
+            height,
+            out: Vec::with_capacity(3 * blocks * height.div_ceil(k) as usize),
+            sums: vec![(F32x4::splat(0.0), 0); blocks],
+            rows_in_block: 0,
+        }
+    }
+
+    /// Adds the next band of the frame's rows.
+    pub fn add_band(&mut self, band: &Frame) {
+        if self.k == 1 {
+            return;
+        }
+        let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
+        for source in band.color.chunks(self.width as usize) {
+            for ((sum, count), block) in self.sums.iter_mut().zip(source.chunks(self.k as usize)) {
+                for &pixel in block {
+                    *sum = sum.add(F32x4::new(pixel).max(zero).min(one));
+                }
+                *count += block.len() as u32;
+            }
+            self.rows_in_block += 1;
+            if self.rows_in_block == self.k {
+                self.emit_row();
+            }
+        }
+    }
+
+    fn emit_row(&mut self) {
+        for (sum, count) in &mut self.sums {
+            let mean = sum.to_array().map(|c| c / *count as f32);
+            self.out.extend_from_slice(&[to_level(mean[0]), to_level(mean[1]), to_level(mean[2])]);
+            *sum = F32x4::splat(0.0);
+            *count = 0;
+        }
+        self.rows_in_block = 0;
+    }
+
+    /// The shown frame, from its displayed colours (`rgb`, as [`Frame::to_rgb8`] gives).
+    pub fn finish(mut self, rgb: Vec<u8>) -> Shown {
+        let image = RgbImage::from_raw(self.width, self.height, rgb).expect("colours match the frame's size");
+        if self.k == 1 {
+            return Shown { image, reduced: None };
+        }
+        if self.rows_in_block > 0 {
+            self.emit_row();
+        }
+        let (w, h) = (self.width.div_ceil(self.k), self.height.div_ceil(self.k));
+        let reduced = RgbImage::from_raw(w, h, self.out).expect("one reduced row per block of rows");
+        Shown { image, reduced: Some(reduced) }
+    }
+}
