@@ -6,7 +6,8 @@ use image::RgbImage;
 use crate::diff::F32x4;
 use crate::frame::{to_level, Frame};
 
-/// The tallest composite panel; taller frames are reduced by a whole factor.
+/// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
+/// composite stays viewable (the full-resolution heatmap is its own file).
 pub const COMPOSITE_MAX_HEIGHT: u32 = 1024;
 
 /// The integer reduction that brings `height` within [`COMPOSITE_MAX_HEIGHT`].

@@ -320,16 +320,17 @@ impl Renderer {
 
     /// The bands of rows a frame of `prepared` is drawn in, top to bottom: the whole frame
     /// when its instrumented targets fit [`BAND_TARGET_BYTES`], else bands that do. A
-    /// band's pixels differ from a whole-frame draw's in the floats' last bits (the
-    /// rasterizer clips triangles at the band's edges), never where a frame fits.
+    /// band's pixels differ from a whole-frame draw's in the floats' low bits (the
+    /// rasterizer clips triangles at the band's edges and interpolates from another
+    /// origin); a frame that fits is drawn as it always was.
     pub fn bands(&self, prepared: &PreparedScene) -> Vec<std::ops::Range<u32>> {
         let row_bytes = u64::from(prepared.width) * INSTRUMENTED_BYTES_PER_PIXEL;
         let rows = (BAND_TARGET_BYTES / row_bytes.max(1)).clamp(1, u64::from(prepared.height.max(1))) as u32;
         (0..prepared.height.div_ceil(rows)).map(|k| k * rows..((k + 1) * rows).min(prepared.height)).collect()
     }
 
-    /// Draws rows `rows` of the frame alone (a band, as the whole frame would show it)
-    /// into targets of the band's size.
+    /// Draws rows `rows` (within `0..height`, not empty) of the frame alone, as the whole
+    /// frame's viewport places them, into targets of the band's size.
     pub fn render_rows(
         &self,
         prepared: &PreparedScene,

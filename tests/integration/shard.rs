@@ -172,6 +172,33 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     let other_version = dir.path().join("other-version");
     edited_copy(&shards[1], &other_version, |v| v["version"] = "0.0.1".into());
     merge_refused(&[&shards[0], &other_version, &shards[2]], &refused, &["0.0.1", "other-version"]);
+    let other_count = dir.path().join("other-count");
+    edited_copy(&shards[1], &other_count, |v| v["shard"]["count"] = 4.into());
+    merge_refused(&[&shards[0], &other_count, &shards[2]], &refused, &["shard count 3", "has 4", "other-count"]);
+    let other_settings = dir.path().join("other-settings");
+    edited_copy(&shards[1], &other_settings, |v| v["settings"]["repetitions"] = 7.into());
+    merge_refused(&[&shards[0], &other_settings, &shards[2]], &refused, &["settings", "repetitions: 7"]);
+    // A shard whose summary lacks a case its hash gives it (its case moved elsewhere, or
+    // it ran another suite's assignment).
+    let short = dir.path().join("short");
+    let dropped = std::cell::RefCell::new(String::new());
+    edited_copy(&shards[1], &short, |v| {
+        let cases = v["summary"]["cases"].as_array_mut().unwrap();
+        *dropped.borrow_mut() = cases.remove(0)["id"].as_str().unwrap().to_owned();
+    });
+    let dropped = dropped.into_inner();
+    // Its thumbnails.bin lists one fewer case too, so only the assignment is wrong.
+    let bytes = std::fs::read(short.join("thumbnails.bin")).unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&read(shards[1].join("shard.json"))).unwrap();
+    let held = report["summary"]["cases"].as_array().unwrap().len();
+    let mut thumbnails = shading_study::thumbnails_from_bytes(&bytes, held).unwrap();
+    thumbnails.remove(0);
+    std::fs::write(short.join("thumbnails.bin"), shading_study::thumbnails_to_bytes(&thumbnails)).unwrap();
+    merge_refused(
+        &[&shards[0], &short, &shards[2]],
+        &refused,
+        &["short", "shard 2/3 should hold case", &dropped, "run that shard again"],
+    );
     let damaged = dir.path().join("damaged");
     edited_copy(&shards[1], &damaged, |_| {});
     let thumbs = std::fs::read(damaged.join("thumbnails.bin")).unwrap();
