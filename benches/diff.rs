@@ -4,7 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use shading_study::{diff, images, DiffOptions, ErrorMap, Frame, Shown, TermWeights};
+use shading_study::{diff, images, BandedDiff, DiffOptions, ErrorMap, Frame, Shown, TermWeights};
 
 /// Whole frames and maps in huge pages: far fewer page faults.
 #[global_allocator]
@@ -76,6 +76,13 @@ fn main() {
     let kernel = time(RUNS, || ErrorMap::with_statistics(&reference, &test).unwrap());
     let mut reused = ErrorMap::with_statistics(&reference, &test).unwrap().0;
     let steady = time(RUNS, || reused.recompute(&reference, &test).unwrap());
+    // What `diff` computes: the map filled as one band, then the statistics from it.
+    let no_flip = DiffOptions { flip: false, ..DiffOptions::default() };
+    let banded = time(RUNS, || {
+        let mut banded = BandedDiff::new(SIZE, SIZE, &no_flip, None, false, false);
+        banded.add_band(&reference, &test).unwrap();
+        banded.finish().unwrap()
+    });
     let peer = time(RUNS, || sort_based(&reference, &test));
     let line = |name: &str, (median, fastest): (Duration, Duration)| {
         let rate = |d: Duration| megapixels / d.as_secs_f64();
@@ -90,6 +97,7 @@ fn main() {
     println!("statistics kernel, {SIZE}×{SIZE} frame pair, {RUNS} runs (target: ≥ 150 Mpixel/s):");
     line("error map + statistics of both colour errors", kernel);
     line("the same into reused maps (a sweep's steady state)", steady);
+    line("the map as `diff` fills it, then its statistics", banded);
     line("peer: error map + sort of one error", peer);
     println!(
         "  ratio: the kernel has {:.2}× the peer's throughput (medians)",
@@ -97,7 +105,6 @@ fn main() {
     );
 
     let weights = Some(TermWeights { diffuse: [0.0, 0.7, 0.0], specular: [0.7; 3] });
-    let no_flip = DiffOptions { flip: false, ..DiffOptions::default() };
     let without = time(3, || diff(&reference, &test, &no_flip, weights).unwrap()).0;
     let full = time(3, || diff(&reference, &test, &DiffOptions::default(), weights).unwrap()).0;
     let result = diff(&reference, &test, &no_flip, weights).unwrap();

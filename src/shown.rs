@@ -3,7 +3,7 @@
 
 use image::RgbImage;
 
-use crate::diff::F32x4;
+use crate::diff::{check_sizes, BandedDiff, Coverage, Diff, DiffError, DiffOptions, F32x4, TermWeights};
 use crate::frame::{to_level, Frame};
 
 /// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
@@ -109,4 +109,57 @@ impl ReducedPanel {
         let reduced = RgbImage::from_raw(w, h, self.out).expect("one reduced row per block of rows");
         Shown { image, reduced: Some(reduced) }
     }
+}
+
+/// A diff and both frames as shown, built from the same bands: each frame's 8-bit colours
+/// are computed once, for FLIP and for the pictures.
+pub struct ShownDiff {
+    diff: BandedDiff,
+    /// The reference's panel, the test's.
+    panels: [ReducedPanel; 2],
+}
+
+impl ShownDiff {
+    /// A diff of two `width` × `height` frames (see [`BandedDiff::new`]).
+    pub fn new(width: u32, height: u32, options: &DiffOptions, weights: Option<TermWeights>, terms: bool) -> Self {
+        ShownDiff {
+            diff: BandedDiff::new(width, height, options, weights, terms, true),
+            panels: [ReducedPanel::new(width, height), ReducedPanel::new(width, height)],
+        }
+    }
+
+    /// Adds the next band of rows of both frames.
+    pub fn add_band(&mut self, reference: &Frame, test: &Frame) -> Result<(), DiffError> {
+        self.diff.add_band(reference, test)?;
+        self.panels[0].add_band(reference);
+        self.panels[1].add_band(test);
+        Ok(())
+    }
+
+    /// Both frames' coverage over the bands added so far.
+    pub fn coverage(&self) -> Coverage {
+        self.diff.coverage()
+    }
+
+    /// The diff, the reference as shown and the test as shown.
+    pub fn finish(self) -> Result<(Diff, Shown, Shown), DiffError> {
+        let (diff, colours) = self.diff.finish()?;
+        let colours = colours.expect("a shown diff keeps the colours");
+        let [reference, test] = self.panels;
+        Ok((diff, reference.finish(colours.reference), test.finish(colours.test)))
+    }
+}
+
+/// Diffs two whole frames and shows both: one band of a [`ShownDiff`].
+pub fn diff_and_show(
+    reference: &Frame,
+    test: &Frame,
+    options: &DiffOptions,
+    weights: Option<TermWeights>,
+) -> Result<(Diff, Shown, Shown), DiffError> {
+    check_sizes(reference, test)?;
+    let terms = reference.terms.is_some() && test.terms.is_some();
+    let mut shown = ShownDiff::new(reference.width, reference.height, options, weights, terms);
+    shown.add_band(reference, test)?;
+    shown.finish()
 }

@@ -4,13 +4,13 @@ use std::path::PathBuf;
 
 use crate::app::write::write_diff_outputs;
 use crate::app::{within, Outcome};
-use crate::diff::{diff, DiffOptions};
+use crate::diff::DiffOptions;
 use crate::io::load_png_frame;
 use crate::layout::DiffLayout;
 use crate::metric::Metric;
 use crate::presentation::images;
 use crate::report::DiffReport;
-use crate::shown::Shown;
+use crate::shown::diff_and_show;
 use crate::Error;
 
 /// What `diff` is asked to do.
@@ -39,16 +39,16 @@ pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
     let options = DiffOptions { flip, ..command.options };
     let (reference_frame, test_frame) = rayon::join(|| load_png_frame(reference), || load_png_frame(test));
     let (reference_frame, test_frame) = (reference_frame?, test_frame?);
-    let d = within(diff(&reference_frame, &test_frame, &options, None), || {
-        format!("{} vs {}", reference.display(), test.display())
-    })?;
+    let (d, shown_reference, shown_test) =
+        within(diff_and_show(&reference_frame, &test_frame, &options, None), || {
+            format!("{} vs {}", reference.display(), test.display())
+        })?;
     let names = [test.display().to_string(), reference.display().to_string()];
     let mut report = DiffReport::new(&d, &names[1], &names[0], &options, *heatmap_scale);
     report.fuzzy = fuzzy.map(|f| {
         let (largest, pixels) = crate::fuzzy::measure(&d.error.max_channel, &d.error.mask);
         f.judge(largest, pixels)
     });
-    let (shown_reference, shown_test) = rayon::join(|| Shown::of(&reference_frame), || Shown::of(&test_frame));
     let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
     write_diff_outputs(&DiffLayout::new(out), &report, &pictures)?;
     let mut failed = false;

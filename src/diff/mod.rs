@@ -10,7 +10,7 @@ mod reduce;
 mod stats;
 
 pub use banded::{BandedDiff, DisplayedColours};
-use error_map::check_sizes;
+pub(crate) use error_map::check_sizes;
 pub use error_map::{Compared, ErrorMap};
 pub use highlights::{
     analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW, OVERLAP_AT_LEAST,

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::diff::{diff, reduce_to_height, BandedDiff, Compared, DiffOptions, ErrorMap, TermWeights};
+use crate::diff::{diff, reduce_to_height, Compared, DiffOptions, ErrorMap, TermWeights};
 use crate::frame::Frame;
 use crate::gpu::{Context, PassCost, PreparedScene, Renderer};
 use crate::report::{
@@ -12,7 +12,7 @@ use crate::report::{
     Measured, Stages,
 };
 use crate::shading::{LightingParams, ShadingModel};
-use crate::shown::{ReducedPanel, Shown};
+use crate::shown::{diff_and_show, Shown, ShownDiff};
 use crate::study::observer::{CaseArtifacts, Observer};
 use crate::study::options::StudyOptions;
 use crate::study::suite::CaseSpec;
@@ -51,8 +51,8 @@ enum Drawn {
     /// or has several objects, whose diffs need the frames again.
     Whole { gouraud: Frame, phong: Arc<Frame> },
     /// Diffed against Phong band by band as it was drawn, keeping the per-pixel values the
-    /// diff needs and each frame as shown (Gouraud, Phong), never a whole float frame.
-    Banded { diff: Box<BandedDiff>, panels: [ReducedPanel; 2], diff_ms: f64 },
+    /// diff needs and each frame as shown, never a whole float frame.
+    Banded { diff: Box<ShownDiff>, diff_ms: f64 },
     /// A banded case whose diff is finished: nothing is left of its frames.
     Finished,
 }
@@ -155,18 +155,19 @@ pub(crate) fn draw_case(
     let prepared = renderer.prepare(&scene, &mesh)?;
     let gouraud_specialization = options.gouraud_specialization.unwrap_or(prepared.specialization);
     let weights = TermWeights::from_params(&LightingParams::from_scene(&scene));
-    let (drawn, readback) = if keeps_frames(case, &scene, referenced) {
+    let (drawn, readback, covered) = if keeps_frames(case, &scene, referenced) {
         let (gouraud, gouraud_readback) =
             renderer.render_timed(&prepared, ShadingModel::Gouraud, gouraud_specialization)?;
         let (phong, phong_readback) = renderer.render_timed(&prepared, ShadingModel::Phong, prepared.specialization)?;
-        covers_something(case, phong.covered_count())?;
-        (Drawn::Whole { gouraud, phong: Arc::new(phong) }, gouraud_readback + phong_readback)
+        let covered = phong.covered_count();
+        (Drawn::Whole { gouraud, phong: Arc::new(phong) }, gouraud_readback + phong_readback, covered)
     } else {
-        draw_banded(renderer, &prepared, gouraud_specialization, &options.diff, weights)?
+        let (diff, readback, diff_ms) =
+            draw_banded(renderer, &prepared, gouraud_specialization, &options.diff, weights)?;
+        let covered = diff.coverage().reference as usize;
+        (Drawn::Banded { diff, diff_ms }, readback, covered)
     };
-    if let Drawn::Banded { diff, .. } = &drawn {
-        covers_something(case, diff.coverage().reference as usize)?;
-    }
+    covers_something(case, covered)?;
     stages.readback_ms = readback.as_secs_f64() * 1e3;
     let objects = object_ids(renderer, &scene, &mesh)?.map(|ids| (scene.object_names(), ids));
     stages.render_ms = millis(start) - stages.readback_ms - drawn.band_diff_ms();
@@ -186,17 +187,16 @@ pub(crate) fn draw_case(
 }
 
 /// Draws a case band by band, diffing Gouraud against Phong on each band as it arrives;
-/// also returns how long the readbacks took.
+/// also returns how long the readbacks and the bands' diffs took.
 fn draw_banded(
     renderer: &Renderer,
     prepared: &PreparedScene,
     gouraud_specialization: crate::shading::Specialization,
     options: &DiffOptions,
     weights: TermWeights,
-) -> Result<(Drawn, std::time::Duration), Error> {
+) -> Result<(Box<ShownDiff>, std::time::Duration, f64), Error> {
     let (width, height) = prepared.size();
-    let mut diff = Box::new(BandedDiff::new(width, height, options, Some(weights), true, true));
-    let mut panels = [ReducedPanel::new(width, height), ReducedPanel::new(width, height)];
+    let mut diff = Box::new(ShownDiff::new(width, height, options, Some(weights), true));
     let (mut readback, mut diff_ms) = (std::time::Duration::ZERO, 0.0);
     for rows in renderer.bands(prepared) {
         let (gouraud, gouraud_readback) =
@@ -206,11 +206,9 @@ fn draw_banded(
         readback += gouraud_readback + phong_readback;
         let start = Instant::now();
         diff.add_band(&phong, &gouraud)?;
-        panels[0].add_band(&gouraud);
-        panels[1].add_band(&phong);
         diff_ms += millis(start);
     }
-    Ok((Drawn::Banded { diff, panels, diff_ms }, readback))
+    Ok((diff, readback, diff_ms))
 }
 
 /// A case's Phong frame and object ids alone, drawn as [`draw_case`] draws them: what a
@@ -380,17 +378,15 @@ pub(crate) fn finish_case(
 /// Gouraud against Phong on the case's own mesh, and both frames as shown (Gouraud,
 /// Phong): finished from the bands, or diffed from the whole frames.
 fn own_diff(r: &mut Rendered, options: &StudyOptions) -> Result<(crate::diff::Diff, [Shown; 2]), Error> {
+    // Phong is the reference of the case's own diff, Gouraud the test.
     if let Drawn::Whole { gouraud, phong } = &r.drawn {
-        let own = diff(phong, gouraud, &options.diff, Some(r.weights))?;
-        let (gouraud, phong) = rayon::join(|| Shown::of(gouraud), || Shown::of(phong));
+        let (own, phong, gouraud) = diff_and_show(phong, gouraud, &options.diff, Some(r.weights))?;
         return Ok((own, [gouraud, phong]));
     }
     match std::mem::replace(&mut r.drawn, Drawn::Finished) {
-        Drawn::Banded { diff, panels: [gouraud, phong], .. } => {
-            let (own, colours) = diff.finish()?;
-            // Phong is the reference of the case's own diff, Gouraud the test.
-            let colours = colours.ok_or_else(|| Error::Input("the banded diff kept no colours".into()))?;
-            Ok((own, [gouraud.finish(colours.test), phong.finish(colours.reference)]))
+        Drawn::Banded { diff, .. } => {
+            let (own, phong, gouraud) = diff.finish()?;
+            Ok((own, [gouraud, phong]))
         }
         _ => Err(Error::Input("the case's diff was already finished".into())),
     }
