@@ -286,3 +286,56 @@ mod tests {
         assert!(!is_inside(layout.root(), Path::new("/tmp/outside")));
     }
 }
+
+/// Where `grade` writes: one folder for one shader.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GradeLayout {
+    dir: PathBuf,
+}
+
+impl GradeLayout {
+    /// The grade in `dir`.
+    pub fn new(dir: &Path) -> GradeLayout {
+        GradeLayout { dir: dir.to_owned() }
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// `grade.json`.
+    pub fn report(&self) -> PathBuf {
+        self.dir.join("grade.json")
+    }
+
+    /// `grade.md`: what a student reads.
+    pub fn summary(&self) -> PathBuf {
+        self.dir.join("grade.md")
+    }
+
+    /// `vertex-error.png`: each vertex's error against the equations, over the mesh.
+    pub fn vertex_error(&self) -> PathBuf {
+        self.dir.join("vertex-error.png")
+    }
+
+    /// `user.png`: the user's shader's render.
+    pub fn render(&self) -> PathBuf {
+        self.dir.join("user.png")
+    }
+
+    /// The diff of the user's render against the built-in Gouraud's.
+    pub fn against_gouraud(&self) -> DiffLayout {
+        DiffLayout::new(&self.dir.join("against-gouraud"))
+    }
+
+    /// The diff of the user's render against Phong.
+    pub fn against_phong(&self) -> DiffLayout {
+        DiffLayout::new(&self.dir.join("against-phong"))
+    }
+
+    /// The diff of the built-in Gouraud's render against Phong, beside it.
+    pub fn builtin_against_phong(&self) -> DiffLayout {
+        DiffLayout::new(&self.dir.join("builtin-against-phong"))
+    }
+}

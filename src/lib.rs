@@ -36,6 +36,7 @@ mod diff;
 mod frame;
 mod fuzzy;
 mod gpu;
+mod grade;
 mod io;
 mod layout;
 mod mesh;
@@ -43,6 +44,7 @@ mod metric;
 mod presentation;
 mod report;
 mod scene;
+mod shader;
 mod shading;
 pub mod shard;
 mod shown;
@@ -65,13 +67,18 @@ pub use fuzzy::{measure as fuzzy_measure, Fuzzy, FuzzyResult, Range};
 pub use gpu::{
     generated_source, ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source,
     shader_source, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind, PipelineStatistics,
-    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing, SHADER_FILES,
+    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing, UserModule,
+    UserPipelines, UserUniforms, VertexValues, SHADER_FILES,
+};
+pub use grade::{
+    diagnose, expected_colors, judge_positions, probe_scenes, vertex_differences, vertex_error, Observed,
+    PositionVerdict, ProbeScene, VertexError, TOLERANCE_CAP, TOLERANCE_FLOOR, TOLERANCE_MARGIN,
 };
 pub use io::{
     available_memory, builtin_scene, builtin_suite, builtin_suite_names, check_plain_tree, copy_atomic, copy_tree,
     create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic, write_frame_png, write_png, IoError,
 };
-pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, RefineLayout, RunLayout, RESERVED};
+pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, GradeLayout, RefineLayout, RunLayout, RESERVED};
 pub use mesh::{
     angle_weighted_normals, icosphere, parse_obj, plane, subdivide, to_obj, uv_sphere, Conforming, Mesh, MeshError,
     Refiner,
@@ -79,27 +86,32 @@ pub use mesh::{
 pub use metric::Metric;
 pub use presentation::{
     answer_statement, budget_text, composite, cost_per_light, describe, error_color, filmstrip_scale, filmstrips,
-    findings, heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap, plots, refine_pictures,
-    refine_statement, state_answers, state_refinement, verdict_color, wireframe, CostCurve, DiffImages, Filmstrip,
-    Plot, RefinePictures, BACKGROUND_CHECKER,
+    findings, grade_markdown, heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap, plots,
+    refine_pictures, refine_statement, state_answers, state_refinement, verdict_color, vertex_error_image, wireframe,
+    CostCurve, DiffImages, Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER,
 };
 pub use report::{
-    limit_out_of_range, to_json, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings,
-    Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure, FinalistPass,
-    FinalistRound, FlipSummary, Judged, JudgedMesh, Measured, MeshSize, ObjectPlan, PlanOption, PlanReport,
-    PlanShading, PlanTiming, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
-    SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TiedChoice, TimedAnswer,
-    TimedChoice, TimingsReport, UniformLevel, ViewJudged, WholeImage, DIFF_SCHEMA, PLAN_SCHEMA, REFINE_SCHEMA,
-    STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    limit_out_of_range, to_json, AgainstPhong, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary,
+    CaseTimings, Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure,
+    FinalistPass, FinalistRound, FlipSummary, GradeReport, GradeTolerance, Judged, JudgedMesh, Measured, MeshSize,
+    ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, PositionResult, ProbeResult, Ranking, ReferencePer,
+    RefineIteration, RefineReport, RefineTiming, RefineVerdict, RenderJudged, SeriesAnswer, StabilityCase,
+    StabilityReport, Stages, SummaryReport, SweepSummary, TiedChoice, TimedAnswer, TimedChoice, TimingsReport,
+    UniformLevel, ViewJudged, WholeImage, DIFF_SCHEMA, GRADE_SCHEMA, PLAN_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA,
+    SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use report::{MergedShards, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, DirectionalSpec, Image, Light, Material, MaterialOverride, MeshSource,
     NamedObject, Object, PointSpec, Rgb, Scene, SceneError, Space, SpotSpec, Transform, MAX_LIGHTS,
 };
+pub use shader::{
+    ShaderError, ShaderLanguage, ShaderUse, UserShader, LOOP_ITERATION_LIMIT, MAX_SHADER_BYTES, PROVIDED_ATTRIBUTES,
+    PROVIDED_UNIFORMS,
+};
 pub use shading::{
-    cone_factor, displayed, lighting, punctual, range_window, shade, unit, LightKind, LightingParams, PunctualLight,
-    Shading, ShadingModel, Specialization,
+    cone_factor, displayed, lighting, punctual, range_window, shade, unit, vertex_color, LightKind, LightingParams,
+    Mistake, MistakeSet, PunctualLight, Shading, ShadingModel, Specialization, VertexInputs,
 };
 pub use shown::{ReducedPanel, Shown, COMPOSITE_MAX_HEIGHT};
 pub use stability::{extremes, probed_params, stability, Extreme};
@@ -112,7 +124,7 @@ pub use study::{
     SuiteOutcome, Sweep, Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS,
     RANKED_STATISTIC, RUN_TO_RUN_NOISE,
 };
-pub use uniforms::SceneUniforms;
+pub use uniforms::{SceneUniforms, ThreeUniforms};
 
 /// Any failure of the library, each naming its input and a fix.
 #[derive(Debug, thiserror::Error)]
@@ -135,6 +147,9 @@ pub enum Error {
     /// Two images that cannot be compared.
     #[error(transparent)]
     Diff(#[from] DiffError),
+    /// A user's shader that cannot be run, at its line and column.
+    #[error(transparent)]
+    Shader(#[from] ShaderError),
     /// Input a command cannot use (a suite's views, a summary file), with the fix.
     #[error("{0}")]
     Input(String),

@@ -93,6 +93,26 @@ enum Command {
         #[arg(long, default_value = "reports/stability.json")]
         out: PathBuf,
     },
+    /// Grade your own vertex shader: the exercise's per-vertex lighting as you wrote it
+    /// (three.js ShaderMaterial GLSL, or WGSL), judged per vertex against the exact
+    /// equations on the scene and on probe scenes, your mistake named, and your render
+    /// against per-fragment lighting beside the exercise's Gouraud. Writes grade.md,
+    /// grade.json and the pictures; exits 0 when it equals the equations, 1 when it
+    /// differs, 2 when it cannot be run (the message names your file:line:column).
+    ///
+    /// Example: shading-study grade --vertex my-shader.vert --out grade/
+    ///          shading-study grade --vertex my-shader.wgsl --scene assets/scenes/exercise.json --out grade/
+    Grade {
+        /// Your vertex shader: `.wgsl` is WGSL, any other file three.js GLSL.
+        #[arg(long)]
+        vertex: PathBuf,
+        /// The scene (default: the exercise's).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "grade")]
+        out: PathBuf,
+    },
     /// Compare two PNG images: error statistics (diff.json), heatmap.png, composite.png.
     ///
     /// Example: shading-study diff --reference phong.png --test gouraud.png --out d/ --fail-above p99=0.0078
@@ -184,6 +204,7 @@ fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
         Some(Command::Refine(args)) => app::refine_command(&refine_settings(args)),
         Some(Command::Plan(settings)) => app::plan_command(&settings),
         Some(Command::Stability { out }) => app::stability_command(&out),
+        Some(Command::Grade { vertex, scene, out }) => app::grade_command(&app::GradeSettings { vertex, scene, out }),
         Some(Command::Diff { reference, test, out, diff, flip, fail_above, fuzzy }) => {
             let options = DiffOptions { threshold: diff.threshold, flip, ..DiffOptions::default() };
             app::diff_command(&app::DiffCommand {

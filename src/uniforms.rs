@@ -106,3 +106,65 @@ impl SceneUniforms {
         }
     }
 }
+
+/// The uniform block a user's three.js-style GLSL reads (`ShadingStudyThree` in the
+/// generated prelude, std140): three.js's built-in matrices and camera position, then the
+/// exercise's uniforms under their exercise names.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct ThreeUniforms {
+    /// `modelMatrix`: object to world space.
+    pub model: [[f32; 4]; 4],
+    /// `modelViewMatrix`: object to camera space.
+    pub model_view: [[f32; 4]; 4],
+    /// `projectionMatrix`.
+    pub projection: [[f32; 4]; 4],
+    /// `viewMatrix`: world to camera space.
+    pub view: [[f32; 4]; 4],
+    /// `normalMatrix` columns; the fourth float of each is padding.
+    pub normal_matrix: [[f32; 4]; 3],
+    /// `cameraPosition`, world space.
+    pub camera_position: [f32; 3],
+    /// Padding: std140 starts the next vec3 at 16 bytes.
+    pub _pad0: f32,
+    /// `uMaterialColor`.
+    pub material_color: [f32; 3],
+    /// `uKd`.
+    pub kd: f32,
+    /// `uLightAmbientColor`.
+    pub light_ambient_color: [f32; 3],
+    /// `uKs`.
+    pub ks: f32,
+    /// `uLightDirection`.
+    pub light_direction: [f32; 3],
+    /// `uShininess`.
+    pub shininess: f32,
+    /// `uLightColor`.
+    pub light_color: [f32; 3],
+    /// Padding to a 16-byte multiple.
+    pub _pad1: f32,
+}
+
+impl ThreeUniforms {
+    /// The scene's values under three.js's and the exercise's names.
+    pub fn from_scene(scene: &Scene) -> Self {
+        let own = SceneUniforms::from_scene(scene);
+        ThreeUniforms {
+            model: scene.model_matrix().as_mat4().to_cols_array_2d(),
+            model_view: own.model_view,
+            projection: own.projection,
+            view: scene.view_matrix().as_mat4().to_cols_array_2d(),
+            normal_matrix: own.normal_matrix,
+            camera_position: glam::DVec3::from_array(scene.camera.eye).as_vec3().to_array(),
+            _pad0: 0.0,
+            material_color: own.material_color,
+            kd: own.kd,
+            light_ambient_color: own.light_ambient_color,
+            ks: own.ks,
+            light_direction: own.light_direction,
+            shininess: own.shininess,
+            light_color: own.light_color,
+            _pad1: 0.0,
+        }
+    }
+}

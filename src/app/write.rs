@@ -153,7 +153,7 @@ pub fn write_run(layout: &RunLayout, outcome: &SuiteOutcome, stability: &Stabili
     write_atomic(&layout.timings(), to_json(timings).as_bytes())?;
     let mut figures: Vec<(String, image::RgbImage)> =
         plots(summary, timings).into_iter().map(|p| (p.file, p.image)).collect();
-    let strips = filmstrips(summary, &timings.answers, &outcome.thumbnails);
+    let strips = filmstrips(summary, &outcome.thumbnails);
     figures.extend(strips.into_iter().map(|f| (f.file, f.image)));
     if !figures.is_empty() {
         create_dir(&layout.plots())?;

@@ -7,15 +7,18 @@ mod pipeline;
 mod probe;
 mod readback;
 mod render;
+mod user;
 
 pub use context::{AdapterReport, Context};
 pub use cost::{median_interval_rank, minimum_interval_rank, PassCost, PipelineStatistics, Statistic, Timing};
 pub use pipeline::{
-    generated_source, ids_source, probe_source, shader_source, PipelineKind, SpecializeBy, SHADER_FILES,
+    generated_source, ids_source, lighting_source, probe_source, shader_source, PipelineKind, SpecializeBy,
+    SHADER_FILES,
 };
 pub use probe::{Probe, ProbeInput, ProbeOutput};
 pub use readback::padded_bytes_per_row;
 pub use render::{Interleaved, PreparedScene, Renderer};
+pub use user::{UserModule, UserPipelines, UserUniforms, VertexValues};
 
 /// What went wrong on the GPU side.
 #[derive(Debug, thiserror::Error)]

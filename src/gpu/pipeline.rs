@@ -14,15 +14,28 @@ const GOURAUD_WGSL: &str = include_str!("../../shaders/gouraud.wgsl");
 const PHONG_WGSL: &str = include_str!("../../shaders/phong.wgsl");
 const PROBE_WGSL: &str = include_str!("../../shaders/probe.wgsl");
 const IDS_WGSL: &str = include_str!("../../shaders/ids.wgsl");
+const USER_WGSL: &str = include_str!("../../shaders/user.wgsl");
 
 /// Every file in `shaders/` with its text, for CPU validation.
-pub const SHADER_FILES: [(&str, &str); 5] = [
+pub const SHADER_FILES: [(&str, &str); 6] = [
     ("lighting.wgsl", LIGHTING_WGSL),
     ("gouraud.wgsl", GOURAUD_WGSL),
     ("phong.wgsl", PHONG_WGSL),
     ("probe.wgsl", PROBE_WGSL),
     ("ids.wgsl", IDS_WGSL),
+    ("user.wgsl", USER_WGSL),
 ];
+
+/// The shared lighting file: the uniforms, the vertex input and the equations. A user's
+/// WGSL vertex shader is compiled after it.
+pub fn lighting_source() -> &'static str {
+    LIGHTING_WGSL
+}
+
+/// The fragment stages around a user's vertex shader.
+pub(crate) fn user_fragment_source() -> &'static str {
+    USER_WGSL
+}
 
 /// The triangle-id module: the shared lighting file (uniforms, vertex input) followed by
 /// ids.wgsl.

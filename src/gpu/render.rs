@@ -530,7 +530,7 @@ pub struct Interleaved {
 
 /// Runs `f` inside validation and out-of-memory error scopes, so a rejected allocation or
 /// command becomes an error instead of wgpu's default panic.
-fn checked<T>(device: &wgpu::Device, what: &'static str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+pub(super) fn checked<T>(device: &wgpu::Device, what: &'static str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
     let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let value = f();

@@ -1,6 +1,10 @@
 //! Filmstrips: for each sweep, the heatmaps of every configuration against the sweep's
-//! reference side by side across the swept values, the chosen configuration framed and
-//! each rejected one captioned with the criterion it breaks. The evidence for the answer.
+//! reference side by side across the swept values, the summary's choice framed and each
+//! rejected one captioned with the criterion it breaks. The evidence for the answer.
+//!
+//! Drawn from the summary's decisions alone (the budget, then lighting evaluations), never
+//! from measured times: the same inputs give the same picture, merged or not, however
+//! noisy the machine. The GPU-time ranking is timings.json's and the page's.
 
 use image::{Rgb, RgbImage};
 use imageproc::drawing::draw_hollow_rect_mut;
@@ -9,7 +13,7 @@ use imageproc::rect::Rect;
 use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER};
 use crate::presentation::heatmap::plain_heatmap;
 use crate::presentation::words::{model_name, short, show};
-use crate::report::{Budget, Judged, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, TimedAnswer};
+use crate::report::{Budget, Judged, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary};
 use crate::shading::ShadingModel;
 use crate::study::{parameter_name, Thumbnails};
 
@@ -50,8 +54,9 @@ struct Pictures {
 
 /// The filmstrips of every sweep with more than one case. `thumbnails[k]` belongs to
 /// `summary.cases[k]` (none for a failed case); the colour scale is
-/// [`filmstrip_scale`].
-pub fn filmstrips(summary: &SummaryReport, timed: &[TimedAnswer], thumbnails: &[Option<Thumbnails>]) -> Vec<Filmstrip> {
+/// [`filmstrip_scale`]. The framed cell is the summary's choice: the configuration with the
+/// fewest lighting evaluations that meets the budget.
+pub fn filmstrips(summary: &SummaryReport, thumbnails: &[Option<Thumbnails>]) -> Vec<Filmstrip> {
     let scale = filmstrip_scale(&summary.budget);
     let pictures: Vec<Option<Pictures>> = thumbnails
         .iter()
@@ -67,7 +72,7 @@ pub fn filmstrips(summary: &SummaryReport, timed: &[TimedAnswer], thumbnails: &[
             continue;
         }
         let strip = Strip { summary, sweep, members: &members, pictures: &pictures };
-        let rows = strip.rows(timed);
+        let rows = strip.rows();
         let parameter = strip.parameter();
         let reference = if strip.one_reference() {
             sweep.reference_value.map_or("its reference".to_owned(), |v| format!("Phong at {parameter} {}", show(v)))
@@ -103,14 +108,11 @@ impl<'a> Strip<'a> {
     }
 
     /// Rows: per series, Gouraud, then Phong where the sweep has one reference.
-    fn rows(&self, timed: &[TimedAnswer]) -> Vec<(String, Vec<Cell<'a>>)> {
+    fn rows(&self) -> Vec<(String, Vec<Cell<'a>>)> {
         let mut rows = Vec::new();
         for series in &self.sweep.answers {
-            let chosen = timed
-                .iter()
-                .find(|t| t.sweep == self.sweep.name && t.series_value == series.series_value)
-                .map(|t| t.chosen.iter().map(|c| (c.choice.case.clone(), c.choice.model)).collect::<Vec<_>>())
-                .unwrap_or_default();
+            let chosen: Vec<(String, ShadingModel)> =
+                series.answer.chosen.iter().map(|c| (c.case.clone(), c.model)).collect();
             let series_name = match (&self.summary.cases[self.members[0]].series_parameter, series.series_value) {
                 (Some(p), Some(v)) => format!("{} {}", parameter_name(p), show(v)),
                 _ => String::new(),
@@ -154,7 +156,7 @@ impl<'a> Strip<'a> {
         let is_chosen = chosen.contains(&(case.id.clone(), model));
         let is_reference = judged.is_some_and(|j| j.reference == case.id) && model == ShadingModel::Phong;
         let frame = if is_chosen {
-            lines.push(("chosen".to_owned(), CHOSEN));
+            lines.push(("fewest evaluations".to_owned(), CHOSEN));
             Some(CHOSEN)
         } else if is_reference && self.one_reference() {
             lines.push(("reference".to_owned(), REFERENCE));

@@ -5,6 +5,7 @@
 mod draw;
 mod filmstrip;
 mod findings;
+mod grade;
 mod heatmap;
 mod objects;
 mod page;
@@ -16,6 +17,7 @@ mod words;
 
 pub use filmstrip::{filmstrip_scale, filmstrips, Filmstrip};
 pub use findings::findings;
+pub use grade::{grade_markdown, vertex_error_image};
 pub use heatmap::{
     composite, error_color, heatmap_image, highlight_overlay, images, place_labels, plain_heatmap, verdict_color,
     DiffImages, BACKGROUND_CHECKER,

@@ -3,6 +3,7 @@
 
 mod budget;
 mod diff;
+mod grade;
 mod plan;
 mod refine;
 mod shard;
@@ -12,6 +13,7 @@ mod timings;
 
 pub use budget::{limit_out_of_range, Budget, Failure, Measured};
 pub use diff::{ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA};
+pub use grade::{AgainstPhong, GradeReport, GradeTolerance, PositionResult, ProbeResult, RenderJudged, GRADE_SCHEMA};
 pub use plan::{ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, WholeImage, PLAN_SCHEMA};
 pub use refine::{
     JudgedMesh, MeshSize, RefineIteration, RefineReport, RefineVerdict, UniformLevel, ViewJudged, REFINE_SCHEMA,

@@ -10,6 +10,7 @@ mod common;
 mod diff;
 mod extremes;
 mod gpu;
+mod grade;
 mod lights;
 mod mesh;
 mod objects;

@@ -229,6 +229,51 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
 }
 
 #[test]
+fn a_merge_draws_the_filmstrip_of_one_run_where_gpu_times_tie() {
+    // Without specular light a flat plane is lit exactly per vertex: every grid meets the
+    // budget and the Gouraud passes cost the same GPU time within noise, so a ranking by
+    // measured time may pick any of them. The filmstrip frames the summary's choice, the
+    // fewest evaluations: 1 quad (4 vertices, against 9 and 16).
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("tie.json");
+    std::fs::write(
+        &suite,
+        r#"{ "sweeps": [{ "name": "grid", "scene": { "object": { "mesh": { "plane": { "quads": 1 } } },
+            "material": { "ks": 0 }, "directional_light": { "direction": [0.2, 0.3, 1] },
+            "image": { "width": 48, "height": 48 } },
+            "parameter": "object.mesh.plane.quads", "values": [1, 2, 3] }] }"#,
+    )
+    .unwrap();
+    let settings = |out: &Path, shard: Option<Shard>| RunSettings {
+        suite: suite.to_str().unwrap().into(),
+        out: out.to_owned(),
+        quiet: true,
+        repetitions: 2,
+        finalist_repetitions: 3,
+        flip: false,
+        shard: shard.map(ShardRequest::Given),
+        ..Default::default()
+    };
+    let whole = dir.path().join("whole");
+    let outcome = run_suite_to(&settings(&whole, None), &whole).unwrap();
+    let answer = &outcome.summary.sweeps[0].answers[0].answer;
+    let within: Vec<&str> =
+        answer.configurations.iter().filter(|j| j.meets_budget).map(|j| j.choice.case.as_str()).collect();
+    assert!(within.len() >= 3, "every grid meets the budget: {within:?}");
+    let chosen: Vec<(&str, shading_study::ShadingModel)> =
+        answer.chosen.iter().map(|c| (c.case.as_str(), c.model)).collect();
+    assert_eq!(chosen, [("grid/quads-1", Gouraud)]);
+    let shards: Vec<PathBuf> = (1..=2).map(|i| dir.path().join(format!("shard-{i}"))).collect();
+    for (i, out) in shards.iter().enumerate() {
+        run_suite_to(&settings(out, Some(Shard::new(i as u32 + 1, 2).unwrap())), out).unwrap();
+    }
+    let merged = dir.path().join("merged");
+    merge(&MergeSettings { shards, out: merged.clone(), suite: None, measure: false, quiet: true }).unwrap();
+    let strip = |d: &Path| std::fs::read(d.join("plots/grid-filmstrip.png")).unwrap();
+    assert!(strip(&merged) == strip(&whole), "the merged filmstrip differs from one run's");
+}
+
+#[test]
 fn shard_auto_reads_slurm_and_kubernetes_and_refuses_without_them() {
     let dir = tempfile::tempdir().unwrap();
     let suite = dir.path().join("tiny.json");

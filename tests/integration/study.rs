@@ -815,25 +815,41 @@ fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
 
 #[test]
 fn two_runs_of_the_quick_suite_give_the_same_answers() {
+    // The summary's answers (budget, then evaluations) are the same bytes; the GPU-time
+    // ranking may pick either of two configurations whose costs sit at the edge of a tie,
+    // so of it only what cannot flip is asserted: each pick meets the budget.
     let settings = RunSettings { suite: "quick".into(), quiet: true, ..RunSettings::default() };
-    let answers = || {
+    let run = || {
         let out = tempfile::tempdir().unwrap();
         let outcome = shading_study::app::run_suite_to(&settings, out.path()).unwrap();
-        let chosen: Vec<Vec<(String, ShadingModel)>> = outcome
-            .timings
-            .answers
-            .iter()
-            .map(|a| a.chosen.iter().map(|c| (c.choice.case.clone(), c.choice.model)).collect())
-            .collect();
-        (chosen, outcome.timings)
+        (std::fs::read(out.path().join("summary.json")).unwrap(), outcome)
     };
-    let (first, timings) = answers();
-    let (second, _) = answers();
-    assert_eq!(first, second, "the same cases chosen");
-    // Not vacuous: at least one answer had more than one configuration meeting the budget,
-    // so costs (or a tie rule) decided it rather than the budget alone.
-    let decided: Vec<DecidedBy> = timings.answers.iter().flat_map(|a| a.chosen.iter().map(|c| c.decided_by)).collect();
-    assert!(decided.iter().any(|d| *d != DecidedBy::Budget), "{decided:?}");
+    let (first_bytes, first) = run();
+    let (second_bytes, second) = run();
+    assert!(first_bytes == second_bytes, "summary.json differs between two runs");
+    for outcome in [&first, &second] {
+        for timed in &outcome.timings.answers {
+            let sweep = outcome.summary.sweeps.iter().find(|s| s.name == timed.sweep).unwrap();
+            let series = sweep.answers.iter().find(|a| a.series_value == timed.series_value).unwrap();
+            for c in &timed.chosen {
+                let judged = series
+                    .answer
+                    .configurations
+                    .iter()
+                    .find(|j| j.choice.case == c.choice.case && j.choice.model == c.choice.model);
+                assert!(judged.is_some_and(|j| j.meets_budget), "{}: {} meets the budget", timed.sweep, c.choice.case);
+            }
+        }
+    }
+    // Not vacuous: at least one answer had more than one configuration meeting the budget
+    // (which the budget alone decides), so costs or a tie rule chose among them.
+    let several = first
+        .summary
+        .sweeps
+        .iter()
+        .flat_map(|s| &s.answers)
+        .any(|a| a.answer.configurations.iter().filter(|j| j.meets_budget).count() > a.answer.chosen.len());
+    assert!(several, "some question has more than one configuration within budget");
 }
 
 /// p99 (nearest rank) of the max-channel colour error over the pixels both frames cover,

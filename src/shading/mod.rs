@@ -7,6 +7,10 @@ use std::fmt;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+mod mistakes;
+
+pub use mistakes::{vertex_color, Mistake, MistakeSet, VertexInputs};
+
 use crate::scene::{Light, Scene, Space};
 
 /// Where the lighting equations are evaluated.

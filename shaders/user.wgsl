@@ -1,0 +1,37 @@
+// The fragment stages around a user's vertex shader (src/shader/): what the crate reads of
+// it, written as f32 bit patterns into Rgba32Uint targets, exact on every backend.
+
+struct PointIn {
+    @location(0) @interpolate(flat) color: vec3<f32>,
+    @location(1) @interpolate(flat) clip: vec4<f32>,
+    @location(2) @interpolate(flat) loops: u32,
+}
+
+struct PointOut {
+    // (r, g, b) bits and the vertex's loop iterations
+    @location(0) color: vec4<u32>,
+    // the user's gl_Position bits
+    @location(1) clip: vec4<u32>,
+}
+
+// One pixel per vertex: its colour, clip position and loop count, unrounded.
+@fragment
+fn fs_points(input: PointIn) -> PointOut {
+    return PointOut(vec4(bitcast<vec3<u32>>(input.color), input.loops), bitcast<vec4<u32>>(input.clip));
+}
+
+struct TriangleIn {
+    @location(0) color: vec3<f32>,
+    @location(1) terms: vec4<f32>,
+}
+
+struct Targets {
+    @location(0) color: vec4<u32>,
+    @location(1) terms: vec4<u32>,
+}
+
+// The interpolated colour, as the instrumented Gouraud pipeline writes it.
+@fragment
+fn fs_triangles(input: TriangleIn) -> Targets {
+    return Targets(bitcast<vec4<u32>>(vec4(input.color, 1.0)), bitcast<vec4<u32>>(input.terms));
+}
