@@ -212,6 +212,55 @@ fn show(value: Option<f64>) -> String {
     value.map_or("—".to_owned(), |v| format!("{v:.6}"))
 }
 
+/// A verdict and its allowance for a metric that is worse when larger.
+fn compare(old: f64, new: f64, tolerance: &Tolerance) -> (Verdict, String) {
+    let allowance = tolerance.allowance(old);
+    let verdict = if new > old + allowance {
+        Verdict::Worse
+    } else if new < old - allowance {
+        Verdict::Improved
+    } else {
+        Verdict::Same
+    };
+    (verdict, format!("±{allowance:.6}"))
+}
+
+/// The rows of a suite's own models (users' shaders) in one case: their p99, max and
+/// highlight error against the case's reference, and a model gone missing.
+fn model_rows(b: &CaseSummary, c: &CaseSummary, tolerances: &Tolerances) -> Vec<Row> {
+    let (Some(old), Some(new)) = (b.result(), c.result()) else { return Vec::new() };
+    let mut rows = Vec::new();
+    for model in &old.against_reference.models {
+        let row = |metric: String, baseline: String, current: String, tolerance: String, verdict| Row {
+            case: b.id.clone(),
+            metric,
+            baseline,
+            current,
+            tolerance,
+            verdict,
+        };
+        let Some(now) = new.against_reference.models.iter().find(|m| m.name == model.name) else {
+            rows.push(row(
+                format!("model {}", model.name),
+                "present".into(),
+                "absent".into(),
+                String::new(),
+                Verdict::Missing,
+            ));
+            continue;
+        };
+        let values = |m: &crate::report::Measured| {
+            [(Metric::P99, m.p99), (Metric::Max, m.max), (Metric::HighlightMax, m.highlight_max)]
+        };
+        for ((metric, was), (_, is)) in values(&model.measured).into_iter().zip(values(&now.measured)) {
+            let Some(tolerance) = tolerances.metrics.get(&metric) else { continue };
+            let (verdict, allowance) = compare(was, is, tolerance);
+            rows.push(row(format!("{}: {metric}", model.name), show(Some(was)), show(Some(is)), allowance, verdict));
+        }
+    }
+    rows
+}
+
 /// Compares every case and metric of `current` with `baseline`.
 pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tolerances) -> Check {
     let mut rows = Vec::new();
@@ -279,6 +328,7 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
                 },
             });
         }
+        rows.extend(model_rows(b, c, tolerances));
         let (old, new) = (b.result().map(|r| &r.highlights), c.result().map(|r| &r.highlights));
         if let (Some(old), Some(new)) = (old, new) {
             let verdict = if new.missed > old.missed || new.captured < old.captured {

@@ -117,10 +117,12 @@ pub struct VertexError {
 /// One channel's difference, in units that f32 keeps equally well at any size: absolute up
 /// to 1, beyond 1 relative and divided by 1 + log2 of the value. A GPU's pow(x, m) is
 /// exp2(m · log2 x), whose error in the exponent grows with log2 of the result, and a
-/// mistaken shader's colours reach 1e8 (an unnormalized v at m = 60). NaN against NaN is
-/// no difference (the same undefined pow); a finite value against a non-finite one is
-/// infinitely far.
+/// mistaken shader's colours reach 1e8 (an unnormalized v at m = 60) and beyond f32's
+/// range. NaN or infinity against NaN or infinity is no difference (the same undefined pow,
+/// the same overflow); a finite value against a non-finite one is infinitely far.
 fn channel_difference(observed: f64, expected: f64) -> f64 {
+    // Past f32's range the GPU's value is infinite: so is the f64 variant's, as f32 sees it.
+    let expected = if expected.abs() > f64::from(f32::MAX) { expected * f64::INFINITY } else { expected };
     match (observed.is_finite(), expected.is_finite()) {
         (true, true) => {
             let size = expected.abs().max(1.0);

@@ -119,7 +119,7 @@ pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,
     name_rule, noise_interval, object_ids, parameter_name, plan, power_law, questions, refine, required_edge_angles,
     required_spacings, run_suite, thumbnails_from_bytes, thumbnails_to_bytes, timed_answer, timed_ranking, value_text,
-    Candidate, CaseArtifacts, CaseSpec, Decision, JudgedStep, MeshJudgement, Observer, Planned, Question,
+    Candidate, CaseArtifacts, CaseSpec, Decision, JudgedStep, MeshJudgement, ModelSpec, Observer, Planned, Question,
     RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile,
     SuiteOutcome, Sweep, Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS,
     RANKED_STATISTIC, RUN_TO_RUN_NOISE,

@@ -10,7 +10,7 @@ use crate::app::write::write_diff_outputs;
 use crate::app::{within, Outcome};
 use crate::diff::DiffOptions;
 use crate::frame::Frame;
-use crate::gpu::{Context, Renderer, UserModule, UserPipelines, UserUniforms, VertexValues};
+use crate::gpu::{Context, Renderer, UserPipelines, VertexValues};
 use crate::grade::{
     diagnose, expected_colors, judge_positions, probe_scenes, set_names, vertex_differences, vertex_error, Observed,
     ProbeScene, TOLERANCE_CAP, TOLERANCE_FLOOR, TOLERANCE_MARGIN,
@@ -25,7 +25,7 @@ use crate::report::{
 };
 use crate::scene::Scene;
 use crate::shader::{ShaderError, ShaderLanguage, ShaderUse, UserShader, LOOP_ITERATION_LIMIT};
-use crate::shading::{vertex_color, MistakeSet, ShadingModel, VertexInputs};
+use crate::shading::{MistakeSet, ShadingModel};
 use crate::shown::diff_and_show;
 use crate::study::failures;
 use crate::Error;
@@ -78,15 +78,7 @@ pub struct Graded {
 
 /// A shader built into its two pipelines.
 pub fn pipelines(ctx: &Context, shader: &UserShader) -> Result<UserPipelines, Error> {
-    let module = |purpose: ShaderUse| -> Result<UserModule, ShaderError> {
-        Ok(UserModule { module: shader.compile(purpose)?, entry_point: purpose.entry_point(shader.language) })
-    };
-    let (points, triangles) = (module(ShaderUse::Points)?, module(ShaderUse::Triangles)?);
-    let uniforms = match shader.language {
-        ShaderLanguage::Glsl => UserUniforms::ThreeJs,
-        ShaderLanguage::Wgsl => UserUniforms::Scene,
-    };
-    within(UserPipelines::new(ctx, uniforms, points, triangles), || shader.file.clone())
+    crate::study::user_pipelines(ctx, shader)
 }
 
 /// Every probe's per-vertex values, refused where a vertex ran past the loop bound.
@@ -118,25 +110,6 @@ pub fn vertex_values(
 
 fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
-}
-
-/// Per-vertex (diffuse, specular, n·l, 0) of the equations with `mistakes` under `scene`:
-/// the factors a render interpolates for the highlight verdicts.
-fn vertex_terms(scene: &Scene, mesh: &Mesh, mistakes: MistakeSet) -> Vec<[f32; 4]> {
-    let inputs = VertexInputs::of(scene);
-    mesh.positions
-        .iter()
-        .zip(&mesh.normals)
-        .map(|(p, n)| {
-            let (_, [d, s, ndl]) = vertex_color(
-                &inputs,
-                DVec3::from_array(p.map(f64::from)),
-                DVec3::from_array(n.map(f64::from)),
-                mistakes,
-            );
-            [d as f32, s as f32, ndl as f32, 0.0]
-        })
-        .collect()
 }
 
 fn judged(measured: Measured, budget: &Budget) -> RenderJudged {
@@ -251,7 +224,9 @@ pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
     let phong = within(renderer.render(&prepared, ShadingModel::Phong), || file.clone())?;
     let gouraud = within(renderer.render(&prepared, ShadingModel::Gouraud), || file.clone())?;
     let factors = explained.first().copied().unwrap_or(MistakeSet::NONE);
-    let mut mine = within(user.render(&scene, &mesh, &vertex_terms(&scene, &mesh, factors)), || shader.file.clone())?;
+    let mut mine = within(user.render(&scene, &mesh, &crate::study::exercise_terms(&scene, &mesh, factors)), || {
+        shader.file.clone()
+    })?;
     if explained.is_empty() {
         mine.terms = None;
     }

@@ -66,6 +66,11 @@ impl LoadedSuite {
     /// it reads count too), in hex: what shards of one study must share.
     pub fn content_hash(&self, cases: &[CaseSpec]) -> String {
         let mut bytes = self.text.clone().into_bytes();
+        // A changed shader is another study, though the suite's text is the same.
+        let base = self.path.parent().unwrap_or(Path::new("."));
+        for spec in self.suite.models.values() {
+            bytes.extend(std::fs::read(base.join(&spec.vertex)).unwrap_or_default());
+        }
         for case in cases {
             bytes.extend(case.id.as_bytes());
             if let Ok(scene) = &case.scene {
@@ -100,6 +105,24 @@ impl LoadedSuite {
 }
 
 impl LoadedSuite {
+    /// Every model of the suite: its shader read (relative to the suite file) and compiled
+    /// for both uses, so a shader that cannot run is refused before any work starts.
+    pub fn checked_models(&self) -> Result<Vec<(String, crate::shader::UserShader)>, Error> {
+        let base = self.path.parent().unwrap_or(Path::new("."));
+        self.suite
+            .models
+            .iter()
+            .map(|(name, spec)| {
+                let where_ = || format!("{}: models.{name}", self.path.display());
+                let shader = within(crate::shader::UserShader::read(&base.join(&spec.vertex)), where_)?;
+                for purpose in [crate::shader::ShaderUse::Points, crate::shader::ShaderUse::Triangles] {
+                    within(shader.compile(purpose), where_)?;
+                }
+                Ok((name.clone(), shader))
+            })
+            .collect()
+    }
+
     /// Every plan with its scene built and checked.
     pub fn checked_plans(&self) -> Result<Vec<(&crate::study::PlanSpec, Scene)>, Error> {
         self.suite

@@ -116,7 +116,8 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
         Some(_) => case_timings.clone(),
         None => case_timings.iter().map(|t| CaseTimings { passes: Vec::new(), ..t.clone() }).collect(),
     };
-    let (sweeps, timed) = answers(&cases, &summaries, &ranking_timings, &finalists, &options.budget);
+    let (mut sweeps, timed) = answers(&cases, &summaries, &ranking_timings, &finalists, &options.budget);
+    crate::study::model_answers(&mut sweeps, &summaries, &options.budget);
     let failed = summaries.iter().filter(|s| !s.ran()).count();
     let mut summary = SummaryReport {
         schema: SUMMARY_SCHEMA.to_owned(),

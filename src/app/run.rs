@@ -161,6 +161,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     let mut plans = loaded.checked_plans()?;
     plans.retain(|(spec, _)| owns(plan_key(&spec.name)));
     let cases = loaded.checked_cases()?;
+    let models = loaded.checked_models()?;
     let budget = settings.budget.over(loaded.suite.budget);
     if budget.needs_flip() && !settings.flip {
         return Err(Error::Input(
@@ -184,6 +185,15 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     let observer = RunObserver { layout: &layout, heatmap_scale: settings.heatmap_scale, bar: &bar };
     let mut outcome = run_suite(&ctx, &renderer, &loaded.name(), &cases, &options, &observer);
     bar.finish_and_clear();
+    if !models.is_empty() {
+        let built = models
+            .iter()
+            .map(|(name, shader)| Ok((name.clone(), crate::study::user_pipelines(&ctx, shader)?)))
+            .collect::<Result<Vec<_>, Error>>()?;
+        let diff = crate::diff::DiffOptions { flip: options.budget.needs_flip(), ..options.diff };
+        crate::study::judge_models(&ctx, &renderer, &built, &cases, &mut outcome.summary.cases, &diff)?;
+        crate::study::model_answers(&mut outcome.summary.sweeps, &outcome.summary.cases, &options.budget);
+    }
     let lines = if settings.quiet { Lines::Quiet } else { Lines::Bar(&bar) };
     for CheckedRefinement { spec, views, mesh } in refinements {
         let defaults = RefineOptions::default();

@@ -22,7 +22,8 @@ pub use shard::{ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 pub use stability::{StabilityCase, StabilityReport, STABILITY_SCHEMA};
 pub use summary::{
     AgainstReference, Answer, CaseMetrics, CaseOutcome, CaseSummary, Choice, EvaluationSource, Evaluations, Judged,
-    ObjectAgainst, ObjectMetrics, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary, SUMMARY_SCHEMA,
+    ModelAgainst, ModelRequired, ObjectAgainst, ObjectMetrics, ReferencePer, SeriesAnswer, SummaryReport, SweepSummary,
+    SUMMARY_SCHEMA,
 };
 pub use timings::{
     CaseTimings, DecidedBy, FinalistPass, FinalistRound, MergedShards, Ranking, RefineTiming, Stages, TiedChoice,

@@ -254,6 +254,33 @@ pub struct AgainstReference {
     /// coverage mismatch).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub objects: Vec<ObjectAgainst>,
+    /// The suite's own models (users' vertex shaders), each judged as Gouraud is, in name
+    /// order; a case of several objects has none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub models: Vec<ModelAgainst>,
+}
+
+/// A suite's own model (a user's vertex shader) on one case against its reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelAgainst {
+    /// The model's name in the suite.
+    pub name: String,
+    /// Its render against the reference; its highlight verdicts use the exercise's
+    /// factors at its vertices (the shader's own are not known; `grade` judges those).
+    pub measured: Measured,
+}
+
+/// Where a suite's own model first meets the budget in a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelRequired {
+    /// The model's name in the suite.
+    pub name: String,
+    /// The smallest value at which it meets the budget; null when it meets it nowhere.
+    pub required: Option<f64>,
+    /// Every case where it meets the budget.
+    pub meets_budget: Vec<String>,
 }
 
 /// One object of a case against the sweep's reference.
@@ -381,6 +408,9 @@ pub struct Answer {
     /// The smallest value at which Gouraud meets the budget (for a tessellation sweep, the
     /// coarsest mesh per-vertex lighting needs); null when it meets it nowhere.
     pub gouraud_required: Option<f64>,
+    /// The suite's own models, as `gouraud_required` (empty without models).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub models_required: Vec<ModelRequired>,
     /// The cheapest configuration that meets the budget: one per sweep with one
     /// reference, one per value where each value is its own reference. Empty when nothing
     /// meets it.

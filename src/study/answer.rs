@@ -275,6 +275,7 @@ pub fn answer(per: ReferencePer, candidates: &[Candidate], budget: &Budget) -> A
     Answer {
         configurations,
         gouraud_required,
+        models_required: Vec::new(),
         chosen: chosen.iter().filter_map(|q| q.chosen()).map(|c| c.choice.clone()).collect(),
         statement: String::new(),
     }

@@ -285,6 +285,7 @@ fn against_reference(
             gouraud: Measured::of(own),
             phong: Measured::exact(),
             objects: Vec::new(),
+            models: Vec::new(),
         };
         let thumbnails = Thumbnails {
             gouraud: reduce_to_height(&own.error, THUMBNAIL_SIDE),
@@ -316,6 +317,7 @@ fn against_reference(
         gouraud: Measured::of(&g),
         phong: Measured::of(&p),
         objects,
+        models: Vec::new(),
     };
     let thumbnails = Thumbnails {
         gouraud: reduce_to_height(&g.error, THUMBNAIL_SIDE),

@@ -85,6 +85,17 @@ impl SuiteFile {
                 _ => return Err(error("give either `scene` or `sweep`".into())),
             }
         }
+        for name in suite.models.keys() {
+            let error = |message: String| SceneError {
+                file: file.display().to_string(),
+                field: format!("models.{name}"),
+                message,
+            };
+            check_name(name).map_err(|why| error(format!("{why}; {}", name_rule())))?;
+            if ["gouraud", "phong"].iter().any(|m| m.eq_ignore_ascii_case(name)) {
+                return Err(error("names a built-in model; call yours something else".into()));
+            }
+        }
         check_suite(&suite, file)?;
         Ok(suite)
     }

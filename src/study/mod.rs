@@ -6,6 +6,7 @@ mod case;
 mod checks;
 mod finalists;
 mod law;
+mod models;
 mod observer;
 mod options;
 mod plan;
@@ -23,13 +24,15 @@ pub use case::Thumbnails;
 pub use checks::{check_name, name_rule};
 pub use finalists::measure_finalists;
 pub use law::{power_law, required_edge_angles, required_spacings};
+pub use models::{exercise_terms, judge_models, model_answers, user_pipelines};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
 pub use plan::{object_ids, plan, Planned, DEFAULT_PLAN_LEVELS};
 pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
 pub use run::{run_suite, SuiteOutcome};
 pub use suite::{
-    changes_mesh, parameter_name, value_text, CaseSpec, PlanSpec, RefineSpec, SceneSource, Series, SuiteFile, Sweep,
+    changes_mesh, parameter_name, value_text, CaseSpec, ModelSpec, PlanSpec, RefineSpec, SceneSource, Series,
+    SuiteFile, Sweep,
 };
 pub use summarize::{answers, candidates};
 pub use thumbnails::{thumbnails_from_bytes, thumbnails_to_bytes};

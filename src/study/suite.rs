@@ -26,6 +26,18 @@ pub struct SuiteFile {
     /// Scenes of several objects to plan, shading per object, after the refinements.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub plans: Vec<PlanSpec>,
+    /// Users' vertex shaders judged beside Gouraud in every case of one object, by name.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub models: std::collections::BTreeMap<String, ModelSpec>,
+}
+
+/// A user's vertex shader as a model of a suite (see `shading-study grade`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// The shader file, relative to the suite file: `.wgsl` is WGSL, anything else
+    /// three.js GLSL.
+    pub vertex: std::path::PathBuf,
 }
 
 /// A scene to plan (`shading-study plan`) as part of a suite's run.
@@ -369,7 +381,13 @@ impl SuiteFile {
                 message: format!("no sweep `{name}`; use one of {}", names.join(", ")),
             });
         };
-        let one = SuiteFile { budget: self.budget, sweeps: vec![sweep.clone()], refine: Vec::new(), plans: Vec::new() };
+        let one = SuiteFile {
+            budget: self.budget,
+            sweeps: vec![sweep.clone()],
+            refine: Vec::new(),
+            plans: Vec::new(),
+            models: Default::default(),
+        };
         one.cases(suite_file, read).into_iter().map(|c| c.scene.map(|scene| (c.id, scene))).collect()
     }
 

@@ -211,15 +211,7 @@ fn every_pair_of_catalogued_mistakes_is_named_together() {
         }
     }
     assert!(checked > 100, "{checked} pairs");
-    // Three pairs with an unnormalized v whose f32 colours this tolerance does not yet
-    // match to their f64 variant (a known gap: the grade then says "unexplained", never a
-    // wrong name). Any other pair unnamed, or one of these fixed, fails here.
-    let known = [
-        "LightNegated + ViewNotNormalized: found []",
-        "ViewFromCamera + ViewNotNormalized: found []",
-        "ViewNotNormalized + ReflectWrongSign: found []",
-    ];
-    assert_eq!(unnamed, known, "pairs not named, of {checked}");
+    assert!(unnamed.is_empty(), "{} of {checked} pairs not named:\n{}", unnamed.len(), unnamed.join("\n"));
 }
 
 #[test]
@@ -334,4 +326,88 @@ fn an_endless_loop_is_stopped_and_refused() {
     let text = planted(MistakeSet::NONE)
         .replace("gl_Position =", "for (int i = 0; i < 8; i++) { vColor += vec3(0.0); }\n    gl_Position =");
     assert_eq!(diagnosed(&text), vec![MistakeSet::NONE]);
+}
+
+#[test]
+fn a_suite_with_a_user_model_judges_it_like_gouraud_and_check_catches_a_changed_shader() {
+    use shading_study::app::{run_suite_to, RunSettings};
+    let dir = tempfile::tempdir().unwrap();
+    let shader = dir.path().join("mine.vert");
+    std::fs::copy(examples("exercise.vert"), &shader).unwrap();
+    let suite = dir.path().join("models.json");
+    std::fs::write(
+        &suite,
+        r#"{ "sweeps": [{ "name": "suzanne", "scene": { "image": { "width": 64, "height": 64 } },
+              "parameter": "object.subdivide", "values": [0, 1] }],
+            "models": { "mine": { "vertex": "mine.vert" } } }"#,
+    )
+    .unwrap();
+    let run = |out: &Path| {
+        let settings = RunSettings {
+            suite: suite.to_str().unwrap().into(),
+            out: out.to_owned(),
+            quiet: true,
+            repetitions: 1,
+            finalist_repetitions: 2,
+            flip: false,
+            ..Default::default()
+        };
+        run_suite_to(&settings, out).unwrap().summary
+    };
+    let baseline = run(&dir.path().join("first"));
+    for case in &baseline.cases {
+        let against = &case.result().unwrap().against_reference;
+        let [mine] = &against.models[..] else { panic!("{}: {:?}", case.id, against.models) };
+        assert_eq!(mine.name, "mine");
+        // The exercise's shader as a student writes it renders as the built-in Gouraud.
+        assert!((mine.measured.p99 - against.gouraud.p99).abs() <= 1.0 / 255.0, "{}", case.id);
+        assert!((mine.measured.max - against.gouraud.max).abs() <= 1.0 / 255.0, "{}", case.id);
+    }
+    let answer = &baseline.sweeps[0].answers[0].answer;
+    assert_eq!(answer.models_required.len(), 1);
+    assert_eq!(answer.models_required[0].required, answer.gouraud_required, "the same shader, the same answer");
+    let same = shading_study::check(&baseline, &run(&dir.path().join("second")), &shading_study::Tolerances::default());
+    assert!(!same.failed(), "{}", same.table(false));
+    assert!(same.rows.iter().any(|r| r.metric == "mine: p99"), "the model's metrics are checked");
+    // The reflection's sign flipped: the highlights move, and the check says so.
+    let mistaken = std::fs::read_to_string(examples("mistake-reflect-sign.vert")).unwrap();
+    std::fs::write(&shader, mistaken).unwrap();
+    let changed =
+        shading_study::check(&baseline, &run(&dir.path().join("third")), &shading_study::Tolerances::default());
+    assert!(changed.failed());
+    let worse: Vec<&str> = changed
+        .rows
+        .iter()
+        .filter(|r| r.verdict == shading_study::CheckVerdict::Worse)
+        .map(|r| r.metric.as_str())
+        .collect();
+    assert!(!worse.is_empty() && worse.iter().all(|m| m.starts_with("mine: ")), "{worse:?}");
+}
+
+#[test]
+fn a_suite_model_that_cannot_run_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bad.vert"), "varying vec3 vColor;\nvoid main() { vColor = uNope; }\n").unwrap();
+    let suite = dir.path().join("bad.json");
+    std::fs::write(
+        &suite,
+        r#"{ "sweeps": [{ "name": "one", "scene": {} }], "models": { "mine": { "vertex": "bad.vert" } } }"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = study().args(["run", "--quiet", "--suite"]).arg(&suite).arg("--out").arg(&out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("models.mine") && stderr.contains("bad.vert:2:") && stderr.contains("uNope"), "{stderr}");
+    assert!(!out.join("summary.json").exists());
+    let suite_named = dir.path().join("named.json");
+    std::fs::write(
+        &suite_named,
+        r#"{ "sweeps": [{ "name": "one", "scene": {} }], "models": { "phong": { "vertex": "bad.vert" } } }"#,
+    )
+    .unwrap();
+    let output = study().args(["run", "--quiet", "--suite"]).arg(&suite_named).arg("--out").arg(&out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("models.phong"), "{stderr}");
 }
