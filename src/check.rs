@@ -286,17 +286,7 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
         for (name, tolerance) in policy {
             let (old, new) = (metric(b, name), metric(c, name));
             let (verdict, allowance) = match (old, new) {
-                (Some(old), Some(new)) => {
-                    let allowance = tolerance.allowance(old);
-                    let verdict = if new > old + allowance {
-                        Verdict::Worse
-                    } else if new < old - allowance {
-                        Verdict::Improved
-                    } else {
-                        Verdict::Same
-                    };
-                    (verdict, format!("±{allowance:.6}"))
-                }
+                (Some(old), Some(new)) => compare(old, new, tolerance),
                 (None, None) => continue,
                 _ => (Verdict::Missing, String::new()),
             };

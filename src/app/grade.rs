@@ -171,6 +171,9 @@ pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
     let ctx = Context::new()?;
     let file = scene_file.clone();
     scene.check_image_limit(&file, ctx.max_image_dimension(), &ctx.report.name)?;
+    if let Some(available) = crate::io::available_memory() {
+        scene.check_memory(&file, available, true)?;
+    }
 
     let probes = probe_scenes(&scene);
     let builtin = pipelines(&ctx, &builtin_shader())?;
@@ -212,24 +215,24 @@ pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
         }
     }
     let (position, relative) = judge_positions(&scene, &mesh, &user_values[0]);
-    let verdict = if equals_exercise {
-        "Your shader equals the exercise's equations per vertex.".to_owned()
-    } else {
-        "Your shader differs from the exercise's equations.".to_owned()
-    };
+    let placed = position == crate::grade::PositionVerdict::Correct;
+    let verdict = match (equals_exercise, placed) {
+        (true, true) => "Your shader equals the exercise's equations per vertex.",
+        (true, false) => "Your shader's colours equal the exercise's equations, but its gl_Position does not.",
+        (false, _) => "Your shader differs from the exercise's equations.",
+    }
+    .to_owned();
 
     // The renders: the user's, the built-in Gouraud's and Phong's, on the scene.
     let renderer = Renderer::new(&ctx)?;
     let prepared = within(renderer.prepare(&scene, &mesh), || file.clone())?;
     let phong = within(renderer.render(&prepared, ShadingModel::Phong), || file.clone())?;
     let gouraud = within(renderer.render(&prepared, ShadingModel::Gouraud), || file.clone())?;
+    // The factors of the equations that explain the colours; without an explanation, the
+    // exercise's at the same vertices (the highlight regions are the reference's either way).
     let factors = explained.first().copied().unwrap_or(MistakeSet::NONE);
-    let mut mine = within(user.render(&scene, &mesh, &crate::study::exercise_terms(&scene, &mesh, factors)), || {
-        shader.file.clone()
-    })?;
-    if explained.is_empty() {
-        mine.terms = None;
-    }
+    let terms = crate::study::exercise_terms(&scene, &mesh, factors);
+    let mine = within(user.render(&scene, &mesh, &terms), || shader.file.clone())?;
     let options = DiffOptions { flip: false, ..DiffOptions::default() };
     let budget = Budget::default();
     let (user_diff, phong_shown, mine_shown) = diff_and_show(&phong, &mine, &options, None)?;
@@ -295,7 +298,7 @@ pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
     write_png(&layout.vertex_error(), &picture)?;
     write_atomic(&layout.report(), to_json(&report).as_bytes())?;
     write_atomic(&layout.summary(), grade_markdown(&report).as_bytes())?;
-    let outcome = Outcome::from_ok(equals_exercise);
+    let outcome = Outcome::from_ok(equals_exercise && placed);
     Ok(Graded { report, outcome })
 }
 

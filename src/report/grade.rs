@@ -25,7 +25,7 @@ pub struct GradeReport {
     /// Vertices of the mesh.
     pub vertices: u32,
     /// Whether its per-vertex colours are the exercise's equations within the tolerance on
-    /// every probe of the verdict.
+    /// every probe of the verdict (the exit code also needs `position` correct).
     pub equals_exercise: bool,
     /// The verdict in words.
     pub verdict: String,
@@ -104,11 +104,12 @@ pub struct PositionResult {
 #[serde(deny_unknown_fields)]
 pub struct AgainstPhong {
     /// The user's shader; its highlight verdicts use the factors of the equations that
-    /// explain it (none when nothing explains it: then highlight counts are 0 and unjudged).
+    /// explain it (the exercise's at its vertices when nothing explains it).
     pub user: RenderJudged,
     /// The built-in Gouraud.
     pub builtin: RenderJudged,
-    /// Whether the user's factors were known (the colours explained by the catalogue).
+    /// Whether the user's factors were known (the colours explained by the catalogue);
+    /// otherwise its highlight verdicts are approximate, its colour errors exact.
     pub user_factors_known: bool,
     /// The largest difference between the user's render and the built-in Gouraud's, in
     /// levels of 255 over the pixels either covers.

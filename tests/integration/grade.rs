@@ -243,8 +243,10 @@ fn a_wrong_gl_position_is_named() {
         let graded =
             grade(&GradeSettings { vertex: file, scene: None, out: dir.path().join(format!("out-{k}")) }).unwrap();
         assert_eq!(graded.report.position.verdict, expected, "{new}");
-        // The colours are still the exercise's: the position is judged apart.
+        // The colours are still the exercise's: the position is judged apart, and fails.
         assert!(graded.report.equals_exercise, "{new}");
+        assert_eq!(graded.outcome, shading_study::app::Outcome::CheckFailed, "{new}");
+        assert!(graded.report.verdict.contains("gl_Position does not"), "{}", graded.report.verdict);
     }
 }
 

@@ -134,3 +134,42 @@ fn a_generated_variant_declares_every_override_as_the_constant_of_its_value() {
         assert!(module.overrides.is_empty(), "{}: naga still sees overrides", model.name());
     }
 }
+
+#[test]
+fn the_user_shader_fragment_file_validates_and_the_three_js_block_is_the_rust_struct() {
+    let (name, source) = SHADER_FILES.iter().find(|(n, _)| *n == "user.wgsl").expect("user.wgsl is validated");
+    let module = parse_and_validate(name, source);
+    for entry in ["fs_points", "fs_triangles"] {
+        assert!(module.entry_points.iter().any(|e| e.name == entry), "user.wgsl lacks {entry}");
+    }
+    // The prelude's std140 block of three.js names, as naga lays it out, against the Rust
+    // mirror the GPU is given.
+    let shader = shading_study::UserShader {
+        file: "layout.vert".into(),
+        language: shading_study::ShaderLanguage::Glsl,
+        text: "varying vec3 vColor;\nvoid main() { vColor = uLightColor; gl_Position = vec4(position, 1.0); }\n".into(),
+    };
+    let module = shader.compile(shading_study::ShaderUse::Points).unwrap();
+    let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some("ShadingStudyThree")).expect("the block");
+    let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("not a struct") };
+    use shading_study::ThreeUniforms as T;
+    let expected = [
+        ("modelMatrix", offset_of!(T, model)),
+        ("modelViewMatrix", offset_of!(T, model_view)),
+        ("projectionMatrix", offset_of!(T, projection)),
+        ("viewMatrix", offset_of!(T, view)),
+        ("normalMatrix", offset_of!(T, normal_matrix)),
+        ("cameraPosition", offset_of!(T, camera_position)),
+        ("uMaterialColor", offset_of!(T, material_color)),
+        ("uKd", offset_of!(T, kd)),
+        ("uLightAmbientColor", offset_of!(T, light_ambient_color)),
+        ("uKs", offset_of!(T, ks)),
+        ("uLightDirection", offset_of!(T, light_direction)),
+        ("uShininess", offset_of!(T, shininess)),
+        ("uLightColor", offset_of!(T, light_color)),
+    ];
+    let found: Vec<(String, u32)> = members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect();
+    let expected: Vec<(String, u32)> = expected.iter().map(|(n, o)| (n.to_string(), *o as u32)).collect();
+    assert_eq!(found, expected);
+    assert!(*span as usize <= size_of::<T>(), "block {span} bytes, struct {}", size_of::<T>());
+}
