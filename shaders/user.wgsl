@@ -35,3 +35,10 @@ struct Targets {
 fn fs_triangles(input: TriangleIn) -> Targets {
     return Targets(bitcast<vec4<u32>>(vec4(input.color, 1.0)), bitcast<vec4<u32>>(input.terms));
 }
+
+// The colour alone into one 8-bit target: the pass a user would ship, as Gouraud's
+// shipped pipeline writes it, for GPU time.
+@fragment
+fn fs_shipped(input: TriangleIn) -> @location(0) vec4<f32> {
+    return vec4(input.color, 1.0);
+}

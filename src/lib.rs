@@ -67,7 +67,7 @@ pub use fuzzy::{measure as fuzzy_measure, Fuzzy, FuzzyResult, Range};
 pub use gpu::{
     generated_source, ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source,
     shader_source, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind, PipelineStatistics,
-    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing, UserModule,
+    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing, UserModule, UserPassCost,
     UserPipelines, UserUniforms, VertexValues, SHADER_FILES,
 };
 pub use grade::{

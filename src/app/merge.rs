@@ -139,6 +139,7 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
         answers: timed,
         refinements: refinements.into_iter().map(|(_, t)| t).collect(),
         plans: plans.into_iter().map(|(_, t)| t).collect(),
+        models: shards.iter().flat_map(|s| s.report.timings.models.iter().cloned()).collect(),
         merged: Some(MergedShards { shards: count, finalists_measured: measured_on.is_some() }),
     };
     state_answers(&mut summary, &mut timings);

@@ -113,6 +113,7 @@ fn write_timings(layout: &RefineLayout, ctx: &Context, refinement: &crate::study
         answers: Vec::new(),
         refinements: vec![refine_timing("refine", refinement)],
         plans: Vec::new(),
+        models: Vec::new(),
         merged: None,
     };
     Ok(write_atomic(&layout.timings(), to_json(&timings).as_bytes())?)

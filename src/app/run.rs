@@ -191,7 +191,9 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
             .map(|(name, shader)| Ok((name.clone(), crate::study::user_pipelines(&ctx, shader)?)))
             .collect::<Result<Vec<_>, Error>>()?;
         let diff = crate::diff::DiffOptions { flip: options.budget.needs_flip(), ..options.diff };
-        crate::study::judge_models(&ctx, &renderer, &built, &cases, &mut outcome.summary.cases, &diff)?;
+        let cases_run = &mut outcome.summary.cases;
+        let timed = crate::study::judge_models(&ctx, &renderer, &built, &cases, cases_run, &diff, options.repetitions)?;
+        outcome.timings.models = timed;
         crate::study::model_answers(&mut outcome.summary.sweeps, &outcome.summary.cases, &options.budget);
     }
     let lines = if settings.quiet { Lines::Quiet } else { Lines::Bar(&bar) };

@@ -18,7 +18,7 @@ pub use pipeline::{
 pub use probe::{Probe, ProbeInput, ProbeOutput};
 pub use readback::padded_bytes_per_row;
 pub use render::{Interleaved, PreparedScene, Renderer};
-pub use user::{UserModule, UserPipelines, UserUniforms, VertexValues};
+pub use user::{UserModule, UserPassCost, UserPipelines, UserUniforms, VertexValues};
 
 /// What went wrong on the GPU side.
 #[derive(Debug, thiserror::Error)]

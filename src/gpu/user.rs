@@ -6,7 +6,8 @@ use std::borrow::Cow;
 
 use wgpu::util::DeviceExt;
 
-use super::pipeline::{user_fragment_source, DEPTH_FORMAT, TARGET_FORMAT, VERTEX_STRIDE};
+use super::cost::{QueryReadback, Timing};
+use super::pipeline::{user_fragment_source, DEPTH_FORMAT, SHIPPED_FORMAT, TARGET_FORMAT, VERTEX_STRIDE};
 use super::readback::read_rgba32;
 use super::render::checked;
 use super::{Context, GpuError};
@@ -37,6 +38,8 @@ pub struct UserModule {
 enum Purpose {
     Points,
     Triangles,
+    /// The triangles into one 8-bit colour target: what GPU time is measured on.
+    Shipped,
 }
 
 /// Points per row of the per-vertex grid (the wrappers place vertex i at pixel
@@ -63,6 +66,25 @@ pub struct UserPipelines {
     layout: wgpu::BindGroupLayout,
     points: wgpu::RenderPipeline,
     triangles: wgpu::RenderPipeline,
+    shipped: wgpu::RenderPipeline,
+}
+
+/// What a user's shipped pass cost: GPU time over the repetitions and vertex shader
+/// invocations, each where the adapter has the query.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UserPassCost {
+    /// GPU time, ms.
+    pub gpu_time_ms: Option<Timing>,
+    /// Vertex shader invocations of one pass: its lighting evaluations.
+    pub vertex_invocations: Option<u64>,
+}
+
+/// A mesh uploaded for a user's pipelines.
+struct Uploaded {
+    vertices: wgpu::Buffer,
+    terms: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
 }
 
 fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
@@ -113,15 +135,21 @@ impl UserPipelines {
                 label: Some("user shader fragments"),
                 source: wgpu::ShaderSource::Wgsl(user_fragment_source().into()),
             });
-            let build = |user: UserModule, purpose: Purpose| {
+            let module = |user: UserModule| {
                 let vertex = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("user vertex shader"),
                     source: wgpu::ShaderSource::Naga(Cow::Owned(user.module)),
                 });
-                build(&device, &pipeline_layout, &vertex, user.entry_point, &fragment, purpose)
+                (vertex, user.entry_point)
             };
-            let points = build(points, Purpose::Points);
-            let triangles = build(triangles, Purpose::Triangles);
+            let (point_module, point_entry) = module(points);
+            let (triangle_module, triangle_entry) = module(triangles);
+            let build = |vertex: &wgpu::ShaderModule, entry: &str, purpose: Purpose| {
+                build(&device, &pipeline_layout, vertex, entry, &fragment, purpose)
+            };
+            let points = build(&point_module, point_entry, Purpose::Points);
+            let triangles = build(&triangle_module, triangle_entry, Purpose::Triangles);
+            let shipped = build(&triangle_module, triangle_entry, Purpose::Shipped);
             UserPipelines {
                 device: device.clone(),
                 queue: ctx.queue.clone(),
@@ -130,8 +158,105 @@ impl UserPipelines {
                 layout,
                 points,
                 triangles,
+                shipped,
             }
         })
+    }
+
+    fn upload(&self, mesh: &Mesh, terms: &[[f32; 4]]) -> Uploaded {
+        let buffer = |label: &str, contents: &[u8], usage| {
+            self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+        };
+        Uploaded {
+            vertices: self.vertex_buffer(mesh),
+            terms: buffer("vertex terms", bytemuck::cast_slice(terms), wgpu::BufferUsages::VERTEX),
+            indices: buffer("indices", bytemuck::cast_slice(&mesh.indices), wgpu::BufferUsages::INDEX),
+            index_count: mesh.indices.len() as u32,
+        }
+    }
+
+    /// Records one pass of the mesh's triangles with `pipeline` into `views` and `depth`,
+    /// timed into slot `k` of `queries` where given.
+    #[allow(clippy::too_many_arguments)]
+    fn encode_triangles(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::RenderPipeline,
+        views: &[wgpu::TextureView],
+        depth: &wgpu::TextureView,
+        bind_group: &wgpu::BindGroup,
+        mesh: &Uploaded,
+        queries: Option<(&QueryReadback, u32)>,
+    ) {
+        let attachments: Vec<_> = views.iter().map(|v| Some(attachment(v))).collect();
+        let timestamp_writes = queries.and_then(|(q, k)| {
+            q.timestamps.as_ref().map(|set| wgpu::RenderPassTimestampWrites {
+                query_set: set,
+                beginning_of_pass_write_index: Some(2 * k),
+                end_of_pass_write_index: Some(2 * k + 1),
+            })
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("user render"),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let statistics = queries.and_then(|(q, k)| q.statistics.as_ref().map(|set| (set, k)));
+        if let Some((set, k)) = statistics {
+            pass.begin_pipeline_statistics_query(set, k);
+        }
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind_group, &[]);
+        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_vertex_buffer(1, mesh.terms.slice(..));
+        pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        if statistics.is_some() {
+            pass.end_pipeline_statistics_query();
+        }
+    }
+
+    /// The shipped pass (colour alone into one 8-bit target) measured as Gouraud's is:
+    /// two warm-up passes, then `repetitions` passes with timestamps and statistics.
+    pub fn measure(&self, scene: &Scene, mesh: &Mesh, repetitions: u32) -> Result<UserPassCost, GpuError> {
+        let repetitions = repetitions.max(1);
+        let (width, height) = (scene.image.width, scene.image.height);
+        let queries = QueryReadback::new(&self.device, repetitions);
+        checked(&self.device, "the user's shader, measured", || {
+            let color = self.texture("output", width, height, SHIPPED_FORMAT);
+            let depth = self.texture("depth", width, height, DEPTH_FORMAT);
+            let views = [color.create_view(&Default::default())];
+            let depth_view = depth.create_view(&Default::default());
+            let bind_group = self.bind_group(scene, 1);
+            let uploaded = self.upload(mesh, &vec![[0.0; 4]; mesh.positions.len()]);
+            let mut warm_up = self.device.create_command_encoder(&Default::default());
+            for _ in 0..2 {
+                self.encode_triangles(&mut warm_up, &self.shipped, &views, &depth_view, &bind_group, &uploaded, None);
+            }
+            self.queue.submit([warm_up.finish()]);
+            let mut encoder = self.device.create_command_encoder(&Default::default());
+            for k in 0..repetitions {
+                let timed = Some((&queries, k));
+                self.encode_triangles(&mut encoder, &self.shipped, &views, &depth_view, &bind_group, &uploaded, timed);
+            }
+            queries.resolve(&mut encoder);
+            self.queue.submit([encoder.finish()]);
+        })?;
+        let (timestamps, statistics) = queries.read(&self.device)?;
+        let period_ns = f64::from(self.queue.get_timestamp_period());
+        let gpu_time_ms = timestamps.map(|ticks| {
+            let millis: Vec<f64> =
+                ticks.chunks_exact(2).map(|t| t[1].saturating_sub(t[0]) as f64 * period_ns / 1e6).collect();
+            Timing::of(&millis)
+        });
+        Ok(UserPassCost { gpu_time_ms, vertex_invocations: statistics.and_then(|s| s.first().map(|v| v[0])) })
     }
 
     fn bind_group(&self, scene: &Scene, rows: u32) -> wgpu::BindGroup {
@@ -233,46 +358,13 @@ impl UserPipelines {
             let color = self.texture("color", width, height, TARGET_FORMAT);
             let factors = self.texture("terms", width, height, TARGET_FORMAT);
             let depth = self.texture("depth", width, height, DEPTH_FORMAT);
-            let bind_group = self.bind_group(scene, 1);
-            let vertices = self.vertex_buffer(mesh);
-            let term_buffer = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("vertex terms"),
-                contents: bytemuck::cast_slice(terms),
-                usage: wgpu::BufferUsages::VERTEX,
-            });
-            let indices = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("indices"),
-                contents: bytemuck::cast_slice(&mesh.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            });
             let views = [color.create_view(&Default::default()), factors.create_view(&Default::default())];
             let depth_view = depth.create_view(&Default::default());
+            let bind_group = self.bind_group(scene, 1);
+            let uploaded = self.upload(mesh, terms);
             let mut encoder =
                 self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("user render") });
-            {
-                let attachments: Vec<_> = views.iter().map(|v| Some(attachment(v))).collect();
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("user render"),
-                    color_attachments: &attachments,
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &depth_view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Store,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                pass.set_pipeline(&self.triangles);
-                pass.set_bind_group(0, &bind_group, &[]);
-                pass.set_vertex_buffer(0, vertices.slice(..));
-                pass.set_vertex_buffer(1, term_buffer.slice(..));
-                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.indices.len() as u32, 0, 0..1);
-            }
+            self.encode_triangles(&mut encoder, &self.triangles, &views, &depth_view, &bind_group, &uploaded, None);
             self.queue.submit([encoder.finish()]);
             (color, factors)
         })?;
@@ -333,7 +425,7 @@ fn build(
             "fs_points",
         ),
         // The built-in pipelines' rasterization, so coverage is theirs.
-        Purpose::Triangles => (
+        Purpose::Triangles | Purpose::Shipped => (
             vec![Some(mesh_layout), Some(terms_layout)],
             wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,
@@ -348,8 +440,14 @@ fn build(
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
-            "fs_triangles",
+            if purpose == Purpose::Shipped { "fs_shipped" } else { "fs_triangles" },
         ),
+    };
+    let shipped =
+        Some(wgpu::ColorTargetState { format: SHIPPED_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+    let targets = match purpose {
+        Purpose::Shipped => vec![shipped],
+        _ => vec![target.clone(), target],
     };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("user shader"),
@@ -367,7 +465,7 @@ fn build(
             module: fragment,
             entry_point: Some(fragment_entry),
             compilation_options: Default::default(),
-            targets: &[target.clone(), target],
+            targets: &targets,
         }),
         multiview_mask: None,
         cache: None,

@@ -26,8 +26,8 @@ pub use summary::{
     SUMMARY_SCHEMA,
 };
 pub use timings::{
-    CaseTimings, DecidedBy, FinalistPass, FinalistRound, MergedShards, Ranking, RefineTiming, Stages, TiedChoice,
-    TimedAnswer, TimedChoice, TimingsReport, TIMINGS_SCHEMA,
+    CaseTimings, DecidedBy, FinalistPass, FinalistRound, MergedShards, ModelTiming, Ranking, RefineTiming, Stages,
+    TiedChoice, TimedAnswer, TimedChoice, TimingsReport, TIMINGS_SCHEMA,
 };
 
 use serde::Serialize;

@@ -269,6 +269,9 @@ pub struct ModelAgainst {
     /// Its render against the reference; its highlight verdicts use the exercise's
     /// factors at its vertices (the shader's own are not known; `grade` judges those).
     pub measured: Measured,
+    /// Its lighting evaluations: vertex shader invocations of its pass where the adapter
+    /// counts them, else the mesh's vertices (as Gouraud's lower bound).
+    pub evaluations: u64,
 }
 
 /// Where a suite's own model first meets the budget in a sweep.

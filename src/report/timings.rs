@@ -34,6 +34,9 @@ pub struct TimingsReport {
     /// Every plan's GPU times.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub plans: Vec<super::PlanTiming>,
+    /// The suite's own models' shipped passes, per case and model.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub models: Vec<ModelTiming>,
     /// Where `merge` combined shards: how many, and how the answers were ranked.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub merged: Option<MergedShards>,
@@ -49,6 +52,19 @@ pub struct MergedShards {
     /// answers then rank by GPU time); otherwise the answers rank by evaluations, as GPU
     /// times measured on different machines do not compare.
     pub finalists_measured: bool,
+}
+
+/// A suite's own model's shipped pass (colour into one 8-bit target, as Gouraud's) on one
+/// case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelTiming {
+    /// Case id.
+    pub case: String,
+    /// The model's name in the suite.
+    pub model: String,
+    /// GPU time over the repetitions; null without timestamps.
+    pub gpu_time_ms: Option<Timing>,
 }
 
 /// How long a refinement took.

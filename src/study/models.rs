@@ -11,7 +11,7 @@ use crate::diff::{diff, Compared, DiffOptions};
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer, UserModule, UserPipelines, UserUniforms};
 use crate::mesh::Mesh;
-use crate::report::{Budget, CaseSummary, Measured, ModelAgainst, ModelRequired, SweepSummary};
+use crate::report::{Budget, CaseSummary, Measured, ModelAgainst, ModelRequired, ModelTiming, SweepSummary};
 use crate::scene::Scene;
 use crate::shader::{ShaderLanguage, ShaderUse, UserShader};
 use crate::shading::{vertex_color, MistakeSet, ShadingModel, VertexInputs};
@@ -50,7 +50,8 @@ pub fn exercise_terms(scene: &Scene, mesh: &Mesh, mistakes: MistakeSet) -> Vec<[
 
 /// Each model against each case of one object that ran: its render against the case's
 /// reference (the case's own Phong frame, or its sweep's reference case's on the pixels
-/// both cover), added to the case's `against_reference.models`.
+/// both cover), added to the case's `against_reference.models`, and its shipped pass
+/// measured `repetitions` times (the timings returned).
 pub fn judge_models(
     ctx: &Context,
     renderer: &Renderer,
@@ -58,9 +59,11 @@ pub fn judge_models(
     cases: &[CaseSpec],
     summaries: &mut [CaseSummary],
     options: &DiffOptions,
-) -> Result<(), Error> {
+    repetitions: u32,
+) -> Result<Vec<ModelTiming>, Error> {
+    let mut timings = Vec::new();
     if models.is_empty() {
-        return Ok(());
+        return Ok(timings);
     }
     let mut references: HashMap<String, Arc<Frame>> = HashMap::new();
     let mut phong_of = |case: &CaseSpec| -> Result<Arc<Frame>, Error> {
@@ -90,13 +93,16 @@ pub fn judge_models(
                 source: Box::new(e.into()),
             })?;
             let measured = Measured::of(&diff(&reference, &frame, &diff_options, None)?);
-            judged.push(ModelAgainst { name: name.clone(), measured });
+            let cost = pipelines.measure(&scene, &mesh, repetitions)?;
+            let evaluations = cost.vertex_invocations.unwrap_or(mesh.vertex_count() as u64);
+            judged.push(ModelAgainst { name: name.clone(), measured, evaluations });
+            timings.push(ModelTiming { case: case.id.clone(), model: name.clone(), gpu_time_ms: cost.gpu_time_ms });
         }
         if let Some(metrics) = summary.result_mut() {
             metrics.against_reference.models = judged;
         }
     }
-    Ok(())
+    Ok(timings)
 }
 
 /// Each sweep's answers get, per model, the smallest value at which it meets `budget`.

@@ -112,6 +112,7 @@ pub fn run_suite(
         answers: timed,
         refinements: Vec::new(),
         plans: Vec::new(),
+        models: Vec::new(),
         merged: None,
     };
     SuiteOutcome { summary, timings, thumbnails, failed }

@@ -354,7 +354,10 @@ fn a_suite_with_a_user_model_judges_it_like_gouraud_and_check_catches_a_changed_
             flip: false,
             ..Default::default()
         };
-        run_suite_to(&settings, out).unwrap().summary
+        let outcome = run_suite_to(&settings, out).unwrap();
+        // The model's shipped pass is timed apart from the metrics, once per case.
+        assert_eq!(outcome.timings.models.len(), outcome.summary.cases.len());
+        outcome.summary
     };
     let baseline = run(&dir.path().join("first"));
     for case in &baseline.cases {
@@ -364,6 +367,9 @@ fn a_suite_with_a_user_model_judges_it_like_gouraud_and_check_catches_a_changed_
         // The exercise's shader as a student writes it renders as the built-in Gouraud.
         assert!((mine.measured.p99 - against.gouraud.p99).abs() <= 1.0 / 255.0, "{}", case.id);
         assert!((mine.measured.max - against.gouraud.max).abs() <= 1.0 / 255.0, "{}", case.id);
+        // One lighting evaluation per vertex, as Gouraud's: counted, or the vertex count.
+        let gouraud = case.result().unwrap().evaluations.gouraud;
+        assert_eq!(mine.evaluations, gouraud, "{}", case.id);
     }
     let answer = &baseline.sweeps[0].answers[0].answer;
     assert_eq!(answer.models_required.len(), 1);
