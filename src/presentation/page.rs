@@ -184,6 +184,24 @@ fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsR
             let series = a.series_value.map_or(String::new(), |v| format!("series {}: ", show(v)));
             let _ = write!(page, "<p class=\"answer\">{}{}</p>", escape(&series), escape(&a.statement));
         }
+        // The suite's own models (users' shaders), as the summary decided them.
+        for a in &sweep.answers {
+            for m in &a.answer.models_required {
+                let series = a.series_value.map_or(String::new(), |v| format!("series {}: ", show(v)));
+                let where_ = match (m.required, sweep.parameter.is_some()) {
+                    (Some(v), true) => format!("meets the budget from {parameter} {}", show(v)),
+                    (Some(_), false) | (None, false) if !m.meets_budget.is_empty() => "meets the budget".to_owned(),
+                    _ => "meets the budget nowhere in this sweep".to_owned(),
+                };
+                let _ = write!(
+                    page,
+                    "<p class=\"answer\">{}model <code>{}</code> {}</p>",
+                    escape(&series),
+                    escape(&m.name),
+                    escape(&where_)
+                );
+            }
+        }
         for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
             // Filmstrips at their own size: their thumbnails are already small.
             let width = if plot.ends_with("-filmstrip.png") { "" } else { " width=\"540\"" };

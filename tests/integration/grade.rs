@@ -357,6 +357,13 @@ fn a_suite_with_a_user_model_judges_it_like_gouraud_and_check_catches_a_changed_
         let outcome = run_suite_to(&settings, out).unwrap();
         // The model's shipped pass is timed apart from the metrics, once per case.
         assert_eq!(outcome.timings.models.len(), outcome.summary.cases.len());
+        let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+        let required = outcome.summary.sweeps[0].answers[0].answer.models_required[0].required;
+        let expected = match required {
+            Some(v) => format!("model <code>mine</code> meets the budget from subdivide {v}"),
+            None => "model <code>mine</code> meets the budget nowhere in this sweep".to_owned(),
+        };
+        assert!(page.contains(&expected), "the page states the model's answer: {expected}");
         outcome.summary
     };
     let baseline = run(&dir.path().join("first"));
