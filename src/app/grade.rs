@@ -4,8 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::DVec3;
-
 use crate::app::write::write_diff_outputs;
 use crate::app::{within, Outcome};
 use crate::diff::DiffOptions;
@@ -151,9 +149,8 @@ fn mistake_line(shader: &UserShader, explained: &[MistakeSet], equals_exercise: 
     hinted.or_else(|| shader.color_line())
 }
 
-/// Grades the shader and writes grade.json, grade.md and the pictures into `settings.out`.
-pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
-    // Everything that can be checked without a GPU is checked first.
+/// The shader, scene and mesh, checked without a GPU.
+fn checked_inputs(settings: &GradeSettings) -> Result<(UserShader, String, Scene, Mesh), Error> {
     let shader = UserShader::read(&settings.vertex)?;
     for purpose in [ShaderUse::Points, ShaderUse::Triangles] {
         shader.compile(purpose)?;
@@ -168,138 +165,224 @@ pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
         )));
     }
     let mesh = within(crate::io::load_mesh(&scene), || format!("{scene_file}: object.mesh"))?;
-    let ctx = Context::new()?;
-    let file = scene_file.clone();
-    scene.check_image_limit(&file, ctx.max_image_dimension(), &ctx.report.name)?;
-    if let Some(available) = crate::io::available_memory() {
-        scene.check_memory(&file, available, true)?;
+    Ok((shader, scene_file, scene, mesh))
+}
+
+/// The shader per vertex on every probe: against the equations, explained, placed.
+struct PerVertex {
+    probes: Vec<ProbeScene>,
+    tolerance: f64,
+    builtin_error: f64,
+    /// Per probe, each vertex's difference from the equations.
+    differences: Vec<Vec<f64>>,
+    explained: Vec<MistakeSet>,
+    position: (crate::grade::PositionVerdict, f64),
+}
+
+impl PerVertex {
+    fn equals_exercise(&self) -> bool {
+        self.explained == [MistakeSet::NONE]
     }
 
-    let probes = probe_scenes(&scene);
-    let builtin = pipelines(&ctx, &builtin_shader())?;
-    let (tolerance, builtin_error) = measured_tolerance(&builtin, &probes, &mesh)?;
-    let user = pipelines(&ctx, &shader)?;
-    let user_values = vertex_values(&user, &shader, &probes, &mesh)?;
-    let correct: Vec<Vec<DVec3>> = probes.iter().map(|p| expected_colors(&p.scene, &mesh, MistakeSet::NONE)).collect();
-    let differences: Vec<Vec<f64>> = user_values.iter().zip(&correct).map(|(v, e)| vertex_differences(v, e)).collect();
-    let probe_results: Vec<ProbeResult> = probes
-        .iter()
-        .zip(&differences)
-        .map(|(p, d)| {
-            let e = vertex_error(d, tolerance);
-            ProbeResult {
-                name: p.name.into(),
-                why: p.why.into(),
-                in_verdict: p.in_verdict,
-                max_error: finite(e.max),
-                worst_vertex: e.worst_vertex,
-                vertices_over: e.over,
-            }
-        })
-        .collect();
-    let observed: Vec<Observed> =
-        probes.iter().zip(&user_values).map(|(probe, values)| Observed { probe, values }).collect();
-    let explained = diagnose(&observed, &mesh, tolerance);
-    let equals_exercise = explained == [MistakeSet::NONE];
-    let mut notes = Vec::new();
-    let non_uniform = probe_results.iter().find(|p| !p.in_verdict);
-    if let (true, Some(p)) = (equals_exercise, non_uniform) {
-        if p.vertices_over > 0 {
-            notes.push(format!(
-                "under a non-uniform scale (probe `{}`) your normals differ from normalMatrix's (largest error {}): \
-                 modelViewMatrix * vec4(normal, 0.0) is the normal matrix only for rotations and uniform scales, \
-                 as the exercise's scenes are",
-                p.name,
-                p.max_error.map_or("not finite".to_owned(), |e| format!("{e:.2e}"))
-            ));
+    fn placed(&self) -> bool {
+        self.position.0 == crate::grade::PositionVerdict::Correct
+    }
+
+    fn probe_results(&self) -> Vec<ProbeResult> {
+        self.probes
+            .iter()
+            .zip(&self.differences)
+            .map(|(p, d)| {
+                let e = vertex_error(d, self.tolerance);
+                ProbeResult {
+                    name: p.name.into(),
+                    why: p.why.into(),
+                    in_verdict: p.in_verdict,
+                    max_error: finite(e.max),
+                    worst_vertex: e.worst_vertex,
+                    vertices_over: e.over,
+                }
+            })
+            .collect()
+    }
+
+    /// The non-uniform scale's remark, where the colours are right elsewhere but not there.
+    fn notes(&self) -> Vec<String> {
+        let results = self.probe_results();
+        let Some(p) = results.iter().find(|p| !p.in_verdict).filter(|p| self.equals_exercise() && p.vertices_over > 0)
+        else {
+            return Vec::new();
+        };
+        vec![format!(
+            "under a non-uniform scale (probe `{}`) your normals differ from normalMatrix's (largest error {}): \
+             modelViewMatrix * vec4(normal, 0.0) is the normal matrix only for rotations and uniform scales, \
+             as the exercise's scenes are",
+            p.name,
+            p.max_error.map_or("not finite".to_owned(), |e| format!("{e:.2e}"))
+        )]
+    }
+
+    fn verdict(&self) -> &'static str {
+        match (self.equals_exercise(), self.placed()) {
+            (true, true) => "Your shader equals the exercise's equations per vertex.",
+            (true, false) => "Your shader's colours equal the exercise's equations, but its gl_Position does not.",
+            (false, _) => "Your shader differs from the exercise's equations.",
         }
     }
-    let (position, relative) = judge_positions(&scene, &mesh, &user_values[0]);
-    let placed = position == crate::grade::PositionVerdict::Correct;
-    let verdict = match (equals_exercise, placed) {
-        (true, true) => "Your shader equals the exercise's equations per vertex.",
-        (true, false) => "Your shader's colours equal the exercise's equations, but its gl_Position does not.",
-        (false, _) => "Your shader differs from the exercise's equations.",
-    }
-    .to_owned();
 
-    // The renders: the user's, the built-in Gouraud's and Phong's, on the scene.
-    let renderer = Renderer::new(&ctx)?;
-    let prepared = within(renderer.prepare(&scene, &mesh), || file.clone())?;
-    let phong = within(renderer.render(&prepared, ShadingModel::Phong), || file.clone())?;
-    let gouraud = within(renderer.render(&prepared, ShadingModel::Gouraud), || file.clone())?;
+    /// The verdict probe where the shader is furthest from the equations: where a mistake
+    /// shows.
+    fn worst_probe(&self) -> usize {
+        let worst = |k: usize| self.differences[k].iter().copied().fold(0.0, f64::max);
+        (0..self.probes.len())
+            .filter(|&k| self.probes[k].in_verdict)
+            .max_by(|&a, &b| worst(a).total_cmp(&worst(b)).then(b.cmp(&a)))
+            .unwrap_or(0)
+    }
+}
+
+fn per_vertex(
+    builtin: &UserPipelines,
+    user: &UserPipelines,
+    shader: &UserShader,
+    scene: &Scene,
+    mesh: &Mesh,
+) -> Result<PerVertex, Error> {
+    let probes = probe_scenes(scene);
+    let (tolerance, builtin_error) = measured_tolerance(builtin, &probes, mesh)?;
+    let values = vertex_values(user, shader, &probes, mesh)?;
+    let differences = probes
+        .iter()
+        .zip(&values)
+        .map(|(p, v)| vertex_differences(v, &expected_colors(&p.scene, mesh, MistakeSet::NONE)))
+        .collect();
+    let observed: Vec<Observed> =
+        probes.iter().zip(&values).map(|(probe, values)| Observed { probe, values }).collect();
+    let explained = diagnose(&observed, mesh, tolerance);
+    let position = judge_positions(scene, mesh, &values[0]);
+    Ok(PerVertex { probes, tolerance, builtin_error, differences, explained, position })
+}
+
+/// The three diffs of a grade: the user's render and the built-in Gouraud's against Phong,
+/// and the user's against the built-in Gouraud's, with the frames as shown.
+struct Renders {
+    mine: Frame,
+    against_phong: (crate::diff::Diff, crate::shown::Shown, crate::shown::Shown),
+    builtin_against_phong: (crate::diff::Diff, crate::shown::Shown),
+    against_gouraud: crate::diff::Diff,
+}
+
+const GRADE_DIFF: DiffOptions = DiffOptions {
+    threshold: 0.1,
+    pixels_per_degree: crate::diff::DEFAULT_PIXELS_PER_DEGREE,
+    flip: false,
+    compared: crate::diff::Compared::Either,
+};
+
+fn renders(
+    ctx: &Context,
+    user: &UserPipelines,
+    scene: &Scene,
+    mesh: &Mesh,
+    factors: MistakeSet,
+) -> Result<Renders, Error> {
+    let renderer = Renderer::new(ctx)?;
+    let prepared = renderer.prepare(scene, mesh)?;
+    let phong = renderer.render(&prepared, ShadingModel::Phong)?;
+    let gouraud = renderer.render(&prepared, ShadingModel::Gouraud)?;
     // The factors of the equations that explain the colours; without an explanation, the
     // exercise's at the same vertices (the highlight regions are the reference's either way).
+    let mine = user.render(scene, mesh, &crate::study::exercise_terms(scene, mesh, factors))?;
+    let against_phong = diff_and_show(&phong, &mine, &GRADE_DIFF, None)?;
+    let (builtin_diff, _, gouraud_shown) = diff_and_show(&phong, &gouraud, &GRADE_DIFF, None)?;
+    let (against_gouraud, _, _) = diff_and_show(&gouraud, &mine, &GRADE_DIFF, None)?;
+    Ok(Renders { mine, against_phong, builtin_against_phong: (builtin_diff, gouraud_shown), against_gouraud })
+}
+
+/// Grades the shader and writes grade.json, grade.md and the pictures into `settings.out`.
+pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
+    // Everything that can be checked without a GPU is checked first.
+    let (shader, scene_file, scene, mesh) = checked_inputs(settings)?;
+    let ctx = Context::new()?;
+    scene.check_image_limit(&scene_file, ctx.max_image_dimension(), &ctx.report.name)?;
+    if let Some(available) = crate::io::available_memory() {
+        scene.check_memory(&scene_file, available, true)?;
+    }
+    let builtin = pipelines(&ctx, &builtin_shader())?;
+    let user = pipelines(&ctx, &shader)?;
+    let judged_vertices = per_vertex(&builtin, &user, &shader, &scene, &mesh)?;
+    let PerVertex { explained, position: (position, relative), .. } = &judged_vertices;
     let factors = explained.first().copied().unwrap_or(MistakeSet::NONE);
-    let terms = crate::study::exercise_terms(&scene, &mesh, factors);
-    let mine = within(user.render(&scene, &mesh, &terms), || shader.file.clone())?;
-    let options = DiffOptions { flip: false, ..DiffOptions::default() };
+    let drawn = within(renders(&ctx, &user, &scene, &mesh, factors), || format!("{scene_file}: {}", shader.file))?;
     let budget = Budget::default();
-    let (user_diff, phong_shown, mine_shown) = diff_and_show(&phong, &mine, &options, None)?;
-    let (builtin_diff, _, gouraud_shown) = diff_and_show(&phong, &gouraud, &options, None)?;
-    let (against_gouraud, _, _) = diff_and_show(&gouraud, &mine, &options, None)?;
     let report = GradeReport {
         schema: GRADE_SCHEMA.into(),
         shader: shader.file.clone(),
         language: shader.language,
         adapter: ctx.report.clone(),
         vertices: mesh.vertex_count() as u32,
-        equals_exercise,
-        verdict,
+        equals_exercise: judged_vertices.equals_exercise(),
+        verdict: judged_vertices.verdict().to_owned(),
         tolerance: GradeTolerance {
-            value: tolerance,
-            builtin_error,
+            value: judged_vertices.tolerance,
+            builtin_error: judged_vertices.builtin_error,
             margin: TOLERANCE_MARGIN,
             floor: TOLERANCE_FLOOR,
             cap: TOLERANCE_CAP,
         },
-        probes: probe_results,
+        probes: judged_vertices.probe_results(),
         explained_by: explained.iter().map(|s| set_names(*s)).collect(),
-        diagnosis: diagnosis_text(&explained),
-        line: mistake_line(&shader, &explained, equals_exercise),
+        diagnosis: diagnosis_text(explained),
+        line: mistake_line(&shader, explained, judged_vertices.equals_exercise()),
         position: PositionResult {
-            verdict: position,
+            verdict: *position,
             statement: position.describe().to_owned(),
-            max_relative_error: finite(relative),
+            max_relative_error: finite(*relative),
         },
-        notes,
+        notes: judged_vertices.notes(),
         against_phong: AgainstPhong {
-            user: judged(Measured::of(&user_diff), &budget),
-            builtin: judged(Measured::of(&builtin_diff), &budget),
+            user: judged(Measured::of(&drawn.against_phong.0), &budget),
+            builtin: judged(Measured::of(&drawn.builtin_against_phong.0), &budget),
             user_factors_known: !explained.is_empty(),
-            user_against_builtin_levels: (against_gouraud.max_channel.max * 255.0).round(),
+            user_against_builtin_levels: (drawn.against_gouraud.max_channel.max * 255.0).round(),
         },
     };
+    write_grade(&GradeLayout::new(&settings.out), &report, &drawn, &judged_vertices, &builtin, &mesh)?;
+    let outcome = Outcome::from_ok(judged_vertices.equals_exercise() && judged_vertices.placed());
+    Ok(Graded { report, outcome })
+}
 
-    // The files, each written whole.
-    let layout = GradeLayout::new(&settings.out);
+/// The grade's files, each written whole, grade.json last.
+fn write_grade(
+    layout: &GradeLayout,
+    report: &GradeReport,
+    drawn: &Renders,
+    judged: &PerVertex,
+    builtin: &UserPipelines,
+    mesh: &Mesh,
+) -> Result<(), Error> {
     create_dir(layout.dir())?;
     let scale = crate::diff::DEFAULT_HEATMAP_SCALE;
+    let (user_diff, phong_shown, mine_shown) = &drawn.against_phong;
+    let (builtin_diff, gouraud_shown) = &drawn.builtin_against_phong;
     for (dir, diff, reference, test, names) in [
-        (layout.against_phong(), &user_diff, &phong_shown, &mine_shown, ["your shader", "Phong"]),
-        (layout.builtin_against_phong(), &builtin_diff, &phong_shown, &gouraud_shown, ["Gouraud", "Phong"]),
-        (layout.against_gouraud(), &against_gouraud, &gouraud_shown, &mine_shown, ["your shader", "Gouraud"]),
+        (layout.against_phong(), user_diff, phong_shown, mine_shown, ["your shader", "Phong"]),
+        (layout.builtin_against_phong(), builtin_diff, phong_shown, gouraud_shown, ["Gouraud", "Phong"]),
+        (layout.against_gouraud(), &drawn.against_gouraud, gouraud_shown, mine_shown, ["your shader", "Gouraud"]),
     ] {
         create_dir(dir.dir())?;
-        let report = DiffReport::new(diff, names[1], names[0], &options, scale);
-        write_diff_outputs(&dir, &report, &images(diff, reference, test, scale, names))?;
+        let diff_report = DiffReport::new(diff, names[1], names[0], &GRADE_DIFF, scale);
+        write_diff_outputs(&dir, &diff_report, &images(diff, reference, test, scale, names))?;
     }
-    write_frame_png(&layout.render(), &mine)?;
-    // The probe where the shader is furthest from the equations: where a mistake shows.
-    let shown = (0..probes.len())
-        .filter(|&k| probes[k].in_verdict)
-        .max_by(|&a, &b| {
-            let worst = |k: usize| differences[k].iter().copied().fold(0.0, f64::max);
-            worst(a).total_cmp(&worst(b)).then(b.cmp(&a))
-        })
-        .unwrap_or(0);
-    let errors = per_pixel_vertex_error(&builtin, &probes[shown].scene, &mesh, &differences[shown])?;
-    let picture = vertex_error_image(scene.image.width, scene.image.height, &errors, tolerance, probes[shown].name);
-    write_png(&layout.vertex_error(), &picture)?;
-    write_atomic(&layout.report(), to_json(&report).as_bytes())?;
-    write_atomic(&layout.summary(), grade_markdown(&report).as_bytes())?;
-    let outcome = Outcome::from_ok(equals_exercise && placed);
-    Ok(Graded { report, outcome })
+    write_frame_png(&layout.render(), &drawn.mine)?;
+    let k = judged.worst_probe();
+    let probe = &judged.probes[k];
+    let errors = per_pixel_vertex_error(builtin, &probe.scene, mesh, &judged.differences[k])?;
+    let (width, height) = (probe.scene.image.width, probe.scene.image.height);
+    write_png(&layout.vertex_error(), &vertex_error_image(width, height, &errors, judged.tolerance, probe.name))?;
+    write_atomic(&layout.summary(), grade_markdown(report).as_bytes())?;
+    write_atomic(&layout.report(), to_json(report).as_bytes())?;
+    Ok(())
 }
 
 /// Each pixel's interpolated per-vertex error, drawn with the exercise's transform (not

@@ -426,3 +426,30 @@ fn a_suite_model_that_cannot_run_is_refused_before_any_work() {
     assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("models.phong"), "{stderr}");
 }
+
+#[test]
+fn the_exercises_own_normal_advice_is_right_with_a_note_under_a_non_uniform_scale() {
+    // normalize(vec3(modelViewMatrix * vec4(normal, 0.0))): the normal matrix for the
+    // exercise's rotations and uniform scales, not for (1, 1.6, 0.7).
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("advice.vert");
+    let text = planted(MistakeSet::NONE).replace(
+        "vec3 n = normalize(normalMatrix * normal);",
+        "vec3 n = normalize(vec3(modelViewMatrix * vec4(normal, 0.0)));",
+    );
+    assert!(text.contains("vec4(normal, 0.0)"));
+    std::fs::write(&file, text).unwrap();
+    let graded = grade(&GradeSettings { vertex: file, scene: None, out: dir.path().join("out") }).unwrap();
+    let r = &graded.report;
+    assert!(r.equals_exercise, "{}", r.diagnosis);
+    assert_eq!(graded.outcome, shading_study::app::Outcome::Success);
+    let probe = r.probes.iter().find(|p| p.name == "non-uniform").unwrap();
+    assert!(!probe.in_verdict && probe.vertices_over > 0, "{probe:?}");
+    assert_eq!(r.notes.len(), 1);
+    assert!(r.notes[0].contains("non-uniform") && r.notes[0].contains("normalMatrix"), "{}", r.notes[0]);
+    // The correct shader gets no note.
+    let plain = dir.path().join("plain.vert");
+    std::fs::write(&plain, planted(MistakeSet::NONE)).unwrap();
+    let graded = grade(&GradeSettings { vertex: plain, scene: None, out: dir.path().join("plain-out") }).unwrap();
+    assert!(graded.report.notes.is_empty(), "{:?}", graded.report.notes);
+}
