@@ -116,7 +116,7 @@ pub(crate) const VERTEX_STRIDE: u64 = 24;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpecializeBy {
     /// One shader module per model; each pipeline sets the module's override constants.
-    /// What the study uses: see the README's "Specialization" for the measurement.
+    /// What the study uses: see docs/speed.md, "Specialization", for the measurement.
     OverrideConstants,
     /// One shader module per specialization, its overrides written as constants of their
     /// values ([`generated_source`]): what a shader generator would emit.
