@@ -1,5 +1,6 @@
 // The fragment stages around a user's vertex shader (src/shader/): what the crate reads of
 // it, written as f32 bit patterns into Rgba32Uint targets, exact on every backend.
+// Composed after lighting.wgsl, whose targets the instrumented pipelines share.
 
 struct PointIn {
     @location(0) @interpolate(flat) color: vec3<f32>,
@@ -25,15 +26,10 @@ struct TriangleIn {
     @location(1) terms: vec4<f32>,
 }
 
-struct Targets {
-    @location(0) color: vec4<u32>,
-    @location(1) terms: vec4<u32>,
-}
-
 // The interpolated colour, as the instrumented Gouraud pipeline writes it.
 @fragment
 fn fs_triangles(input: TriangleIn) -> Targets {
-    return Targets(bitcast<vec4<u32>>(vec4(input.color, 1.0)), bitcast<vec4<u32>>(input.terms));
+    return write_targets(input.color, input.terms);
 }
 
 // The colour alone into one 8-bit target: the pass a user would ship, as Gouraud's

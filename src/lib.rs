@@ -66,9 +66,9 @@ pub use frame::{to_level, Frame};
 pub use fuzzy::{measure as fuzzy_measure, Fuzzy, FuzzyResult, Range};
 pub use gpu::{
     generated_source, ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source,
-    shader_source, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind, PipelineStatistics,
-    PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing, UserModule, UserPassCost,
-    UserPipelines, UserUniforms, VertexValues, SHADER_FILES,
+    shader_source, user_fragment_source, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind,
+    PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing,
+    UserModule, UserPassCost, UserPipelines, UserUniforms, VertexValues, SHADER_FILES,
 };
 pub use grade::{
     diagnose, expected_colors, judge_positions, probe_scenes, vertex_differences, vertex_error, Observed,
@@ -94,11 +94,11 @@ pub use report::{
     limit_out_of_range, to_json, AgainstPhong, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary,
     CaseTimings, Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure,
     FinalistPass, FinalistRound, FlipSummary, GradeReport, GradeTolerance, Judged, JudgedMesh, Measured, MeshSize,
-    ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, PositionResult, ProbeResult, Ranking, ReferencePer,
-    RefineIteration, RefineReport, RefineTiming, RefineVerdict, RenderJudged, SeriesAnswer, StabilityCase,
-    StabilityReport, Stages, SummaryReport, SweepSummary, TiedChoice, TimedAnswer, TimedChoice, TimingsReport,
-    UniformLevel, ViewJudged, WholeImage, DIFF_SCHEMA, GRADE_SCHEMA, PLAN_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA,
-    SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    ModelAgainst, ModelRequired, ModelTiming, ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming,
+    PositionResult, ProbeResult, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
+    RenderJudged, SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TiedChoice,
+    TimedAnswer, TimedChoice, TimingsReport, UniformLevel, ViewJudged, WholeImage, DIFF_SCHEMA, GRADE_SCHEMA,
+    PLAN_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use report::{MergedShards, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 pub use scene::{
@@ -106,8 +106,8 @@ pub use scene::{
     NamedObject, Object, PointSpec, Rgb, Scene, SceneError, Space, SpotSpec, Transform, MAX_LIGHTS,
 };
 pub use shader::{
-    ShaderError, ShaderLanguage, ShaderUse, UserShader, LOOP_ITERATION_LIMIT, MAX_SHADER_BYTES, PROVIDED_ATTRIBUTES,
-    PROVIDED_UNIFORMS,
+    Compiled as CompiledShader, ShaderError, ShaderLanguage, ShaderUse, UserShader, LOOP_ITERATION_LIMIT,
+    MAX_SHADER_BYTES, PROVIDED_ATTRIBUTES, PROVIDED_UNIFORMS,
 };
 pub use shading::{
     cone_factor, displayed, lighting, punctual, range_window, shade, unit, vertex_color, LightKind, LightingParams,
@@ -116,13 +116,14 @@ pub use shading::{
 pub use shown::{ReducedPanel, Shown, COMPOSITE_MAX_HEIGHT};
 pub use stability::{extremes, probed_params, stability, Extreme};
 pub use study::{
-    answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, failures, finalists, meets,
-    name_rule, noise_interval, object_ids, parameter_name, plan, power_law, questions, refine, required_edge_angles,
-    required_spacings, run_suite, thumbnails_from_bytes, thumbnails_to_bytes, timed_answer, timed_ranking, value_text,
-    Candidate, CaseArtifacts, CaseSpec, Decision, JudgedStep, MeshJudgement, ModelSpec, Observer, Planned, Question,
-    RefineOptions, RefineSpec, RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile,
-    SuiteOutcome, Sweep, Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS,
-    RANKED_STATISTIC, RUN_TO_RUN_NOISE,
+    answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, exercise_terms, failures,
+    finalists, judge_models, meets, model_answers, name_rule, noise_interval, object_ids, parameter_name, plan,
+    power_law, questions, refine, required_edge_angles, required_spacings, run_suite, thumbnails_from_bytes,
+    thumbnails_to_bytes, timed_answer, timed_ranking, user_pipelines, value_text, Candidate, CaseArtifacts, CaseSpec,
+    Decision, JudgedStep, MeshJudgement, ModelSpec, Observer, Planned, Question, RefineOptions, RefineSpec,
+    RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep,
+    Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
+    RUN_TO_RUN_NOISE,
 };
 pub use uniforms::{SceneUniforms, ThreeUniforms};
 

@@ -22,10 +22,11 @@ use crate::report::{
     RenderJudged, GRADE_SCHEMA,
 };
 use crate::scene::Scene;
-use crate::shader::{ShaderError, ShaderLanguage, ShaderUse, UserShader, LOOP_ITERATION_LIMIT};
+use crate::shader::{Compiled, ShaderError, ShaderLanguage, UserShader, LOOP_ITERATION_LIMIT};
 use crate::shading::{MistakeSet, ShadingModel};
 use crate::shown::diff_and_show;
 use crate::study::failures;
+use crate::study::user_pipelines;
 use crate::Error;
 
 /// The crate's own Gouraud vertex stage in the user-shader form: what the tolerance is
@@ -46,7 +47,7 @@ pub fn builtin_shader() -> UserShader {
 /// The tolerance on these probes and the built-in Gouraud's own largest error it comes
 /// from: clamp(margin × error, floor, cap).
 pub fn measured_tolerance(builtin: &UserPipelines, probes: &[ProbeScene], mesh: &Mesh) -> Result<(f64, f64), Error> {
-    let values = vertex_values(builtin, &builtin_shader(), probes, mesh)?;
+    let values = vertex_values(builtin, &builtin_shader().file, probes, mesh)?;
     let error = probes
         .iter()
         .zip(&values)
@@ -74,25 +75,20 @@ pub struct Graded {
     pub outcome: Outcome,
 }
 
-/// A shader built into its two pipelines.
-pub fn pipelines(ctx: &Context, shader: &UserShader) -> Result<UserPipelines, Error> {
-    crate::study::user_pipelines(ctx, shader)
-}
-
 /// Every probe's per-vertex values, refused where a vertex ran past the loop bound.
 pub fn vertex_values(
     pipelines: &UserPipelines,
-    shader: &UserShader,
+    file: &str,
     probes: &[ProbeScene],
     mesh: &Mesh,
 ) -> Result<Vec<Vec<VertexValues>>, Error> {
     probes
         .iter()
         .map(|probe| {
-            let values = within(pipelines.vertices(&probe.scene, mesh), || shader.file.clone())?;
+            let values = within(pipelines.vertices(&probe.scene, mesh), || file.to_owned())?;
             if let Some((k, v)) = values.iter().enumerate().find(|(_, v)| v.loops > LOOP_ITERATION_LIMIT) {
                 return Err(Error::Shader(ShaderError {
-                    file: shader.file.clone(),
+                    file: file.to_owned(),
                     at: None,
                     message: format!(
                         "its loops ran past {LOOP_ITERATION_LIMIT} iterations at vertex {k} ({} so far) and were stopped: \
@@ -150,11 +146,9 @@ fn mistake_line(shader: &UserShader, explained: &[MistakeSet], equals_exercise: 
 }
 
 /// The shader, scene and mesh, checked without a GPU.
-fn checked_inputs(settings: &GradeSettings) -> Result<(UserShader, String, Scene, Mesh), Error> {
+fn checked_inputs(settings: &GradeSettings) -> Result<(UserShader, Compiled, String, Scene, Mesh), Error> {
     let shader = UserShader::read(&settings.vertex)?;
-    for purpose in [ShaderUse::Points, ShaderUse::Triangles] {
-        shader.compile(purpose)?;
-    }
+    let compiled = shader.compile_both()?;
     let (scene_file, scene) = match &settings.scene {
         Some(path) => (path.display().to_string(), crate::io::load_scene(path)?),
         None => ("the exercise's scene".to_owned(), Scene::default()),
@@ -165,7 +159,7 @@ fn checked_inputs(settings: &GradeSettings) -> Result<(UserShader, String, Scene
         )));
     }
     let mesh = within(crate::io::load_mesh(&scene), || format!("{scene_file}: object.mesh"))?;
-    Ok((shader, scene_file, scene, mesh))
+    Ok((shader, compiled, scene_file, scene, mesh))
 }
 
 /// The shader per vertex on every probe: against the equations, explained, placed.
@@ -250,7 +244,7 @@ fn per_vertex(
 ) -> Result<PerVertex, Error> {
     let probes = probe_scenes(scene);
     let (tolerance, builtin_error) = measured_tolerance(builtin, &probes, mesh)?;
-    let values = vertex_values(user, shader, &probes, mesh)?;
+    let values = vertex_values(user, &shader.file, &probes, mesh)?;
     let differences = probes
         .iter()
         .zip(&values)
@@ -302,14 +296,14 @@ fn renders(
 /// Grades the shader and writes grade.json, grade.md and the pictures into `settings.out`.
 pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
     // Everything that can be checked without a GPU is checked first.
-    let (shader, scene_file, scene, mesh) = checked_inputs(settings)?;
+    let (shader, compiled, scene_file, scene, mesh) = checked_inputs(settings)?;
     let ctx = Context::new()?;
     scene.check_image_limit(&scene_file, ctx.max_image_dimension(), &ctx.report.name)?;
     if let Some(available) = crate::io::available_memory() {
         scene.check_memory(&scene_file, available, true)?;
     }
-    let builtin = pipelines(&ctx, &builtin_shader())?;
-    let user = pipelines(&ctx, &shader)?;
+    let builtin = user_pipelines(&ctx, &builtin_shader().compile_both()?)?;
+    let user = user_pipelines(&ctx, &compiled)?;
     let judged_vertices = per_vertex(&builtin, &user, &shader, &scene, &mesh)?;
     let PerVertex { explained, position: (position, relative), .. } = &judged_vertices;
     let factors = explained.first().copied().unwrap_or(MistakeSet::NONE);

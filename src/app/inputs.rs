@@ -107,7 +107,7 @@ impl LoadedSuite {
 impl LoadedSuite {
     /// Every model of the suite: its shader read (relative to the suite file) and compiled
     /// for both uses, so a shader that cannot run is refused before any work starts.
-    pub fn checked_models(&self) -> Result<Vec<(String, crate::shader::UserShader)>, Error> {
+    pub fn checked_models(&self) -> Result<Vec<(String, crate::shader::Compiled)>, Error> {
         let base = self.path.parent().unwrap_or(Path::new("."));
         self.suite
             .models
@@ -115,10 +115,7 @@ impl LoadedSuite {
             .map(|(name, spec)| {
                 let where_ = || format!("{}: models.{name}", self.path.display());
                 let shader = within(crate::shader::UserShader::read(&base.join(&spec.vertex)), where_)?;
-                for purpose in [crate::shader::ShaderUse::Points, crate::shader::ShaderUse::Triangles] {
-                    within(shader.compile(purpose), where_)?;
-                }
-                Ok((name.clone(), shader))
+                Ok((name.clone(), within(shader.compile_both(), where_)?))
             })
             .collect()
     }

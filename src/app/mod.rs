@@ -23,9 +23,7 @@ pub use args::{
 pub use check::{check_command, load_summary, CheckSettings};
 pub use cli::{DiffArgs, MergeArgs, RunArgs};
 pub use diff::{diff_command, DiffCommand};
-pub use grade::{
-    builtin_shader, grade, grade_command, measured_tolerance, pipelines, vertex_values, GradeSettings, Graded,
-};
+pub use grade::{builtin_shader, grade, grade_command, measured_tolerance, vertex_values, GradeSettings, Graded};
 pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, LoadedScene, LoadedSuite};
 pub use merge::{merge, merge_command, MergeSettings};
 pub use plan::{plan_command, PlanSettings};

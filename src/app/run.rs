@@ -188,7 +188,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     if !models.is_empty() {
         let built = models
             .iter()
-            .map(|(name, shader)| Ok((name.clone(), crate::study::user_pipelines(&ctx, shader)?)))
+            .map(|(name, compiled)| Ok((name.clone(), crate::study::user_pipelines(&ctx, compiled)?)))
             .collect::<Result<Vec<_>, Error>>()?;
         let diff = crate::diff::DiffOptions { flip: options.budget.needs_flip(), ..options.diff };
         let cases_run = &mut outcome.summary.cases;

@@ -235,6 +235,15 @@ impl QueryReadback {
         QueryReadback { timestamps, statistics, resolved, count }
     }
 
+    /// The timestamps around pass `k` (slots 2k and 2k + 1), where the adapter has them.
+    pub fn timestamp_writes(&self, k: u32) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        self.timestamps.as_ref().map(|set| wgpu::RenderPassTimestampWrites {
+            query_set: set,
+            beginning_of_pass_write_index: Some(2 * k),
+            end_of_pass_write_index: Some(2 * k + 1),
+        })
+    }
+
     pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
         let sets = [&self.timestamps, &self.statistics];
         let queries = [2 * self.count, self.count];

@@ -12,8 +12,8 @@ mod user;
 pub use context::{AdapterReport, Context};
 pub use cost::{median_interval_rank, minimum_interval_rank, PassCost, PipelineStatistics, Statistic, Timing};
 pub use pipeline::{
-    generated_source, ids_source, lighting_source, probe_source, shader_source, PipelineKind, SpecializeBy,
-    SHADER_FILES,
+    generated_source, ids_source, lighting_source, probe_source, shader_source, user_fragment_source, PipelineKind,
+    SpecializeBy, SHADER_FILES,
 };
 pub use probe::{Probe, ProbeInput, ProbeOutput};
 pub use readback::padded_bytes_per_row;

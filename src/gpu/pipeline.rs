@@ -32,9 +32,10 @@ pub fn lighting_source() -> &'static str {
     LIGHTING_WGSL
 }
 
-/// The fragment stages around a user's vertex shader.
-pub(crate) fn user_fragment_source() -> &'static str {
-    USER_WGSL
+/// The fragment stages around a user's vertex shader: the shared lighting file (the
+/// targets) followed by user.wgsl.
+pub fn user_fragment_source() -> String {
+    format!("{LIGHTING_WGSL}\n{USER_WGSL}")
 }
 
 /// The triangle-id module: the shared lighting file (uniforms, vertex input) followed by

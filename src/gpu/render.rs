@@ -221,13 +221,7 @@ impl Renderer {
             })
         };
         let color_attachments: Vec<_> = targets.color_views.iter().map(attachment).collect();
-        let timestamps = queries.and_then(|(q, k)| {
-            q.timestamps.as_ref().map(|set| wgpu::RenderPassTimestampWrites {
-                query_set: set,
-                beginning_of_pass_write_index: Some(2 * k),
-                end_of_pass_write_index: Some(2 * k + 1),
-            })
-        });
+        let timestamps = queries.and_then(|(q, k)| q.timestamp_writes(k));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shading"),
             color_attachments: &color_attachments,

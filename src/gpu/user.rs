@@ -189,13 +189,7 @@ impl UserPipelines {
         queries: Option<(&QueryReadback, u32)>,
     ) {
         let attachments: Vec<_> = views.iter().map(|v| Some(attachment(v))).collect();
-        let timestamp_writes = queries.and_then(|(q, k)| {
-            q.timestamps.as_ref().map(|set| wgpu::RenderPassTimestampWrites {
-                query_set: set,
-                beginning_of_pass_write_index: Some(2 * k),
-                end_of_pass_write_index: Some(2 * k + 1),
-            })
-        });
+        let timestamp_writes = queries.and_then(|(q, k)| q.timestamp_writes(k));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("user render"),
             color_attachments: &attachments,

@@ -132,6 +132,16 @@ impl UserShader {
             .next()
     }
 
+    /// The shader compiled for both uses: what its pipelines are built from.
+    pub fn compile_both(&self) -> Result<Compiled, ShaderError> {
+        Ok(Compiled {
+            file: self.file.clone(),
+            language: self.language,
+            points: self.compile(ShaderUse::Points)?,
+            triangles: self.compile(ShaderUse::Triangles)?,
+        })
+    }
+
     /// The line of the user's file that most likely holds a mistake in the colour: the
     /// last one that writes `vColor` (GLSL) or builds the returned `VertexOutput` (WGSL).
     pub fn color_line(&self) -> Option<usize> {
@@ -149,6 +159,19 @@ impl UserShader {
             .map(|(k, _)| k + 1)
             .last()
     }
+}
+
+/// A user's shader compiled and validated for both uses, once.
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    /// The user's file (for messages).
+    pub file: String,
+    /// Its language.
+    pub language: ShaderLanguage,
+    /// The module for [`ShaderUse::Points`].
+    pub points: naga::Module,
+    /// The module for [`ShaderUse::Triangles`].
+    pub triangles: naga::Module,
 }
 
 /// Whether `code` assigns to `name` (`name =`, `name +=`, not `==`).

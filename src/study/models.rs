@@ -13,18 +13,20 @@ use crate::gpu::{Context, Renderer, UserModule, UserPipelines, UserUniforms};
 use crate::mesh::Mesh;
 use crate::report::{Budget, CaseSummary, Measured, ModelAgainst, ModelRequired, ModelTiming, SweepSummary};
 use crate::scene::Scene;
-use crate::shader::{ShaderLanguage, ShaderUse, UserShader};
+use crate::shader::{Compiled, ShaderLanguage, ShaderUse};
 use crate::shading::{vertex_color, MistakeSet, ShadingModel, VertexInputs};
 use crate::study::case::load_case;
 use crate::study::suite::CaseSpec;
 use crate::Error;
 
-/// A user's shader built into its two pipelines.
-pub fn user_pipelines(ctx: &Context, shader: &UserShader) -> Result<UserPipelines, Error> {
-    let module = |purpose: ShaderUse| -> Result<UserModule, Error> {
-        Ok(UserModule { module: shader.compile(purpose)?, entry_point: purpose.entry_point(shader.language) })
+/// A user's compiled shader built into its pipelines.
+pub fn user_pipelines(ctx: &Context, shader: &Compiled) -> Result<UserPipelines, Error> {
+    let module = |module: &naga::Module, purpose: ShaderUse| UserModule {
+        module: module.clone(),
+        entry_point: purpose.entry_point(shader.language),
     };
-    let (points, triangles) = (module(ShaderUse::Points)?, module(ShaderUse::Triangles)?);
+    let (points, triangles) =
+        (module(&shader.points, ShaderUse::Points), module(&shader.triangles, ShaderUse::Triangles));
     let uniforms = match shader.language {
         ShaderLanguage::Glsl => UserUniforms::ThreeJs,
         ShaderLanguage::Wgsl => UserUniforms::Scene,

@@ -6,7 +6,8 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use shading_study::app::{grade, measured_tolerance, pipelines, vertex_values, GradeSettings};
+use shading_study::app::{grade, measured_tolerance, vertex_values, GradeSettings};
+use shading_study::user_pipelines;
 use shading_study::Mistake::*;
 use shading_study::{diagnose, probe_scenes, Mesh, Mistake, MistakeSet, Observed, ProbeScene, Scene, UserShader};
 
@@ -84,7 +85,7 @@ fn bench() -> &'static (Vec<ProbeScene>, Mesh, f64) {
         let scene = Scene::default();
         let mesh = shading_study::load_mesh(&scene).unwrap();
         let probes = probe_scenes(&scene);
-        let builtin = pipelines(ctx, &shading_study::app::builtin_shader()).unwrap();
+        let builtin = user_pipelines(ctx, &shading_study::app::builtin_shader().compile_both().unwrap()).unwrap();
         let (tolerance, error) = measured_tolerance(&builtin, &probes, &mesh).unwrap();
         // f32 against f64 at m = 60: a few ulps of colours near 1, far under the cap.
         assert!(error > 0.0 && error < 2e-5, "the built-in Gouraud's own error {error}");
@@ -99,8 +100,9 @@ fn diagnosed(text: &str) -> Vec<MistakeSet> {
     let (probes, mesh, tolerance) = bench();
     let shader =
         UserShader { file: "planted.vert".into(), language: shading_study::ShaderLanguage::Glsl, text: text.into() };
-    let built = pipelines(ctx, &shader).unwrap_or_else(|e| panic!("{e}\n{text}"));
-    let values = vertex_values(&built, &shader, probes, mesh).unwrap();
+    let compiled = shader.compile_both().unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let built = user_pipelines(ctx, &compiled).unwrap();
+    let values = vertex_values(&built, &shader.file, probes, mesh).unwrap();
     let observed: Vec<Observed> =
         probes.iter().zip(&values).map(|(probe, values)| Observed { probe, values }).collect();
     diagnose(&observed, mesh, *tolerance)

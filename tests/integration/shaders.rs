@@ -137,8 +137,8 @@ fn a_generated_variant_declares_every_override_as_the_constant_of_its_value() {
 
 #[test]
 fn the_user_shader_fragment_file_validates_and_the_three_js_block_is_the_rust_struct() {
-    let (name, source) = SHADER_FILES.iter().find(|(n, _)| *n == "user.wgsl").expect("user.wgsl is validated");
-    let module = parse_and_validate(name, source);
+    assert!(SHADER_FILES.iter().any(|(n, _)| *n == "user.wgsl"), "user.wgsl is listed");
+    let module = parse_and_validate("user.wgsl", &shading_study::user_fragment_source());
     for entry in ["fs_points", "fs_triangles"] {
         assert!(module.entry_points.iter().any(|e| e.name == entry), "user.wgsl lacks {entry}");
     }
