@@ -24,9 +24,9 @@ fn the_readme_prerequisite_line_is_what_ci_installs() {
 }
 
 #[test]
-fn the_readme_example_suite_is_a_valid_suite() {
-    let readme = include_str!("../../README.md");
-    let study = &readme[readme.find("## The study").expect("a study section")..];
+fn the_study_guides_example_suite_is_a_valid_suite() {
+    let guide = include_str!("../../docs/study.md");
+    let study = &guide[guide.find("## The study").expect("a study section")..];
     let start = study.find("```json\n").expect("an example suite") + "```json\n".len();
     let text = &study[start..start + study[start..].find("```").unwrap()];
     // As if it sat beside the built-in suites, whose scenes it names.
