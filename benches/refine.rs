@@ -26,6 +26,7 @@ fn main() {
         source: "the exercise scene".into(),
         mesh: load_mesh(&scene).unwrap(),
         views: vec![View { name: "scene".into(), scene }],
+        range: None,
     };
     let options = RefineOptions::default();
     let mut refine_ms = Vec::new();

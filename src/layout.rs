@@ -232,7 +232,7 @@ impl RefineLayout {
         self.dir.join("refined.obj")
     }
 
-    /// `refined.glb`: a refined scene of several objects, one node each.
+    /// `refined.glb`: the refined mesh as glTF, one node per object.
     pub fn glb(&self) -> PathBuf {
         self.dir.join("refined.glb")
     }

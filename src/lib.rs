@@ -80,8 +80,8 @@ pub use io::{
 };
 pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, GradeLayout, RefineLayout, RunLayout, RESERVED};
 pub use mesh::{
-    angle_weighted_normals, icosphere, parse_obj, plane, subdivide, to_obj, uv_sphere, Conforming, Mesh, MeshError,
-    Refiner,
+    angle_weighted_normals, icosphere, parse_obj, plane, split_to_edge_angle, subdivide, to_obj, uv_sphere, Conforming,
+    Mesh, MeshError, Refiner,
 };
 pub use metric::Metric;
 pub use presentation::{
@@ -92,18 +92,20 @@ pub use presentation::{
 };
 pub use report::{
     limit_out_of_range, to_json, AgainstPhong, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary,
-    CaseTimings, Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations, Failure,
-    FinalistPass, FinalistRound, FlipSummary, GradeReport, GradeTolerance, Judged, JudgedMesh, Measured, MeshSize,
-    ModelAgainst, ModelRequired, ModelTiming, ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming,
-    PositionResult, ProbeResult, Ranking, ReferencePer, RefineIteration, RefineReport, RefineTiming, RefineVerdict,
-    RenderJudged, SeriesAnswer, StabilityCase, StabilityReport, Stages, SummaryReport, SweepSummary, TiedChoice,
-    TimedAnswer, TimedChoice, TimingsReport, UniformLevel, ViewJudged, WholeImage, DIFF_SCHEMA, GRADE_SCHEMA,
-    PLAN_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    CaseTimings, Certificate, Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations,
+    Failure, FinalistPass, FinalistRound, FlipSummary, GradeReport, GradeTolerance, Judged, JudgedMesh, Measured,
+    MeshSize, ModelAgainst, ModelRequired, ModelTiming, ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming,
+    PositionResult, ProbeResult, RangeReport, RangeView, Ranking, ReferencePer, RefineIteration, RefineReport,
+    RefineTiming, RefineVerdict, RenderJudged, ScanSettings, SeriesAnswer, StabilityCase, StabilityReport, Stages,
+    StillFailing, SummaryReport, SweepSummary, TiedChoice, TimedAnswer, TimedChoice, TimingsReport, UniformLevel,
+    ViewJudged, ViewSearch, WholeImage, DIFF_SCHEMA, GRADE_SCHEMA, PLAN_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA,
+    SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 pub use report::{MergedShards, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 pub use scene::{
     AmbientLight, Camera, DirectionalLight, DirectionalSpec, Image, Light, Material, MaterialOverride, MeshSource,
-    NamedObject, Object, PointSpec, Rgb, Scene, SceneError, Space, SpotSpec, Transform, MAX_LIGHTS,
+    NamedObject, Object, PointSpec, Rgb, Scene, SceneError, Space, SpotSpec, Transform, ViewParameter, ViewPoint,
+    ViewRange, MAX_LIGHTS,
 };
 pub use shader::{
     Compiled as CompiledShader, ShaderError, ShaderLanguage, ShaderUse, UserShader, LOOP_ITERATION_LIMIT,
@@ -117,12 +119,13 @@ pub use shown::{ReducedPanel, Shown, COMPOSITE_MAX_HEIGHT};
 pub use stability::{extremes, probed_params, stability, Extreme};
 pub use study::{
     answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, exercise_terms, failures,
-    finalists, judge_models, meets, model_answers, name_rule, noise_interval, object_ids, parameter_name, plan,
-    power_law, questions, refine, required_edge_angles, required_spacings, run_suite, thumbnails_from_bytes,
-    thumbnails_to_bytes, timed_answer, timed_ranking, user_pipelines, value_text, Candidate, CaseArtifacts, CaseSpec,
-    Decision, JudgedStep, MeshJudgement, ModelSpec, Observer, Planned, Question, RefineOptions, RefineSpec,
-    RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome, Sweep,
-    Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
+    finalists, judge_models, judge_range_views, law_edge_angle_deg, meets, model_answers, name_rule, noise_interval,
+    object_ids, parameter_name, plan, power_law, questions, random_views, refine, required_edge_angles,
+    required_spacings, run_suite, thumbnails_from_bytes, thumbnails_to_bytes, timed_answer, timed_ranking,
+    user_pipelines, value_text, vertex_rule_edge_angle_deg, Candidate, CaseArtifacts, CaseSpec, Decision,
+    DeclaredViews, JudgedStep, MeshJudgement, ModelSpec, Observer, Planned, Question, RangeOptions, RefineOptions,
+    RefineSpec, RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome,
+    Sweep, Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
     RUN_TO_RUN_NOISE,
 };
 pub use uniforms::{SceneUniforms, ThreeUniforms};

@@ -76,6 +76,7 @@ enum Command {
     /// met.
     ///
     /// Example: shading-study refine --scene assets/scenes/exercise.json --out refined/
+    ///          shading-study refine --scene assets/scenes/exercise.json --views rotation_y_deg=0:360 --out turning/
     ///          shading-study refine --suite lights.json --sweep light-around --out refined/
     Refine(RefineArgs),
     /// Plan a scene of several objects: each object's cheapest shading that meets the
@@ -158,6 +159,13 @@ struct RefineArgs {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
+    /// What moves and over which range, in degrees (replaces the scene's `views`): the
+    /// mesh is refined until no view of the range breaks the budget, and certified by views
+    /// drawn at random from it. Parameters: rotation_x_deg, rotation_y_deg, rotation_z_deg
+    /// (every object turned about its origin), camera_azimuth_deg, camera_elevation_deg
+    /// (orbiting the target), light_azimuth_deg, light_elevation_deg (the directional light).
+    #[arg(long, value_name = "NAME=FROM:TO,…", value_parser = |s: &str| shading_study::ViewRange::parse(s), requires = "scene")]
+    views: Option<shading_study::ViewRange>,
     /// The most vertices the refined mesh may have.
     #[arg(long, default_value_t = RefineOptions::default().max_vertices, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 3, u32::MAX))]
     max_vertices: u32,
@@ -190,7 +198,7 @@ fn refine_settings(args: RefineArgs) -> app::RefineSettings {
         heatmap_scale: args.diff.scale,
         ..RefineOptions::default()
     };
-    app::RefineSettings { input, out: args.out, budget: args.budget, options, quiet: args.quiet }
+    app::RefineSettings { input, out: args.out, budget: args.budget, options, quiet: args.quiet, views: args.views }
 }
 
 fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {

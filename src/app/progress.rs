@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::app::write::write_case;
 use crate::layout::RunLayout;
 use crate::presentation::views_verdict;
-use crate::report::{FinalistRound, Stages};
+use crate::report::{Certificate, FinalistRound, Stages, ViewSearch};
 use crate::study::{value_text as show, CaseArtifacts, JudgedStep, MeshJudgement, Observer};
 use crate::Error;
 
@@ -98,6 +98,36 @@ impl Observer for RefineLines<'_> {
             }
         };
         self.lines.say(&format!("{}{line}", self.prefix));
+    }
+
+    fn view_searched(&self, search: &ViewSearch) {
+        let found = &search.found;
+        self.lines.say(&format!(
+            "{}search of the range on {} vertices ({} views refined for, {} judged at full size): worst view {}, {} ({:.2} of the budget){}",
+            self.prefix,
+            search.mesh.vertices,
+            search.refined_views,
+            search.evaluated,
+            found.judged.view,
+            views_verdict(std::slice::from_ref(&found.judged)),
+            found.load,
+            match search.added {
+                0 => String::new(),
+                1 => "; refining for it".to_owned(),
+                n => format!("; refining for it and {} more", n - 1),
+            }
+        ));
+    }
+
+    fn range_certified(&self, certificate: &Certificate) {
+        let failing = certificate.views.iter().filter(|v| !v.judged.failures.is_empty()).count();
+        let worst = certificate.views.iter().map(|v| v.load).fold(0.0, f64::max);
+        self.lines.say(&format!(
+            "{}certificate (seed {}): {} views drawn at random, {failing} break the budget, the worst at {worst:.2} of it",
+            self.prefix,
+            certificate.seed,
+            certificate.views.len()
+        ));
     }
 }
 

@@ -12,8 +12,8 @@ use crate::gpu::{Context, Renderer};
 use crate::io::{create_dir, write_atomic};
 use crate::layout::RefineLayout;
 use crate::report::{to_json, Budget, TimingsReport, TIMINGS_SCHEMA};
-use crate::scene::Scene;
-use crate::study::{RefineOptions, RefineTarget, View};
+use crate::scene::{Scene, ViewRange};
+use crate::study::{DeclaredViews, RangeOptions, RefineOptions, RefineTarget, View};
 use crate::Error;
 
 /// What is refined.
@@ -43,6 +43,8 @@ pub struct RefineSettings {
     pub options: RefineOptions,
     /// No progress lines.
     pub quiet: bool,
+    /// The range of views to refine over, replacing the scene's `views`.
+    pub views: Option<ViewRange>,
 }
 
 /// The views of a refinement, where they come from, and the budget they start from.
@@ -50,20 +52,29 @@ struct Views {
     source: String,
     views: Vec<(String, Scene)>,
     budget: Budget,
+    /// The range, for a scene that declares one or `--views`.
+    range: Option<ViewRange>,
 }
 
 /// The views, each scene checked.
-fn views(input: &RefineInput) -> Result<Views, Error> {
+fn views(input: &RefineInput, range: Option<&ViewRange>) -> Result<Views, Error> {
     match input {
         RefineInput::Scene(scene) => {
             let loaded = load_scene_and_mesh(scene)?;
+            let range = range.cloned().or_else(|| loaded.scene.views.clone());
             let views = vec![("scene".to_owned(), loaded.scene)];
-            Ok(Views { source: scene.display().to_string(), views, budget: Budget::default() })
+            Ok(Views { source: scene.display().to_string(), views, budget: Budget::default(), range })
         }
         RefineInput::Sweep { suite, sweep } => {
+            if range.is_some() {
+                return Err(Error::Input(format!(
+                    "--views: the views of --sweep {sweep} are its cases; give --views with --scene instead"
+                )));
+            }
             let loaded = builtin_or_file_suite(suite)?;
             let views = loaded.suite.sweep_views(sweep, &loaded.path, |p| loaded.read(p))?;
-            Ok(Views { source: format!("{} sweep {sweep}", loaded.path.display()), views, budget: loaded.suite.budget })
+            let source = format!("{} sweep {sweep}", loaded.path.display());
+            Ok(Views { source, views, budget: loaded.suite.budget, range: None })
         }
     }
 }
@@ -72,7 +83,7 @@ fn views(input: &RefineInput) -> Result<Views, Error> {
 /// `settings.out`: exit 1 when the refined mesh does not meet the budget.
 pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
     // Bad input is reported before the GPU is opened.
-    let Views { source, views, budget: base_budget } = views(&settings.input)?;
+    let Views { source, views, budget: base_budget, range } = views(&settings.input, settings.views.as_ref())?;
     let mesh = shared_mesh(&views)?;
     let options = RefineOptions { budget: settings.budget.over(base_budget), ..settings.options };
     let ctx = Context::new()?;
@@ -84,6 +95,7 @@ pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
     let target = RefineTarget {
         name: "refine".to_owned(),
         source,
+        range: range.map(|range| DeclaredViews { base: views[0].1.clone(), range, options: RangeOptions::default() }),
         views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
         mesh,
     };
@@ -93,10 +105,9 @@ pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
     write_refinement(&layout, &refinement, &target.views[0].scene, options.heatmap_scale)?;
     write_timings(&layout, &ctx, &refinement)?;
     lines.say(&format!(
-        "refinement {:.1} s, uniform comparison {:.1} s; wrote refined.obj{} and refine.json to {}",
+        "refinement {:.1} s, uniform comparison {:.1} s; wrote refined.obj, refined.glb and refine.json to {}",
         refinement.refine_ms / 1e3,
         refinement.uniform_ms / 1e3,
-        if target.views[0].scene.objects.is_empty() { "" } else { ", refined.glb" },
         settings.out.display()
     ));
     Ok(Outcome::from_ok(refinement.report.meets_budget))

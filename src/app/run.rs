@@ -212,6 +212,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
             source: format!("{} refine {}", loaded.path.display(), spec.name),
             mesh,
             views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
+            range: None,
         };
         let prefix = format!("refine {}: ", spec.name);
         let refinement = run_refinement(&ctx, &renderer, &target, &refine_options, lines, &prefix)?;

@@ -74,9 +74,9 @@ pub fn write_case(layout: &RunLayout, case: &CaseArtifacts, scale: f64, stages: 
     Ok(())
 }
 
-/// A refinement's files: refined.obj, refine.json and each view's pictures (heatmaps on
-/// 0..`scale`); for a scene of several objects (`scene`, the first view's) also
-/// refined.glb, each object its own node, and refined.obj in world space.
+/// A refinement's files: refined.obj, refined.glb, refine.json and each view's pictures
+/// (heatmaps on 0..`scale`). For a scene of several objects (`scene`, the first view's)
+/// refined.glb has each object its own node and refined.obj is in world space.
 pub fn write_refinement(
     layout: &RefineLayout,
     refinement: &Refinement,
@@ -89,18 +89,18 @@ pub fn write_refinement(
         "shading-study refine: {}\n{} vertices, {} triangles",
         report.source, report.refined.vertices, report.refined.triangles
     );
+    let names = scene.object_names();
+    let parts: Vec<(Mesh, Scene)> =
+        (0..scene.object_count()).map(|k| (refinement.mesh.part(k), scene.object_scene(k))).collect();
+    let objects: Vec<GlbObject> = parts
+        .iter()
+        .zip(&names)
+        .map(|((mesh, own), name)| GlbObject { name, mesh, matrix: own.model_matrix(), material: &own.material })
+        .collect();
+    write_atomic(&layout.glb(), &to_glb(&objects, "shading-study refine"))?;
     if scene.objects.is_empty() {
         write_atomic(&layout.mesh(), crate::mesh::to_obj(&refinement.mesh, &comment).as_bytes())?;
     } else {
-        let names = scene.object_names();
-        let parts: Vec<(Mesh, Scene)> =
-            (0..scene.object_count()).map(|k| (refinement.mesh.part(k), scene.object_scene(k))).collect();
-        let objects: Vec<GlbObject> = parts
-            .iter()
-            .zip(&names)
-            .map(|((mesh, own), name)| GlbObject { name, mesh, matrix: own.model_matrix(), material: &own.material })
-            .collect();
-        write_atomic(&layout.glb(), &to_glb(&objects, "shading-study refine"))?;
         let world: Vec<Mesh> = parts.iter().map(|(mesh, own)| in_world(mesh, own.model_matrix())).collect();
         write_atomic(&layout.mesh(), crate::mesh::to_obj(&Mesh::concatenate(&world), &comment).as_bytes())?;
     }

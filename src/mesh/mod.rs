@@ -10,7 +10,7 @@ mod subdivide;
 
 pub use normals::angle_weighted_normals;
 pub use obj::{parse_obj, to_obj};
-pub use refine::{Conforming, Refiner};
+pub use refine::{split_to_edge_angle, Conforming, Refiner};
 pub use shapes::{icosphere, plane, uv_sphere};
 pub use subdivide::subdivide;
 

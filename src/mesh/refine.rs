@@ -62,6 +62,14 @@ impl Refiner {
         self.midpoints.get(&edge(a, b)).copied()
     }
 
+    /// The leaves with an edge whose two ends' normals differ by more than `max_deg`.
+    pub fn leaves_turning_over(&self, max_deg: f64) -> Vec<bool> {
+        let cos_max = max_deg.to_radians().cos();
+        let normal = |v: u32| self.split.normals[v as usize].normalize_or_zero();
+        let turns = |a: u32, b: u32| normal(a).dot(normal(b)) < cos_max;
+        self.leaves.iter().map(|&[a, b, c]| turns(a, b) || turns(b, c) || turns(c, a)).collect()
+    }
+
     /// The conforming mesh: each leaf as it is, or halved at its one split edge (the
     /// closure in [`Refiner::split`] leaves at most one).
     pub fn conforming(&self) -> Conforming {
@@ -151,5 +159,64 @@ impl Refiner {
         }
         self.leaves = leaves;
         self.origins = origins;
+    }
+}
+
+/// `mesh` split (as [`Refiner`] splits, conformingly) until no edge's two normals differ by
+/// more than `max_deg`, or the next round would pass `max_vertices`: the mesh a rule on
+/// edge angles asks for, whatever the view. Returns it (with each triangle's origin) and
+/// the rounds taken.
+pub fn split_to_edge_angle(mesh: &Mesh, max_deg: f64, max_vertices: usize) -> (Conforming, u32) {
+    let mut refiner = Refiner::new(mesh);
+    let mut rounds = 0;
+    loop {
+        let marked = refiner.leaves_turning_over(max_deg);
+        if !marked.contains(&true) {
+            break;
+        }
+        let mut next = refiner.clone();
+        next.split(&marked);
+        if next.vertex_count() > max_vertices {
+            break;
+        }
+        refiner = next;
+        rounds += 1;
+    }
+    (refiner.conforming(), rounds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitting_to_an_edge_angle_halves_the_angles_of_a_sphere_each_round() {
+        // An icosahedron's edges subtend 63.4° at the centre; each split halves them (to a
+        // first order), so 63.4° needs 2 rounds to pass under 20° and 4 under 5°.
+        let ico = crate::mesh::icosphere(0);
+        let angle = |m: &Mesh| {
+            m.indices
+                .chunks_exact(3)
+                .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+                .map(|(a, b)| {
+                    let (na, nb) = (glam::Vec3::from(m.normals[a as usize]), glam::Vec3::from(m.normals[b as usize]));
+                    f64::from(na.dot(nb).clamp(-1.0, 1.0)).acos().to_degrees()
+                })
+                .fold(0.0, f64::max)
+        };
+        assert!((angle(&ico) - 63.43).abs() < 0.01);
+        let (coarse, rounds) = split_to_edge_angle(&ico, 20.0, usize::MAX);
+        let coarse = coarse.mesh;
+        assert_eq!(rounds, 2);
+        assert!(angle(&coarse) <= 20.0);
+        let (fine, rounds) = split_to_edge_angle(&ico, 5.0, usize::MAX);
+        let fine = fine.mesh;
+        assert_eq!(rounds, 4);
+        assert!(angle(&fine) <= 5.0);
+        // Uniform throughout: 4 rounds of every triangle are subdivide 4's 20 · 4⁴ triangles.
+        assert_eq!(fine.triangle_count(), 20 * 256);
+        // A cap stops it before it passes.
+        let (capped, _) = split_to_edge_angle(&ico, 5.0, 200);
+        assert!(capped.mesh.vertex_count() <= 200);
     }
 }

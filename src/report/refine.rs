@@ -44,8 +44,107 @@ pub struct RefineReport {
     /// The refined mesh's vertices over those of the coarsest uniform subdivision that
     /// meets the budget (or of the finest tried).
     pub vertex_ratio: f64,
+    /// The range of views the mesh was refined over, the searches for its worst view and
+    /// the certificate; null for a refinement at fixed views.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<RangeReport>,
+    /// The criteria and views still failing when the loop stopped short of the budget.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub still_failing: Vec<StillFailing>,
     /// The outcome in words.
     pub statement: String,
+}
+
+/// A criterion some views still break when a refinement stopped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StillFailing {
+    /// The budget's criterion.
+    pub criterion: crate::metric::Metric,
+    /// The views that break it.
+    pub views: Vec<String>,
+}
+
+/// A refinement over a declared range of views.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeReport {
+    /// The range, as `--views` writes it (`rotation_y_deg=0:360`).
+    pub range: String,
+    /// Views of the dense scan for the worst view, and their image size.
+    pub scan: ScanSettings,
+    /// Each search for the worst view the refined views had not seen, in order.
+    pub searches: Vec<ViewSearch>,
+    /// The worst view found in the range, by the search or the certificate, on the refined
+    /// mesh.
+    pub worst: RangeView,
+    /// Views drawn at random from the range, never used by the loop, judged on the refined
+    /// mesh.
+    pub certificate: Certificate,
+}
+
+/// How the range is scanned.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScanSettings {
+    /// Views on the scan's grid.
+    pub views: u32,
+    /// The scan's image size: the scene's divided.
+    pub width: u32,
+    /// The scan's image height.
+    pub height: u32,
+    /// The finest step of the local search at full resolution, degrees.
+    pub finest_step_deg: f64,
+}
+
+/// One view of a range, judged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeView {
+    /// The value of each parameter, in the range's order, degrees.
+    pub point: Vec<f64>,
+    /// Gouraud on the mesh there against Phong on the original mesh.
+    pub judged: ViewJudged,
+    /// The largest criterion's value over its limit (≤ 1 meets the budget, a count over
+    /// its allowance is 1 + the excess).
+    pub load: f64,
+    /// The criterion of `load`.
+    pub criterion: crate::metric::Metric,
+}
+
+/// A search of the range for its worst view, on the mesh refined so far.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewSearch {
+    /// The mesh searched.
+    pub mesh: MeshSize,
+    /// Views the mesh was refined for so far.
+    pub refined_views: u32,
+    /// The scan's worst view, at the scan's resolution.
+    pub scanned_worst: Vec<f64>,
+    /// Its load at the scan's resolution.
+    pub scanned_load: f64,
+    /// The worst view the local searches found at full resolution.
+    pub found: RangeView,
+    /// Views judged at full resolution by the local search.
+    pub evaluated: u32,
+    /// Views found breaking the budget (the worst among them `found`), added to the
+    /// refined views.
+    pub added: u32,
+}
+
+/// Views drawn at random from the range (seeded), that the loop never used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Certificate {
+    /// The seed of the draw (ChaCha8).
+    pub seed: u64,
+    /// Each view drawn, judged on the refined mesh.
+    pub views: Vec<RangeView>,
+    /// Whether every one meets the budget.
+    pub holds: bool,
+    /// Draws that failed before this one, their failing views added to the refined ones.
+    pub failed_draws: u32,
 }
 
 /// Why a refinement stopped.
@@ -63,6 +162,13 @@ pub enum RefineVerdict {
     /// `iteration limit`: the most splitting rounds were taken.
     #[serde(rename = "iteration limit")]
     IterationLimit,
+    /// `search limit`: the most searches for a worst view were made and the last still
+    /// found one breaking the budget.
+    #[serde(rename = "search limit")]
+    SearchLimit,
+    /// `certificate failed`: views drawn at random broke the budget on every draw allowed.
+    #[serde(rename = "certificate failed")]
+    CertificateFailed,
 }
 
 impl RefineVerdict {
@@ -73,6 +179,8 @@ impl RefineVerdict {
             RefineVerdict::VertexCap => "vertex cap reached",
             RefineVerdict::NothingToSplit => "nothing left to split",
             RefineVerdict::IterationLimit => "iteration limit",
+            RefineVerdict::SearchLimit => "search limit",
+            RefineVerdict::CertificateFailed => "certificate failed",
         }
     }
 }

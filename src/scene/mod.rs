@@ -13,10 +13,12 @@ use serde::{Deserialize, Serialize};
 mod color;
 mod lights;
 mod objects;
+mod views;
 
 pub use color::Rgb;
 pub use lights::{DirectionalSpec, Light, PointSpec, Space, SpotSpec, MAX_LIGHTS};
 pub use objects::{MaterialOverride, NamedObject};
+pub use views::{ViewParameter, ViewPoint, ViewRange};
 
 /// A scene, as read from `assets/scenes/*.json`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -49,6 +51,10 @@ pub struct Scene {
     pub camera: Camera,
     /// The rendered image.
     pub image: Image,
+    /// What moves and over which range, for `refine` and `plan` (e.g.
+    /// `{"rotation_y_deg": [0, 360]}`); none when the scene holds still.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub views: Option<ViewRange>,
     /// Whether a scene with `gltf` gives its camera (the glTF's camera, or a framing of
     /// its bounds, is used when it does not); false without `gltf`.
     #[serde(skip)]
@@ -300,7 +306,16 @@ impl Scene {
         if self.image.height == 0 {
             return Err(check.fail("image.height", "is 0; use at least 1 pixel".into()));
         }
-        check.unit_color("image.background", self.image.background)
+        check.unit_color("image.background", self.image.background)?;
+        match &self.views {
+            Some(range) => range.check().map_err(|(parameter, message)| {
+                check.fail(
+                    &if parameter.is_empty() { "views".to_owned() } else { format!("views.{parameter}") },
+                    message,
+                )
+            }),
+            None => Ok(()),
+        }
     }
 
     /// Rejects an image larger than a device's `max_texture_dimension_2d`.

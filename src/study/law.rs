@@ -61,3 +61,39 @@ pub fn required_spacings(summary: &SummaryReport, sweep: &SweepSummary) -> Vec<(
     }
     sweep.answers.iter().filter_map(|a| Some((a.series_value?, PLANE_SIDE / a.answer.gouraud_required?))).collect()
 }
+
+/// The fitted law of the required edge angle, 6.5° · m^−0.46 (the coarsest icosphere on
+/// which Gouraud meets the default budget under a directional light, m = 10…1000; see
+/// docs/study.md): the angle between an edge's two normals that no view should exceed.
+pub fn law_edge_angle_deg(shininess: f64) -> f64 {
+    LAW_COEFFICIENT_DEG * shininess.max(1.0).powf(LAW_EXPONENT)
+}
+
+/// The coefficient of [`law_edge_angle_deg`], degrees.
+pub const LAW_COEFFICIENT_DEG: f64 = 6.5;
+/// The exponent of [`law_edge_angle_deg`].
+pub const LAW_EXPONENT: f64 = -0.46;
+
+/// The classic vertex rule: at least two vertices across a highlight's width at half its
+/// peak. Under Phong's max(0, r·v)^m the peak halves where r turns by acos(2^(−1/m)) from
+/// v, and r turns twice as fast as the normal, so the highlight's full width at half peak
+/// is acos(2^(−1/m)) of normal angle; two vertices across it ask for edges of half that.
+pub fn vertex_rule_edge_angle_deg(shininess: f64) -> f64 {
+    0.5 * 0.5f64.powf(1.0 / shininess.max(1.0)).acos().to_degrees()
+}
+
+#[cfg(test)]
+mod rule_tests {
+    use super::*;
+
+    #[test]
+    fn the_rules_at_the_exercises_shininess() {
+        // 6.5 · 60^−0.46 = 6.5 · e^(−0.46 · 4.0943) = 6.5 · 0.15207 = 0.9885°.
+        assert!((law_edge_angle_deg(60.0) - 0.9885).abs() < 0.0005);
+        // 2^(−1/60) = 0.988514; acos = 8.690°; half of it 4.346°.
+        assert!((vertex_rule_edge_angle_deg(60.0) - 4.346).abs() < 0.001);
+        // Sharper highlights ask for smaller angles under both rules.
+        assert!(law_edge_angle_deg(600.0) < law_edge_angle_deg(60.0));
+        assert!(vertex_rule_edge_angle_deg(600.0) < vertex_rule_edge_angle_deg(60.0));
+    }
+}

@@ -23,12 +23,15 @@ pub use answer::{
 pub use case::Thumbnails;
 pub use checks::{check_name, name_rule};
 pub use finalists::measure_finalists;
-pub use law::{power_law, required_edge_angles, required_spacings};
+pub use law::{law_edge_angle_deg, power_law, required_edge_angles, required_spacings, vertex_rule_edge_angle_deg};
 pub use models::{exercise_terms, judge_models, model_answers, user_pipelines};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
 pub use plan::{object_ids, plan, Planned, DEFAULT_PLAN_LEVELS};
-pub use refine::{refine, RefineOptions, RefineTarget, Refinement, View, ViewPictures};
+pub use refine::{
+    judge_range_views, random_views, refine, DeclaredViews, RangeOptions, RefineOptions, RefineTarget, Refinement,
+    View, ViewPictures,
+};
 pub use run::{run_suite, SuiteOutcome};
 pub use suite::{
     changes_mesh, parameter_name, value_text, CaseSpec, ModelSpec, PlanSpec, RefineSpec, SceneSource, Series,

@@ -3,7 +3,7 @@
 
 use crate::diff::Diff;
 use crate::frame::Frame;
-use crate::report::{DiffReport, FinalistRound, MeshSize, Stages, ViewJudged};
+use crate::report::{Certificate, DiffReport, FinalistRound, MeshSize, Stages, ViewJudged, ViewSearch};
 use crate::shown::Shown;
 use crate::Error;
 
@@ -60,6 +60,12 @@ pub trait Observer: Sync {
 
     /// A refinement judged a mesh.
     fn mesh_judged(&self, _judgement: &MeshJudgement) {}
+
+    /// A refinement over a range searched it for its worst view.
+    fn view_searched(&self, _search: &ViewSearch) {}
+
+    /// A refinement over a range judged views drawn at random from it.
+    fn range_certified(&self, _certificate: &Certificate) {}
 
     /// A question's finalists are about to be measured again (`round` not measured yet).
     fn finalists(&self, _round: &FinalistRound) {}

@@ -117,6 +117,7 @@ pub fn plan(
         source: format!("plan {name}"),
         views: vec![View { name: "scene".to_owned(), scene: scene.clone() }],
         mesh: mesh.clone(),
+        range: None,
     };
     let refine_options = RefineOptions { budget: *budget, max_uniform_level: 0, ..RefineOptions::default() };
     let refined = refine(ctx, renderer, &target, &refine_options, &Silent)?.mesh;

@@ -24,3 +24,4 @@ mod stability;
 mod study;
 mod suites;
 mod thresholds;
+mod views;

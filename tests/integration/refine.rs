@@ -284,6 +284,7 @@ fn refined(scene: &Scene, options: &RefineOptions) -> shading_study::Refinement 
         source: "a test scene".into(),
         views: vec![View { name: "scene".into(), scene: scene.clone() }],
         mesh: shading_study::load_mesh(scene).unwrap(),
+        range: None,
     };
     refine(ctx, renderer, &target, options, &shading_study::Silent).unwrap()
 }

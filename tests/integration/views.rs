@@ -1,0 +1,115 @@
+//! Refinement over a declared range of views: the range read from a scene and the command
+//! line, and a mesh refined for a sphere turning about y that holds at views the loop never
+//! used, where a mesh refined for one view does not.
+
+use crate::common::gpu;
+use shading_study::{
+    judge_range_views, load_mesh, random_views, refine, DeclaredViews, MeshSource, RangeOptions, RefineOptions,
+    RefineTarget, RefineVerdict, Scene, View, ViewRange,
+};
+
+/// An icosphere of level 1 (42 vertices) at 128²: its facets put the exercise's highlight
+/// on a different triangle at each turn about y, so one view's refinement cannot serve all.
+fn turning_sphere() -> Scene {
+    let mut scene = Scene::default();
+    scene.object.mesh = MeshSource::Icosphere { level: 1 };
+    scene.image.width = 128;
+    scene.image.height = 128;
+    scene
+}
+
+fn small_search() -> RangeOptions {
+    RangeOptions { start_views: 4, scan_views: 24, candidates: 2, certify_views: 8, ..RangeOptions::default() }
+}
+
+#[test]
+fn a_mesh_refined_over_the_range_holds_at_views_it_never_saw_and_one_views_mesh_does_not() {
+    let (ctx, renderer) = gpu();
+    let scene = turning_sphere();
+    let mesh = load_mesh(&scene).unwrap();
+    let range = ViewRange::parse("rotation_y_deg=0:360").unwrap();
+    let declared = DeclaredViews { base: scene.clone(), range: range.clone(), options: small_search() };
+    let options = RefineOptions { max_uniform_level: 0, ..RefineOptions::default() };
+    let target = RefineTarget {
+        name: "range".into(),
+        source: "a turning sphere".into(),
+        views: Vec::new(),
+        mesh: mesh.clone(),
+        range: Some(declared.clone()),
+    };
+    let r = refine(ctx, renderer, &target, &options, &shading_study::Silent).unwrap();
+    let report = r.report.range.as_ref().expect("a range report");
+    assert_eq!(r.report.verdict, RefineVerdict::MeetsBudget, "{:?}", r.report.still_failing);
+    assert!(r.report.meets_budget && report.certificate.holds);
+    assert_eq!(report.certificate.views.len(), 8);
+    assert!(report.worst.load <= 1.0, "the worst view found meets the budget: {:?}", report.worst);
+    // The certificate's views are the seeded draw, none of them a view refined for.
+    let drawn = random_views(&range, 8, report.certificate.seed);
+    let certified: Vec<Vec<f64>> = report.certificate.views.iter().map(|v| v.point.clone()).collect();
+    assert_eq!(certified, drawn);
+    let refined_names: Vec<String> = r.report.views.clone();
+    assert!(report.certificate.views.iter().all(|v| !refined_names.contains(&v.judged.view)));
+    // The refined views start on the 90° grid.
+    assert_eq!(
+        &refined_names[..4],
+        ["rotation_y_deg=0", "rotation_y_deg=90", "rotation_y_deg=180", "rotation_y_deg=270"]
+    );
+
+    // Independently: a fresh draw the loop never saw, judged on the refined mesh...
+    let fresh = random_views(&range, 12, 4242);
+    let held = judge_range_views(renderer, &declared, &mesh, &r.mesh, &r.origin, &fresh, &options).unwrap();
+    let failing: Vec<&str> =
+        held.iter().filter(|v| !v.judged.failures.is_empty()).map(|v| v.judged.view.as_str()).collect();
+    assert!(failing.is_empty(), "held-out views over budget on the range's mesh: {failing:?}");
+
+    // ...where the mesh refined for the view at 0° alone breaks the budget somewhere.
+    let one = RefineTarget {
+        name: "one".into(),
+        source: "a turning sphere at 0°".into(),
+        views: vec![View { name: "0".into(), scene: scene.clone() }],
+        mesh: mesh.clone(),
+        range: None,
+    };
+    let single = refine(ctx, renderer, &one, &options, &shading_study::Silent).unwrap();
+    assert!(single.report.meets_budget, "the one view is met");
+    let held = judge_range_views(renderer, &declared, &mesh, &single.mesh, &single.origin, &fresh, &options).unwrap();
+    assert!(
+        held.iter().any(|v| !v.judged.failures.is_empty()),
+        "one view's mesh ({} vertices) should break the budget at some turn",
+        single.mesh.vertex_count()
+    );
+    assert!(r.mesh.vertex_count() > single.mesh.vertex_count());
+}
+
+#[test]
+fn a_scene_declares_its_views_and_bad_ranges_name_their_field() {
+    let scene = Scene::from_json(r#"{"views": {"rotation_y_deg": [0, 360]}}"#, "s.json".as_ref()).unwrap();
+    assert_eq!(scene.views, Some(ViewRange::parse("rotation_y_deg=0:360").unwrap()));
+    let bad = Scene::from_json(r#"{"views": {"camera_elevation_deg": [-90, 10]}}"#, "s.json".as_ref()).unwrap_err();
+    assert_eq!(bad.field, "views.camera_elevation_deg");
+    assert!(bad.message.contains("(-90, 90)"), "{}", bad.message);
+    let bad = Scene::from_json(r#"{"views": {"spin": [0, 1]}}"#, "s.json".as_ref()).unwrap_err();
+    assert!(bad.to_string().contains("views"), "{bad}");
+    // A scene without views writes none, so its bytes are unchanged.
+    assert!(!serde_json::to_string(&Scene::default()).unwrap().contains("views"));
+}
+
+#[test]
+fn refine_refuses_a_bad_views_flag_before_the_gpu_opens() {
+    let out = tempfile::tempdir().unwrap();
+    let run = |views: &str| {
+        assert_cmd::Command::cargo_bin("shading-study")
+            .unwrap()
+            .args(["refine", "--scene", "assets/scenes/exercise.json", "--views", views, "--out"])
+            .arg(out.path())
+            .output()
+            .unwrap()
+    };
+    let o = run("rotation_y_deg=360:0");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("give [0, 360]"), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run("turn=0:1");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("rotation_y_deg"));
+    assert!(!out.path().join("refine.json").exists());
+}
