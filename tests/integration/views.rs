@@ -19,7 +19,7 @@ fn turning_sphere() -> Scene {
 }
 
 fn small_search() -> RangeOptions {
-    RangeOptions { start_views: 4, scan_views: 24, candidates: 2, certify_views: 8, ..RangeOptions::default() }
+    RangeOptions { start_views: 4, scan_views: 48, candidates: 3, certify_views: 16, ..RangeOptions::default() }
 }
 
 #[test]
@@ -41,10 +41,10 @@ fn a_mesh_refined_over_the_range_holds_at_views_it_never_saw_and_one_views_mesh_
     let report = r.report.range.as_ref().expect("a range report");
     assert_eq!(r.report.verdict, RefineVerdict::MeetsBudget, "{:?}", r.report.still_failing);
     assert!(r.report.meets_budget && report.certificate.holds);
-    assert_eq!(report.certificate.views.len(), 8);
+    assert_eq!(report.certificate.views.len(), 16);
     assert!(report.worst.load <= 1.0, "the worst view found meets the budget: {:?}", report.worst);
     // The certificate's views are the seeded draw, none of them a view refined for.
-    let drawn = random_views(&range, 8, report.certificate.seed);
+    let drawn = random_views(&range, 16, report.certificate.seed);
     let certified: Vec<Vec<f64>> = report.certificate.views.iter().map(|v| v.point.clone()).collect();
     assert_eq!(certified, drawn);
     let refined_names: Vec<String> = r.report.views.clone();
