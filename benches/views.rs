@@ -13,8 +13,8 @@ use std::time::Instant;
 
 use shading_study::{
     judge_range_views, law_edge_angle_deg, load_mesh, random_views, refine, split_to_edge_angle, subdivide,
-    vertex_rule_edge_angle_deg, Context, DeclaredViews, MeshSource, RangeOptions, RangeView, RefineOptions,
-    RefineTarget, Renderer, Scene, View, ViewRange,
+    subdivided_origins, vertex_rule_edge_angle_deg, Context, DeclaredViews, MeshSource, RangeOptions, RangeView,
+    RefineOptions, RefineTarget, Renderer, Scene, View, ViewRange,
 };
 
 #[global_allocator]
@@ -104,7 +104,7 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
     for level in 3..=6 {
         let started = Instant::now();
         let subdivided = subdivide(&mesh, level);
-        let origin: Vec<u32> = (0..subdivided.triangle_count() as u32).map(|t| t >> (2 * level)).collect();
+        let origin = subdivided_origins(&mesh, level);
         let held = judge(&subdivided, &origin);
         let meets = held.iter().all(|v| v.judged.failures.is_empty());
         rows.push(Row {

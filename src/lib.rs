@@ -80,8 +80,8 @@ pub use io::{
 };
 pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, GradeLayout, RefineLayout, RunLayout, RESERVED};
 pub use mesh::{
-    angle_weighted_normals, icosphere, parse_obj, plane, split_to_edge_angle, subdivide, to_obj, uv_sphere, Conforming,
-    Mesh, MeshError, Refiner,
+    angle_weighted_normals, icosphere, parse_obj, plane, split_to_edge_angle, subdivide, subdivided_origins, to_obj,
+    uv_sphere, Conforming, Mesh, MeshError, Refiner,
 };
 pub use metric::Metric;
 pub use presentation::{

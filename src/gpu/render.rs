@@ -167,18 +167,7 @@ impl Renderer {
     ) -> Result<Targets, GpuError> {
         let device = &self.device;
         let size = wgpu::Extent3d { width: prepared.width, height: rows.len() as u32, depth_or_array_layers: 1 };
-        let texture = |label: &str, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
+        let texture = |label: &str, format, usage| target_texture(device, label, size, format, usage);
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
         checked(device, "the render targets", || {
             let colors: Vec<wgpu::Texture> = match kind {
@@ -536,4 +525,24 @@ pub(super) fn checked<T>(device: &wgpu::Device, what: &'static str, f: impl FnOn
         }
         (None, None) => Ok(value),
     }
+}
+
+/// A 2D texture of one mip level and one sample: what every pass draws into.
+pub(crate) fn target_texture(
+    device: &wgpu::Device,
+    label: &str,
+    size: wgpu::Extent3d,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
 }

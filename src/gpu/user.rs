@@ -286,16 +286,8 @@ impl UserPipelines {
 
     fn texture(&self, label: &str, width: u32, height: u32, format: wgpu::TextureFormat) -> wgpu::Texture {
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
-        self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
+        let size = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+        super::render::target_texture(&self.device, label, size, format, usage)
     }
 
     /// Every vertex of `mesh` through the user's shader under `scene`'s uniforms.

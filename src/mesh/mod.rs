@@ -12,7 +12,7 @@ pub use normals::angle_weighted_normals;
 pub use obj::{parse_obj, to_obj};
 pub use refine::{split_to_edge_angle, Conforming, Refiner};
 pub use shapes::{icosphere, plane, uv_sphere};
-pub use subdivide::subdivide;
+pub use subdivide::{subdivide, subdivided_origins};
 
 /// An indexed triangle mesh with one unit normal per vertex. Triangles are counter-clockwise
 /// seen from the side their normals face.

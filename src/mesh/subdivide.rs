@@ -40,3 +40,10 @@ fn subdivide_once(mesh: &mut SplitMesh) {
     }
     mesh.indices = indices;
 }
+
+/// Per triangle of `subdivide(mesh, levels)`, the triangle of `mesh` it lies in: triangle k
+/// becomes 4^levels consecutive ones.
+pub fn subdivided_origins(mesh: &Mesh, levels: u32) -> Vec<u32> {
+    let count = mesh.triangle_count() << (2 * levels);
+    (0..count as u32).map(|t| t >> (2 * levels)).collect()
+}

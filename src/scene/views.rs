@@ -166,8 +166,7 @@ impl ViewRange {
     /// A grid of about `count` views spread over the box: `per` values per parameter
     /// (per^d ≈ count), the ends of a whole turn counted once.
     pub fn grid(&self, count: usize) -> Vec<ViewPoint> {
-        let d = self.0.len().max(1);
-        let per = ((count.max(1) as f64).powf(1.0 / d as f64).round() as usize).max(1);
+        let per = self.per_parameter(count);
         let axes: Vec<Vec<f64>> = self
             .0
             .iter()
@@ -188,9 +187,14 @@ impl ViewRange {
 
     /// The grid's spacing per parameter for a grid of `count` views.
     pub fn grid_step(&self, count: usize) -> Vec<f64> {
-        let d = self.0.len().max(1);
-        let per = ((count.max(1) as f64).powf(1.0 / d as f64).round() as usize).max(1) as f64;
+        let per = self.per_parameter(count) as f64;
         self.0.values().map(|[lo, hi]| (hi - lo) / per).collect()
+    }
+
+    /// Values per parameter of a grid of about `count` views: per^d ≈ count.
+    fn per_parameter(&self, count: usize) -> usize {
+        let d = self.0.len().max(1);
+        ((count.max(1) as f64).powf(1.0 / d as f64).round() as usize).max(1)
     }
 
     /// The scene of one view of `base`.

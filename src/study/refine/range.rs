@@ -8,7 +8,8 @@
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 
-use super::{adapt, judge_view, Adapted, Reference, RefineOptions, Tested, View, ViewJudgement};
+use super::judge::ViewJudgement;
+use super::{adapt, judge_view, Adapted, Reference, RefineOptions, Tested, View};
 use crate::diff::Diff;
 use crate::frame::Frame;
 use crate::gpu::Renderer;
@@ -107,6 +108,19 @@ pub fn load(measured: &Measured, budget: &Budget) -> (f64, Metric) {
     worst
 }
 
+/// The smallest side of a scan's image.
+const SCAN_MIN_SIDE: u32 = 16;
+
+/// `scene`'s image size divided by `divisor`, each side at least [`SCAN_MIN_SIDE`] (the
+/// size itself for a divisor of 1).
+fn scaled_down(scene: &Scene, divisor: u32) -> [u32; 2] {
+    let image = &scene.image;
+    if divisor <= 1 {
+        return [image.width, image.height];
+    }
+    [image.width, image.height].map(|side| (side / divisor).max(SCAN_MIN_SIDE.min(side)))
+}
+
 /// One view of the range ready to judge: its point, its scene and its reference.
 pub(crate) struct Probe {
     pub(crate) point: ViewPoint,
@@ -123,10 +137,7 @@ impl Probe {
         divisor: u32,
     ) -> Result<Probe, Error> {
         let mut scene = declared.range.apply(&declared.base, &point);
-        if divisor > 1 {
-            scene.image.width = (scene.image.width / divisor).max(16);
-            scene.image.height = (scene.image.height / divisor).max(16);
-        }
+        [scene.image.width, scene.image.height] = scaled_down(&scene, divisor);
         let reference = Reference::of(renderer, &scene, mesh)?;
         Ok(Probe { view: View { name: declared.range.name_of(&point), scene }, point, reference })
     }
@@ -137,12 +148,15 @@ pub(crate) struct Judged {
     pub(crate) range_view: RangeView,
     pub(crate) frame: Frame,
     pub(crate) diff: Diff,
+    /// Which triangle of the mesh drew each pixel (+ 1; 0: none).
+    pub(crate) ids: Vec<u32>,
 }
 
 fn judge_probe(renderer: &Renderer, probe: &Probe, mesh: Tested, options: &RefineOptions) -> Result<Judged, Error> {
-    let ViewJudgement { frame, diff, judged, .. } = judge_view(renderer, &probe.view, &probe.reference, mesh, options)?;
+    let ViewJudgement { frame, diff, judged, ids } =
+        judge_view(renderer, &probe.view, &probe.reference, mesh, options)?;
     let (load, criterion) = load(&judged.measured, &options.budget);
-    Ok(Judged { range_view: RangeView { point: probe.point.clone(), judged, load, criterion }, frame, diff })
+    Ok(Judged { range_view: RangeView { point: probe.point.clone(), judged, load, criterion }, frame, diff, ids })
 }
 
 /// What a refinement over a range made, for [`super::refine`] to report.
@@ -153,7 +167,7 @@ pub(crate) struct RangeRefined {
     pub(crate) verdict: RefineVerdict,
     pub(crate) report: RangeReport,
     /// The worst view, on the refined mesh.
-    pub(crate) worst: (View, Judged),
+    pub(crate) worst: (Probe, Judged),
 }
 
 /// Refines `refiner`'s mesh until no view of `declared`'s range breaks the budget (see the
@@ -324,8 +338,8 @@ fn scan_settings(declared: &DeclaredViews) -> ScanSettings {
     let s = declared.options;
     ScanSettings {
         views: declared.range.grid(s.scan_views).len() as u32,
-        width: (declared.base.image.width / s.scan_divisor.max(1)).max(16),
-        height: (declared.base.image.height / s.scan_divisor.max(1)).max(16),
+        width: scaled_down(&declared.base, s.scan_divisor)[0],
+        height: scaled_down(&declared.base, s.scan_divisor)[1],
         finest_step_deg: s.finest_step_deg,
     }
 }
@@ -340,7 +354,7 @@ fn worst_view(
     searches: &[ViewSearch],
     certified: &[Judged],
     options: &RefineOptions,
-) -> Result<(View, Judged), Error> {
+) -> Result<(Probe, Judged), Error> {
     let mut candidates: Vec<&RangeView> = certified.iter().map(|j| &j.range_view).collect();
     candidates.extend(searches.last().map(|s| &s.found));
     let point = candidates
@@ -349,7 +363,7 @@ fn worst_view(
         .map_or_else(|| declared.range.grid(1).remove(0), |v| v.point.clone());
     let probe = Probe::new(renderer, declared, mesh, point, 1)?;
     let judged = judge_probe(renderer, &probe, current, options)?;
-    Ok((probe.view, judged))
+    Ok((probe, judged))
 }
 
 #[allow(clippy::too_many_arguments)]
