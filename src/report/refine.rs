@@ -120,9 +120,9 @@ pub struct ViewSearch {
     pub mesh: MeshSize,
     /// Views the mesh was refined for so far.
     pub refined_views: u32,
-    /// The scan's worst view, at the scan's image size.
+    /// The scan's worst view, at the scan's resolution.
     pub scanned_worst: Vec<f64>,
-    /// Its load at the scan's image size.
+    /// Its load at the scan's resolution.
     pub scanned_load: f64,
     /// The worst view the local searches found at full resolution.
     pub found: RangeView,

@@ -185,23 +185,6 @@ impl ViewRange {
         points
     }
 
-    /// A grid of about `count` views at the centres of the box's cells (per values per
-    /// parameter, each half a step in from the cell's edges): a scan that never lands on
-    /// the corner-anchored [`ViewRange::grid`] of a divisor of its size.
-    pub fn grid_between(&self, count: usize) -> Vec<ViewPoint> {
-        let per = self.per_parameter(count);
-        let axes: Vec<Vec<f64>> = self
-            .0
-            .values()
-            .map(|&[lo, hi]| (0..per).map(|k| lo + (hi - lo) * (k as f64 + 0.5) / per as f64).collect())
-            .collect();
-        let mut points: Vec<ViewPoint> = vec![Vec::new()];
-        for axis in &axes {
-            points = points.iter().flat_map(|p| axis.iter().map(move |&v| [p.clone(), vec![v]].concat())).collect();
-        }
-        points
-    }
-
     /// The grid's spacing per parameter for a grid of `count` views.
     pub fn grid_step(&self, count: usize) -> Vec<f64> {
         let per = self.per_parameter(count) as f64;
@@ -336,13 +319,6 @@ mod tests {
         let grid: Vec<f64> = range.grid(3).into_iter().map(|p| p[0]).collect();
         assert_eq!(grid, vec![-30.0, 0.0, 30.0]);
         assert_eq!(ViewRange::parse("rotation_x_deg=0:360,rotation_y_deg=0:360").unwrap().grid(16).len(), 16);
-        // Cell centres: 45°, 135°, … for 4 over a turn; none on the 90° grid above.
-        let range = ViewRange::parse("rotation_y_deg=0:360").unwrap();
-        let between: Vec<f64> = range.grid_between(4).into_iter().map(|p| p[0]).collect();
-        assert_eq!(between, vec![45.0, 135.0, 225.0, 315.0]);
-        let range = ViewRange::parse("camera_elevation_deg=-30:30").unwrap();
-        let between: Vec<f64> = range.grid_between(3).into_iter().map(|p| p[0]).collect();
-        assert_eq!(between, vec![-20.0, 0.0, 20.0]);
     }
 
     #[test]

@@ -1,9 +1,9 @@
 //! Refinement over a range of views, not samples of it: refine for a few views of the
 //! range, then search the range for the worst view the mesh has not been refined for (a
-//! dense scan between the refined views, then a local search around the worst few), add
-//! it if it breaks the budget, and repeat until the search finds none. Views drawn at
-//! random from the range, that the loop never used, then certify the mesh; a draw that
-//! fails adds its failing views and a new draw is made.
+//! dense scan at low resolution, then a local search at full resolution around the worst
+//! few), add it if it breaks the budget, and repeat until the search finds none. Views
+//! drawn at random from the range, that the loop never used, then certify the mesh; a
+//! draw that fails adds its failing views and a new draw is made.
 
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -29,8 +29,7 @@ pub struct RangeOptions {
     pub start_views: usize,
     /// Views of the dense scan, on a grid over the range.
     pub scan_views: usize,
-    /// The scan's image is the scene's divided by this (1: full size; at a quarter, small
-    /// highlights that decide a view do not show).
+    /// The scan's image is the scene's divided by this.
     pub scan_divisor: u32,
     /// The scan's worst views searched around at full resolution; each that breaks the
     /// budget is added.
@@ -54,7 +53,7 @@ impl Default for RangeOptions {
         RangeOptions {
             start_views: 24,
             scan_views: 72,
-            scan_divisor: 1,
+            scan_divisor: 4,
             candidates: 4,
             finest_step_deg: 0.25,
             evaluations_per_candidate: 24,
@@ -189,9 +188,8 @@ pub(crate) fn refine_over_range(
         .into_iter()
         .map(|p| Probe::new(renderer, declared, mesh, p, 1))
         .collect::<Result<_, _>>()?;
-    // Cell centres: the scan must look between the views refined for, not at them.
     let scan: Vec<Probe> = range
-        .grid_between(settings.scan_views)
+        .grid(settings.scan_views)
         .into_iter()
         .map(|p| Probe::new(renderer, declared, mesh, p, settings.scan_divisor))
         .collect::<Result<_, _>>()?;
@@ -339,7 +337,7 @@ fn certify(
 fn scan_settings(declared: &DeclaredViews) -> ScanSettings {
     let s = declared.options;
     ScanSettings {
-        views: declared.range.grid_between(s.scan_views).len() as u32,
+        views: declared.range.grid(s.scan_views).len() as u32,
         width: scaled_down(&declared.base, s.scan_divisor)[0],
         height: scaled_down(&declared.base, s.scan_divisor)[1],
         finest_step_deg: s.finest_step_deg,
