@@ -33,6 +33,15 @@ struct Row {
     held_out: Vec<RangeView>,
 }
 
+/// `n` and `word`, plural unless n is 1.
+fn count(n: usize, word: &str) -> String {
+    match (n, word.ends_with('h')) {
+        (1, _) => format!("1 {word}"),
+        (_, true) => format!("{n} {word}es"),
+        _ => format!("{n} {word}s"),
+    }
+}
+
 fn worst(views: &[RangeView]) -> (&RangeView, usize) {
     let failing = views.iter().filter(|v| !v.judged.failures.is_empty()).count();
     (views.iter().max_by(|a, b| a.load.total_cmp(&b.load)).expect("views"), failing)
@@ -59,11 +68,18 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
     };
     let r = refine(ctx, renderer, &target, &options, &shading_study::Silent).expect("refined");
     let seconds = started.elapsed().as_secs_f64();
-    let searches = r.report.range.as_ref().map_or(0, |x| x.searches.len());
+    let range = r.report.range.as_ref().expect("a range report");
+    let bound = range.bound.map_or(String::new(), |b| {
+        format!("bound ({}, {} vertices) + ", count(b.rounds as usize, "CPU round"), b.vertices)
+    });
     rows.push(Row {
         name: format!("refined over the range ({})", r.report.verdict.name()),
         vertices: r.mesh.vertex_count(),
-        rounds: format!("{} rounds, {searches} searches", r.report.iterations.len() - 1),
+        rounds: format!(
+            "{bound}{}, {}",
+            count(r.report.iterations.len() - 1, "round"),
+            count(range.searches.len(), "search")
+        ),
         seconds,
         held_out: judge(&r.mesh, &r.origin),
     });
@@ -78,7 +94,7 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
         rows.push(Row {
             name: format!("{label} (edges ≤ {angle:.2}°)"),
             vertices: conforming.mesh.vertex_count(),
-            rounds: format!("{rounds} rounds"),
+            rounds: count(rounds as usize, "round"),
             seconds,
             held_out: judge(&conforming.mesh, &conforming.origin),
         });
@@ -96,7 +112,7 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
     rows.push(Row {
         name: "refined for the view at 0°".into(),
         vertices: one.mesh.vertex_count(),
-        rounds: format!("{} rounds", one.report.iterations.len() - 1),
+        rounds: count(one.report.iterations.len() - 1, "round"),
         seconds: started.elapsed().as_secs_f64(),
         held_out: judge(&one.mesh, &one.origin),
     });
@@ -149,6 +165,7 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
 }
 
 fn main() {
+    let _runtime = shading_study::app::private_runtime_dir();
     let which: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let ctx = Context::new().expect("a GPU adapter (install mesa-vulkan-drivers)");
     let renderer = Renderer::new(&ctx).expect("pipelines compile");

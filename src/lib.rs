@@ -122,7 +122,7 @@ pub use study::{
     finalists, judge_models, judge_range_views, law_edge_angle_deg, meets, model_answers, name_rule, noise_interval,
     object_ids, parameter_name, plan, power_law, questions, random_views, refine, required_edge_angles,
     required_spacings, run_suite, thumbnails_from_bytes, thumbnails_to_bytes, timed_answer, timed_ranking,
-    user_pipelines, value_text, vertex_rule_edge_angle_deg, Candidate, CaseArtifacts, CaseSpec, Decision,
+    user_pipelines, value_text, vertex_rule_edge_angle_deg, BoundOptions, Candidate, CaseArtifacts, CaseSpec, Decision,
     DeclaredViews, JudgedStep, MeshJudgement, ModelSpec, Observer, Planned, Question, RangeOptions, RefineOptions,
     RefineSpec, RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome,
     Sweep, Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,

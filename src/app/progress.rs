@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::app::write::write_case;
 use crate::layout::RunLayout;
 use crate::presentation::views_verdict;
-use crate::report::{Certificate, FinalistRound, Stages, ViewSearch};
+use crate::report::{BoundReport, Certificate, FinalistRound, Stages, ViewSearch};
 use crate::study::{value_text as show, CaseArtifacts, JudgedStep, MeshJudgement, Observer};
 use crate::Error;
 
@@ -116,6 +116,27 @@ impl Observer for RefineLines<'_> {
                 1 => "; refining for it".to_owned(),
                 n => format!("; refining for it and {} more", n - 1),
             }
+        ));
+    }
+
+    fn bound_round(&self, round: u32, vertices: usize, over: usize, worst: f64) {
+        self.lines.say(&format!(
+            "{}bound, round {round}: {vertices} vertices, worst error {:.1}/255, {over} triangles over the target to split",
+            self.prefix,
+            worst * 255.0
+        ));
+    }
+
+    fn range_bounded(&self, bound: &BoundReport) {
+        self.lines.say(&format!(
+            "{}bound over {} views of the range: {} vertices after {} rounds, worst error {:.1}/255 (target {:.1}/255){}",
+            self.prefix,
+            bound.views,
+            bound.vertices,
+            bound.rounds,
+            bound.worst * 255.0,
+            bound.target * 255.0,
+            if bound.converged { "" } else { "; stopped at the vertex cap" }
         ));
     }
 

@@ -16,7 +16,10 @@ use crate::presentation::{state_answers, state_refinement};
 use crate::report::{Budget, RefineTiming, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 use crate::shard::{case_key, plan_key, refinement_key, Shard, ShardRequest};
 use crate::stability::stability;
-use crate::study::{refine, run_suite, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View};
+use crate::study::{
+    refine, run_suite, DeclaredViews, RangeOptions, RefineOptions, RefineTarget, Refinement, StudyOptions,
+    SuiteOutcome, View,
+};
 use crate::Error;
 
 /// Measured repetitions per pass unless told otherwise: 6, the fewest whose extremes bound
@@ -211,8 +214,16 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
             name: spec.name.clone(),
             source: format!("{} refine {}", loaded.path.display(), spec.name),
             mesh,
+            // A scene (not a sweep's cases) that declares its views is refined over them.
+            range: match (&spec.sweep, views.first()) {
+                (None, Some((_, scene))) => scene.views.clone().map(|range| DeclaredViews {
+                    base: scene.clone(),
+                    range,
+                    options: RangeOptions::default(),
+                }),
+                _ => None,
+            },
             views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
-            range: None,
         };
         let prefix = format!("refine {}: ", spec.name);
         let refinement = run_refinement(&ctx, &renderer, &target, &refine_options, lines, &prefix)?;

@@ -170,7 +170,7 @@ pub fn write_run(layout: &RunLayout, outcome: &SuiteOutcome, stability: &Stabili
         copy_atomic(inside(layout, &composite)?, &layout.exercise_figure())?;
     }
     for r in &summary.refinements {
-        let wireframe = layout.refinement(&r.name).wireframe(0, r.views.len());
+        let wireframe = layout.refinement(&r.name).wireframe(0, r.pictured_views().len());
         create_dir(&layout.figures())?;
         copy_atomic(inside(layout, &wireframe)?, inside(layout, &layout.wireframe_figure(&r.name))?)?;
     }

@@ -17,6 +17,11 @@ pub const ATTENUATED_BELOW: f64 = 0.75;
 pub const OVERSHOOT_ABOVE: f64 = 1.25;
 /// An extent overlap below this (with the peak reproduced) is a distorted highlight.
 pub const OVERLAP_AT_LEAST: f64 = 0.5;
+/// A test pixel outside a region widens its extent only where the reference there is
+/// below τ by more than this fraction of τ: where the reference is just under τ, the two
+/// agree within noise (a dip between two highlights the test bridges, another region's
+/// own pixels) and the shape has not changed.
+pub const EXTENT_BAND: f64 = 0.25;
 
 /// What the test did with a reference highlight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -74,7 +79,9 @@ pub struct Region {
     /// Extent overlap: the intersection over union of the region and the test's highlight
     /// there, the test thresholded at τ · clamp(peak_ratio, 0.25, 4) (its pixels
     /// 8-connected to the region), so a test that is the reference scaled by any factor
-    /// overlaps fully and only a change of shape lowers it. Null for spurious regions.
+    /// overlaps fully and only a change of shape lowers it. The test's pixels outside the
+    /// region count only where the reference is below (1 − [`EXTENT_BAND`]) · τ. Null for
+    /// spurious regions.
     pub overlap: Option<f64>,
     /// Σ test specular / Σ reference specular over the region (the energy ratio, reported
     /// but not part of the verdict); null where the reference has no specular there
@@ -96,7 +103,8 @@ pub struct Highlights {
     /// reference specular ≥ τ.
     pub regions: Vec<Region>,
     /// The test's highlight regions (test specular ≥ τ, 8-connected) that touch no
-    /// reference highlight pixel: highlights Gouraud made up, e.g. a vertex highlight
+    /// reference highlight pixel and have a pixel where the reference is below
+    /// (1 − [`EXTENT_BAND`]) · τ: highlights Gouraud made up, e.g. a vertex highlight
     /// smeared across its triangles. Their `verdict` is null.
     pub spurious: Vec<Region>,
     /// The largest max-channel colour error inside any reference highlight region (0 when
@@ -253,7 +261,8 @@ fn regions(labels: &[u32], inputs: &Inputs, of_reference: bool) -> Vec<Region> {
 
 /// Each reference region's extent overlap (see [`Region::overlap`]): the test's pixels at
 /// or above the region's level, flood-filled (8-connected, covered pixels) from those
-/// inside the region, against the region's own pixels.
+/// inside the region, against the region's own pixels; of the filled pixels outside it,
+/// only those where the reference is clearly below τ count.
 fn overlaps(labels: &[u32], regions: &[Region], inputs: &Inputs) -> Vec<f64> {
     let (w, h) = (inputs.width as i64, inputs.height as i64);
     let mut members: Vec<Vec<u32>> = vec![Vec::new(); regions.len()];
@@ -270,6 +279,7 @@ fn overlaps(labels: &[u32], regions: &[Region], inputs: &Inputs) -> Vec<f64> {
         .zip(&members)
         .map(|(region, pixels)| {
             let threshold = inputs.threshold_for(region);
+            let widens = ((1.0 - EXTENT_BAND) * inputs.threshold) as f32;
             let id = region.id;
             let (mut test_area, mut both) = (0u64, 0u64);
             for &i in pixels {
@@ -279,8 +289,9 @@ fn overlaps(labels: &[u32], regions: &[Region], inputs: &Inputs) -> Vec<f64> {
                 }
             }
             while let Some(i) = stack.pop() {
-                test_area += 1;
-                both += u64::from(labels[i as usize] == id);
+                let inside = labels[i as usize] == id;
+                test_area += u64::from(inside || inputs.reference[i as usize] < widens);
+                both += u64::from(inside);
                 let (x, y) = (i64::from(i) % w, i64::from(i) / w);
                 for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
                     let (nx, ny) = (x + dx, y + dy);
@@ -327,14 +338,19 @@ pub fn analyze(
     let test_labels = label(&test_mask, width);
     let test_regions = test_labels.iter().copied().max().unwrap_or(0) as usize;
     let mut touches_reference = vec![false; test_regions + 1];
-    for (id, &in_reference) in test_labels.iter().zip(&reference_mask) {
+    // A region the reference lacks only where it is just under τ is noise at the
+    // threshold, not a highlight made up (as for the extent, [`EXTENT_BAND`]).
+    let mut clearly_lacking = vec![false; test_regions + 1];
+    let widens = ((1.0 - EXTENT_BAND) * threshold) as f32;
+    for ((id, &in_reference), &r) in test_labels.iter().zip(&reference_mask).zip(reference) {
         touches_reference[*id as usize] |= in_reference;
+        clearly_lacking[*id as usize] |= r < widens;
     }
     // Renumber the spurious ones 1.. so their ids are dense.
     let mut renumber = vec![0u32; test_regions + 1];
     let mut next = 0;
     for id in 1..=test_regions {
-        if !touches_reference[id] {
+        if !touches_reference[id] && clearly_lacking[id] {
             next += 1;
             renumber[id] = next;
         }

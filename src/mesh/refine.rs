@@ -57,6 +57,12 @@ impl Refiner {
         self.split.positions.len()
     }
 
+    /// Per vertex, the original normal field's unnormalized interpolant there: linear
+    /// over every leaf, so interpolating it gives the normal Phong shading evaluates.
+    pub(crate) fn interpolants(&self) -> &[glam::DVec3] {
+        &self.split.normals
+    }
+
     /// The midpoint vertex of edge (a, b), if that edge has been split.
     pub fn midpoint_of(&self, a: u32, b: u32) -> Option<u32> {
         self.midpoints.get(&edge(a, b)).copied()

@@ -258,8 +258,8 @@ fn refinement_sections(page: &mut String, summary: &SummaryReport) {
             escape(&r.statement)
         );
         let files = RunLayout::relative().refinement(&r.name);
-        let views = r.views.len();
-        for (k, view) in r.views.iter().enumerate() {
+        let views = r.pictured_views().len();
+        for (k, view) in r.pictured_views().iter().enumerate() {
             let src = |path: std::path::PathBuf| escape(&link(&path));
             let _ = write!(
                 page,

@@ -3,7 +3,7 @@
 
 use crate::metric::Metric;
 use crate::presentation::words::{describe, describe_all, model_name, ratio_text, show, time_text};
-use crate::report::{Budget, DecidedBy, Ranking, ReferencePer, RefineReport, ViewJudged};
+use crate::report::{Budget, DecidedBy, RangeReport, Ranking, ReferencePer, RefineReport, ViewJudged};
 use crate::shading::ShadingModel;
 use crate::study::{decide, failures, meets, Candidate, Decision, Question, RANKED_STATISTIC};
 
@@ -321,22 +321,59 @@ pub fn views_verdict(views: &[ViewJudged]) -> String {
 
 /// A refinement's outcome in words, from its report.
 pub fn refine_statement(r: &RefineReport) -> String {
-    let rounds = r.iterations.len().saturating_sub(1);
+    let base = refine_outcome(r);
+    match &r.range {
+        Some(range) => format!("{base}. {}", range_statement(range)),
+        None => base,
+    }
+}
+
+/// Over a range: where the loop started, the worst view found and the certificate.
+fn range_statement(range: &RangeReport) -> String {
+    let bound = range.bound.map_or(String::new(), |b| {
+        format!(
+            "The loop started from the CPU's bound over {} views of the range ({} vertices, every triangle under \
+             {:.1}/255{}). ",
+            b.views,
+            b.vertices,
+            b.target * 255.0,
+            if b.converged { "" } else { " except where the vertex cap stopped it" }
+        )
+    });
+    let c = &range.certificate;
+    let failing = c.views.iter().filter(|v| !v.judged.failures.is_empty()).count();
+    format!(
+        "{bound}Over {}, the worst view found is {} at {:.2} of the budget; of {} views drawn at random \
+         (seed {}) that the loop never used, {}",
+        range.range,
+        range.worst.judged.view,
+        range.worst.load,
+        c.views.len(),
+        c.seed,
+        if failing == 0 { "none breaks it".to_owned() } else { format!("{failing} break it") }
+    )
+}
+
+fn refine_outcome(r: &RefineReport) -> String {
+    let rounds = match r.iterations.len().saturating_sub(1) {
+        1 => "1 round".to_owned(),
+        n => format!("{n} rounds"),
+    };
     let compared = r.uniform.iter().find(|u| u.meets_budget).or(r.uniform.last());
     let (compared_vertices, compared_level) = compared.map_or((0, 0), |u| (u.mesh.vertices, u.subdivide));
     let refined = r.refined.vertices;
     match (r.meets_budget, r.uniform_meeting) {
         (true, Some(level)) => format!(
-            "Gouraud meets the budget on the refined mesh after {rounds} rounds of splitting: {refined} vertices, \
+            "Gouraud meets the budget on the refined mesh after {rounds} of splitting: {refined} vertices, \
              {:.1} % of the {compared_vertices} of the coarsest uniform subdivision that meets it (subdivide {level})",
             100.0 * r.vertex_ratio,
         ),
         (true, None) => format!(
-            "Gouraud meets the budget on the refined mesh after {rounds} rounds of splitting: {refined} vertices; no \
+            "Gouraud meets the budget on the refined mesh after {rounds} of splitting: {refined} vertices; no \
              uniform subdivision up to {compared_level} levels ({compared_vertices} vertices) does",
         ),
         (false, _) => format!(
-            "Gouraud does not meet the budget on the refined mesh ({} after {rounds} rounds, {refined} vertices: {}); \
+            "Gouraud does not meet the budget on the refined mesh ({} after {rounds}, {refined} vertices: {}); \
              uniform subdivision {}",
             r.verdict.name(),
             views_verdict(r.iterations.last().map_or(&[][..], |i| &i.views)),

@@ -16,8 +16,8 @@ pub use diff::{ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA};
 pub use grade::{AgainstPhong, GradeReport, GradeTolerance, PositionResult, ProbeResult, RenderJudged, GRADE_SCHEMA};
 pub use plan::{ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, WholeImage, PLAN_SCHEMA};
 pub use refine::{
-    Certificate, JudgedMesh, MeshSize, RangeReport, RangeView, RefineIteration, RefineReport, RefineVerdict,
-    ScanSettings, StillFailing, UniformLevel, ViewJudged, ViewSearch, REFINE_SCHEMA,
+    BoundReport, Certificate, JudgedMesh, MeshSize, RangeReport, RangeView, RefineIteration, RefineReport,
+    RefineVerdict, ScanSettings, StillFailing, UniformLevel, ViewJudged, ViewSearch, REFINE_SCHEMA,
 };
 pub use shard::{ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
 pub use stability::{StabilityCase, StabilityReport, STABILITY_SCHEMA};

@@ -87,6 +87,10 @@ pub struct PlanReport {
     pub all_gouraud: WholeImage,
     /// Every object Phong: the reference, so its errors are 0.
     pub all_phong: WholeImage,
+    /// With declared views, the grid of them every option was judged in (its worst view
+    /// deciding); absent for a scene judged in its own view alone.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub views: Vec<String>,
     /// The sentence that answers (filled by the presentation).
     #[serde(default)]
     pub statement: String,

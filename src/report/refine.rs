@@ -51,8 +51,23 @@ pub struct RefineReport {
     /// The criteria and views still failing when the loop stopped short of the budget.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub still_failing: Vec<StillFailing>,
+    /// Over a range, the views pictured, in the pictures' order: the worst view, then
+    /// views of the starting grid (at fixed views every view is pictured, as `views`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pictured: Vec<String>,
     /// The outcome in words.
     pub statement: String,
+}
+
+impl RefineReport {
+    /// The views pictured, in the pictures' order.
+    pub fn pictured_views(&self) -> &[String] {
+        if self.pictured.is_empty() {
+            &self.views
+        } else {
+            &self.pictured
+        }
+    }
 }
 
 /// A criterion some views still break when a refinement stopped.
@@ -71,6 +86,9 @@ pub struct StillFailing {
 pub struct RangeReport {
     /// The range, as `--views` writes it (`rotation_y_deg=0:360`).
     pub range: String,
+    /// The bound computed on the CPU over a dense sample of the range before the loop;
+    /// absent when skipped.
+    pub bound: Option<BoundReport>,
     /// Views of the dense scan for the worst view, and their image size.
     pub scan: ScanSettings,
     /// Each search for the worst view the refined views had not seen, in order.
@@ -81,6 +99,27 @@ pub struct RangeReport {
     /// Views drawn at random from the range, never used by the loop, judged on the refined
     /// mesh.
     pub certificate: Certificate,
+}
+
+/// The mesh split on the CPU until every triangle's error, evaluated at points of it in
+/// each view of a dense sample of the range, is under a target.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundReport {
+    /// Views of the range's grid sampled.
+    pub views: u32,
+    /// Steps per edge of each triangle's barycentric grid of points.
+    pub steps: u32,
+    /// The target error, 0..1 (a fraction of the budget's highlight error).
+    pub target: f64,
+    /// Splitting rounds.
+    pub rounds: u32,
+    /// Vertices of the mesh the loop starts from.
+    pub vertices: u32,
+    /// The largest error left over the sample, 0..1.
+    pub worst: f64,
+    /// Whether every triangle came under the target (false: the vertex cap stopped it).
+    pub converged: bool,
 }
 
 /// How the range is scanned.

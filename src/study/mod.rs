@@ -29,8 +29,8 @@ pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
 pub use plan::{object_ids, plan, Planned, DEFAULT_PLAN_LEVELS};
 pub use refine::{
-    judge_range_views, random_views, refine, DeclaredViews, RangeOptions, RefineOptions, RefineTarget, Refinement,
-    View, ViewPictures,
+    judge_range_views, random_views, refine, BoundOptions, DeclaredViews, RangeOptions, RefineOptions, RefineTarget,
+    Refinement, View, ViewPictures,
 };
 pub use run::{run_suite, SuiteOutcome};
 pub use suite::{

@@ -3,7 +3,7 @@
 
 use crate::diff::Diff;
 use crate::frame::Frame;
-use crate::report::{Certificate, DiffReport, FinalistRound, MeshSize, Stages, ViewJudged, ViewSearch};
+use crate::report::{BoundReport, Certificate, DiffReport, FinalistRound, MeshSize, Stages, ViewJudged, ViewSearch};
 use crate::shown::Shown;
 use crate::Error;
 
@@ -63,6 +63,13 @@ pub trait Observer: Sync {
 
     /// A refinement over a range searched it for its worst view.
     fn view_searched(&self, _search: &ViewSearch) {}
+
+    /// A round of the bound over a range: `vertices` judged, `over` leaves over its target
+    /// (to be split), the largest error `worst` (0..1).
+    fn bound_round(&self, _round: u32, _vertices: usize, _over: usize, _worst: f64) {}
+
+    /// A refinement over a range split its mesh to the bound over a sample of the range.
+    fn range_bounded(&self, _bound: &BoundReport) {}
 
     /// A refinement over a range judged views drawn at random from it.
     fn range_certified(&self, _certificate: &Certificate) {}

@@ -9,15 +9,36 @@ use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
 use crate::mesh::Mesh;
 use crate::report::{
-    Budget, Measured, ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, WholeImage, PLAN_SCHEMA,
+    Budget, Failure, Measured, ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, WholeImage, PLAN_SCHEMA,
 };
 use crate::scene::{Scene, MAX_SUBDIVIDE};
 use crate::shading::ShadingModel;
-use crate::study::{failures, refine, RefineOptions, RefineTarget, Silent, View};
+use crate::study::refine::load;
+use crate::study::{failures, refine, DeclaredViews, RangeOptions, RefineOptions, RefineTarget, Silent, View};
 use crate::Error;
 
 /// Extra subdivision levels a plan tries for Gouraud unless told otherwise.
 pub const DEFAULT_PLAN_LEVELS: u32 = 3;
+
+/// Views of a scene's declared range (a grid over it) each option is judged in.
+pub const PLAN_RANGE_VIEWS: usize = 8;
+
+/// The views an option must hold in: with declared views, a grid over them (named as the
+/// range names them), else the scene's own.
+fn judged_views(scene: &Scene) -> Vec<(String, Scene)> {
+    match &scene.views {
+        Some(range) => {
+            range.grid(PLAN_RANGE_VIEWS).iter().map(|point| (range.name_of(point), range.apply(scene, point))).collect()
+        }
+        None => vec![("scene".to_owned(), scene.clone())],
+    }
+}
+
+/// One object's judgement over every view: the worst view's, by its share of the budget
+/// (a failing view's share is above 1, a passing one's at most 1).
+fn worst_view(judged: Vec<(Measured, Vec<Failure>)>, budget: &Budget) -> (Measured, Vec<Failure>) {
+    judged.into_iter().max_by(|a, b| load(&a.0, budget).0.total_cmp(&load(&b.0, budget).0)).expect("at least one view")
+}
 
 /// A plan and its GPU times.
 pub struct Planned {
@@ -84,14 +105,38 @@ pub fn plan(
     let mut options: Vec<Vec<PlanOption>> = vec![Vec::new(); n];
     let mut meshes: Vec<Mesh> = Vec::new();
     let mut all_gouraud = None;
+    let views = judged_views(scene);
+    // Each view's reference and object ids; the scene's own are those above.
+    let references: Vec<(Frame, Vec<u32>)> = if scene.views.is_none() {
+        vec![(reference.clone(), ids.clone())]
+    } else {
+        views
+            .iter()
+            .map(|(_, v)| {
+                let frame = renderer.render(&renderer.prepare(v, &mesh)?, ShadingModel::Phong)?;
+                Ok((frame, object_ids(renderer, v, &mesh)?))
+            })
+            .collect::<Result<_, Error>>()?
+    };
+    // Each object's judgement of a mesh over every view.
+    let judge_in_views = |mesh: &Mesh, subdivide: u32| -> Result<Vec<(Measured, Vec<Failure>)>, Error> {
+        let mut per_object: Vec<Vec<(Measured, Vec<Failure>)>> = vec![Vec::new(); n];
+        for ((_, view), (reference, ids)) in views.iter().zip(&references) {
+            let at = subdivided(view, subdivide);
+            let gouraud = renderer.render(&renderer.prepare(&at, mesh)?, ShadingModel::Gouraud)?;
+            let ids_at = object_ids(renderer, &at, mesh)?;
+            for (k, judged) in per_object.iter_mut().enumerate() {
+                judged.push(judge(&own(reference, ids, k), &own(&gouraud, &ids_at, k), budget)?);
+            }
+        }
+        Ok(per_object.into_iter().map(|j| worst_view(j, budget)).collect())
+    };
     for extra in 0..=levels {
         let at = subdivided(scene, extra);
         let mesh_at = if extra == 0 { mesh.clone() } else { crate::io::load_mesh(&at)? };
-        let gouraud = renderer.render(&renderer.prepare(&at, &mesh_at)?, ShadingModel::Gouraud)?;
-        let ids_at = if extra == 0 { ids.clone() } else { object_ids(renderer, &at, &mesh_at)? };
+        let judged = judge_in_views(&mesh_at, extra)?;
         let vertices = mesh_at.part_vertex_counts();
-        for k in 0..n {
-            let (measured, failed) = judge(&own(&reference, &ids, k), &own(&gouraud, &ids_at, k), budget)?;
+        for (k, (measured, failed)) in judged.into_iter().enumerate() {
             options[k].push(PlanOption {
                 shading: PlanShading::Gouraud { subdivide: extra },
                 evaluations: vertices[k] as u64,
@@ -100,6 +145,7 @@ pub fn plan(
             });
         }
         if extra == 0 {
+            let gouraud = renderer.render(&prepared, ShadingModel::Gouraud)?;
             let (measured, failed) = judge(&reference, &gouraud, budget)?;
             let evaluations = authored.iter().map(|&v| v as u64).sum();
             all_gouraud = Some(WholeImage { evaluations, measured, failures: failed });
@@ -111,27 +157,32 @@ pub fn plan(
         }
     }
     // Refinement splits only where Gouraud breaks the budget, so each failing object gains
-    // vertices where it fails and the others keep theirs.
+    // vertices where it fails and the others keep theirs; with declared views, over their
+    // whole range.
     let target = RefineTarget {
         name: name.to_owned(),
         source: format!("plan {name}"),
         views: vec![View { name: "scene".to_owned(), scene: scene.clone() }],
         mesh: mesh.clone(),
-        range: None,
+        range: scene.views.clone().map(|range| DeclaredViews {
+            base: scene.clone(),
+            range,
+            options: RangeOptions::default(),
+        }),
     };
     let refine_options = RefineOptions { budget: *budget, max_uniform_level: 0, ..RefineOptions::default() };
     let refined = refine(ctx, renderer, &target, &refine_options, &Silent)?.mesh;
-    let refined_frame = renderer.render(&renderer.prepare(scene, &refined)?, ShadingModel::Gouraud)?;
-    let refined_ids = object_ids(renderer, scene, &refined)?;
+    let refined_judged = judge_in_views(&refined, 0)?;
     let refined_vertices = refined.part_vertex_counts();
-    for k in 0..n {
-        let (measured, failed) = judge(&own(&reference, &ids, k), &own(&refined_frame, &refined_ids, k), budget)?;
+    for (k, (measured, failed)) in refined_judged.into_iter().enumerate() {
         options[k].push(PlanOption {
             shading: PlanShading::GouraudRefined,
             evaluations: refined_vertices[k] as u64,
             measured,
             failures: failed,
         });
+    }
+    for k in 0..n {
         let (measured, failed) = judge(&own(&reference, &ids, k), &own(&reference, &ids, k), budget)?;
         options[k].push(PlanOption { shading: PlanShading::Phong, evaluations: pixels[k], measured, failures: failed });
     }
@@ -210,6 +261,11 @@ pub fn plan(
             plan: plan_whole,
             all_gouraud: all_gouraud.expect("level 0 is judged"),
             all_phong,
+            views: if scene.views.is_some() {
+                views.iter().map(|(name, _)| name.clone()).collect()
+            } else {
+                Vec::new()
+            },
             statement: String::new(),
         },
         timing: PlanTiming { name: name.to_owned(), plan_ms: time(0), all_gouraud_ms: time(1), all_phong_ms: time(2) },

@@ -580,3 +580,44 @@ fn a_tessellation_sweep_of_several_objects_is_judged_per_object_against_its_refe
     assert!(against.objects[1].gouraud.highlight_max > 0.1, "{:?}", against.objects[1].gouraud);
     assert!(against.objects[1].phong.p99 > 0.0, "Phong on 80 facets is not the finer sphere");
 }
+
+#[test]
+fn a_plan_for_declared_views_judges_every_option_at_its_worst_view() {
+    // The same floor and a glossier ball, turning a full circle about y: each option is
+    // judged at 8 views of the turn, so its measures are at least those of the scene's own
+    // view (0°, one of them), and the flat, matte floor stays per vertex in every one.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = |views: bool| {
+        let mut value = json!({
+            "objects": [
+                { "name": "floor", "mesh": { "plane": { "quads": 1 } }, "transform": { "translation": [0, -0.2, -0.5], "scale": [1.6, 1.6, 1] },
+                  "material": { "color": "#8080ff", "kd": 0.8, "ks": 0 } },
+                { "name": "ball", "mesh": { "icosphere": { "level": 2 } }, "transform": { "translation": [0.2, 0, 0], "scale": [0.5, 0.5, 0.5] },
+                  "material": { "ks": 0.9, "shininess": 30 } }
+            ],
+            "directional_light": { "direction": [0.3, 0.4, 1] },
+            "image": { "width": 96, "height": 96 }
+        });
+        if views {
+            value["views"] = json!({ "rotation_y_deg": [0, 360] });
+        }
+        load_scene(&write(dir.path(), if views { "turning.json" } else { "still.json" }, &value)).unwrap()
+    };
+    let (ctx, renderer) = crate::common::gpu();
+    let still = shading_study::plan(ctx, renderer, "still", &scene(false), &Budget::default(), 1, 1).unwrap().report;
+    let turning = shading_study::plan(ctx, renderer, "turning", &scene(true), &Budget::default(), 1, 1).unwrap().report;
+    assert!(still.views.is_empty());
+    let names: Vec<String> = (0..8).map(|k| format!("rotation_y_deg={}", 45 * k)).collect();
+    assert_eq!(turning.views, names);
+    assert_eq!(turning.objects[0].chosen, PlanShading::Gouraud { subdivide: 0 });
+    for (s, t) in still.objects.iter().zip(&turning.objects) {
+        // Every option the still scene tried, the turning one tried too (it stops adding
+        // levels no earlier); the refined mesh is another mesh for other views.
+        for a in s.options.iter().filter(|a| a.shading != PlanShading::GouraudRefined) {
+            let b = t.options.iter().find(|b| b.shading == a.shading).expect("tried while turning too");
+            assert!(b.measured.highlight_max >= a.measured.highlight_max, "{} {:?}", s.name, a.shading);
+            assert!(b.measured.p99 >= a.measured.p99, "{} {:?}", s.name, a.shading);
+            assert!(b.failures.len() >= a.failures.len(), "{} {:?}", s.name, a.shading);
+        }
+    }
+}

@@ -85,13 +85,21 @@ fn area_at(specular: impl Fn(u32, u32) -> f32, level: f32) -> u64 {
 #[test]
 fn the_extent_overlap_threshold_holds_on_both_sides() {
     // The peak kept, the width grown from σ: the test's highlight is a wider disc holding the
-    // reference's, so the overlap is |reference region| / |test region|, counted here on
-    // the pixel grid. It crosses 1/2 near σ' = σ·√2.
-    let reference_area = area_at(gaussian(1.0, SIGMA), TAU);
+    // reference's, so the overlap is |reference region| / (|reference region| + the test's
+    // pixels where the reference is below 0.75 τ), counted here on the pixel grid. In the
+    // continuum the reference is ≥ 0.75 τ out to r²/r₀² = ln(1/0.075) / ln(1/0.1) = 1.125
+    // of its region's, so the overlap 1 / (1 + s² − 1.125) crosses 1/2 at s² = 2.125:
+    // σ' ≈ 1.458 σ = 8.75.
+    let reference = gaussian(1.0, SIGMA);
+    let reference_area = area_at(&reference, TAU);
     let (mut below, mut above) = (0.0f64, 1.0f64);
     for k in 0..=50 {
         let sigma = 8.0 + 0.02 * f64::from(k);
-        let overlap = reference_area as f64 / area_at(gaussian(1.0, sigma), TAU) as f64;
+        let test = gaussian(1.0, sigma);
+        let widening = (0..SIDE * SIDE)
+            .filter(|i| test(i % SIDE, i / SIDE) >= TAU && reference(i % SIDE, i / SIDE) < 0.075)
+            .count();
+        let overlap = reference_area as f64 / (reference_area + widening as u64) as f64;
         let r = region(gaussian(1.0, sigma));
         assert_eq!(r.overlap, Some(overlap), "σ' = {sigma}: the grid's overlap");
         let expected = if overlap >= 0.5 { Verdict::Captured } else { Verdict::Distorted };
@@ -277,4 +285,58 @@ fn the_extent_is_compared_at_the_level_of_the_test_peak_relative_to_the_referenc
     assert!((r.peak_ratio.unwrap() - 0.9).abs() < 1e-6, "{:?}", r.peak_ratio);
     assert!(r.overlap.unwrap() > 0.95, "overlap {:?}", r.overlap);
     assert_eq!(r.verdict, Some(Verdict::Captured));
+}
+
+#[test]
+fn a_bridge_the_test_closes_at_the_references_own_level_is_not_a_change_of_shape() {
+    // A one-pixel reference highlight at (4, 8) beside a 5 × 5 one at 10..=14, joined by a
+    // dip at 5..=9 where the reference sits at 0.09 (under τ) and the test at 0.11 (over
+    // it): the test's highlight floods from the small region through the dip into the big
+    // one. Neither the dip (0.09 ≥ 0.75 τ) nor the other region's pixels widen the small
+    // region's extent, so its overlap is 1/1; with the dip at 0.05 the five dip pixels do,
+    // and it is 1/6 — distorted.
+    let scene = |dip: f32| {
+        let big = |x: u32, y: u32| (10..=14).contains(&x) && (6..=10).contains(&y);
+        let reference = frame(17, 17, move |x, y| {
+            if (x, y) == (4, 8) || big(x, y) {
+                0.5
+            } else if (5..=9).contains(&x) && y == 8 {
+                dip
+            } else {
+                0.0
+            }
+        });
+        let test = frame(17, 17, move |x, y| {
+            if (x, y) == (4, 8) || big(x, y) {
+                0.5
+            } else if (5..=9).contains(&x) && y == 8 {
+                0.11
+            } else {
+                0.0
+            }
+        });
+        let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+        d.highlights.unwrap().highlights
+    };
+    let small = |h: &shading_study::Highlights| {
+        assert_eq!(h.regions.len(), 2);
+        h.regions.iter().find(|r| r.area == 1).map(|r| (r.overlap, r.verdict)).expect("the one-pixel region")
+    };
+    assert_eq!(small(&scene(0.09)), (Some(1.0), Some(Verdict::Captured)));
+    assert_eq!(small(&scene(0.05)), (Some(1.0 / 6.0), Some(Verdict::Distorted)));
+}
+
+#[test]
+fn a_test_highlight_the_reference_lacks_by_a_hair_is_not_spurious() {
+    // A 3 × 3 test highlight at 0.11 over a reference at `under`, nothing else: at 0.08
+    // (≥ 0.75 τ) the two agree within noise at the threshold; at 0.07 it is made up.
+    let spurious = |under: f32| {
+        let patch = |x: u32, y: u32| (7..=9).contains(&x) && (7..=9).contains(&y);
+        let reference = frame(17, 17, move |x, y| if patch(x, y) { under } else { 0.0 });
+        let test = frame(17, 17, move |x, y| if patch(x, y) { 0.11 } else { 0.0 });
+        let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+        d.highlights.unwrap().highlights.totals.spurious
+    };
+    assert_eq!(spurious(0.08), 0);
+    assert_eq!(spurious(0.07), 1);
 }

@@ -19,12 +19,15 @@ use crate::study::observer::{JudgedStep, Observer};
 use crate::Error;
 
 mod adapt;
+mod bound;
 mod judge;
 mod range;
 
 use adapt::{adapt, judged, Adapted};
 use judge::{judge, judge_view, Judgement, Reference, Tested};
 
+pub use bound::BoundOptions;
+pub(crate) use range::load;
 pub use range::{judge_range_views, random_views, DeclaredViews, RangeOptions};
 
 /// Settings of a refinement.
@@ -316,6 +319,7 @@ pub fn refine(
         vertex_ratio,
         range: ended.range,
         still_failing: if meets_budget { Vec::new() } else { still_failing(&failing) },
+        pictured: if target.range.is_some() { pictures.iter().map(|p| p.name.clone()).collect() } else { Vec::new() },
         statement: String::new(),
     };
     Ok(Refinement { report, mesh: ended.adapted.mesh, origin: ended.adapted.origin, pictures, refine_ms, uniform_ms })

@@ -1,5 +1,6 @@
-//! Refinement over a range of views, not samples of it: refine for a few views of the
-//! range, then search the range for the worst view the mesh has not been refined for (a
+//! Refinement over a range of views, not samples of it: split on the CPU to a bound over a
+//! dense sample of the range ([`super::bound`]), refine for a few views of the range, then
+//! search the range for the worst view the mesh has not been refined for (a
 //! dense scan at low resolution, then a local search at full resolution around the worst
 //! few), add it if it breaks the budget, and repeat until the search finds none. Views
 //! drawn at random from the range, that the loop never used, then certify the mesh; a
@@ -8,6 +9,7 @@
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 
+use super::bound::{split_over_range, BoundOptions};
 use super::judge::ViewJudgement;
 use super::{adapt, judge_view, Adapted, Reference, RefineOptions, Tested, View};
 use crate::diff::Diff;
@@ -16,7 +18,8 @@ use crate::gpu::Renderer;
 use crate::mesh::{Mesh, Refiner};
 use crate::metric::Metric;
 use crate::report::{
-    Budget, Certificate, Measured, RangeReport, RangeView, RefineIteration, RefineVerdict, ScanSettings, ViewSearch,
+    BoundReport, Budget, Certificate, Measured, RangeReport, RangeView, RefineIteration, RefineVerdict, ScanSettings,
+    ViewSearch,
 };
 use crate::scene::{Scene, ViewPoint, ViewRange};
 use crate::study::observer::Observer;
@@ -46,6 +49,8 @@ pub struct RangeOptions {
     pub max_searches: u32,
     /// The most draws of certifying views.
     pub max_draws: u32,
+    /// The bound the loop starts from.
+    pub bound: BoundOptions,
 }
 
 impl Default for RangeOptions {
@@ -61,6 +66,7 @@ impl Default for RangeOptions {
             seed: 1,
             max_searches: 32,
             max_draws: 3,
+            bound: BoundOptions::default(),
         }
     }
 }
@@ -183,6 +189,19 @@ pub(crate) fn refine_over_range(
 ) -> Result<RangeRefined, Error> {
     let settings = declared.options;
     let range = &declared.range;
+    let bound = (settings.bound.views > 0).then(|| {
+        let report = split_over_range(
+            declared,
+            mesh,
+            refiner,
+            &settings.bound,
+            &options.budget,
+            options.max_vertices as usize,
+            observer,
+        );
+        observer.range_bounded(&report);
+        report
+    });
     let mut refined: Vec<Probe> = range
         .grid(settings.start_views)
         .into_iter()
@@ -204,7 +223,7 @@ pub(crate) fn refine_over_range(
             let verdict = if stopped(adapted.verdict) { adapted.verdict } else { RefineVerdict::SearchLimit };
             let certificate = certify(renderer, declared, mesh, adapted.tested(), failed_draws, options)?;
             observer.range_certified(&certificate.0);
-            return finish(renderer, declared, mesh, refined, adapted, verdict, searches, certificate, options);
+            return finish(renderer, declared, mesh, refined, adapted, verdict, bound, searches, certificate, options);
         }
         let (search, failing) = search(renderer, declared, mesh, &scan, adapted.tested(), options)?;
         let breaks = !failing.is_empty();
@@ -229,7 +248,7 @@ pub(crate) fn refine_over_range(
         if failing.is_empty() || failed_draws + 1 >= settings.max_draws {
             let verdict =
                 if failing.is_empty() { RefineVerdict::MeetsBudget } else { RefineVerdict::CertificateFailed };
-            return finish(renderer, declared, mesh, refined, adapted, verdict, searches, certificate, options);
+            return finish(renderer, declared, mesh, refined, adapted, verdict, bound, searches, certificate, options);
         }
         failed_draws += 1;
         for point in failing {
@@ -374,6 +393,7 @@ fn finish(
     refined: Vec<Probe>,
     adapted: Adapted,
     verdict: RefineVerdict,
+    bound: Option<BoundReport>,
     searches: Vec<ViewSearch>,
     certificate: (Certificate, Vec<Judged>),
     options: &RefineOptions,
@@ -381,6 +401,7 @@ fn finish(
     let worst = worst_view(renderer, declared, mesh, adapted.tested(), &searches, &certificate.1, options)?;
     let report = RangeReport {
         range: declared.range.describe(),
+        bound,
         scan: scan_settings(declared),
         searches,
         worst: worst.1.range_view.clone(),
