@@ -17,9 +17,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render one scene with one or both models into PNGs.
-    ///
-    /// Example: shading-study render --scene assets/scenes/exercise.json --model both --out out/
+    /// What do the two pipelines draw? Render one scene with one or both models into PNGs.
+    #[command(
+        after_help = "Examples:\n  shading-study render --scene assets/scenes/exercise.json --model both --out out/"
+    )]
     Render {
         /// Scene file (JSON); `{}` is the exercise scene.
         #[arg(long)]
@@ -31,24 +32,25 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Run a suite of sweeps (the default study): every case rendered both ways, measured
-    /// and diffed into OUT/<case>/, then summary.json, timings.json and plots.
-    ///
-    /// Example: shading-study run --suite quick --out reports/latest
+    /// What does vertex lighting cost in accuracy and save in work, sweep by sweep? Run a
+    /// suite of sweeps (the default study): every case rendered both ways, measured and
+    /// diffed into OUT/<case>/, then summary.json, timings.json, plots, FINDINGS.md and
+    /// index.html.
+    #[command(after_help = "Examples:\n  shading-study run --suite quick --out reports/latest\n  \
+                            shading-study run --shard 1/3 --out shards/1")]
     Run(app::RunArgs),
-    /// Combine the shards of a suite run (`run --shard I/N`) into everything one run writes:
-    /// summary.json (the same bytes as one run's on the same adapter), timings.json, the
-    /// answers, plots, filmstrips, FINDINGS.md and index.html.
-    ///
-    /// Example: shading-study merge shards/1 shards/2 shards/3 --out reports/latest
+    /// What did a sharded run answer? Combine the shards of a suite run (`run --shard I/N`)
+    /// into everything one run writes: summary.json (the same bytes as one run's on the
+    /// same adapter), timings.json, the answers, plots, filmstrips, FINDINGS.md and
+    /// index.html.
+    #[command(after_help = "Examples:\n  shading-study merge shards/1 shards/2 shards/3 --out reports/latest")]
     Merge(app::MergeArgs),
-    /// Compare a suite's metrics with the committed baseline: exit 0 when all hold, 1 when
-    /// an error metric got worse beyond its tolerance, a highlight verdict got worse or a
-    /// case is missing, 2 on bad input.
-    ///
-    /// Example: shading-study check            (runs the quick suite)
-    ///          shading-study check --current reports/latest/summary.json
-    ///          shading-study check --bless    (rewrites reports/baseline/summary.json)
+    /// Did a change make vertex lighting's error worse? Compare a suite's metrics with the
+    /// committed baseline: exit 0 when all hold, 1 when an error metric got worse beyond its
+    /// tolerance, a highlight verdict got worse or a case is missing, 2 on bad input.
+    #[command(after_help = "Examples:\n  shading-study check            (runs the quick suite)\n  \
+                            shading-study check --current reports/latest/summary.json\n  \
+                            shading-study check --bless    (rewrites reports/baseline/summary.json)")]
     Check {
         /// The committed baseline.
         #[arg(long, default_value = "reports/baseline/summary.json")]
@@ -69,40 +71,39 @@ enum Command {
         #[arg(long)]
         all: bool,
     },
-    /// Refine a mesh only where vertex lighting fails: split the triangles whose pixels
-    /// break the budget (against Phong on the original mesh) until Gouraud meets it, and
-    /// compare with uniform subdivision. Writes refined.obj, refine.json, timings.json,
-    /// heatmaps before and after, and the refined wireframe; exits 1 when the budget is not
-    /// met.
-    ///
-    /// Example: shading-study refine --scene assets/scenes/exercise.json --out refined/
-    ///          shading-study refine --scene assets/scenes/exercise.json --views rotation_y_deg=0:360 --out turning/
-    ///          shading-study refine --suite lights.json --sweep light-around --out refined/
+    /// How few vertices does vertex lighting need on this mesh? Refine it only where vertex
+    /// lighting fails: split the triangles whose pixels break the budget (against Phong on
+    /// the original mesh) until Gouraud meets it, in one view, a sweep's or every view of a
+    /// range, and compare with uniform subdivision. Writes refined.obj, refined.glb,
+    /// refine.json, timings.json, heatmaps before and after, and the refined wireframe;
+    /// exits 1 when the budget is not met.
+    #[command(after_help = "Examples:\n  shading-study refine --scene assets/scenes/exercise.json --out refined/\n  \
+                            shading-study refine --scene assets/scenes/exercise.json --views rotation_y_deg=0:360 --out turning/\n  \
+                            shading-study refine --suite lights.json --sweep light-around --out refined/")]
     Refine(RefineArgs),
-    /// Plan a scene of several objects: each object's cheapest shading that meets the
-    /// budget on its pixels (Gouraud, Gouraud subdivided, Phong), then the plan as one
-    /// image, judged against all-Phong and measured. Exits 1 when it breaks the budget.
-    ///
-    /// Example: shading-study plan --scene assets/scenes/still-life.json --out plan/
+    /// Which objects of a scene can be lit per vertex? Plan a scene of several objects:
+    /// each object's cheapest shading that meets the budget on its pixels (Gouraud, Gouraud
+    /// subdivided or refined, Phong), then the plan as one image, judged against all-Phong
+    /// and measured. Exits 1 when it breaks the budget.
+    #[command(after_help = "Examples:\n  shading-study plan --scene assets/scenes/still-life.json --out plan/")]
     Plan(app::PlanSettings),
-    /// Probe the lighting function at the extremes on the GPU against the f64 reference;
-    /// exit 1 when a case exceeds its tolerance or produces a non-finite value.
-    ///
-    /// Example: shading-study stability --out reports/stability.json
+    /// Does the lighting stay finite and exact at the extremes? Probe the lighting function
+    /// on the GPU against the f64 reference; exit 1 when a case exceeds its tolerance or
+    /// produces a non-finite value.
+    #[command(after_help = "Examples:\n  shading-study stability --out reports/stability.json")]
     Stability {
         /// Output file.
         #[arg(long, default_value = "reports/stability.json")]
         out: PathBuf,
     },
-    /// Grade your own vertex shader: the exercise's per-vertex lighting as you wrote it
-    /// (three.js ShaderMaterial GLSL, or WGSL), judged per vertex against the exact
+    /// Is your vertex shader the exercise's equations? Grade the per-vertex lighting as you
+    /// wrote it (three.js ShaderMaterial GLSL, or WGSL), judged per vertex against the exact
     /// equations on the scene and on probe scenes, your mistake named, and your render
     /// against per-fragment lighting beside the exercise's Gouraud. Writes grade.md,
     /// grade.json and the pictures; exits 0 when it equals the equations, 1 when it
     /// differs, 2 when it cannot be run (the message names your file:line:column).
-    ///
-    /// Example: shading-study grade --vertex my-shader.vert --out grade/
-    ///          shading-study grade --vertex my-shader.wgsl --scene assets/scenes/exercise.json --out grade/
+    #[command(after_help = "Examples:\n  shading-study grade --vertex my-shader.vert --out grade/\n  \
+                            shading-study grade --vertex my-shader.wgsl --scene assets/scenes/exercise.json --out grade/")]
     Grade {
         /// Your vertex shader: `.wgsl` is WGSL, any other file three.js GLSL.
         #[arg(long)]
@@ -114,9 +115,12 @@ enum Command {
         #[arg(long, default_value = "grade")]
         out: PathBuf,
     },
-    /// Compare two PNG images: error statistics (diff.json), heatmap.png, composite.png.
-    ///
-    /// Example: shading-study diff --reference phong.png --test gouraud.png --out d/ --fail-above p99=0.0078
+    /// How far apart are two images? Compare two PNGs: error statistics (diff.json),
+    /// heatmap.png, composite.png; a CI gate with --fail-above or --fuzzy.
+    #[command(
+        after_help = "Examples:\n  shading-study diff --reference phong.png --test gouraud.png --out d/ --fail-above p99=0.0078\n  \
+                            shading-study diff --reference expected.png --test actual.png --out d/ --fuzzy 0-2,0-100"
+    )]
     Diff {
         /// The reference image (e.g. the Phong render).
         #[arg(long)]
@@ -235,7 +239,7 @@ fn main() -> ExitCode {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::CheckFailed) => ExitCode::from(1),
         Err(err) => {
-            eprintln!("Error: {err}");
+            eprintln!("Error: {}", app::one_line(&err.to_string()));
             ExitCode::from(2)
         }
     }

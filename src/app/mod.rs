@@ -57,7 +57,21 @@ impl Outcome {
     }
 }
 
+/// `message` on one line: control characters a user's name or path may carry (a newline,
+/// a tab, an escape) written as escapes (`a\nb`), so an error is always one line.
+pub fn one_line(message: &str) -> String {
+    message.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
+}
+
 /// `result`'s error prefixed with `context` (what was being done, which file).
 pub(crate) fn within<T, E: Into<Error>>(result: Result<T, E>, context: impl FnOnce() -> String) -> Result<T, Error> {
     result.map_err(|e| Error::Context { context: context(), source: Box::new(e.into()) })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn control_characters_are_escaped_and_the_rest_is_kept() {
+        assert_eq!(super::one_line("objects[1].name: `a\nb\tc\u{1b}` ≥ é"), "objects[1].name: `a\\nb\\tc\\u{1b}` ≥ é");
+    }
 }

@@ -358,6 +358,7 @@ pub fn import(path: &Path) -> Result<Imported, SceneError> {
                     matrix: Some(world.to_cols_array()),
                     material: Some(material),
                     notes,
+                    material_name: p.material().name().map(str::to_owned),
                     ..NamedObject::default()
                 });
             }

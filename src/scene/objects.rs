@@ -29,6 +29,10 @@ pub struct NamedObject {
     /// What importing it changed or left out (flat shading, textures), for the report.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// The name of its glTF material, where the asset gives one: `materials` may replace
+    /// fields by it (the object's own name wins where both are given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub material_name: Option<String>,
 }
 
 /// Material fields that replace an object's own; absent ones are kept.
@@ -90,28 +94,50 @@ impl Scene {
     /// Object `k` alone, with its own material: what its draw's uniforms are built from.
     pub fn object_scene(&self, k: usize) -> Scene {
         let mut scene = Scene { objects: Vec::new(), materials: BTreeMap::new(), gltf: None, ..self.clone() };
-        let name = match self.objects.get(k) {
+        let (name, material_name) = match self.objects.get(k) {
             Some(named) => {
                 scene.object = named.as_object();
                 scene.material = named.material.clone().unwrap_or_else(|| self.material.clone());
-                named.name.clone()
+                (named.name.clone(), named.material_name.clone())
             }
-            None => "object".to_owned(),
+            None => ("object".to_owned(), None),
         };
-        if let Some(replacement) = self.materials.get(&name) {
+        // By the object's own name first, then by its material's.
+        let replacement = self.materials.get(&name).or_else(|| material_name.and_then(|m| self.materials.get(&m)));
+        if let Some(replacement) = replacement {
             scene.material = replacement.apply(&scene.material);
         }
         scene
     }
 
-    /// Rejects material replacements naming no object, once every object is known.
+    /// The glTF material names the objects carry, each once, in object order.
+    pub fn material_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        for name in self.objects.iter().filter_map(|o| o.material_name.as_ref()) {
+            if !names.contains(name) {
+                names.push(name.clone());
+            }
+        }
+        names
+    }
+
+    /// Rejects material replacements naming no object and no material, once every object
+    /// is known.
     pub fn check_material_names(&self, file: &str) -> Result<(), SceneError> {
-        let names = self.object_names();
-        match self.materials.keys().find(|name| !names.contains(name)) {
+        let (objects, materials) = (self.object_names(), self.material_names());
+        match self.materials.keys().find(|name| !objects.contains(name) && !materials.contains(name)) {
             Some(name) => Err(SceneError {
                 file: file.to_owned(),
                 field: format!("materials.{name}"),
-                message: format!("names no object; use one of {}", names.join(", ")),
+                message: if materials.is_empty() {
+                    format!("names no object; use one of {}", objects.join(", "))
+                } else {
+                    format!(
+                        "names no object and no material; use one of {} (objects) or {} (the glTF's materials)",
+                        objects.join(", "),
+                        materials.join(", ")
+                    )
+                },
             }),
             None => Ok(()),
         }

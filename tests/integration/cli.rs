@@ -47,6 +47,9 @@ fn bad_scenes_exit_2_with_one_line() {
     for (json, expected) in cases {
         assert_bad_input(d, json, expected);
     }
+    // A name with a newline and a tab in it stays on the one line, escaped.
+    let named = r#"{"objects": [{"name": "a\nb\tc"}, {"name": "a\nb\tc"}]}"#;
+    assert_bad_input(d, named, &["objects[1].name", r"`a\nb\tc`", "its own name"]);
 }
 
 #[test]
@@ -585,4 +588,21 @@ fn refine_over_a_sweep_of_lights_meets_the_budget_in_every_view() {
         lines.len() == 1 && lines[0].contains("meshes/subdivide-1") && lines[0].contains("not object.mesh"),
         "{lines:?}"
     );
+}
+
+#[test]
+fn each_commands_help_starts_with_its_question_and_ends_with_examples() {
+    for command in ["render", "run", "merge", "check", "refine", "plan", "stability", "grade", "diff"] {
+        let output = study().args([command, "--help"]).output().unwrap();
+        assert_eq!(output.status.code(), Some(0), "{command}");
+        let text = String::from_utf8_lossy(&output.stdout).into_owned();
+        let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+        let first_sentence = lines[0].split(". ").next().unwrap_or_default();
+        assert!(first_sentence.contains('?'), "{command}: {:?}", lines[0]);
+        let options = lines.iter().position(|l| l.starts_with("Options:")).expect("options");
+        let examples = lines.iter().position(|l| *l == "Examples:").unwrap_or_else(|| panic!("{command}: {text}"));
+        assert!(examples > options, "{command}: examples come last");
+        let example = format!("  shading-study {command}");
+        assert!(lines[examples + 1..].iter().all(|l| l.starts_with(&example)), "{command}: {:?}", &lines[examples..]);
+    }
 }

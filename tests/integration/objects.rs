@@ -621,3 +621,33 @@ fn a_plan_for_declared_views_judges_every_option_at_its_worst_view() {
         }
     }
 }
+
+#[test]
+fn materials_are_replaced_by_the_gltf_materials_name_or_the_objects_and_the_objects_wins() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ball, quad) = (shading_study::icosphere(1), plane(1));
+    let nodes = json!([{ "name": "ball", "mesh": 0 }, { "name": "floor", "mesh": 1, "translation": [0, -1, 0] }]);
+    let (mut doc, _) = gltf(&[&ball, &quad], false, nodes, json!([0, 1]));
+    doc["meshes"][0]["primitives"][0]["material"] = json!(0);
+    doc["meshes"][1]["primitives"][0]["material"] = json!(1);
+    doc["materials"] = json!([{ "name": "Steel" }, { "name": "Wood" }]);
+    write(dir.path(), "two.gltf", &doc);
+    let ks = |materials: Value| {
+        let scene = scene_with(dir.path(), "s.json", json!({ "gltf": "two.gltf", "materials": materials }));
+        let ks = |k: usize| (scene.object_scene(k).material.ks * 1e6).round() / 1e6;
+        (ks(0), ks(1))
+    };
+    // Untouched, a glTF default material (metallic 1): ks = 0.04 + 0.96 · 1 = 1.
+    assert_eq!(ks(json!({})), (1.0, 1.0));
+    // By the glTF material's name, by the object's, and both for one object: its own wins.
+    assert_eq!(ks(json!({ "Wood": { "ks": 0.25 } })), (1.0, 0.25));
+    assert_eq!(ks(json!({ "ball": { "ks": 0.5 } })), (0.5, 1.0));
+    assert_eq!(ks(json!({ "ball": { "ks": 0.5 }, "Steel": { "ks": 0.125 } })), (0.5, 1.0));
+    // A name that is neither: both sets listed.
+    let mut value = stage();
+    value["gltf"] = json!("two.gltf");
+    value["materials"] = json!({ "Brass": { "ks": 0 } });
+    let error = load_scene(&write(dir.path(), "brass.json", &value)).unwrap_err().to_string();
+    assert!(error.contains("materials.Brass"), "{error}");
+    assert!(error.contains("ball, floor (objects) or Steel, Wood (the glTF's materials)"), "{error}");
+}
