@@ -72,8 +72,10 @@ fn names_that_are_not_one_plain_path_component_are_refused() {
         ("tab\there", "it holds '\\t'"),
         (long.as_str(), "it has 101 characters"),
     ] {
-        // Long names are quoted by their first 40 characters.
-        let quoted = if name.len() > 48 { format!("`{}…`", &name[..40]) } else { format!("`{name}`") };
+        // Long names are quoted by their first 40 characters; a tab is written `\t`, so the
+        // error stays one line.
+        let shown = name.replace('\t', "\\t");
+        let quoted = if name.len() > 48 { format!("`{}…`", &shown[..40]) } else { format!("`{shown}`") };
         refused(&sweep(name, "[1, 2]"), &["sweeps[0].name", &quoted, why, "letters, digits"]);
     }
     let refine = r#"{"sweeps": [], "refine": [{"name": "../../x", "scene": {}}]}"#;
