@@ -75,8 +75,12 @@ if (location.search.includes('selfcheck')) {
       toggle(button); toggled = img.getAttribute('src') !== before && img.getAttribute('src') === img.dataset.phong; toggle(button);
     }
     const order = [...document.querySelectorAll('body > section')].map(s => s.id);
+    // The smallest plot text as displayed, CSS pixels: its size in the image scaled as shown.
+    const sized = images.filter(i => i.dataset.textPx && i.naturalWidth > 0);
+    const plotText = sized.length ? Math.min(...sized.map(i => Number(i.dataset.textPx) * i.clientWidth / i.naturalWidth)) : null;
     document.getElementById('self-check').textContent =
-      JSON.stringify({images: images.length, loaded, rows, cases: Number(document.body.dataset.cases), toggled, order});
+      JSON.stringify({images: images.length, loaded, rows, cases: Number(document.body.dataset.cases), toggled, order,
+        plots: sized.length, plot_text_px: plotText});
   });
 }
 "#;
@@ -203,10 +207,15 @@ fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsR
             }
         }
         for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
-            // Filmstrips at their own size: their thumbnails are already small.
-            let width = if plot.ends_with("-filmstrip.png") { "" } else { " width=\"540\"" };
+            // Every plot at its own size, so its text reads at 100 % (the self-check measures
+            // it as displayed); filmstrips carry no text to size.
+            let text = if plot.ends_with("-filmstrip.png") {
+                String::new()
+            } else {
+                format!(" data-text-px=\"{}\"", crate::presentation::plots::TEXT_PX)
+            };
             let src = escape(&link(&RunLayout::relative().plot(plot)));
-            let _ = write!(page, "<img src=\"{src}\" alt=\"{}\"{width}>", escape(plot));
+            let _ = write!(page, "<img src=\"{src}\" alt=\"{}\"{text}>", escape(plot));
         }
         page.push_str("</section>\n");
     }

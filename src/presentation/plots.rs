@@ -22,6 +22,9 @@ pub struct Plot {
 }
 
 const SIZE: (u32, u32) = (1000, 500);
+/// The smallest text in a plot (ticks, axis labels, legend), image pixels: the page shows
+/// plots at their own size, so this is what a reader sees at 100 %.
+pub const TEXT_PX: u32 = 15;
 /// Width of the chart; the legend takes the rest, beside it rather than over the data.
 const CHART_WIDTH: u32 = 700;
 const SERIES_COLORS: [RGBColor; 5] = [
@@ -129,9 +132,9 @@ fn draw(f: impl FnOnce(&Root) -> Result<Vec<Entry>, String>) -> Option<RgbImage>
 }
 
 fn draw_legend(area: &Root, entries: &[Entry]) -> Result<(), String> {
-    let style = ("sans-serif", 13).into_font().color(&BLACK);
+    let style = ("sans-serif", TEXT_PX).into_font().color(&BLACK);
     for (k, e) in entries.iter().enumerate() {
-        let y = 50 + 20 * k as i32;
+        let y = 50 + 24 * k as i32;
         let line = e.color.stroke_width(if e.marker == Some(true) { 2 } else { 1 });
         match e.dashed {
             Some(true) => area
@@ -254,14 +257,16 @@ fn log_log_chart<'a, 'b>(
     y_max: f64,
 ) -> Result<LogLog<'a, 'b>, String> {
     let mut chart = ChartBuilder::on(root)
-        .caption(caption, ("sans-serif", 17))
+        .caption(caption, ("sans-serif", TEXT_PX + 4))
         .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
+        .x_label_area_size(46)
+        .y_label_area_size(70)
         .build_cartesian_2d((x_min * 0.8..x_max * 1.25).log_scale(), (FLOOR_LEVELS * 0.8..y_max * 1.5).log_scale())
         .map_err(text)?;
     chart
         .configure_mesh()
+        .label_style(("sans-serif", TEXT_PX))
+        .axis_desc_style(("sans-serif", TEXT_PX))
         .x_desc(x_desc)
         .y_desc(format!("{METRIC}, levels of 255"))
         .x_label_formatter(&|v| tick(*v))
@@ -373,14 +378,16 @@ pub fn cost_per_light(cost: &str, curves: &[CostCurve]) -> Option<RgbImage> {
             let (x_min, x_max) = range(all().map(|p| p.0));
             let (_, y_max) = range(all().map(|p| p.1));
             let mut chart = ChartBuilder::on(panel)
-                .caption(*mesh, ("sans-serif", 15))
+                .caption(*mesh, ("sans-serif", TEXT_PX + 2))
                 .margin(10)
-                .x_label_area_size(36)
-                .y_label_area_size(56)
+                .x_label_area_size(46)
+                .y_label_area_size(70)
                 .build_cartesian_2d(x_min - 0.3..x_max + 0.3, 0.0..y_max * 1.1)
                 .map_err(text)?;
             chart
                 .configure_mesh()
+                .label_style(("sans-serif", TEXT_PX))
+                .axis_desc_style(("sans-serif", TEXT_PX))
                 .x_desc("lights")
                 .y_desc(cost)
                 .x_label_formatter(&|v| tick(*v))

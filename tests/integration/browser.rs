@@ -33,6 +33,7 @@ fn the_index_page_loads_every_image_lists_every_case_and_flips_the_renders() {
 
     let profile = tempfile::tempdir().unwrap();
     let dom = chromium(profile.path())
+        .arg("--window-size=1280,800")
         .arg("--virtual-time-budget=10000")
         .arg("--dump-dom")
         .arg(format!("file://{}?selfcheck", page.display()))
@@ -53,6 +54,11 @@ fn the_index_page_loads_every_image_lists_every_case_and_flips_the_renders() {
     assert_eq!(check["rows"].as_u64(), Some(6), "{check}");
     assert_eq!(check["cases"].as_u64(), Some(6), "{check}");
     assert_eq!(check["toggled"], serde_json::Value::Bool(true), "the toggle did not swap the render: {check}");
+    // Plots read at 100 % in a 1280-pixel window: their smallest text, as displayed, is at
+    // least 12 CSS pixels.
+    assert_eq!(check["plots"].as_u64(), Some(2 * 3), "{check}");
+    let text = check["plot_text_px"].as_f64().unwrap_or_else(|| panic!("no plot measured: {check}"));
+    assert!(text >= 12.0, "plot text shows at {text:.1} CSS pixels: {check}");
     // The page answers first: the answers, each sweep's filmstrip and figures, the
     // refinement, then the table of cases and each case.
     let order: Vec<String> =
