@@ -12,9 +12,9 @@
 use std::time::Instant;
 
 use shading_study::{
-    judge_range_views, law_edge_angle_deg, load_mesh, random_views, refine, split_to_edge_angle, subdivide,
-    subdivided_origins, vertex_rule_edge_angle_deg, Context, DeclaredViews, MeshSource, RangeOptions, RangeView,
-    RefineOptions, RefineTarget, Renderer, Scene, View, ViewRange,
+    count, judge_range_views, law_edge_angle_deg, load_mesh, random_views, refine, split_to_edge_angle, subdivide,
+    subdivided_origins, vertex_rule_edge_angle_deg, Context, DeclaredViews, MeshSource, RangeView, RefineOptions,
+    RefineTarget, Renderer, Scene, View, ViewRange,
 };
 
 #[global_allocator]
@@ -33,15 +33,6 @@ struct Row {
     held_out: Vec<RangeView>,
 }
 
-/// `n` and `word`, plural unless n is 1.
-fn count(n: usize, word: &str) -> String {
-    match (n, word.ends_with('h')) {
-        (1, _) => format!("1 {word}"),
-        (_, true) => format!("{n} {word}es"),
-        _ => format!("{n} {word}s"),
-    }
-}
-
 fn worst(views: &[RangeView]) -> (&RangeView, usize) {
     let failing = views.iter().filter(|v| !v.judged.failures.is_empty()).count();
     (views.iter().max_by(|a, b| a.load.total_cmp(&b.load)).expect("views"), failing)
@@ -50,7 +41,7 @@ fn worst(views: &[RangeView]) -> (&RangeView, usize) {
 fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
     let mesh = load_mesh(&scene).expect("the mesh loads");
     let range = ViewRange::parse("rotation_y_deg=0:360").expect("a range");
-    let declared = DeclaredViews { base: scene.clone(), range: range.clone(), options: RangeOptions::default() };
+    let declared = DeclaredViews::new(scene.clone(), range.clone());
     let options = RefineOptions { max_uniform_level: 0, ..RefineOptions::default() };
     let held_out = random_views(&range, HELD_OUT_VIEWS, HELD_OUT_SEED);
     let judge = |candidate: &shading_study::Mesh, origin: &[u32]| {

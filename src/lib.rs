@@ -85,10 +85,10 @@ pub use mesh::{
 };
 pub use metric::Metric;
 pub use presentation::{
-    answer_statement, budget_text, composite, cost_per_light, describe, error_color, filmstrip_scale, filmstrips,
-    findings, grade_markdown, heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap, plots,
-    refine_pictures, refine_statement, state_answers, state_refinement, verdict_color, vertex_error_image, wireframe,
-    CostCurve, DiffImages, Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER,
+    answer_statement, budget_text, composite, cost_per_light, count, describe, error_color, filmstrip_scale,
+    filmstrips, findings, grade_markdown, heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap,
+    plots, refine_pictures, refine_statement, state_answers, state_refinement, verdict_color, vertex_error_image,
+    wireframe, CostCurve, DiffImages, Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER,
 };
 pub use report::{
     limit_out_of_range, to_json, AgainstPhong, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary,

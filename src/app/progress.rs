@@ -129,11 +129,11 @@ impl Observer for RefineLines<'_> {
 
     fn range_bounded(&self, bound: &BoundReport) {
         self.lines.say(&format!(
-            "{}bound over {} views of the range: {} vertices after {} rounds, worst error {:.1}/255 (target {:.1}/255){}",
+            "{}bound over {} views of the range: {} vertices after {}, worst error {:.1}/255 (target {:.1}/255){}",
             self.prefix,
             bound.views,
             bound.vertices,
-            bound.rounds,
+            crate::presentation::count(bound.rounds as usize, "round"),
             bound.worst * 255.0,
             bound.target * 255.0,
             if bound.converged { "" } else { "; stopped at the vertex cap" }
@@ -141,7 +141,7 @@ impl Observer for RefineLines<'_> {
     }
 
     fn range_certified(&self, certificate: &Certificate) {
-        let failing = certificate.views.iter().filter(|v| !v.judged.failures.is_empty()).count();
+        let failing = certificate.failing();
         let worst = certificate.views.iter().map(|v| v.load).fold(0.0, f64::max);
         self.lines.say(&format!(
             "{}certificate (seed {}): {} views drawn at random, {failing} break the budget, the worst at {worst:.2} of it",

@@ -13,7 +13,7 @@ use crate::io::{create_dir, write_atomic};
 use crate::layout::RefineLayout;
 use crate::report::{to_json, Budget, TimingsReport, TIMINGS_SCHEMA};
 use crate::scene::{Scene, ViewRange};
-use crate::study::{DeclaredViews, RangeOptions, RefineOptions, RefineTarget, View};
+use crate::study::{DeclaredViews, RefineOptions, RefineTarget, View};
 use crate::Error;
 
 /// What is refined.
@@ -95,7 +95,7 @@ pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
     let target = RefineTarget {
         name: "refine".to_owned(),
         source,
-        range: range.map(|range| DeclaredViews { base: views[0].1.clone(), range, options: RangeOptions::default() }),
+        range: range.map(|range| DeclaredViews::new(views[0].1.clone(), range)),
         views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
         mesh,
     };

@@ -17,8 +17,7 @@ use crate::report::{Budget, RefineTiming, ShardReport, ShardSettings, SuiteIdent
 use crate::shard::{case_key, plan_key, refinement_key, Shard, ShardRequest};
 use crate::stability::stability;
 use crate::study::{
-    refine, run_suite, DeclaredViews, RangeOptions, RefineOptions, RefineTarget, Refinement, StudyOptions,
-    SuiteOutcome, View,
+    refine, run_suite, DeclaredViews, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View,
 };
 use crate::Error;
 
@@ -216,11 +215,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
             mesh,
             // A scene (not a sweep's cases) that declares its views is refined over them.
             range: match (&spec.sweep, views.first()) {
-                (None, Some((_, scene))) => scene.views.clone().map(|range| DeclaredViews {
-                    base: scene.clone(),
-                    range,
-                    options: RangeOptions::default(),
-                }),
+                (None, Some((_, scene))) => DeclaredViews::of_scene(scene),
                 _ => None,
             },
             views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),

@@ -279,7 +279,7 @@ fn overlaps(labels: &[u32], regions: &[Region], inputs: &Inputs) -> Vec<f64> {
         .zip(&members)
         .map(|(region, pixels)| {
             let threshold = inputs.threshold_for(region);
-            let widens = ((1.0 - EXTENT_BAND) * inputs.threshold) as f32;
+            let widens = inputs.clearly_below();
             let id = region.id;
             let (mut test_area, mut both) = (0u64, 0u64);
             for &i in pixels {
@@ -311,6 +311,11 @@ fn overlaps(labels: &[u32], regions: &[Region], inputs: &Inputs) -> Vec<f64> {
 }
 
 impl Inputs<'_> {
+    /// (1 − [`EXTENT_BAND`]) · τ: a reference below it is clearly not highlighted.
+    fn clearly_below(&self) -> f32 {
+        ((1.0 - EXTENT_BAND) * self.threshold) as f32
+    }
+
     /// τ · clamp(peak ratio, 0.25, 4), as f32 like the factors it is compared with.
     fn threshold_for(&self, region: &Region) -> f32 {
         (self.threshold * (region.test_at_reference_peak / region.reference_peak).clamp(0.25, 4.0)) as f32
@@ -341,7 +346,7 @@ pub fn analyze(
     // A region the reference lacks only where it is just under τ is noise at the
     // threshold, not a highlight made up (as for the extent, [`EXTENT_BAND`]).
     let mut clearly_lacking = vec![false; test_regions + 1];
-    let widens = ((1.0 - EXTENT_BAND) * threshold) as f32;
+    let widens = inputs.clearly_below();
     for ((id, &in_reference), &r) in test_labels.iter().zip(&reference_mask).zip(reference) {
         touches_reference[*id as usize] |= in_reference;
         clearly_lacking[*id as usize] |= r < widens;

@@ -106,6 +106,18 @@ impl Refiner {
         Conforming { mesh, leaf, origin }
     }
 
+    /// Splits the marked leaves as [`Refiner::split`] does, unless the result would have
+    /// more than `max_vertices` vertices: then nothing changes and it returns false.
+    pub fn split_within(&mut self, marked: &[bool], max_vertices: usize) -> bool {
+        let mut next = self.clone();
+        next.split(marked);
+        if next.vertex_count() > max_vertices {
+            return false;
+        }
+        *self = next;
+        true
+    }
+
     /// Splits the marked leaves (`marked[k]` for leaf k) into four, and as many others as
     /// conformity needs: a leaf that would have two or three split edges, or an edge split
     /// twice, is split too, until none is left. Leaves keep their order; a split leaf's
@@ -180,12 +192,9 @@ pub fn split_to_edge_angle(mesh: &Mesh, max_deg: f64, max_vertices: usize) -> (C
         if !marked.contains(&true) {
             break;
         }
-        let mut next = refiner.clone();
-        next.split(&marked);
-        if next.vertex_count() > max_vertices {
+        if !refiner.split_within(&marked, max_vertices) {
             break;
         }
-        refiner = next;
         rounds += 1;
     }
     (refiner.conforming(), rounds)

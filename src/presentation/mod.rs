@@ -28,7 +28,7 @@ pub use plan::{object_cells, plan_statement};
 pub use plots::{cost_per_light, plots, CostCurve, Plot};
 pub use refinement::{refine_pictures, wireframe, RefinePictures};
 pub use statements::{answer_statement, refine_statement, views_verdict};
-pub use words::{budget_text, describe};
+pub use words::{budget_text, count, describe};
 
 use crate::report::{Ranking, RefineReport, SummaryReport, TimingsReport};
 use crate::study::{candidates, parameter_name};

@@ -2,7 +2,7 @@
 //! judging code decides; these functions only say it.
 
 use crate::metric::Metric;
-use crate::presentation::words::{describe, describe_all, model_name, ratio_text, show, time_text};
+use crate::presentation::words::{count, describe, describe_all, model_name, ratio_text, show, time_text};
 use crate::report::{Budget, DecidedBy, RangeReport, Ranking, ReferencePer, RefineReport, ViewJudged};
 use crate::shading::ShadingModel;
 use crate::study::{decide, failures, meets, Candidate, Decision, Question, RANKED_STATISTIC};
@@ -341,7 +341,7 @@ fn range_statement(range: &RangeReport) -> String {
         )
     });
     let c = &range.certificate;
-    let failing = c.views.iter().filter(|v| !v.judged.failures.is_empty()).count();
+    let failing = c.failing();
     format!(
         "{bound}Over {}, the worst view found is {} at {:.2} of the budget; of {} views drawn at random \
          (seed {}) that the loop never used, {}",
@@ -355,10 +355,7 @@ fn range_statement(range: &RangeReport) -> String {
 }
 
 fn refine_outcome(r: &RefineReport) -> String {
-    let rounds = match r.iterations.len().saturating_sub(1) {
-        1 => "1 round".to_owned(),
-        n => format!("{n} rounds"),
-    };
+    let rounds = count(r.iterations.len().saturating_sub(1), "round");
     let compared = r.uniform.iter().find(|u| u.meets_budget).or(r.uniform.last());
     let (compared_vertices, compared_level) = compared.map_or((0, 0), |u| (u.mesh.vertices, u.subdivide));
     let refined = r.refined.vertices;

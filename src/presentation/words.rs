@@ -42,6 +42,15 @@ pub fn describe_all<'a>(failures: impl IntoIterator<Item = &'a Failure>) -> Stri
     failures.into_iter().map(describe).collect::<Vec<_>>().join(", ")
 }
 
+/// `n` and `noun`, plural unless n is 1: "1 round", "3 rounds", "2 searches".
+pub fn count(n: usize, noun: &str) -> String {
+    match (n, noun.ends_with(['s', 'h', 'x'])) {
+        (1, _) => format!("1 {noun}"),
+        (_, true) => format!("{n} {noun}es"),
+        _ => format!("{n} {noun}s"),
+    }
+}
+
 /// A number with at most `digits` decimals and no trailing zeros.
 pub fn trim(value: f64, digits: usize) -> String {
     let text = format!("{value:.digits$}");
@@ -101,4 +110,14 @@ pub fn budget_text(b: &Budget) -> String {
         b.spurious,
         b.coverage_mismatch * 100.0
     )
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn counts_are_plural_unless_one() {
+        assert_eq!(super::count(1, "round"), "1 round");
+        assert_eq!(super::count(0, "round"), "0 rounds");
+        assert_eq!(super::count(3, "search"), "3 searches");
+    }
 }

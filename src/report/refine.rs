@@ -186,6 +186,13 @@ pub struct Certificate {
     pub failed_draws: u32,
 }
 
+impl Certificate {
+    /// How many of its views break the budget.
+    pub fn failing(&self) -> usize {
+        self.views.iter().filter(|v| !v.judged.failures.is_empty()).count()
+    }
+}
+
 /// Why a refinement stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum RefineVerdict {

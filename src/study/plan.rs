@@ -14,7 +14,7 @@ use crate::report::{
 use crate::scene::{Scene, MAX_SUBDIVIDE};
 use crate::shading::ShadingModel;
 use crate::study::refine::load;
-use crate::study::{failures, refine, DeclaredViews, RangeOptions, RefineOptions, RefineTarget, Silent, View};
+use crate::study::{failures, refine, DeclaredViews, RefineOptions, RefineTarget, Silent, View};
 use crate::Error;
 
 /// Extra subdivision levels a plan tries for Gouraud unless told otherwise.
@@ -164,11 +164,7 @@ pub fn plan(
         source: format!("plan {name}"),
         views: vec![View { name: "scene".to_owned(), scene: scene.clone() }],
         mesh: mesh.clone(),
-        range: scene.views.clone().map(|range| DeclaredViews {
-            base: scene.clone(),
-            range,
-            options: RangeOptions::default(),
-        }),
+        range: DeclaredViews::of_scene(scene),
     };
     let refine_options = RefineOptions { budget: *budget, max_uniform_level: 0, ..RefineOptions::default() };
     let refined = refine(ctx, renderer, &target, &refine_options, &Silent)?.mesh;

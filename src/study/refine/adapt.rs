@@ -140,9 +140,7 @@ pub(crate) fn adapt(
                 judgement,
             });
         }
-        let mut next = refiner.clone();
-        next.split(&marked);
-        if next.vertex_count() > options.max_vertices as usize {
+        if !refiner.split_within(&marked, options.max_vertices as usize) {
             return Ok(Adapted {
                 verdict: RefineVerdict::VertexCap,
                 mesh: current,
@@ -151,7 +149,6 @@ pub(crate) fn adapt(
             });
         }
         iterations.last_mut().expect("just pushed").marked = count;
-        *refiner = next;
     }
 }
 

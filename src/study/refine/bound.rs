@@ -10,13 +10,13 @@
 
 use std::collections::HashMap;
 
-use glam::{DMat3, DMat4, DVec3, Vec3};
+use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use super::range::DeclaredViews;
 use crate::mesh::{Conforming, Mesh, Refiner};
 use crate::report::{BoundReport, Budget};
-use crate::shading::{displayed, shade, LightingParams};
+use crate::shading::{displayed, shade, VertexInputs};
 use crate::study::observer::Observer;
 
 /// How the bound samples the range.
@@ -36,31 +36,15 @@ impl Default for BoundOptions {
     }
 }
 
-/// One view and object of the sample, as the equations use it.
-struct Sampled {
-    model_view: DMat4,
-    normal_matrix: DMat3,
-    params: LightingParams,
-}
-
-/// The sample's views, per object: `[view][object]`.
-fn sample(declared: &DeclaredViews, objects: usize, views: usize) -> Vec<Vec<Sampled>> {
+/// The sample's views, per object (`[view][object]`), as the equations see them.
+fn sample(declared: &DeclaredViews, views: usize) -> Vec<Vec<VertexInputs>> {
     declared
         .range
         .grid(views)
         .iter()
         .map(|point| {
             let scene = declared.range.apply(&declared.base, point);
-            (0..objects.max(1))
-                .map(|k| {
-                    let object = if scene.objects.is_empty() { scene.clone() } else { scene.object_scene(k) };
-                    Sampled {
-                        model_view: object.model_view_matrix(),
-                        normal_matrix: object.normal_matrix(),
-                        params: LightingParams::from_scene(&object),
-                    }
-                })
-                .collect()
+            (0..scene.object_count()).map(|k| VertexInputs::of(&scene.object_scene(k))).collect()
         })
         .collect()
 }
@@ -91,7 +75,7 @@ fn grid_points(steps: u32) -> Vec<[f64; 3]> {
 
 /// The largest max-channel difference of the displayed colours over `points` of the
 /// triangle in view `s`; 0 for a back face.
-fn triangle_error(s: &Sampled, corners: &Corners, points: &[[f64; 3]]) -> f64 {
+fn triangle_error(s: &VertexInputs, corners: &Corners, points: &[[f64; 3]]) -> f64 {
     let p = corners.positions.map(|q| s.model_view.transform_point3(q));
     // Counter-clockwise front faces: the face's normal points toward the eye at the origin.
     if (p[1] - p[0]).cross(p[2] - p[0]).dot(-p[0]) <= 0.0 {
@@ -113,7 +97,7 @@ fn triangle_error(s: &Sampled, corners: &Corners, points: &[[f64; 3]]) -> f64 {
 }
 
 /// The largest error of the triangle over the sample.
-fn worst_over(sample: &[Vec<Sampled>], object: usize, corners: &Corners, points: &[[f64; 3]]) -> f64 {
+fn worst_over(sample: &[Vec<VertexInputs>], object: usize, corners: &Corners, points: &[[f64; 3]]) -> f64 {
     sample.iter().map(|view| triangle_error(&view[object], corners, points)).fold(0.0, f64::max)
 }
 
@@ -140,9 +124,8 @@ pub(crate) fn split_over_range(
     observer: &dyn Observer,
 ) -> BoundReport {
     let target = options.fraction * budget.highlight_max;
-    let objects = original.parts.len();
-    let parts = if objects == 0 { vec![0; original.triangle_count()] } else { original.triangle_parts() };
-    let sample = sample(declared, objects, options.views);
+    let parts = original.triangle_parts();
+    let sample = sample(declared, options.views);
     let points = grid_points(options.steps);
     // A triangle's error depends only on its corners: judged once, kept across rounds.
     let mut judged: HashMap<[u32; 3], f64> = HashMap::new();
@@ -174,12 +157,9 @@ pub(crate) fn split_over_range(
         if over == 0 {
             break (worst, true);
         }
-        let mut next = refiner.clone();
-        next.split(&marked);
-        if next.vertex_count() > max_vertices {
+        if !refiner.split_within(&marked, max_vertices) {
             break (worst, false);
         }
-        *refiner = next;
         rounds += 1;
     };
     BoundReport {
@@ -197,6 +177,8 @@ pub(crate) fn split_over_range(
 mod tests {
     use super::*;
     use crate::scene::{Scene, ViewRange};
+    use crate::shading::LightingParams;
+    use glam::{DMat3, DMat4};
 
     #[test]
     fn the_grid_leaves_out_the_corners() {
@@ -209,10 +191,12 @@ mod tests {
     }
 
     /// Diffuse only, white, a light along the camera's z: the colour is n·l.
-    fn diffuse_only(distance: f64) -> Sampled {
-        Sampled {
+    fn diffuse_only(distance: f64) -> VertexInputs {
+        VertexInputs {
             model_view: DMat4::from_translation(DVec3::new(0.0, 0.0, -distance)),
             normal_matrix: DMat3::IDENTITY,
+            view: DMat4::IDENTITY,
+            projection: DMat4::IDENTITY,
             params: LightingParams {
                 material_color: DVec3::ONE,
                 kd: 1.0,
@@ -292,7 +276,7 @@ mod tests {
         assert!((report.target - 0.75 * 8.0 / 255.0).abs() < 1e-15);
         assert!(report.worst <= report.target && report.vertices as usize == refiner.vertex_count());
         // Judged afresh in each sampled view, no triangle of the result passes the target.
-        let sample = sample(&declared, 0, options.views);
+        let sample = sample(&declared, options.views);
         let conforming = refiner.conforming();
         let points = grid_points(options.steps);
         for t in 0..conforming.mesh.triangle_count() {

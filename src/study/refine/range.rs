@@ -82,6 +82,18 @@ pub struct DeclaredViews {
     pub options: RangeOptions,
 }
 
+impl DeclaredViews {
+    /// `range` of `base`, searched and certified as [`RangeOptions::default`] says.
+    pub fn new(base: Scene, range: ViewRange) -> DeclaredViews {
+        DeclaredViews { base, range, options: RangeOptions::default() }
+    }
+
+    /// The views `scene` declares (its `views`), if it declares any.
+    pub fn of_scene(scene: &Scene) -> Option<DeclaredViews> {
+        scene.views.clone().map(|range| DeclaredViews::new(scene.clone(), range))
+    }
+}
+
 /// How much of the budget a view uses: the largest criterion's value over its limit, a
 /// count over its allowance scoring 1 + the excess (so every failing view scores above 1
 /// and every passing one at most 1).
