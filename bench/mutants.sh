@@ -26,7 +26,7 @@ group() {
         split-refine) files=(src/mesh/split.rs src/mesh/refine.rs) tests=(mesh:: refine::) ;;
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;
         stability) files=(src/stability.rs) tests=(stability::) ;;
-        check) files=(src/check.rs) tests=(check::) ;;
+        check) files=(src/regression.rs) tests=(check::) ;;
         *) echo "unknown group $1" >&2; exit 2 ;;
     esac
 }

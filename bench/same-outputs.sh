@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Compares two snapshots (bench/snapshot.sh) byte for byte: every summary.json,
-# refine.json, diff.json and stability.json of BEFORE must exist in AFTER with the same
+# refine.json, plan.json, diff.json and stability.json of BEFORE must exist in AFTER with the same
 # bytes, and AFTER must have no such file BEFORE lacks. Exit 0 when all are equal.
 #
 #   bash bench/same-outputs.sh BEFORE AFTER
 set -euo pipefail
 before=${1:?usage: bench/same-outputs.sh BEFORE AFTER}
 after=${2:?usage: bench/same-outputs.sh BEFORE AFTER}
-list() { (cd "$1" && find . -type f \( -name summary.json -o -name refine.json -o -name diff.json -o -name stability.json \) | sort); }
+list() { (cd "$1" && find . -type f \( -name summary.json -o -name refine.json -o -name plan.json -o -name diff.json -o -name stability.json \) | sort); }
 differ=0
 if ! cmp -s <(list "$before") <(list "$after"); then
     echo "the two snapshots hold different files:"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Writes every deterministic output of one build into DIR: the quick and default suites,
-# the exercise refinement and the stability probe. With bench/same-outputs.sh it shows
+# the exercise refinement, the still life's plan and the stability probe. With bench/same-outputs.sh it shows
 # that a change which should not move any number (a refactor) moves none.
 #
 #   bash bench/snapshot.sh DIR [BINARY]     (BINARY defaults to target/release/shading-study)
@@ -12,4 +12,5 @@ mkdir -p "$dir"
 "$bin" run --suite quick --out "$dir/quick" --quiet --repetitions 2 || [ -f "$dir/quick/summary.json" ]
 "$bin" run --suite default --out "$dir/default" --quiet || [ -f "$dir/default/summary.json" ]
 "$bin" refine --scene assets/scenes/exercise.json --out "$dir/refine" --quiet || [ -f "$dir/refine/refine.json" ]
+"$bin" plan --scene assets/scenes/still-life.json --out "$dir/plan" --quiet || [ -f "$dir/plan/plan.json" ]
 "$bin" stability --out "$dir/stability.json" >/dev/null

@@ -4,7 +4,10 @@
 
 use std::time::{Duration, Instant};
 
-use shading_study::{diff, images, BandedDiff, DiffOptions, ErrorMap, Frame, Shown, TermWeights};
+use shading_study::{
+    diff, diff::BandedDiff, diff::ErrorMap, diff::TermWeights, pictured::Shown, presentation::images, DiffOptions,
+    Frame,
+};
 
 /// Whole frames and maps in huge pages: far fewer page faults.
 #[global_allocator]

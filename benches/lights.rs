@@ -10,8 +10,8 @@
 //! adapter (lavapipe counts). Run with `cargo bench --bench lights`.
 
 use shading_study::{
-    cost_per_light, load_mesh, write_png, Context, CostCurve, Light, MeshSource, PointSpec, Renderer, Scene,
-    ShadingModel, Space,
+    io::write_png, load_mesh, presentation::cost_per_light, presentation::CostCurve, scene::PointSpec, scene::Space,
+    Context, Light, MeshSource, Renderer, Scene, ShadingModel,
 };
 
 /// Whole frames and maps in huge pages: far fewer page faults.
@@ -47,7 +47,7 @@ fn slope(points: &[(f64, f64)]) -> f64 {
 }
 
 fn main() {
-    let _runtime = shading_study::app::private_runtime_dir();
+    let _runtime = shading_study::gpu::private_runtime_dir();
     let ctx = Context::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
     let renderer = Renderer::new(&ctx).unwrap();
     println!("adapter: {} ({})", ctx.report.name, ctx.report.backend);
@@ -67,14 +67,15 @@ fn main() {
         let mut evaluations = [Vec::new(), Vec::new()];
         for (k, &n) in COUNTS.iter().enumerate() {
             let (g, p) = (&measured.costs[2 * k], &measured.costs[2 * k + 1]);
-            let ms = |c: &shading_study::PassCost| c.gpu_time_ms.as_ref().map_or(f64::NAN, |t| t.min);
-            let stats = |c: &shading_study::PassCost, f: fn(&shading_study::PipelineStatistics) -> u64| {
+            let ms = |c: &shading_study::gpu::PassCost| c.gpu_time_ms.as_ref().map_or(f64::NAN, |t| t.min);
+            let stats = |c: &shading_study::gpu::PassCost, f: fn(&shading_study::gpu::PipelineStatistics) -> u64| {
                 c.pipeline_statistics.as_ref().map_or("—".to_owned(), |s| f(s).to_string())
             };
             lines[0].push((n as f64, ms(g)));
             lines[1].push((n as f64, ms(p)));
             // One evaluation per light, the exercise's own included, per invocation.
-            let invocations = |c: &shading_study::PassCost, f: fn(&shading_study::PipelineStatistics) -> u64| {
+            let invocations = |c: &shading_study::gpu::PassCost,
+                               f: fn(&shading_study::gpu::PipelineStatistics) -> u64| {
                 c.pipeline_statistics.as_ref().map_or(f64::NAN, |s| f(s) as f64 * n as f64)
             };
             evaluations[0].push((n as f64, invocations(g, |s| s.vertex_shader_invocations)));

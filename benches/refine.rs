@@ -5,7 +5,7 @@
 //! quarter of the uniform mesh's vertices, at most ten rounds, under 30 s. Needs a GPU
 //! adapter. Run with `cargo bench --bench refine`.
 
-use shading_study::{load_mesh, refine, Context, RefineOptions, RefineTarget, Renderer, Scene, View};
+use shading_study::{load_mesh, refine, study::View, Context, RefineOptions, RefineTarget, Renderer, Scene};
 
 #[global_allocator]
 static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
@@ -33,7 +33,7 @@ fn main() {
     let mut uniform_ms = Vec::new();
     let mut last = None;
     for _ in 0..RUNS {
-        let r = refine(&ctx, &renderer, &target, &options, &shading_study::Silent).unwrap();
+        let r = refine(&ctx, &renderer, &target, &options, &shading_study::study::Silent).unwrap();
         refine_ms.push(r.refine_ms);
         uniform_ms.push(r.uniform_ms);
         last = Some(r.report);

@@ -11,8 +11,8 @@
 use std::time::Instant;
 
 use shading_study::{
-    load_mesh, load_scene, Context, DirectionalSpec, Light, MeshSource, PointSpec, Renderer, Rgb, Scene, ShadingModel,
-    Space, Specialization, SpecializeBy, SpotSpec,
+    gpu::SpecializeBy, load_mesh, load_scene, scene::DirectionalSpec, scene::PointSpec, scene::Rgb, scene::Space,
+    scene::SpotSpec, shading::Specialization, Context, Light, MeshSource, Renderer, Scene, ShadingModel,
 };
 
 const MODES: [(SpecializeBy, &str); 2] =
@@ -64,7 +64,7 @@ fn scenes() -> Vec<(String, Scene)> {
 fn main() {
     // Mesa's shader cache on disk would make every build after the first a lookup.
     std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true");
-    let _runtime = shading_study::app::private_runtime_dir();
+    let _runtime = shading_study::gpu::private_runtime_dir();
     let scenes = scenes();
     let specializations: Vec<Specialization> = scenes.iter().map(|(_, s)| Specialization::for_scene(s)).collect();
 

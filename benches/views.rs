@@ -12,9 +12,10 @@
 use std::time::Instant;
 
 use shading_study::{
-    count, judge_range_views, law_edge_angle_deg, load_mesh, random_views, refine, split_to_edge_angle, subdivide,
-    subdivided_origins, vertex_rule_edge_angle_deg, Context, DeclaredViews, MeshSource, RangeView, RefineOptions,
-    RefineTarget, Renderer, Scene, View, ViewRange,
+    load_mesh, mesh::split_to_edge_angle, mesh::subdivide, mesh::subdivided_origins, presentation::count, refine,
+    report::RangeView, scene::ViewRange, study::judge_range_views, study::law_edge_angle_deg, study::random_views,
+    study::vertex_rule_edge_angle_deg, study::DeclaredViews, study::View, Context, MeshSource, RefineOptions,
+    RefineTarget, Renderer, Scene,
 };
 
 #[global_allocator]
@@ -57,7 +58,7 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
         mesh: mesh.clone(),
         range: Some(declared.clone()),
     };
-    let r = refine(ctx, renderer, &target, &options, &shading_study::Silent).expect("refined");
+    let r = refine(ctx, renderer, &target, &options, &shading_study::study::Silent).expect("refined");
     let seconds = started.elapsed().as_secs_f64();
     let range = r.report.range.as_ref().expect("a range report");
     let bound = range.bound.map_or(String::new(), |b| {
@@ -99,7 +100,7 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
         mesh: mesh.clone(),
         range: None,
     };
-    let one = refine(ctx, renderer, &single, &options, &shading_study::Silent).expect("refined");
+    let one = refine(ctx, renderer, &single, &options, &shading_study::study::Silent).expect("refined");
     rows.push(Row {
         name: "refined for the view at 0°".into(),
         vertices: one.mesh.vertex_count(),
@@ -108,10 +109,20 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
         held_out: judge(&one.mesh, &one.origin),
     });
 
+    rows.extend(uniform_rows(&mesh, &judge));
+    print_table(ctx, name, &rows);
+}
+
+/// Uniform subdivision from level 3 up to the first that holds in every held-out view.
+fn uniform_rows(
+    mesh: &shading_study::Mesh,
+    judge: &dyn Fn(&shading_study::Mesh, &[u32]) -> Vec<RangeView>,
+) -> Vec<Row> {
+    let mut rows = Vec::new();
     for level in 3..=6 {
         let started = Instant::now();
-        let subdivided = subdivide(&mesh, level);
-        let origin = subdivided_origins(&mesh, level);
+        let subdivided = subdivide(mesh, level);
+        let origin = subdivided_origins(mesh, level);
         let held = judge(&subdivided, &origin);
         let meets = held.iter().all(|v| v.judged.failures.is_empty());
         rows.push(Row {
@@ -125,14 +136,18 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
             break;
         }
     }
+    rows
+}
 
+/// The rows as a Markdown table, under a line naming the adapter and the held-out draw.
+fn print_table(ctx: &Context, name: &str, rows: &[Row]) {
     println!(
         "{name}, turning 0–360° about y, on {} ({}); held out: {HELD_OUT_VIEWS} views, seed {HELD_OUT_SEED}",
         ctx.report.name, ctx.report.backend
     );
     println!("| mesh | vertices | rounds | time | worst held-out view | highlight error there | held-out views over budget |");
     println!("|---|---|---|---|---|---|---|");
-    for row in &rows {
+    for row in rows {
         let (w, failing) = worst(&row.held_out);
         println!(
             "| {} | {} | {} | {:.1} s | {} ({:.2} of the budget, {}) | {:.1}/255 | {failing} of {} |",
@@ -156,7 +171,7 @@ fn bench(ctx: &Context, renderer: &Renderer, name: &str, scene: Scene) {
 }
 
 fn main() {
-    let _runtime = shading_study::app::private_runtime_dir();
+    let _runtime = shading_study::gpu::private_runtime_dir();
     let which: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
     let ctx = Context::new().expect("a GPU adapter (install mesa-vulkan-drivers)");
     let renderer = Renderer::new(&ctx).expect("pipelines compile");

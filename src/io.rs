@@ -1,17 +1,11 @@
-//! The filesystem edge: reading scenes and meshes, writing PNGs atomically.
+//! The filesystem edge: reading text and PNGs, writing files atomically, the built-in
+//! suites and scenes.
 
-use std::collections::HashMap;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::asset::GltfFile;
 use crate::frame::Frame;
-use crate::mesh::{self, Mesh};
-use crate::scene::{MeshSource, Scene};
-
-/// Suzanne, built in so `{}` renders without files.
-const SUZANNE_OBJ: &str = include_str!("../assets/suzanne.obj");
 
 /// The suites built into the binary, by name, so the main job runs wherever the user
 /// stands; their scenes are built in too.
@@ -118,57 +112,6 @@ pub fn read_text(path: &Path) -> Result<String, IoError> {
         };
         IoError::Read { path: path.to_owned(), cause, hint }
     })
-}
-
-/// Reads and validates a scene file.
-pub fn load_scene(path: &Path) -> Result<Scene, crate::Error> {
-    let mut scene = Scene::from_json(&read_text(path)?, path)?;
-    crate::asset::resolve(&mut scene, &path.display().to_string())?;
-    Ok(scene)
-}
-
-/// Builds the scene's mesh: each object's source, then its subdivision; several objects
-/// become the parts of one mesh, in order. Each glTF file is read once.
-pub fn load_mesh(scene: &Scene) -> Result<Mesh, crate::Error> {
-    let mut files = HashMap::new();
-    if scene.objects.is_empty() {
-        return object_mesh(&scene.object, &mut files);
-    }
-    let meshes = scene
-        .objects
-        .iter()
-        .map(|named| {
-            let object = named.as_object();
-            let mut mesh = object_mesh(&object, &mut files)?;
-            // A mirroring placement turns the triangles inside out: wind them back.
-            if (Scene { object, ..Scene::default() }).model_matrix().determinant() < 0.0 {
-                for t in mesh.indices.chunks_exact_mut(3) {
-                    t.swap(1, 2);
-                }
-            }
-            Ok(mesh)
-        })
-        .collect::<Result<Vec<_>, crate::Error>>()?;
-    Ok(Mesh::concatenate(&meshes))
-}
-
-/// One object's mesh: its source, then its subdivision; `files` keeps the glTF files read.
-fn object_mesh(object: &crate::scene::Object, files: &mut HashMap<PathBuf, GltfFile>) -> Result<Mesh, crate::Error> {
-    let base = match &object.mesh {
-        MeshSource::Suzanne => mesh::parse_obj(SUZANNE_OBJ, "suzanne (built in)")?,
-        MeshSource::Obj(path) => mesh::parse_obj(&read_text(path)?, &path.display().to_string())?,
-        MeshSource::UvSphere { segments, rings } => mesh::uv_sphere(*segments, *rings),
-        MeshSource::Icosphere { level } => mesh::icosphere(*level),
-        MeshSource::Plane { quads } => mesh::plane(*quads),
-        MeshSource::Gltf { file, mesh, primitive } => {
-            let gltf = match files.entry(file.clone()) {
-                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                std::collections::hash_map::Entry::Vacant(e) => e.insert(GltfFile::open(file)?),
-            };
-            gltf.primitive(*mesh, *primitive)?.0
-        }
-    };
-    Ok(mesh::subdivide(&base, object.subdivide))
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so

@@ -122,8 +122,64 @@ impl RunLayout {
     }
 
     /// The folder of the suite plan `name`: its images.
-    pub fn plan(&self, name: &str) -> PathBuf {
-        self.root.join("plan").join(name)
+    pub fn plan(&self, name: &str) -> PlanLayout {
+        PlanLayout { dir: self.root.join("plan").join(name) }
+    }
+}
+
+/// A sweep's filmstrip's file name among the plots: `<sweep>-filmstrip.png`.
+pub fn filmstrip_file(sweep: &str) -> String {
+    format!("{sweep}-{FILMSTRIP_SUFFIX}")
+}
+
+/// How a filmstrip's file name ends (plots carry text to size on the page; filmstrips none).
+pub const FILMSTRIP_SUFFIX: &str = "filmstrip.png";
+
+/// The tolerance file `check` reads beside a baseline unless told another.
+pub fn tolerances_beside(baseline: &Path) -> PathBuf {
+    baseline.with_file_name("tolerances.json")
+}
+
+/// A plan's folder: `plan.json` and `timings.json` (the `plan` command's), and its images.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlanLayout {
+    dir: PathBuf,
+}
+
+impl PlanLayout {
+    /// A plan's files in `dir` (the `plan` command's output folder).
+    pub fn at(dir: &Path) -> PlanLayout {
+        PlanLayout { dir: dir.to_owned() }
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// `plan.json`: the plan's report.
+    pub fn report(&self) -> PathBuf {
+        self.dir.join("plan.json")
+    }
+
+    /// `timings.json`: the GPU times of its three images.
+    pub fn timings(&self) -> PathBuf {
+        self.dir.join("timings.json")
+    }
+
+    /// `plan.png`: the plan drawn as one image, each object with its own pipeline.
+    pub fn image(&self) -> PathBuf {
+        self.dir.join("plan.png")
+    }
+
+    /// `phong.png`: all-Phong, the reference.
+    pub fn reference(&self) -> PathBuf {
+        render_file(&self.dir, ShadingModel::Phong)
+    }
+
+    /// `objects.png`: which object each pixel shows.
+    pub fn objects(&self) -> PathBuf {
+        self.dir.join("objects.png")
     }
 }
 

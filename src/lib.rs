@@ -19,150 +19,79 @@
 //! # Ok::<(), shading_study::Error>(())
 //! ```
 //!
-//! The pieces compose too: [`Context`] and [`Renderer`] render a [`Scene`] and [`Mesh`]
-//! into [`Frame`]s, [`diff()`] compares two frames, [`run_suite`] runs a suite of sweeps
-//! and [`check()`] compares a suite's [`SummaryReport`] with a baseline; [`app`] holds
-//! what each command of the `shading-study` binary does.
+//! The pieces compose too. Render a scene both ways on a device and diff the frames:
+//!
+//! ```
+//! use shading_study::{diff, heatmap_image, load_mesh, Context, DiffOptions, Renderer, Scene, ShadingModel};
+//!
+//! let ctx = Context::new()?; // or Context::from_device(device, queue) on your own device
+//! let renderer = Renderer::new(&ctx)?;
+//! let scene = Scene::default(); // the exercise: Suzanne, one directional light, shininess 60
+//! let prepared = renderer.prepare(&scene, &load_mesh(&scene)?)?;
+//! let gouraud = renderer.render(&prepared, ShadingModel::Gouraud)?;
+//! let phong = renderer.render(&prepared, ShadingModel::Phong)?;
+//! let d = diff(&phong, &gouraud, &DiffOptions::default(), None)?;
+//! // Per-vertex lighting misses most of Suzanne's small highlights.
+//! let missed = d.highlights.as_ref().map_or(0, |h| h.highlights.totals.missed);
+//! assert!(d.max_channel.p99 > 20.0 / 255.0 && missed > 0, "p99 {}, {missed} missed", d.max_channel.p99);
+//! let heatmap = heatmap_image(&d.error, 0.25); // an RGB image: save it, or show it
+//! assert_eq!(heatmap.height(), scene.image.height);
+//! # Ok::<(), shading_study::Error>(())
+//! ```
+//!
+//! The root holds those, and by concept: a scene and a suite ([`Scene`], [`load_scene`],
+//! [`SuiteFile`]), a render of both models ([`Context`], [`Renderer`], [`Frame`]), a diff with
+//! its metrics and pictures ([`diff()`], [`DiffReport`], [`heatmap_image`]), a study run
+//! ([`Study`], [`run_suite`], [`refine()`], [`plan()`], [`SummaryReport`]) and a regression check
+//! ([`check()`], [`Tolerances`]). Each module holds the rest of its concept: [`scene`],
+//! [`mesh`], [`asset`] (glTF), [`gpu`], [`shader`] (users' shaders), [`grade`], [`diff`](mod@diff),
+//! [`report`] (every JSON schema), [`study`], [`presentation`] (pictures and words),
+//! [`regression`], [`stability`], [`shard`].
 #![warn(missing_docs)]
+#![warn(clippy::too_many_lines)]
 
 // In the order data flows: scene → mesh → gpu → diff → report → study → presentation →
 // application. A module uses only those above it (io, the filesystem edge, and the
 // vocabulary modules frame, metric and layout sit beside the flow).
 mod allocator;
+#[doc(hidden)]
 pub mod app;
-mod asset;
-mod check;
-mod diff;
-mod frame;
-mod fuzzy;
-mod gpu;
-mod grade;
-mod io;
-mod layout;
-mod mesh;
+pub mod asset;
+pub mod diff;
+mod error;
+pub mod frame;
+pub mod fuzzy;
+pub mod gpu;
+pub mod grade;
+pub mod io;
+pub mod layout;
+mod load;
+pub mod mesh;
 mod metric;
-mod presentation;
-mod report;
-mod scene;
-mod shader;
-mod shading;
+mod names;
+pub mod pictured;
+pub mod presentation;
+pub mod regression;
+pub mod report;
+pub mod scene;
+pub mod shader;
+pub mod shading;
 pub mod shard;
-mod shown;
-mod stability;
-mod study;
-mod uniforms;
+pub mod stability;
+pub mod study;
+pub mod uniforms;
 
 pub use allocator::HugePages;
-pub use asset::{glb_container, gltf_material, import as import_gltf, GltfFile, Imported, MAX_SHININESS};
-pub use check::{check, check_schema, Check, Row, SchemaMismatch, Tolerance, Tolerances, Verdict as CheckVerdict};
-pub use diff::{
-    analyze, diff, frame_from_rgb8, max_reduce, reduce_to_height, statistics, Attribution, BandedDiff, Compared,
-    Coverage, Diff, DiffError, DiffOptions, DisplayedColours, ErrorMap, FractionAbove, HighlightAnalysis, Highlights,
-    InLevels, Region, Statistics, TermWeights, Totals, Verdict, ATTENUATED_BELOW, DEFAULT_HEATMAP_SCALE,
-    DEFAULT_PIXELS_PER_DEGREE, LEVEL_THRESHOLDS, LIGHT_POOL_THRESHOLD, MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE,
-    PERCENTILES,
-};
-pub use frame::{to_level, Frame};
-pub use fuzzy::{measure as fuzzy_measure, Fuzzy, FuzzyResult, Range};
-pub use gpu::{
-    generated_source, ids_source, median_interval_rank, minimum_interval_rank, padded_bytes_per_row, probe_source,
-    shader_source, user_fragment_source, AdapterReport, Context, GpuError, Interleaved, PassCost, PipelineKind,
-    PipelineStatistics, PreparedScene, Probe, ProbeInput, ProbeOutput, Renderer, SpecializeBy, Statistic, Timing,
-    UserModule, UserPassCost, UserPipelines, UserUniforms, VertexValues, SHADER_FILES,
-};
-pub use grade::{
-    diagnose, expected_colors, judge_positions, probe_scenes, vertex_differences, vertex_error, Observed,
-    PositionVerdict, ProbeScene, VertexError, TOLERANCE_CAP, TOLERANCE_FLOOR, TOLERANCE_MARGIN,
-};
-pub use io::{
-    available_memory, builtin_scene, builtin_suite, builtin_suite_names, check_plain_tree, copy_atomic, copy_tree,
-    create_dir, load_mesh, load_png_frame, load_scene, read_text, write_atomic, write_frame_png, write_png, IoError,
-};
-pub use layout::{is_inside, render_file, CaseLayout, DiffLayout, GradeLayout, RefineLayout, RunLayout, RESERVED};
-pub use mesh::{
-    angle_weighted_normals, icosphere, parse_obj, plane, split_to_edge_angle, subdivide, subdivided_origins, to_obj,
-    uv_sphere, Conforming, Mesh, MeshError, Refiner,
-};
+pub use diff::{diff, Diff, DiffOptions};
+pub use error::Error;
+pub use frame::Frame;
+pub use gpu::{Context, Renderer};
+pub use load::{load_mesh, load_scene};
+pub use mesh::Mesh;
 pub use metric::Metric;
-pub use presentation::{
-    answer_statement, budget_text, composite, cost_per_light, count, describe, error_color, filmstrip_scale,
-    filmstrips, findings, grade_markdown, heatmap_image, highlight_overlay, images, index, place_labels, plain_heatmap,
-    plots, refine_pictures, refine_statement, state_answers, state_refinement, verdict_color, vertex_error_image,
-    wireframe, CostCurve, DiffImages, Filmstrip, Plot, RefinePictures, BACKGROUND_CHECKER,
-};
-pub use report::{
-    limit_out_of_range, to_json, AgainstPhong, AgainstReference, Answer, Budget, CaseMetrics, CaseOutcome, CaseSummary,
-    CaseTimings, Certificate, Choice, ColorError, DecidedBy, DiffReport, DiffSettings, EvaluationSource, Evaluations,
-    Failure, FinalistPass, FinalistRound, FlipSummary, GradeReport, GradeTolerance, Judged, JudgedMesh, Measured,
-    MeshSize, ModelAgainst, ModelRequired, ModelTiming, ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming,
-    PositionResult, ProbeResult, RangeReport, RangeView, Ranking, ReferencePer, RefineIteration, RefineReport,
-    RefineTiming, RefineVerdict, RenderJudged, ScanSettings, SeriesAnswer, StabilityCase, StabilityReport, Stages,
-    StillFailing, SummaryReport, SweepSummary, TiedChoice, TimedAnswer, TimedChoice, TimingsReport, UniformLevel,
-    ViewJudged, ViewSearch, WholeImage, DIFF_SCHEMA, GRADE_SCHEMA, PLAN_SCHEMA, REFINE_SCHEMA, STABILITY_SCHEMA,
-    SUMMARY_SCHEMA, TIMINGS_SCHEMA,
-};
-pub use report::{MergedShards, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
-pub use scene::{
-    AmbientLight, Camera, DirectionalLight, DirectionalSpec, Image, Light, Material, MaterialOverride, MeshSource,
-    NamedObject, Object, PointSpec, Rgb, Scene, SceneError, Space, SpotSpec, Transform, ViewParameter, ViewPoint,
-    ViewRange, MAX_LIGHTS,
-};
-pub use shader::{
-    Compiled as CompiledShader, ShaderError, ShaderLanguage, ShaderUse, UserShader, LOOP_ITERATION_LIMIT,
-    MAX_SHADER_BYTES, PROVIDED_ATTRIBUTES, PROVIDED_UNIFORMS,
-};
-pub use shading::{
-    cone_factor, displayed, lighting, punctual, range_window, shade, unit, vertex_color, LightKind, LightingParams,
-    Mistake, MistakeSet, PunctualLight, Shading, ShadingModel, Specialization, VertexInputs,
-};
-pub use shown::{ReducedPanel, Shown, COMPOSITE_MAX_HEIGHT};
-pub use stability::{extremes, probed_params, stability, Extreme};
-pub use study::{
-    answer, answers, candidates, changes_mesh, cheaper, check_name, choose, decide, exercise_terms, failures,
-    finalists, judge_models, judge_range_views, law_edge_angle_deg, meets, model_answers, name_rule, noise_interval,
-    object_ids, parameter_name, plan, power_law, questions, random_views, refine, required_edge_angles,
-    required_spacings, run_suite, thumbnails_from_bytes, thumbnails_to_bytes, timed_answer, timed_ranking,
-    user_pipelines, value_text, vertex_rule_edge_angle_deg, BoundOptions, Candidate, CaseArtifacts, CaseSpec, Decision,
-    DeclaredViews, JudgedStep, MeshJudgement, ModelSpec, Observer, Planned, Question, RangeOptions, RefineOptions,
-    RefineSpec, RefineTarget, Refinement, SceneSource, Series, Silent, Study, StudyOptions, SuiteFile, SuiteOutcome,
-    Sweep, Thumbnails, View, ViewPictures, DEFAULT_PLAN_LEVELS, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC,
-    RUN_TO_RUN_NOISE,
-};
-pub use uniforms::{SceneUniforms, ThreeUniforms};
-
-/// Any failure of the library, each naming its input and a fix.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// A scene file that cannot be used.
-    #[error(transparent)]
-    Scene(#[from] SceneError),
-    /// A mesh that cannot be used.
-    #[error(transparent)]
-    Mesh(#[from] MeshError),
-    /// A GPU failure, including a missing adapter.
-    #[error(transparent)]
-    Gpu(#[from] GpuError),
-    /// A file that cannot be read or written.
-    #[error(transparent)]
-    Io(#[from] IoError),
-    /// A summary of another schema version.
-    #[error(transparent)]
-    Schema(#[from] SchemaMismatch),
-    /// Two images that cannot be compared.
-    #[error(transparent)]
-    Diff(#[from] DiffError),
-    /// A user's shader that cannot be run, at its line and column.
-    #[error(transparent)]
-    Shader(#[from] ShaderError),
-    /// Input a command cannot use (a suite's views, a summary file), with the fix.
-    #[error("{0}")]
-    Input(String),
-    /// An error and where it happened: the file or the step.
-    #[error("{context}: {source}")]
-    Context {
-        /// Where: a file, a case, a step.
-        context: String,
-        /// What went wrong there.
-        source: Box<Error>,
-    },
-}
+pub use presentation::heatmap_image;
+pub use regression::{check, Tolerances};
+pub use report::{to_json, Budget, DiffReport, Measured, RefineReport, SummaryReport, TimingsReport};
+pub use scene::{Light, MeshSource, Scene};
+pub use shading::ShadingModel;
+pub use study::{plan, refine, run_suite, RefineOptions, RefineTarget, Study, StudyOptions, SuiteFile};

@@ -4,7 +4,7 @@ use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, Subcommand};
 use shading_study::app::{self, BudgetOverrides, Outcome, RefineInput, RunSettings};
-use shading_study::{DiffOptions, Fuzzy, Metric, RefineOptions};
+use shading_study::{fuzzy::Fuzzy, DiffOptions, Metric, RefineOptions};
 
 /// Measures what per-vertex (Gouraud) lighting costs in accuracy against per-fragment
 /// (Phong) lighting of the same scene. Without a subcommand, runs the default study.
@@ -168,8 +168,8 @@ struct RefineArgs {
     /// drawn at random from it. Parameters: rotation_x_deg, rotation_y_deg, rotation_z_deg
     /// (every object turned about its origin), camera_azimuth_deg, camera_elevation_deg
     /// (orbiting the target), light_azimuth_deg, light_elevation_deg (the directional light).
-    #[arg(long, value_name = "NAME=FROM:TO,…", value_parser = |s: &str| shading_study::ViewRange::parse(s), requires = "scene")]
-    views: Option<shading_study::ViewRange>,
+    #[arg(long, value_name = "NAME=FROM:TO,…", value_parser = |s: &str| shading_study::scene::ViewRange::parse(s), requires = "scene")]
+    views: Option<shading_study::scene::ViewRange>,
     /// The most vertices the refined mesh may have.
     #[arg(long, default_value_t = RefineOptions::default().max_vertices, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 3, u32::MAX))]
     max_vertices: u32,
@@ -234,7 +234,7 @@ fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
 }
 
 fn main() -> ExitCode {
-    let _runtime = app::private_runtime_dir();
+    let _runtime = shading_study::gpu::private_runtime_dir();
     match dispatch(Cli::parse().command) {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::CheckFailed) => ExitCode::from(1),

@@ -4,44 +4,43 @@
 use std::fmt;
 use std::str::FromStr;
 
-use serde::{Deserialize, Serialize};
-
-/// A metric of a diff, by the name the JSON, the command line and the budget use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Metric {
-    /// Mean of the max-channel colour error.
-    Mean,
-    /// Its root mean square.
-    Rmse,
-    /// Its maximum.
-    Max,
-    /// Its median.
-    P50,
-    /// Its 90th percentile.
-    P90,
-    /// Its 99th percentile.
-    P99,
-    /// Its 99.9th percentile.
-    P999,
-    /// Mean FLIP.
-    Flip,
-    /// Largest max-channel error inside any reference highlight.
-    HighlightMax,
-    /// Reference highlights the test missed.
-    Missed,
-    /// Reference highlights the test attenuated.
-    Attenuated,
-    /// Reference highlights whose peak the test reproduced but not their extent.
-    Distorted,
-    /// Test highlights the reference lacks.
-    Spurious,
-    /// Pixels only one of two frames covers, over the reference's covered pixels.
-    CoverageMismatch,
-    /// Mean FLIP, as a budget criterion (off unless the budget sets it).
-    FlipMean,
-    /// The 99th percentile of FLIP, as a budget criterion (off unless the budget sets it).
-    FlipP99,
+crate::names::spelled! {
+    /// A metric of a diff, by the name the JSON, the command line and the budget use.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+    pub enum Metric {
+        /// Mean of the max-channel colour error.
+        Mean = "mean",
+        /// Its root mean square.
+        Rmse = "rmse",
+        /// Its maximum.
+        Max = "max",
+        /// Its median.
+        P50 = "p50",
+        /// Its 90th percentile.
+        P90 = "p90",
+        /// Its 99th percentile.
+        P99 = "p99",
+        /// Its 99.9th percentile.
+        P999 = "p999",
+        /// Mean FLIP.
+        Flip = "flip",
+        /// Largest max-channel error inside any reference highlight.
+        HighlightMax = "highlight_max",
+        /// Reference highlights the test missed.
+        Missed = "missed",
+        /// Reference highlights the test attenuated.
+        Attenuated = "attenuated",
+        /// Reference highlights whose peak the test reproduced but not their extent.
+        Distorted = "distorted",
+        /// Test highlights the reference lacks.
+        Spurious = "spurious",
+        /// Pixels only one of two frames covers, over the reference's covered pixels.
+        CoverageMismatch = "coverage_mismatch",
+        /// Mean FLIP, as a budget criterion (off unless the budget sets it).
+        FlipMean = "flip_mean",
+        /// The 99th percentile of FLIP, as a budget criterion (off unless the budget sets it).
+        FlipP99 = "flip_p99",
+    }
 }
 
 impl Metric {
@@ -101,28 +100,6 @@ impl Metric {
         Metric::FlipMean,
         Metric::FlipP99,
     ];
-
-    /// The name as written in JSON and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Metric::Mean => "mean",
-            Metric::Rmse => "rmse",
-            Metric::Max => "max",
-            Metric::P50 => "p50",
-            Metric::P90 => "p90",
-            Metric::P99 => "p99",
-            Metric::P999 => "p999",
-            Metric::Flip => "flip",
-            Metric::HighlightMax => "highlight_max",
-            Metric::Missed => "missed",
-            Metric::Attenuated => "attenuated",
-            Metric::Distorted => "distorted",
-            Metric::Spurious => "spurious",
-            Metric::CoverageMismatch => "coverage_mismatch",
-            Metric::FlipMean => "flip_mean",
-            Metric::FlipP99 => "flip_p99",
-        }
-    }
 
     /// The names of `metrics`, comma-separated, for error messages.
     pub fn list(metrics: &[Metric]) -> String {

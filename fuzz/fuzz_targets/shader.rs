@@ -4,7 +4,7 @@
 //! error at a position inside the user's text, never panics.
 
 use libfuzzer_sys::fuzz_target;
-use shading_study::{ShaderLanguage, ShaderUse, UserShader};
+use shading_study::{shader::ShaderLanguage, shader::ShaderUse, shader::UserShader};
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };

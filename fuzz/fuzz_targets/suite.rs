@@ -17,7 +17,7 @@ fuzz_target!(|data: &[u8]| {
     for case in &cases {
         assert!(ids.insert(case.id.clone()), "two cases share the id {}", case.id);
         for part in case.id.split('/') {
-            assert!(shading_study::check_name(part).is_ok(), "case id {} has a part {part:?}", case.id);
+            assert!(shading_study::study::check_name(part).is_ok(), "case id {} has a part {part:?}", case.id);
         }
     }
     for spec in &suite.refine {

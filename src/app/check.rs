@@ -4,10 +4,10 @@ use std::path::{Path, PathBuf};
 
 use crate::app::run::{run_suite_to, RunSettings};
 use crate::app::Outcome;
-use crate::check::{check, check_schema, Tolerances, Verdict};
+use crate::error::Error;
 use crate::io::{create_dir, read_text, write_atomic, IoError};
+use crate::regression::{check, check_schema, Tolerances, Verdict};
 use crate::report::{to_json, SummaryReport};
-use crate::Error;
 
 /// What `check` is asked to do.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,7 +68,7 @@ pub fn check_command(settings: &CheckSettings) -> Result<Outcome, Error> {
     }
     let baseline = load_summary(&settings.baseline)?;
     let tolerances_path =
-        settings.tolerances.clone().unwrap_or_else(|| settings.baseline.with_file_name("tolerances.json"));
+        settings.tolerances.clone().unwrap_or_else(|| crate::layout::tolerances_beside(&settings.baseline));
     let tolerances = if tolerances_path.exists() || settings.tolerances.is_some() {
         Tolerances::from_json(&read_text(&tolerances_path)?, &tolerances_path.display().to_string())?
     } else {

@@ -5,13 +5,13 @@ use std::path::PathBuf;
 use crate::app::write::write_diff_outputs;
 use crate::app::{within, Outcome};
 use crate::diff::DiffOptions;
+use crate::error::Error;
 use crate::io::load_png_frame;
 use crate::layout::DiffLayout;
 use crate::metric::Metric;
+use crate::pictured::diff_and_show;
 use crate::presentation::images;
 use crate::report::DiffReport;
-use crate::shown::diff_and_show;
-use crate::Error;
 
 /// What `diff` is asked to do.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::app::write::write_diff_outputs;
 use crate::app::{within, Outcome};
 use crate::diff::DiffOptions;
+use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer, UserPipelines, VertexValues};
 use crate::grade::{
@@ -16,6 +17,7 @@ use crate::grade::{
 use crate::io::{create_dir, write_atomic, write_frame_png, write_png};
 use crate::layout::GradeLayout;
 use crate::mesh::Mesh;
+use crate::pictured::diff_and_show;
 use crate::presentation::{grade_markdown, images, vertex_error_image};
 use crate::report::{
     to_json, AgainstPhong, Budget, DiffReport, GradeReport, GradeTolerance, Measured, PositionResult, ProbeResult,
@@ -24,10 +26,8 @@ use crate::report::{
 use crate::scene::Scene;
 use crate::shader::{Compiled, ShaderError, ShaderLanguage, UserShader, LOOP_ITERATION_LIMIT};
 use crate::shading::{MistakeSet, ShadingModel};
-use crate::shown::diff_and_show;
 use crate::study::failures;
 use crate::study::user_pipelines;
-use crate::Error;
 
 /// The crate's own Gouraud vertex stage in the user-shader form: what the tolerance is
 /// measured with, through the same per-vertex readback as the user's shader.
@@ -150,7 +150,7 @@ fn checked_inputs(settings: &GradeSettings) -> Result<(UserShader, Compiled, Str
     let shader = UserShader::read(&settings.vertex)?;
     let compiled = shader.compile_both()?;
     let (scene_file, scene) = match &settings.scene {
-        Some(path) => (path.display().to_string(), crate::io::load_scene(path)?),
+        Some(path) => (path.display().to_string(), crate::load::load_scene(path)?),
         None => ("the exercise's scene".to_owned(), Scene::default()),
     };
     if !scene.objects.is_empty() || scene.gltf.is_some() {
@@ -158,7 +158,7 @@ fn checked_inputs(settings: &GradeSettings) -> Result<(UserShader, Compiled, Str
             "{scene_file}: a scene of several objects; grade a shader on a scene of one `object`"
         )));
     }
-    let mesh = within(crate::io::load_mesh(&scene), || format!("{scene_file}: object.mesh"))?;
+    let mesh = within(crate::load::load_mesh(&scene), || format!("{scene_file}: object.mesh"))?;
     Ok((shader, compiled, scene_file, scene, mesh))
 }
 
@@ -261,8 +261,8 @@ fn per_vertex(
 /// and the user's against the built-in Gouraud's, with the frames as shown.
 struct Renders {
     mine: Frame,
-    against_phong: (crate::diff::Diff, crate::shown::Shown, crate::shown::Shown),
-    builtin_against_phong: (crate::diff::Diff, crate::shown::Shown),
+    against_phong: (crate::diff::Diff, crate::pictured::Shown, crate::pictured::Shown),
+    builtin_against_phong: (crate::diff::Diff, crate::pictured::Shown),
     against_gouraud: crate::diff::Diff,
 }
 

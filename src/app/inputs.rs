@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::app::within;
+use crate::error::Error;
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::study::{CaseSpec, RefineSpec, SuiteFile};
-use crate::Error;
 
 /// A scene file with its mesh, both validated.
 pub struct LoadedScene {
@@ -21,8 +21,8 @@ pub struct LoadedScene {
 
 /// Reads a scene file and builds its mesh; notes degenerate triangles on stderr.
 pub fn load_scene_and_mesh(scene_path: &Path) -> Result<LoadedScene, Error> {
-    let scene = crate::io::load_scene(scene_path)?;
-    let mesh = within(crate::io::load_mesh(&scene), || format!("{}: object.mesh", scene_path.display()))?;
+    let scene = crate::load::load_scene(scene_path)?;
+    let mesh = within(crate::load::load_mesh(&scene), || format!("{}: object.mesh", scene_path.display()))?;
     let degenerate = mesh.degenerate_triangle_count();
     if degenerate > 0 {
         eprintln!(
@@ -129,7 +129,7 @@ impl LoadedSuite {
             .map(|(k, spec)| {
                 let scene = self.suite.plan_scene(spec, &self.path, |p| self.read(p))?;
                 let where_ = || format!("{}: plans[{k}] ({})", self.path.display(), spec.name);
-                within(crate::io::load_mesh(&scene), where_)?;
+                within(crate::load::load_mesh(&scene), where_)?;
                 Ok((spec, scene))
             })
             .collect()
@@ -196,5 +196,5 @@ pub(crate) fn shared_mesh(views: &[(String, Scene)]) -> Result<Mesh, Error> {
             )));
         }
     }
-    within(crate::io::load_mesh(first), || format!("{first_name}: object.mesh"))
+    within(crate::load::load_mesh(first), || format!("{first_name}: object.mesh"))
 }

@@ -3,21 +3,23 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::app::inputs::builtin_or_file_suite;
+use crate::app::inputs::{builtin_or_file_suite, LoadedSuite};
 use crate::app::run::study_options;
 use crate::app::write::{inside, write_run};
 use crate::app::Outcome;
+use crate::error::Error;
 use crate::gpu::{Context, Renderer};
 use crate::io::{check_plain_tree, copy_tree, create_dir, read_text};
 use crate::layout::RunLayout;
 use crate::presentation::state_answers;
 use crate::report::{
-    CaseSummary, CaseTimings, MergedShards, ShardReport, Stages, SummaryReport, TimingsReport, SHARD_SCHEMA,
-    SUMMARY_SCHEMA, TIMINGS_SCHEMA,
+    CaseSummary, CaseTimings, FinalistRound, MergedShards, ShardReport, Stages, SummaryReport, TimingsReport,
+    SHARD_SCHEMA, SUMMARY_SCHEMA, TIMINGS_SCHEMA,
 };
 use crate::shard::{case_key, plan_key, refinement_key, shard_of};
-use crate::study::{answers, measure_finalists, thumbnails_from_bytes, CaseSpec, Silent, SuiteOutcome, Thumbnails};
-use crate::Error;
+use crate::study::{
+    answers, measure_finalists, thumbnails_from_bytes, CaseSpec, Silent, StudyOptions, SuiteOutcome, Thumbnails,
+};
 
 /// What `merge` is asked to do.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,28 +63,7 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
     check_same_study(&shards)?;
     check_complete(&shards)?;
     let base = &shards[0].report;
-    let source = settings.suite.clone().unwrap_or_else(|| base.suite.source.clone());
-    let loaded = crate::app::within(builtin_or_file_suite(&source), || {
-        "the shards' suite (give it with --suite where it is elsewhere here)".to_owned()
-    })?;
-    let cases = loaded.checked_cases()?;
-    let hash = loaded.content_hash(&cases);
-    if hash != base.suite.sha256 {
-        return Err(Error::Input(format!(
-            "suite {source}: its content (sha256 {}) is not what the shards ran ({}); merge with the suite they ran, \
-             or give it with --suite",
-            &hash[..12],
-            &base.suite.sha256[..12]
-        )));
-    }
-    for shard in &shards {
-        if is_same_folder(&shard.dir, &settings.out) {
-            return Err(Error::Input(format!(
-                "--out {}: it is a shard's folder; merge into another folder",
-                settings.out.display()
-            )));
-        }
-    }
+    let (loaded, cases) = suite_of_shards(settings, &shards)?;
     let Gathered { summaries, timings: case_timings, thumbnails } = gather_cases(&shards, &cases)?;
     let count = base.shard.count;
     let refinement_names: Vec<&str> = loaded.suite.refine.iter().map(|r| r.name.as_str()).collect();
@@ -98,15 +79,7 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
 
     let options = study_options(&base.settings, base.summary.budget, None);
     let (finalists, measured_on) = if settings.measure {
-        let ctx = Context::new()?;
-        let renderer = Renderer::new(&ctx)?;
-        if !settings.quiet {
-            eprintln!("measuring the finalists again together on {}", ctx.report.name);
-        }
-        (
-            measure_finalists(&ctx, &renderer, &cases, &summaries, &case_timings, &options, &Silent),
-            Some(ctx.report.name),
-        )
+        measure_again(settings, &cases, &summaries, &case_timings, &options)?
     } else {
         (Vec::new(), None)
     };
@@ -143,18 +116,7 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
         merged: Some(MergedShards { shards: count, finalists_measured: measured_on.is_some() }),
     };
     state_answers(&mut summary, &mut timings);
-    for answer in &mut timings.answers {
-        let round = timings.finalists.iter().any(|f| f.sweep == answer.sweep && f.series_value == answer.series_value);
-        answer.statement.push_str(&match (&measured_on, round) {
-            (Some(adapter), true) => format!(" (finalists measured again together by merge on {adapter})"),
-            (Some(_), false) => " (nothing for merge to measure again: at most one configuration meets the budget \
-                                 per question)"
-                .to_owned(),
-            (None, _) => "; the shards' GPU times were measured apart and do not compare (merge --measure \
-                          measures the finalists together)"
-                .to_owned(),
-        });
-    }
+    say_how_measured(&mut timings, measured_on.as_deref());
     let outcome = SuiteOutcome { summary, timings, thumbnails, failed };
     let layout = RunLayout::new(&settings.out);
     let folders = folders_to_copy(&shards, &outcome.summary, &layout)?;
@@ -164,6 +126,69 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
     }
     write_run(&layout, &outcome, &base.stability)?;
     Ok(outcome)
+}
+
+/// The suite the shards ran, read again here and checked to be the same (by its content
+/// hash), with its cases; and an output folder that is none of the shards'.
+fn suite_of_shards(settings: &MergeSettings, shards: &[ReadShard]) -> Result<(LoadedSuite, Vec<CaseSpec>), Error> {
+    let base = &shards[0].report;
+    let source = settings.suite.clone().unwrap_or_else(|| base.suite.source.clone());
+    let loaded = crate::app::within(builtin_or_file_suite(&source), || {
+        "the shards' suite (give it with --suite where it is elsewhere here)".to_owned()
+    })?;
+    let cases = loaded.checked_cases()?;
+    let hash = loaded.content_hash(&cases);
+    if hash != base.suite.sha256 {
+        return Err(Error::Input(format!(
+            "suite {source}: its content (sha256 {}) is not what the shards ran ({}); merge with the suite they ran, \
+             or give it with --suite",
+            &hash[..12],
+            &base.suite.sha256[..12]
+        )));
+    }
+    for shard in shards {
+        if is_same_folder(&shard.dir, &settings.out) {
+            return Err(Error::Input(format!(
+                "--out {}: it is a shard's folder; merge into another folder",
+                settings.out.display()
+            )));
+        }
+    }
+    Ok((loaded, cases))
+}
+
+/// The finalists measured again together on this machine's adapter, and its name.
+fn measure_again(
+    settings: &MergeSettings,
+    cases: &[CaseSpec],
+    summaries: &[CaseSummary],
+    case_timings: &[CaseTimings],
+    options: &StudyOptions,
+) -> Result<(Vec<FinalistRound>, Option<String>), Error> {
+    let ctx = Context::new()?;
+    let renderer = Renderer::new(&ctx)?;
+    if !settings.quiet {
+        eprintln!("measuring the finalists again together on {}", ctx.report.name);
+    }
+    let rounds = measure_finalists(&ctx, &renderer, cases, summaries, case_timings, options, &Silent);
+    Ok((rounds, Some(ctx.report.name)))
+}
+
+/// Each timed answer says where its GPU times come from: the merge's own measurement on
+/// `measured_on`, or the shards' apart.
+fn say_how_measured(timings: &mut TimingsReport, measured_on: Option<&str>) {
+    for answer in &mut timings.answers {
+        let round = timings.finalists.iter().any(|f| f.sweep == answer.sweep && f.series_value == answer.series_value);
+        answer.statement.push_str(&match (measured_on, round) {
+            (Some(adapter), true) => format!(" (finalists measured again together by merge on {adapter})"),
+            (Some(_), false) => " (nothing for merge to measure again: at most one configuration meets the budget \
+                                 per question)"
+                .to_owned(),
+            (None, _) => "; the shards' GPU times were measured apart and do not compare (merge --measure \
+                          measures the finalists together)"
+                .to_owned(),
+        });
+    }
 }
 
 fn read_shard(dir: &Path) -> Result<ReadShard, Error> {
@@ -378,7 +403,7 @@ impl Folder<'_> {
         match self {
             Folder::Case(id) => layout.case(id).dir().to_owned(),
             Folder::Refinement(name) => layout.refinement(name).dir().to_owned(),
-            Folder::Plan(name) => layout.plan(name),
+            Folder::Plan(name) => layout.plan(name).dir().to_owned(),
         }
     }
 }

@@ -27,7 +27,6 @@ pub use grade::{builtin_shader, grade, grade_command, measured_tolerance, vertex
 pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, LoadedScene, LoadedSuite};
 pub use merge::{merge, merge_command, MergeSettings};
 pub use plan::{plan_command, PlanSettings};
-pub use progress::private_runtime_dir;
 pub use refine::{refine_command, RefineInput, RefineSettings};
 pub use render::render_command;
 pub use run::{
@@ -35,7 +34,7 @@ pub use run::{
 };
 pub use stability::stability_command;
 
-use crate::Error;
+use crate::error::Error;
 
 /// How a command ended, beyond errors (which are bad input: exit 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

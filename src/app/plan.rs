@@ -5,13 +5,15 @@ use std::path::PathBuf;
 
 use crate::app::inputs::load_scene_and_mesh;
 use crate::app::run::BudgetOverrides;
+use crate::app::write::write_plan_images;
 use crate::app::Outcome;
+use crate::error::Error;
 use crate::gpu::{Context, Renderer};
-use crate::io::{create_dir, write_atomic, write_frame_png};
+use crate::io::{create_dir, write_atomic};
+use crate::layout::PlanLayout;
 use crate::presentation::plan_statement;
-use crate::report::{to_json, Budget};
+use crate::report::{to_json, Budget, PlanTimingsReport, PLAN_TIMINGS_SCHEMA};
 use crate::study::plan;
-use crate::Error;
 
 /// What `plan` is asked to do: its command line.
 #[derive(Debug, Clone, PartialEq, clap::Args)]
@@ -52,18 +54,15 @@ pub fn plan_command(settings: &PlanSettings) -> Result<Outcome, Error> {
     let mut planned = plan(&ctx, &renderer, "plan", &loaded.scene, &budget, settings.levels, settings.repetitions)?;
     // plan.json stays deterministic: the statement there leaves the GPU times out.
     planned.report.statement = plan_statement(&planned.report, None);
-    let timings = serde_json::json!({
-        "schema": "shading-study/plan-timings/1",
-        "adapter": ctx.report,
-        "plan": planned.timing,
-    });
-    write_atomic(&settings.out.join("plan.json"), to_json(&planned.report).as_bytes())?;
-    write_atomic(&settings.out.join("timings.json"), to_json(&timings).as_bytes())?;
-    write_frame_png(&settings.out.join("plan.png"), &planned.frames.0)?;
-    write_frame_png(&settings.out.join("phong.png"), &planned.frames.1)?;
-    let (width, height) = (planned.frames.1.width, planned.frames.1.height);
-    let map = crate::presentation::object_map(&loaded.scene.object_names(), &planned.object_ids, width, height);
-    crate::io::write_png(&settings.out.join("objects.png"), &map)?;
+    let timings = PlanTimingsReport {
+        schema: PLAN_TIMINGS_SCHEMA.to_owned(),
+        adapter: ctx.report.clone(),
+        plan: planned.timing.clone(),
+    };
+    let files = PlanLayout::at(&settings.out);
+    write_atomic(&files.report(), to_json(&planned.report).as_bytes())?;
+    write_atomic(&files.timings(), to_json(&timings).as_bytes())?;
+    write_plan_images(&files, &planned, &loaded.scene)?;
     if !settings.quiet {
         eprintln!("{}", plan_statement(&planned.report, Some(&planned.timing)));
         eprintln!("wrote plan.json, timings.json, plan.png, phong.png and objects.png to {}", settings.out.display());

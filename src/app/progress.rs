@@ -2,16 +2,15 @@
 //! mesh a refinement judges, and quiet drivers.
 
 use std::io::IsTerminal;
-use std::path::Path;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::app::write::write_case;
+use crate::error::Error;
 use crate::layout::RunLayout;
 use crate::presentation::views_verdict;
 use crate::report::{BoundReport, Certificate, FinalistRound, Stages, ViewSearch};
 use crate::study::{value_text as show, CaseArtifacts, JudgedStep, MeshJudgement, Observer};
-use crate::Error;
 
 /// Where progress lines go.
 #[derive(Clone, Copy)]
@@ -150,20 +149,4 @@ impl Observer for RefineLines<'_> {
             certificate.views.len()
         ));
     }
-}
-
-/// Mesa's drivers probe for a Wayland display and, where `XDG_RUNTIME_DIR` is unset or not
-/// an absolute path, print "error: XDG_RUNTIME_DIR is invalid…" — harmless for a headless
-/// tool, and the first thing a user would read. A private runtime folder for this process
-/// (owner-only, removed when the returned value drops) gives the probe what it looks for.
-/// Call it first thing in `main`, before any thread starts.
-pub fn private_runtime_dir() -> Option<tempfile::TempDir> {
-    let usable = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| Path::new(&d).is_absolute());
-    if usable {
-        return None;
-    }
-    let dir = tempfile::Builder::new().prefix("shading-study-runtime-").tempdir().ok()?;
-    // Set before any thread starts: nothing else reads the environment concurrently.
-    std::env::set_var("XDG_RUNTIME_DIR", dir.path());
-    Some(dir)
 }

@@ -8,13 +8,13 @@ use crate::app::progress::Lines;
 use crate::app::run::{refine_timing, run_refinement, BudgetOverrides};
 use crate::app::write::write_refinement;
 use crate::app::Outcome;
+use crate::error::Error;
 use crate::gpu::{Context, Renderer};
 use crate::io::{create_dir, write_atomic};
 use crate::layout::RefineLayout;
 use crate::report::{to_json, Budget, TimingsReport, TIMINGS_SCHEMA};
 use crate::scene::{Scene, ViewRange};
 use crate::study::{DeclaredViews, RefineOptions, RefineTarget, View};
-use crate::Error;
 
 /// What is refined.
 #[derive(Debug, Clone, PartialEq)]

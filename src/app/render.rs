@@ -5,12 +5,12 @@ use std::path::Path;
 use crate::app::inputs::load_scene_and_mesh;
 use crate::app::write::write_renders;
 use crate::app::{within, Outcome};
+use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
 use crate::layout::CaseLayout;
+use crate::pictured::Shown;
 use crate::shading::ShadingModel;
-use crate::shown::Shown;
-use crate::Error;
 
 /// Renders the scene file with each model into `out` (`gouraud.png`, `phong.png`).
 pub fn render_command(scene: &Path, models: &[ShadingModel], out: &Path) -> Result<Outcome, Error> {

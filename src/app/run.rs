@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use crate::app::args::{parse_count, parse_limit_value};
 use crate::app::inputs::{builtin_or_file_suite, CheckedRefinement};
 use crate::app::progress::{case_bar, Lines, RefineLines, RunObserver};
-use crate::app::write::{inside, write_refinement, write_run, write_shard};
+use crate::app::write::{inside, write_plan_images, write_refinement, write_run, write_shard};
 use crate::app::Outcome;
 use crate::diff::{DiffOptions, DEFAULT_HEATMAP_SCALE};
+use crate::error::Error;
 use crate::gpu::{Context, Probe, Renderer};
 use crate::io::{create_dir, remove_if_present};
 use crate::layout::RunLayout;
@@ -17,9 +18,9 @@ use crate::report::{Budget, RefineTiming, ShardReport, ShardSettings, SuiteIdent
 use crate::shard::{case_key, plan_key, refinement_key, Shard, ShardRequest};
 use crate::stability::stability;
 use crate::study::{
-    refine, run_suite, DeclaredViews, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome, View,
+    refine, run_suite, CaseSpec, DeclaredViews, RefineOptions, RefineTarget, Refinement, StudyOptions, SuiteOutcome,
+    View,
 };
-use crate::Error;
 
 /// Measured repetitions per pass unless told otherwise: 6, the fewest whose extremes bound
 /// the median with 95 % confidence. Where time decides, the finalists' interleaved
@@ -188,67 +189,15 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     let mut outcome = run_suite(&ctx, &renderer, &loaded.name(), &cases, &options, &observer);
     bar.finish_and_clear();
     if !models.is_empty() {
-        let built = models
-            .iter()
-            .map(|(name, compiled)| Ok((name.clone(), crate::study::user_pipelines(&ctx, compiled)?)))
-            .collect::<Result<Vec<_>, Error>>()?;
-        let diff = crate::diff::DiffOptions { flip: options.budget.needs_flip(), ..options.diff };
-        let cases_run = &mut outcome.summary.cases;
-        let timed = crate::study::judge_models(&ctx, &renderer, &built, &cases, cases_run, &diff, options.repetitions)?;
-        outcome.timings.models = timed;
-        crate::study::model_answers(&mut outcome.summary.sweeps, &outcome.summary.cases, &options.budget);
+        run_models(&ctx, &renderer, &models, &cases, &options, &mut outcome)?;
     }
+    let steps = Steps { ctx: &ctx, renderer: &renderer, options: &options, layout: &layout };
     let lines = if settings.quiet { Lines::Quiet } else { Lines::Bar(&bar) };
-    for CheckedRefinement { spec, views, mesh } in refinements {
-        let defaults = RefineOptions::default();
-        let refine_options = RefineOptions {
-            budget: options.budget,
-            max_vertices: spec.max_vertices.unwrap_or(defaults.max_vertices),
-            max_uniform_level: spec.max_uniform_level.unwrap_or(defaults.max_uniform_level),
-            threshold: options.diff.threshold,
-            heatmap_scale: options.heatmap_scale,
-            ..defaults
-        };
-        let target = RefineTarget {
-            name: spec.name.clone(),
-            source: format!("{} refine {}", loaded.path.display(), spec.name),
-            mesh,
-            // A scene (not a sweep's cases) that declares its views is refined over them.
-            range: match (&spec.sweep, views.first()) {
-                (None, Some((_, scene))) => DeclaredViews::of_scene(scene),
-                _ => None,
-            },
-            views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
-        };
-        let prefix = format!("refine {}: ", spec.name);
-        let refinement = run_refinement(&ctx, &renderer, &target, &refine_options, lines, &prefix)?;
-        let files = layout.refinement(&spec.name);
-        inside(&layout, files.dir())?;
-        write_refinement(&files, &refinement, &target.views[0].scene, refine_options.heatmap_scale)?;
-        outcome.timings.refinements.push(refine_timing(&spec.name, &refinement));
-        outcome.summary.refinements.push(refinement.report);
+    for refinement in refinements {
+        steps.refine(refinement, &loaded.path, lines, &mut outcome)?;
     }
     for (spec, scene) in plans {
-        lines.say(&format!("plan {}: shading each object", spec.name));
-        let levels = spec.levels.unwrap_or(crate::study::DEFAULT_PLAN_LEVELS);
-        let rounds = settings.finalist_repetitions;
-        let mut planned = crate::study::plan(&ctx, &renderer, &spec.name, &scene, &options.budget, levels, rounds)?;
-        planned.report.statement = crate::presentation::plan_statement(&planned.report, None);
-        lines.say(&format!(
-            "plan {}: {}",
-            spec.name,
-            crate::presentation::plan_statement(&planned.report, Some(&planned.timing))
-        ));
-        let dir = layout.plan(&spec.name);
-        inside(&layout, &dir)?;
-        create_dir(&dir)?;
-        crate::io::write_frame_png(&dir.join("plan.png"), &planned.frames.0)?;
-        crate::io::write_frame_png(&dir.join("phong.png"), &planned.frames.1)?;
-        let (width, height) = (planned.frames.1.width, planned.frames.1.height);
-        let map = crate::presentation::object_map(&scene.object_names(), &planned.object_ids, width, height);
-        crate::io::write_png(&dir.join("objects.png"), &map)?;
-        outcome.timings.plans.push(planned.timing);
-        outcome.summary.plans.push(planned.report);
+        steps.plan(spec, &scene, settings.finalist_repetitions, lines, &mut outcome)?;
     }
     state_answers(&mut outcome.summary, &mut outcome.timings);
     // The probe takes milliseconds: the findings always carry a fresh stability summary.
@@ -274,6 +223,104 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
         eprintln!("case {} failed: {}", case.id, case.error().unwrap_or("unknown error"));
     }
     Ok(outcome)
+}
+
+/// The users' vertex shaders judged on every case, and the answers for them.
+fn run_models(
+    ctx: &Context,
+    renderer: &Renderer,
+    models: &[(String, crate::shader::Compiled)],
+    cases: &[CaseSpec],
+    options: &StudyOptions,
+    outcome: &mut SuiteOutcome,
+) -> Result<(), Error> {
+    let built = models
+        .iter()
+        .map(|(name, compiled)| Ok((name.clone(), crate::study::user_pipelines(ctx, compiled)?)))
+        .collect::<Result<Vec<_>, Error>>()?;
+    let diff = crate::diff::DiffOptions { flip: options.budget.needs_flip(), ..options.diff };
+    let cases_run = &mut outcome.summary.cases;
+    outcome.timings.models =
+        crate::study::judge_models(ctx, renderer, &built, cases, cases_run, &diff, options.repetitions)?;
+    crate::study::model_answers(&mut outcome.summary.sweeps, &outcome.summary.cases, &options.budget);
+    Ok(())
+}
+
+/// What a suite's refinements and plans share: the device, the options and the folder.
+struct Steps<'a> {
+    ctx: &'a Context,
+    renderer: &'a Renderer,
+    options: &'a StudyOptions,
+    layout: &'a RunLayout,
+}
+
+impl Steps<'_> {
+    /// One refinement of the suite, written into its folder and added to `outcome`.
+    fn refine(
+        &self,
+        CheckedRefinement { spec, views, mesh }: CheckedRefinement,
+        suite: &Path,
+        lines: Lines,
+        outcome: &mut SuiteOutcome,
+    ) -> Result<(), Error> {
+        let (options, defaults) = (self.options, RefineOptions::default());
+        let refine_options = RefineOptions {
+            budget: options.budget,
+            max_vertices: spec.max_vertices.unwrap_or(defaults.max_vertices),
+            max_uniform_level: spec.max_uniform_level.unwrap_or(defaults.max_uniform_level),
+            threshold: options.diff.threshold,
+            heatmap_scale: options.heatmap_scale,
+            ..defaults
+        };
+        let target = RefineTarget {
+            name: spec.name.clone(),
+            source: format!("{} refine {}", suite.display(), spec.name),
+            mesh,
+            // A scene (not a sweep's cases) that declares its views is refined over them.
+            range: match (&spec.sweep, views.first()) {
+                (None, Some((_, scene))) => DeclaredViews::of_scene(scene),
+                _ => None,
+            },
+            views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
+        };
+        let prefix = format!("refine {}: ", spec.name);
+        let refinement = run_refinement(self.ctx, self.renderer, &target, &refine_options, lines, &prefix)?;
+        let files = self.layout.refinement(&spec.name);
+        inside(self.layout, files.dir())?;
+        write_refinement(&files, &refinement, &target.views[0].scene, refine_options.heatmap_scale)?;
+        outcome.timings.refinements.push(refine_timing(&spec.name, &refinement));
+        outcome.summary.refinements.push(refinement.report);
+        Ok(())
+    }
+
+    /// One plan of the suite, its images written into its folder and its reports added to
+    /// `outcome`.
+    fn plan(
+        &self,
+        spec: &crate::study::PlanSpec,
+        scene: &crate::scene::Scene,
+        rounds: u32,
+        lines: Lines,
+        outcome: &mut SuiteOutcome,
+    ) -> Result<(), Error> {
+        lines.say(&format!("plan {}: shading each object", spec.name));
+        let levels = spec.levels.unwrap_or(crate::study::DEFAULT_PLAN_LEVELS);
+        let budget = &self.options.budget;
+        let mut planned = crate::study::plan(self.ctx, self.renderer, &spec.name, scene, budget, levels, rounds)?;
+        planned.report.statement = crate::presentation::plan_statement(&planned.report, None);
+        lines.say(&format!(
+            "plan {}: {}",
+            spec.name,
+            crate::presentation::plan_statement(&planned.report, Some(&planned.timing))
+        ));
+        let files = self.layout.plan(&spec.name);
+        inside(self.layout, files.dir())?;
+        create_dir(files.dir())?;
+        write_plan_images(&files, &planned, scene)?;
+        outcome.timings.plans.push(planned.timing);
+        outcome.summary.plans.push(planned.report);
+        Ok(())
+    }
 }
 
 /// The study's options from the settings that change a run's results.

@@ -3,11 +3,11 @@
 use std::path::Path;
 
 use crate::app::Outcome;
+use crate::error::Error;
 use crate::gpu::{Context, Probe};
 use crate::io::{create_dir, write_atomic};
 use crate::report::to_json;
 use crate::stability::stability;
-use crate::Error;
 
 /// Probes, writes the report to `out`, prints the table: exit 1 when a case exceeds its
 /// tolerance or gives a non-finite value.

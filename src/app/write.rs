@@ -6,16 +6,16 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::asset::{to_glb, GlbObject};
+use crate::error::Error;
 use crate::io::{copy_atomic, create_dir, write_atomic, write_png, IoError};
 use crate::layout::{is_inside, CaseLayout, DiffLayout, RefineLayout, RunLayout};
 use crate::mesh::Mesh;
+use crate::pictured::Shown;
 use crate::presentation::{filmstrips, findings, images, index, object_map, plots, refine_pictures, DiffImages};
 use crate::report::{to_json, DiffReport, ShardReport, StabilityReport, Stages};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
-use crate::shown::Shown;
 use crate::study::{CaseArtifacts, Refinement, SuiteOutcome};
-use crate::Error;
 
 /// `path` if it lies inside the run's folder: the second line of defence behind the
 /// suite's name rule, so no name, however it got there, writes elsewhere.
@@ -176,5 +176,19 @@ pub fn write_run(layout: &RunLayout, outcome: &SuiteOutcome, stability: &Stabili
     }
     let text = findings(summary, timings, stability);
     write_atomic(&layout.findings(), text.as_bytes())?;
+    Ok(())
+}
+
+/// A plan's three images: the plan, all-Phong and which object each pixel shows.
+pub(crate) fn write_plan_images(
+    files: &crate::layout::PlanLayout,
+    planned: &crate::study::Planned,
+    scene: &crate::scene::Scene,
+) -> Result<(), Error> {
+    crate::io::write_frame_png(&files.image(), &planned.frames.0)?;
+    crate::io::write_frame_png(&files.reference(), &planned.frames.1)?;
+    let (width, height) = (planned.frames.1.width, planned.frames.1.height);
+    let map = crate::presentation::object_map(&scene.object_names(), &planned.object_ids, width, height);
+    crate::io::write_png(&files.objects(), &map)?;
     Ok(())
 }

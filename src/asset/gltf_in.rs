@@ -73,6 +73,16 @@ fn load(path: &Path) -> Result<Loaded, SceneError> {
         let message = e.to_string().split_whitespace().collect::<Vec<_>>().join(" ");
         fail(path, "file", format!("is not valid glTF 2.0 ({message}); re-export it, e.g. from Blender"))
     })?;
+    let buffers = read_buffers(path, &gltf)?;
+    let document = gltf.document;
+    check_views(path, &document)?;
+    check_accessors(path, &document)?;
+    Ok(Loaded { document, buffers })
+}
+
+/// Every buffer's bytes (the .glb's binary chunk, a `data:` URI or a file beside it), each
+/// at least as long as it says.
+fn read_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, SceneError> {
     let folder = path.parent().unwrap_or(Path::new(""));
     let mut buffers = Vec::new();
     for buffer in gltf.document.buffers() {
@@ -92,7 +102,11 @@ fn load(path: &Path) -> Result<Loaded, SceneError> {
         }
         buffers.push(data);
     }
-    let document = gltf.document;
+    Ok(buffers)
+}
+
+/// Every buffer view lies inside its buffer.
+fn check_views(path: &Path, document: &gltf::Document) -> Result<(), SceneError> {
     for view in document.views() {
         let end = view.offset().checked_add(view.length());
         if end.is_none_or(|end| end > view.buffer().length()) {
@@ -109,6 +123,11 @@ fn load(path: &Path) -> Result<Loaded, SceneError> {
             ));
         }
     }
+    Ok(())
+}
+
+/// Every accessor is dense and lies inside its buffer view.
+fn check_accessors(path: &Path, document: &gltf::Document) -> Result<(), SceneError> {
     for accessor in document.accessors() {
         let at = format!("accessors[{}]", accessor.index());
         if accessor.sparse().is_some() {
@@ -148,7 +167,7 @@ fn load(path: &Path) -> Result<Loaded, SceneError> {
             ));
         }
     }
-    Ok(Loaded { document, buffers })
+    Ok(())
 }
 
 /// A buffer's bytes from a `data:` URI or a file beside the glTF (never above its folder).

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::frame::Frame;
 
-use super::lanes::F32x4;
+use super::simd::F32x4;
 use super::stats::{finish, Accumulator, Statistics, BLOCK, CHUNK};
 use super::DiffError;
 

@@ -5,19 +5,19 @@
 mod banded;
 mod error_map;
 mod highlights;
-mod lanes;
 mod reduce;
+mod simd;
 mod stats;
 
 pub use banded::{BandedDiff, DisplayedColours};
 pub(crate) use error_map::check_sizes;
 pub use error_map::{Compared, ErrorMap};
 pub use highlights::{
-    analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, MISSED_BELOW, OVERLAP_AT_LEAST,
-    OVERSHOOT_ABOVE,
+    analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, EXTENT_BAND, MISSED_BELOW,
+    OVERLAP_AT_LEAST, OVERSHOOT_ABOVE,
 };
-pub(crate) use lanes::F32x4;
 pub use reduce::{max_reduce, reduce_to_height};
+pub(crate) use simd::F32x4;
 pub use stats::{statistics, FractionAbove, InLevels, Statistics, LEVEL_THRESHOLDS, PERCENTILES};
 
 use serde::{Deserialize, Serialize};

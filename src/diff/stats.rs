@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::lanes::{Counts, F32x4};
+use super::simd::{Counts, F32x4};
 
 /// Summary of one per-pixel error over the compared pixels. Every value is in the error's
 /// own units (0..1 of full scale for colours and factors); with no compared pixels every

@@ -20,10 +20,21 @@ pub struct AdapterReport {
     pub device_type: String,
 }
 
+impl AdapterReport {
+    /// What `info` says of its adapter.
+    pub fn of(info: &wgpu::AdapterInfo) -> AdapterReport {
+        AdapterReport {
+            name: info.name.clone(),
+            backend: info.backend.to_str().to_owned(),
+            driver: info.driver.clone(),
+            driver_info: info.driver_info.clone(),
+            device_type: format!("{:?}", info.device_type),
+        }
+    }
+}
+
 /// A device and queue owned by the caller; every render borrows it.
 pub struct Context {
-    /// The adapter the device came from.
-    pub adapter: wgpu::Adapter,
     /// The device.
     pub device: wgpu::Device,
     /// Its queue.
@@ -70,13 +81,6 @@ impl Context {
                 .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
         };
         let info = adapter.get_info();
-        let report = AdapterReport {
-            name: info.name.clone(),
-            backend: info.backend.to_str().to_owned(),
-            driver: info.driver.clone(),
-            driver_info: info.driver_info.clone(),
-            device_type: format!("{:?}", info.device_type),
-        };
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("shading-study"),
@@ -88,13 +92,30 @@ impl Context {
             })
             .await
             .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(Context { adapter, device, queue, report })
+        Ok(Context::from_device(device, queue))
+    }
+
+    /// The study on a device the caller already has, as a wgpu application or test
+    /// harness owns its own: the passes render there, with GPU times and invocation
+    /// counts where the device was created with `TIMESTAMP_QUERY` and
+    /// `PIPELINE_STATISTICS_QUERY`, and an image as large as its limits allow.
+    ///
+    /// ```no_run
+    /// # async fn example(adapter: wgpu::Adapter) -> Result<(), Box<dyn std::error::Error>> {
+    /// let (device, queue) = adapter.request_device(&wgpu::DeviceDescriptor::default()).await?;
+    /// let ctx = shading_study::Context::from_device(device, queue);
+    /// let renderer = shading_study::Renderer::new(&ctx)?;
+    /// # Ok(()) }
+    /// ```
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue) -> Context {
+        let report = AdapterReport::of(&device.adapter_info());
+        Context { device, queue, report }
     }
 
     /// Whether the adapter is a CPU implementation (lavapipe, llvmpipe), whose textures
     /// live in host memory.
     pub fn is_cpu(&self) -> bool {
-        self.adapter.get_info().device_type == wgpu::DeviceType::Cpu
+        self.device.adapter_info().device_type == wgpu::DeviceType::Cpu
     }
 
     /// The largest image width or height this device renders.
@@ -154,4 +175,21 @@ fn check_power_variable() -> Result<(), GpuError> {
         }
         _ => Ok(()),
     }
+}
+
+/// Mesa's drivers probe for a Wayland display and, where `XDG_RUNTIME_DIR` is unset or not
+/// an absolute path, print "error: XDG_RUNTIME_DIR is invalid…" — harmless for a headless
+/// program, and the first thing a user would read. A private runtime folder for this process
+/// (owner-only, removed when the returned value drops) gives the probe what it looks for.
+/// Call it first thing in a program's `main`, before any thread starts; a library never
+/// sets the environment behind its caller's back.
+pub fn private_runtime_dir() -> Option<tempfile::TempDir> {
+    let usable = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_absolute());
+    if usable {
+        return None;
+    }
+    let dir = tempfile::Builder::new().prefix("shading-study-runtime-").tempdir().ok()?;
+    // Set before any thread starts: nothing else reads the environment concurrently.
+    std::env::set_var("XDG_RUNTIME_DIR", dir.path());
+    Some(dir)
 }

@@ -76,14 +76,15 @@ pub fn minimum_interval_rank(n: usize) -> usize {
     (1..=n).find(|&m| ((n - m) as f64 / n as f64).powi(n as i32) <= MISS / 2.0).unwrap_or(n)
 }
 
-/// Which statistic of a pass's repetitions the study ranks costs by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Statistic {
-    /// The median, with its order-statistic confidence interval.
-    Median,
-    /// The minimum, with its bootstrap interval.
-    Minimum,
+crate::names::spelled! {
+    /// Which statistic of a pass's repetitions the study ranks costs by.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Statistic {
+        /// The median, with its order-statistic confidence interval.
+        Median = "median",
+        /// The minimum, with its bootstrap interval.
+        Minimum = "minimum",
+    }
 }
 
 impl Statistic {
@@ -100,14 +101,6 @@ impl Statistic {
         match self {
             Statistic::Median => (t.median_low, t.median_high),
             Statistic::Minimum => (t.min, t.min_high),
-        }
-    }
-
-    /// As the reports write it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Statistic::Median => "median",
-            Statistic::Minimum => "minimum",
         }
     }
 }

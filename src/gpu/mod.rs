@@ -9,7 +9,7 @@ mod readback;
 mod render;
 mod user;
 
-pub use context::{AdapterReport, Context};
+pub use context::{private_runtime_dir, AdapterReport, Context};
 pub use cost::{median_interval_rank, minimum_interval_rank, PassCost, PipelineStatistics, Statistic, Timing};
 pub use pipeline::{
     generated_source, ids_source, lighting_source, probe_source, shader_source, user_fragment_source, PipelineKind,

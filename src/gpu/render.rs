@@ -302,7 +302,7 @@ impl Renderer {
     }
 
     /// The bands of rows a frame of `prepared` is drawn in, top to bottom: the whole frame
-    /// when its instrumented targets fit [`BAND_TARGET_BYTES`], else bands that do. A
+    /// when its instrumented targets fit 32 MiB, else bands that do. A
     /// band's pixels differ from a whole-frame draw's in the floats' low bits (the
     /// rasterizer clips triangles at the band's edges and interpolates from another
     /// origin); a frame that fits is drawn as it always was.

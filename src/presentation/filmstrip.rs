@@ -84,7 +84,7 @@ pub fn filmstrips(summary: &SummaryReport, thumbnails: &[Option<Thumbnails>]) ->
             sweep.name,
             (f64::from(scale) * 255.0).round()
         );
-        out.push(Filmstrip { file: format!("{}-filmstrip.png", sweep.name), image: draw(&title, &rows, scale) });
+        out.push(Filmstrip { file: crate::layout::filmstrip_file(&sweep.name), image: draw(&title, &rows, scale) });
     }
     out
 }

@@ -3,8 +3,9 @@
 use std::fmt::Write as _;
 
 use crate::layout::{link, RunLayout};
+use crate::presentation::answers::answer_rows;
 use crate::presentation::statements::views_verdict;
-use crate::presentation::words::{budget_text, show};
+use crate::presentation::words::{budget_text, series_name, show};
 use crate::report::{Ranking, StabilityReport, SummaryReport, TimedAnswer, TimingsReport};
 use crate::shading::ShadingModel;
 use crate::study::{parameter_name, power_law, required_edge_angles, required_spacings, RANKED_STATISTIC};
@@ -65,6 +66,7 @@ pub fn findings(summary: &SummaryReport, timings: &TimingsReport, stability: &St
         a.backend,
         a.driver
     );
+    answers(&mut md, summary, timings);
     exercise(&mut md, summary, timings);
     requirements(&mut md, summary, timings);
     laws(&mut md, summary);
@@ -72,6 +74,31 @@ pub fn findings(summary: &SummaryReport, timings: &TimingsReport, stability: &St
     plans(&mut md, summary, timings);
     stability_table(&mut md, stability);
     md
+}
+
+/// Every answer as one row, first: the same table the page opens with.
+fn answers(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
+    let _ = writeln!(md, "## Answers\n");
+    let _ = writeln!(
+        md,
+        "Each answer is the cheapest configuration that meets the budget; its cost is against the cheapest \
+         per-fragment configuration that meets it. The sections below give each answer in full.\n"
+    );
+    let _ = writeln!(md, "| question | answer | deciding number | cost against per-fragment | decided by |");
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    let cell = |text: &str| text.replace('|', "\\|");
+    for row in answer_rows(summary, timings) {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} |",
+            cell(&row.question),
+            cell(&row.answer),
+            cell(&row.deciding),
+            cell(&row.cost),
+            cell(&row.decided_by)
+        );
+    }
+    md.push('\n');
 }
 
 /// The exercise scene's numbers and costs.
@@ -155,7 +182,9 @@ fn requirements(md: &mut String, summary: &SummaryReport, timings: &TimingsRepor
     for answer in &timings.answers {
         let sweep = summary.sweeps.iter().find(|s| s.name == answer.sweep);
         let name = match answer.series_value {
-            Some(v) => format!("{} ({} {})", answer.sweep, series_name(summary, &answer.sweep), show(v)),
+            Some(v) => {
+                format!("{} ({} {})", answer.sweep, series_name(summary, &answer.sweep).unwrap_or_default(), show(v))
+            }
             None => answer.sweep.clone(),
         };
         let reference = match sweep.and_then(|s| s.reference_value.map(|v| (s, v))) {
@@ -264,12 +293,12 @@ fn plans(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
         for o in &r.objects {
             let _ = writeln!(md, "| {} |", crate::presentation::object_cells(o).join(" | "));
         }
-        let dir = RunLayout::relative().plan(&r.name);
+        let files = RunLayout::relative().plan(&r.name);
         let _ = writeln!(
             md,
             "\n![the plan's image, each object shaded as planned]({}) ![all-Phong, the reference]({})",
-            link(&dir.join("plan.png")),
-            link(&dir.join("phong.png"))
+            link(&files.image()),
+            link(&files.reference())
         );
     }
 }
@@ -296,13 +325,4 @@ fn stability_table(md: &mut String, stability: &StabilityReport) {
          about m × 1.2e-7, invisible at the exercise's m = 60 and above 1 % from m = 1e5. No case \
          produces NaN or infinity."
     );
-}
-
-fn series_name(summary: &SummaryReport, sweep: &str) -> String {
-    summary
-        .cases
-        .iter()
-        .find(|c| c.sweep == sweep)
-        .and_then(|c| c.series_parameter.as_deref())
-        .map_or(String::new(), |p| parameter_name(p).to_owned())
 }

@@ -7,9 +7,9 @@ use imageproc::rect::Rect;
 use rayon::prelude::*;
 
 use crate::diff::{max_reduce, Diff, ErrorMap, HighlightAnalysis, Region, Verdict};
+use crate::pictured::{composite_factor, Shown};
 pub use crate::presentation::draw::error_color;
 use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER, TEXT_SIZE};
-use crate::shown::{composite_factor, Shown};
 
 /// Uncompared (background) pixels of a heatmap: an 8-pixel grey checkerboard, outside the
 /// colormap's hues so "no data" never reads as "no error".
@@ -212,7 +212,7 @@ fn region_label(id: u32, spurious: bool) -> String {
 }
 
 /// test | reference | heatmap side by side, each under its caption, reduced by
-/// ⌈height / [`crate::COMPOSITE_MAX_HEIGHT`]⌉ when the frames are taller than that.
+/// ⌈height / [`COMPOSITE_MAX_HEIGHT`](crate::pictured::COMPOSITE_MAX_HEIGHT)⌉ when the frames are taller than that.
 pub fn composite(test: &Shown, reference: &Shown, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
     let k = composite_factor(test.image.height());
     let heatmap = if k == 1 { heatmap_image(map, scale) } else { heatmap_image(&max_reduce(map, k), scale) };

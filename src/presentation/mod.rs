@@ -2,6 +2,7 @@
 //! and the words that describe numbers (the statements in the reports included). Pure
 //! functions of the reports and the study's data; writing files is the application's.
 
+mod answers;
 mod draw;
 mod filmstrip;
 mod findings;
@@ -15,6 +16,7 @@ mod refinement;
 mod statements;
 mod words;
 
+pub use answers::{answer_rows, question_row, AnswerRow};
 pub use filmstrip::{filmstrip_scale, filmstrips, Filmstrip};
 pub use findings::findings;
 pub use grade::{grade_markdown, vertex_error_image};
@@ -31,25 +33,22 @@ pub use statements::{answer_statement, refine_statement, views_verdict};
 pub use words::{budget_text, count, describe};
 
 use crate::report::{Ranking, RefineReport, SummaryReport, TimingsReport};
-use crate::study::{candidates, parameter_name};
+use crate::study::parameter_name;
 
 /// Writes every answer's statement in `summary` (ranked by evaluations) and in `timings`
-/// (ranked as each says), from the judged cases both hold.
+/// (ranked as each says), from the questions the study decided.
 pub fn state_answers(summary: &mut SummaryReport, timings: &mut TimingsReport) {
     for sweep in &mut summary.sweeps {
         let name = sweep.parameter.as_deref().map_or("configuration", parameter_name);
         for series in &mut sweep.answers {
-            let candidates = candidates(&summary.cases, &timings.cases, &[], &sweep.name, series.series_value);
             series.answer.statement =
-                answer_statement(name, sweep.reference_per, &candidates, &summary.budget, Ranking::Evaluations);
+                answer_statement(name, sweep.reference_per, &series.answer.questions, Ranking::Evaluations);
         }
     }
     for timed in &mut timings.answers {
         let Some(sweep) = summary.sweeps.iter().find(|s| s.name == timed.sweep) else { continue };
         let name = sweep.parameter.as_deref().map_or("configuration", parameter_name);
-        let candidates =
-            candidates(&summary.cases, &timings.cases, &timings.finalists, &sweep.name, timed.series_value);
-        timed.statement = answer_statement(name, sweep.reference_per, &candidates, &summary.budget, timed.ranked_by);
+        timed.statement = answer_statement(name, sweep.reference_per, &timed.questions, timed.ranked_by);
     }
 }
 

@@ -5,6 +5,7 @@
 use std::fmt::Write as _;
 
 use crate::layout::{link, RunLayout};
+use crate::presentation::answers::answer_rows;
 use crate::presentation::words::{budget_text, show};
 use crate::report::{CaseSummary, SummaryReport, TimingsReport};
 use crate::shading::ShadingModel;
@@ -43,7 +44,8 @@ const STYLE: &str = "body{font-family:sans-serif;margin:1.5em;color:#222}table{b
 th,td{border:1px solid #ccc;padding:.25em .5em;text-align:right}th{background:#eee;cursor:pointer}\
 td:first-child,th:first-child{text-align:left}.pictures{display:flex;gap:.5em;flex-wrap:wrap}\
 figure{margin:0}figcaption{font-size:.85em}img{image-rendering:pixelated;max-width:100%}\
-section{border-top:1px solid #ccc;margin-top:1.5em}.failed{color:#b00}.answer{font-weight:bold}";
+section{border-top:1px solid #ccc;margin-top:1.5em}.failed{color:#b00}.answer{font-weight:bold}\
+#answers-table td,#answers-table th{text-align:left}#answers-table td:nth-child(2){font-weight:bold}";
 
 /// Sorting by a header click, the render toggle, and a self-check a browser test reads:
 /// `?selfcheck` fills `#self-check` with what the page found once every image settled.
@@ -68,6 +70,9 @@ if (location.search.includes('selfcheck')) {
     const images = [...document.images];
     const loaded = images.filter(i => i.complete && i.naturalWidth > 0).length;
     const rows = document.querySelectorAll('#summary tbody tr').length;
+    const table = document.getElementById('answers-table');
+    const top = table ? table.getBoundingClientRect().top + window.scrollY : null;
+    const above = [...document.querySelectorAll('.answer')].filter(e => e.getBoundingClientRect().top + window.scrollY < top).length;
     const button = document.querySelector('button.flip');
     let toggled = null;
     if (button) {
@@ -80,7 +85,9 @@ if (location.search.includes('selfcheck')) {
     const plotText = sized.length ? Math.min(...sized.map(i => Number(i.dataset.textPx) * i.clientWidth / i.naturalWidth)) : null;
     document.getElementById('self-check').textContent =
       JSON.stringify({images: images.length, loaded, rows, cases: Number(document.body.dataset.cases), toggled, order,
-        plots: sized.length, plot_text_px: plotText});
+        plots: sized.length, plot_text_px: plotText, answers_top: top,
+        answer_rows: table ? table.tBodies[0].rows.length : null, sentences_above_answers: above,
+        viewport_height: window.innerHeight});
   });
 }
 "#;
@@ -114,17 +121,21 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
     let _ = write!(
         page,
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>shading-study: {suite}</title>\
-         <style>{STYLE}</style></head>\n<body data-cases=\"{n}\"><h1>shading-study: suite <code>{suite}</code></h1>\
-         <p>Gouraud (per vertex, the exercise) against Phong (per fragment, the reference) on {adapter}. Error budget: \
-         {budget}. The answers come first, then each sweep's filmstrip and figures, then the table of every \
-         case's shading-only error (Gouraud against Phong on the same mesh, in levels of 255). Click a column \
-         header to sort.</p>\n",
+         <style>{STYLE}</style></head>\n<body data-cases=\"{n}\"><h1>shading-study: suite <code>{suite}</code></h1>\n",
         suite = escape(&summary.suite),
         n = summary.cases.len(),
+    );
+    answers_section(&mut page, summary, timings);
+    let _ = writeln!(
+        page,
+        "<p>Gouraud (per vertex, the exercise) against Phong (per fragment, the reference) on {adapter}. Error budget: \
+         {budget}. Each answer is the cheapest configuration that meets the budget; its cost is against the \
+         cheapest per-fragment configuration that meets it. Below: each sweep's answer in full with its filmstrip \
+         and figures, then the table of every case's shading-only error (Gouraud against Phong on the same mesh, \
+         in levels of 255). Click a column header to sort.</p>",
         adapter = escape(&adapter),
         budget = escape(&budget_text(&summary.budget)),
     );
-    answers_section(&mut page, summary, timings);
     sweep_sections(&mut page, summary, timings, plots);
     refinement_sections(&mut page, summary);
     plan_sections(&mut page, summary);
@@ -145,32 +156,27 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
     page
 }
 
-/// What each scene requires, first: every answer with both models' costs, and every
-/// plan's.
+/// Every answer as one row, first: what was asked, the answer, the number that decided
+/// it, its cost against per-fragment shading and what broke a tie; each row links to its
+/// section, where the sentences and figures are.
 fn answers_section(page: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
-    page.push_str("<section id=\"answers\"><h2>what each scene requires</h2>");
-    for a in &timings.answers {
-        let series = a.series_value.map_or(String::new(), |v| format!(" (series {})", show(v)));
-        let _ = write!(
+    page.push_str(
+        "<section id=\"answers\"><table id=\"answers-table\"><thead><tr><th>question</th><th>answer</th>\
+         <th>deciding number</th><th>cost against per-fragment</th><th>decided by</th></tr></thead><tbody>\n",
+    );
+    for row in answer_rows(summary, timings) {
+        let _ = writeln!(
             page,
-            "<p><a href=\"#sweep-{}\"><code>{}</code></a>{}: <span class=\"answer\">{}</span></p>",
-            escape(&a.sweep),
-            escape(&a.sweep),
-            escape(&series),
-            escape(&a.statement)
+            "<tr><td><a href=\"#{}\">{}</a></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(&row.section),
+            escape(&row.question),
+            escape(&row.answer),
+            escape(&row.deciding),
+            escape(&row.cost),
+            escape(&row.decided_by),
         );
     }
-    for r in &summary.plans {
-        let statement = crate::presentation::plan_statement(r, timings.plans.iter().find(|t| t.name == r.name));
-        let _ = write!(
-            page,
-            "<p><a href=\"#plan-{}\"><code>{}</code></a> (a plan per object): <span class=\"answer\">{}</span></p>",
-            escape(&r.name),
-            escape(&r.name),
-            escape(&statement)
-        );
-    }
-    page.push_str("</section>\n");
+    page.push_str("</tbody></table></section>\n");
 }
 
 /// Each sweep's answers and figures.
@@ -209,7 +215,7 @@ fn sweep_sections(page: &mut String, summary: &SummaryReport, timings: &TimingsR
         for plot in plots.iter().filter(|p| p.starts_with(&format!("{}-", sweep.name))) {
             // Every plot at its own size, so its text reads at 100 % (the self-check measures
             // it as displayed); filmstrips carry no text to size.
-            let text = if plot.ends_with("-filmstrip.png") {
+            let text = if plot.ends_with(crate::layout::FILMSTRIP_SUFFIX) {
                 String::new()
             } else {
                 format!(" data-text-px=\"{}\"", crate::presentation::plots::TEXT_PX)
@@ -230,17 +236,17 @@ fn plan_sections(page: &mut String, summary: &SummaryReport) {
             "<section id=\"plan-{name}\"><h2>shading plan <code>{name}</code></h2><p class=\"answer\">{}</p>",
             escape(&r.statement)
         );
-        let dir = RunLayout::relative().plan(&r.name);
-        let src = |file: &str| escape(&link(&dir.join(file)));
+        let files = RunLayout::relative().plan(&r.name);
+        let src = |file: std::path::PathBuf| escape(&link(&file));
         let _ = write!(
             page,
             "<div class=\"pictures\"><figure><img src=\"{}\" alt=\"the plan\"><figcaption>the plan: each object \
              with its own pipeline</figcaption></figure><figure><img src=\"{}\" alt=\"all-Phong\"><figcaption>\
              all-Phong, the reference</figcaption></figure><figure><img src=\"{}\" alt=\"objects\"><figcaption>\
              which object each pixel shows</figcaption></figure></div>",
-            src("plan.png"),
-            src("phong.png"),
-            src("objects.png")
+            src(files.image()),
+            src(files.reference()),
+            src(files.objects())
         );
         page.push_str(
             "<table><thead><tr><th>object</th><th>vertices</th><th>pixels</th><th>shading</th><th>what fails</th>\

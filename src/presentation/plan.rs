@@ -31,7 +31,7 @@ pub fn object_cells(o: &ObjectPlan) -> [String; 5] {
     ]
 }
 
-fn shading_text(shading: PlanShading) -> String {
+pub(crate) fn shading_text(shading: PlanShading) -> String {
     match shading {
         PlanShading::Gouraud { subdivide: 0 } => "Gouraud as authored".to_owned(),
         PlanShading::Gouraud { subdivide } => format!("Gouraud subdivided {subdivide}×"),

@@ -1,26 +1,29 @@
 //! The study's answers in words: what each sweep requires, and what a refinement did. The
-//! judging code decides; these functions only say it.
+//! study decides and records each question ([`DecidedQuestion`]); these functions only say
+//! it.
 
 use crate::metric::Metric;
-use crate::presentation::words::{count, describe, describe_all, model_name, ratio_text, show, time_text};
-use crate::report::{Budget, DecidedBy, RangeReport, Ranking, ReferencePer, RefineReport, ViewJudged};
+use crate::presentation::words::{count, describe_all, model_name, ratio_text, show, time_text};
+use crate::report::{
+    DecidedBy, DecidedQuestion, RangeReport, Ranking, ReferencePer, RefineReport, ViewJudged, Weighed,
+};
 use crate::shading::ShadingModel;
-use crate::study::{decide, failures, meets, Candidate, Decision, Question, RANKED_STATISTIC};
+use crate::study::RANKED_STATISTIC;
 
 /// "2.31 ms (+0.12) and 40962 evaluations", or the evaluations alone when ranking by them.
-fn cost(c: &Candidate, rank: Ranking) -> String {
-    match (rank, &c.gpu_time) {
-        (Ranking::GpuTime, Some(t)) => {
-            format!("{} and {} evaluations", time_text(t, RANKED_STATISTIC), c.choice.evaluations)
+fn cost(c: &Weighed, rank: Ranking) -> String {
+    match (rank, c.gpu_time_ms, c.noise_ms) {
+        (Ranking::GpuTime, Some(t), Some(noise)) => {
+            format!("{} and {} evaluations", time_text(t, noise, RANKED_STATISTIC), c.choice.evaluations)
         }
         _ => format!("{} evaluations", c.choice.evaluations),
     }
 }
 
 /// How `a` compares with `b` in both costs: "1.38× the time and 184× the evaluations".
-fn ratio(a: &Candidate, b: &Candidate, rank: Ranking) -> String {
+fn ratio(a: &Weighed, b: &Weighed, rank: Ranking) -> String {
     let evaluations = a.choice.evaluations as f64 / b.choice.evaluations.max(1) as f64;
-    match (rank, a.time(RANKED_STATISTIC), b.time(RANKED_STATISTIC)) {
+    match (rank, a.gpu_time_ms, b.gpu_time_ms) {
         (Ranking::GpuTime, Some(x), Some(y)) if y > 0.0 => {
             format!("{}× the GPU time and {}× the evaluations", ratio_text(x / y), ratio_text(evaluations))
         }
@@ -29,42 +32,42 @@ fn ratio(a: &Candidate, b: &Candidate, rank: Ranking) -> String {
 }
 
 /// "Gouraud at level 5, 3.20 ms (+0.40)".
-fn at_time(parameter: &str, c: &Candidate) -> String {
-    match &c.gpu_time {
-        Some(t) => format!("{}, {}", at(parameter, c), time_text(t, RANKED_STATISTIC)),
-        None => at(parameter, c),
+fn at_time(parameter: &str, c: &Weighed) -> String {
+    match (c.gpu_time_ms, c.noise_ms) {
+        (Some(t), Some(noise)) => format!("{}, {}", at(parameter, c), time_text(t, noise, RANKED_STATISTIC)),
+        _ => at(parameter, c),
     }
 }
 
 /// What decided a question, closing its statement: "(ranked by evaluations)" for the
 /// deterministic ranking, otherwise the rule that decided with the costs that made it.
-fn decided(parameter: &str, d: &Decision, rank: Ranking) -> String {
+fn decided(parameter: &str, q: &DecidedQuestion, chosen: &Weighed, by: DecidedBy, rank: Ranking) -> String {
     if rank == Ranking::Evaluations {
         return " (ranked by evaluations)".to_owned();
     }
-    match d.by {
+    match by {
         DecidedBy::Budget => " (decided by the budget: the only configuration that meets it)".to_owned(),
         DecidedBy::Evaluations => " (ranked by evaluations: a configuration has no GPU time)".to_owned(),
-        DecidedBy::GpuTime => match d.runner_up {
+        DecidedBy::GpuTime => match &q.runner_up {
             Some(r) => format!(" (decided by GPU time: beyond noise below {})", at_time(parameter, r)),
             None => " (decided by GPU time)".to_owned(),
         },
         DecidedBy::TieEvaluations | DecidedBy::TieVertices | DecidedBy::TieOrder => {
             let all: Vec<String> =
-                std::iter::once(d.chosen).chain(d.tied.iter().copied()).map(|c| at_time(parameter, c)).collect();
-            let next = d.tied[0];
-            let rule = match d.by {
+                std::iter::once(chosen).chain(q.tied_with.iter()).map(|c| at_time(parameter, c)).collect();
+            let Some(next) = q.tied_with.first() else { return " (decided by a tie rule)".to_owned() };
+            let rule = match by {
                 DecidedBy::TieEvaluations => format!(
                     "fewer evaluations (decided by a tie rule: {} against {})",
-                    d.chosen.choice.evaluations, next.choice.evaluations
+                    chosen.choice.evaluations, next.choice.evaluations
                 ),
                 DecidedBy::TieVertices => format!(
                     "fewer vertices (decided by a tie rule: {} against {}, as many evaluations)",
-                    d.chosen.vertices, next.vertices
+                    chosen.vertices, next.vertices
                 ),
                 _ => "coming first in the suite (decided by a tie rule: as many evaluations and vertices)".to_owned(),
             };
-            format!("; {}, cost the same within noise: {} for {rule}", list(&all), at(parameter, d.chosen))
+            format!("; {}, cost the same within noise: {} for {rule}", list(&all), at(parameter, chosen))
         }
     }
 }
@@ -82,121 +85,86 @@ fn list(items: &[String]) -> String {
 }
 
 /// "Gouraud at level 5", or the model alone for a single case.
-fn at(parameter: &str, c: &Candidate) -> String {
+pub(crate) fn at(parameter: &str, c: &Weighed) -> String {
     match c.choice.value {
         Some(v) => format!("{} at {parameter} {}", model_name(c.choice.model), show(v)),
         None => model_name(c.choice.model).to_owned(),
     }
 }
 
-fn failure_list(c: &Candidate, budget: &Budget) -> String {
-    describe_all(&failures(&c.measured, budget))
-}
-
-/// The answer for the configurations of one sweep (or series), whose swept parameter is
-/// called `parameter`, judged under `budget` and ranked by `rank`.
-pub fn answer_statement(
-    parameter: &str,
-    per: ReferencePer,
-    candidates: &[Candidate],
-    budget: &Budget,
-    rank: Ranking,
-) -> String {
-    let questions = decide(per, candidates, budget, rank);
-    if questions.iter().all(|q| q.candidates.is_empty()) {
+/// The answer for the decided questions of one sweep (or series), whose swept parameter is
+/// called `parameter`, ranked by `rank`.
+pub fn answer_statement(parameter: &str, per: ReferencePer, questions: &[DecidedQuestion], rank: Ranking) -> String {
+    if questions.iter().all(|q| q.cheapest_gouraud.is_none() && q.cheapest_phong.is_none()) {
         return "the sweep has no configurations that ran".to_owned();
     }
     match per {
-        ReferencePer::Sweep => one_reference(parameter, &questions[0], budget, rank),
-        ReferencePer::Value => match questions.as_slice() {
-            [q] if q.value.is_none() => single_case(q, budget, rank),
-            _ => per_value(parameter, &questions, budget, rank),
+        ReferencePer::Sweep => one_reference(parameter, &questions[0], rank),
+        ReferencePer::Value => match questions {
+            [q] if q.value.is_none() => single_case(q, rank),
+            _ => per_value(parameter, questions, rank),
         },
     }
 }
 
 /// A sweep with one reference: the cheapest configuration that meets the budget, and what
 /// the other model would take.
-fn one_reference(parameter: &str, q: &Question, budget: &Budget, rank: Ranking) -> String {
-    let reference = q
-        .candidates
-        .iter()
-        .find(|c| c.choice.model == ShadingModel::Phong && c.reference == c.choice.case)
-        .map_or_else(|| "the reference".to_owned(), |c| at(parameter, c));
-    let cheapest_passing = |model| q.of_model(model, rank).into_iter().find(|c| meets(c, budget));
-    let (gouraud, phong) = (cheapest_passing(ShadingModel::Gouraud), cheapest_passing(ShadingModel::Phong));
-    let Some(decision) = &q.decision else {
-        let closest = q.candidates.iter().min_by_key(|c| failures(&c.measured, budget).len());
-        return match closest {
+fn one_reference(parameter: &str, q: &DecidedQuestion, rank: Ranking) -> String {
+    let reference = q.reference.as_ref().map_or_else(|| "the reference".to_owned(), |c| at(parameter, c));
+    let (Some(best), Some(by)) = (&q.chosen, q.decided_by) else {
+        return match &q.closest {
             Some(c) => format!(
                 "nothing in the sweep meets the budget against {reference}; closest: {} ({})",
                 at(parameter, c),
-                failure_list(c, budget)
+                describe_all(&c.failures)
             ),
             None => "the sweep has no configurations that ran".to_owned(),
         };
     };
-    let best = decision.chosen;
-    let itself = if best.reference == best.choice.case && best.choice.model == ShadingModel::Phong {
-        " (the reference itself)"
-    } else {
-        ""
-    };
     // In a tie the costs come with the tie's list.
-    let lowest = if decision.by.is_tie() && rank == Ranking::GpuTime {
+    let lowest = if by.is_tie() && rank == Ranking::GpuTime {
         "at the lowest cost within noise".to_owned()
     } else {
         format!("at the lowest cost: {}", cost(best, rank))
     };
-    let head = format!(
-        "{}{itself} meets the budget against {reference} {lowest}{}",
-        at(parameter, best),
-        decided(parameter, decision, rank)
-    );
-    let value = |c: &Candidate| c.choice.value.map_or(String::new(), |v| format!(", at {parameter} {},", show(v)));
+    let how = decided(parameter, q, best, by, rank);
+    let head = if best.reference {
+        format!("the reference itself, {reference}, meets the budget {lowest}{how}")
+    } else {
+        format!("{} meets the budget against {reference} {lowest}{how}", at(parameter, best))
+    };
+    let value = |c: &Weighed| c.choice.value.map_or(String::new(), |v| format!(", at {parameter} {},", show(v)));
     let other = match best.choice.model {
-        ShadingModel::Gouraud => {
-            phong.map(|p| format!("; the cheapest Phong that meets it{} takes {}", value(p), ratio(p, best, rank)))
-        }
-        ShadingModel::Phong => Some(match gouraud {
-            Some(g) => format!("; the cheapest Gouraud that meets it{} takes {}", value(g), ratio(g, best, rank)),
-            None => {
-                let finest = q
-                    .of_model(ShadingModel::Gouraud, rank)
-                    .into_iter()
-                    .max_by(|a, b| a.choice.value.unwrap_or(0.0).total_cmp(&b.choice.value.unwrap_or(0.0)));
-                match finest {
-                    Some(g) => format!(
-                        "; Gouraud meets it at no {parameter} in the sweep ({}: {})",
-                        at(parameter, g),
-                        failure_list(g, budget)
-                    ),
-                    None => String::new(),
-                }
+        ShadingModel::Gouraud => q
+            .phong_meeting
+            .as_ref()
+            .map(|p| format!("; the cheapest Phong that meets it{} takes {}", value(p), ratio(p, best, rank))),
+        ShadingModel::Phong => Some(match (&q.gouraud_meeting, &q.finest_gouraud) {
+            (Some(g), _) => {
+                format!("; the cheapest Gouraud that meets it{} takes {}", value(g), ratio(g, best, rank))
             }
+            (None, Some(g)) => format!(
+                "; Gouraud meets it at no {parameter} in the sweep ({}: {})",
+                at(parameter, g),
+                describe_all(&g.failures)
+            ),
+            (None, None) => String::new(),
         }),
     };
     head + &other.unwrap_or_default()
 }
 
-/// The cheapest Gouraud and the cheapest Phong of a question.
-fn pair<'a>(q: &Question<'a>, rank: Ranking) -> (Option<&'a Candidate>, Option<&'a Candidate>) {
-    let g = q.of_model(ShadingModel::Gouraud, rank).into_iter().next();
-    let p = q.of_model(ShadingModel::Phong, rank).into_iter().next();
-    (g, p)
-}
-
 /// A single case: is Gouraud enough, and what Phong takes.
-fn single_case(q: &Question, budget: &Budget, rank: Ranking) -> String {
-    let (Some(g), Some(p)) = pair(q, rank) else {
+fn single_case(q: &DecidedQuestion, rank: Ranking) -> String {
+    let (Some(g), Some(p)) = (&q.cheapest_gouraud, &q.cheapest_phong) else {
         return "the case has no configurations that ran".to_owned();
     };
-    let closing = match &q.decision {
-        Some(d) => decided("configuration", d, rank),
-        None => format!(" (ranked by {})", rank.name()),
+    let closing = match (&q.chosen, q.decided_by) {
+        (Some(c), Some(by)) => decided("configuration", q, c, by, rank),
+        _ => format!(" (ranked by {})", rank.name()),
     };
-    if meets(g, budget) {
-        let chosen = match q.chosen() {
+    if g.failures.is_empty() {
+        let chosen = match &q.chosen {
             Some(c) if c.choice.model == ShadingModel::Phong && rank == Ranking::GpuTime => "; Phong is chosen",
             _ => "",
         };
@@ -204,7 +172,7 @@ fn single_case(q: &Question, budget: &Budget, rank: Ranking) -> String {
     } else {
         format!(
             "Gouraud is not enough ({}): per-fragment lighting is required, taking {} of Gouraud{closing}",
-            failure_list(g, budget),
+            describe_all(&g.failures),
             ratio(p, g, rank)
         )
     }
@@ -222,26 +190,24 @@ fn span(values: &mut [f64]) -> String {
 
 /// A sweep where each value is its own reference: at which values Gouraud is enough, and
 /// the span of Phong's cost over Gouraud's.
-fn per_value(parameter: &str, questions: &[Question], budget: &Budget, rank: Ranking) -> String {
+fn per_value(parameter: &str, questions: &[DecidedQuestion], rank: Ranking) -> String {
     let ranked = format!("ranked by {}", rank.name());
     let (mut enough, mut required, mut phong_cheaper) = (Vec::new(), Vec::new(), Vec::new());
     let mut ratios: Vec<(f64, Option<f64>)> = Vec::new();
     let mut first_failures: Vec<Metric> = Vec::new();
     for q in questions {
-        let (Some(g), Some(p)) = pair(q, rank) else { continue };
+        let (Some(g), Some(p)) = (&q.cheapest_gouraud, &q.cheapest_phong) else { continue };
         let value = show(q.value.unwrap_or(0.0));
         ratios.push((
             p.choice.evaluations as f64 / g.choice.evaluations.max(1) as f64,
-            p.time(RANKED_STATISTIC).zip(g.time(RANKED_STATISTIC)).map(|(a, b)| a / b),
+            p.gpu_time_ms.zip(g.gpu_time_ms).map(|(a, b)| a / b),
         ));
-        if !meets(g, budget) {
+        if let Some(f) = g.failures.first() {
             required.push(value);
-            if let Some(f) = failures(&g.measured, budget).first() {
-                if !first_failures.contains(&f.criterion) {
-                    first_failures.push(f.criterion);
-                }
+            if !first_failures.contains(&f.criterion) {
+                first_failures.push(f.criterion);
             }
-        } else if q.chosen().is_some_and(|c| c.choice.model == ShadingModel::Phong) {
+        } else if q.chosen.as_ref().is_some_and(|c| c.choice.model == ShadingModel::Phong) {
             phong_cheaper.push(value);
         } else {
             enough.push(value);
@@ -278,14 +244,14 @@ fn per_value(parameter: &str, questions: &[Question], budget: &Budget, rank: Ran
 
 /// Which rule decided at which values: "; decided by the budget at shininess 1, 10, by GPU
 /// time at 60".
-fn decided_per_value(parameter: &str, questions: &[Question]) -> String {
+fn decided_per_value(parameter: &str, questions: &[DecidedQuestion]) -> String {
     let mut groups: Vec<(DecidedBy, Vec<String>)> = Vec::new();
     for q in questions {
-        let Some(d) = &q.decision else { continue };
+        let Some(by) = q.decided_by else { continue };
         let value = show(q.value.unwrap_or(0.0));
-        match groups.iter_mut().find(|(by, _)| *by == d.by) {
+        match groups.iter_mut().find(|(b, _)| *b == by) {
             Some((_, values)) => values.push(value),
-            None => groups.push((d.by, vec![value])),
+            None => groups.push((by, vec![value])),
         }
     }
     let phrases: Vec<String> = groups
@@ -311,11 +277,25 @@ fn decided_per_value(parameter: &str, questions: &[Question]) -> String {
 
 /// What fails in a set of views, or "meets the budget".
 pub fn views_verdict(views: &[ViewJudged]) -> String {
-    let failing: Vec<String> = views.iter().flat_map(|v| v.failures.iter().map(describe)).collect();
-    if failing.is_empty() {
-        "meets the budget".to_owned()
-    } else {
-        failing.join(", ")
+    let failing: Vec<&ViewJudged> = views.iter().filter(|v| !v.failures.is_empty()).collect();
+    match failing.as_slice() {
+        [] => "meets the budget".to_owned(),
+        [one] if views.len() == 1 => describe_all(&one.failures),
+        _ => {
+            // Many views: how many fail, and each broken criterion at its worst, so the
+            // line stays one a person reads.
+            let mut worst: Vec<&crate::report::Failure> = Vec::new();
+            for f in failing.iter().flat_map(|v| &v.failures) {
+                match worst.iter_mut().find(|w| w.criterion == f.criterion) {
+                    Some(w) if f.value > w.value => *w = f,
+                    Some(_) => {}
+                    None => worst.push(f),
+                }
+            }
+            worst.sort_by_key(|f| Metric::BUDGET.iter().position(|m| *m == f.criterion));
+            let verb = if failing.len() == 1 { "breaks" } else { "break" };
+            format!("{} of {} views {verb} it; at worst {}", failing.len(), views.len(), describe_all(worst))
+        }
     }
 }
 
@@ -379,5 +359,42 @@ fn refine_outcome(r: &RefineReport) -> String {
                 None => format!("meets it at no level up to {compared_level}"),
             }
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::views_verdict;
+    use crate::metric::Metric;
+    use crate::report::{Failure, Measured, ViewJudged};
+
+    fn view(name: &str, failures: &[(Metric, f64, f64)]) -> ViewJudged {
+        let failures = failures
+            .iter()
+            .map(|&(criterion, value, limit)| Failure { criterion, value, limit, excess: value - limit })
+            .collect();
+        ViewJudged { view: name.to_owned(), measured: Measured::exact(), failures }
+    }
+
+    #[test]
+    fn many_views_read_as_a_count_and_each_criterion_at_its_worst() {
+        let (p99, highlight) = (Metric::P99, Metric::HighlightMax);
+        let one = [view("scene", &[(p99, 3.0 / 255.0, 2.0 / 255.0)])];
+        assert_eq!(views_verdict(&one), "p99 3.0/255 > 2/255");
+        let three = [
+            view("a", &[(highlight, 10.0 / 255.0, 8.0 / 255.0), (p99, 3.0 / 255.0, 2.0 / 255.0)]),
+            view("b", &[]),
+            view("c", &[(p99, 5.0 / 255.0, 2.0 / 255.0)]),
+        ];
+        assert_eq!(
+            views_verdict(&three),
+            "2 of 3 views break it; at worst p99 5.0/255 > 2/255, highlight error 10.0/255 > 8/255"
+        );
+        assert_eq!(views_verdict(&three[1..2]), "meets the budget");
+        // In the budget's order, whatever order the views broke them in.
+        assert_eq!(
+            views_verdict(&three[..2]),
+            "1 of 2 views breaks it; at worst p99 3.0/255 > 2/255, highlight error 10.0/255 > 8/255"
+        );
     }
 }

@@ -1,25 +1,35 @@
 //! The words that describe numbers: failures, budgets, costs and ratios, as every
 //! statement, table and caption writes them.
 
-use crate::gpu::{Statistic, Timing};
+use crate::gpu::Statistic;
 use crate::metric::Metric;
-use crate::report::{Budget, Failure};
+use crate::report::{Budget, Failure, Margin, SummaryReport};
 use crate::shading::ShadingModel;
-use crate::study::noise_interval;
+use crate::study::parameter_name;
 pub use crate::study::value_text as show;
 
 /// A failure in words: errors in 8-bit levels, coverage in percent.
 pub fn describe(failure: &Failure) -> String {
-    let Failure { criterion, value, limit, .. } = failure;
+    against_limit(failure.criterion, failure.value, failure.limit, ">")
+}
+
+/// A criterion that holds, with its limit: "highlight error 6.1/255 ≤ 8/255".
+pub fn margin_text(margin: &Margin) -> String {
+    against_limit(margin.criterion, margin.value, margin.limit, "≤")
+}
+
+/// "p99 3.0/255 > 2/255", "coverage mismatch 0.100 % ≤ 0.5 %": a value, `relation`, and
+/// its limit, in the criterion's unit.
+fn against_limit(criterion: Metric, value: f64, limit: f64, relation: &str) -> String {
     match criterion {
         Metric::P99 | Metric::HighlightMax => {
-            let name = if *criterion == Metric::P99 { "p99" } else { "highlight error" };
-            format!("{name} {:.1}/255 > {}/255", value * 255.0, trim(limit * 255.0, 2))
+            let name = if criterion == Metric::P99 { "p99" } else { "highlight error" };
+            format!("{name} {:.1}/255 {relation} {}/255", value * 255.0, trim(limit * 255.0, 2))
         }
         Metric::CoverageMismatch => {
-            format!("coverage mismatch {:.3} % > {} %", value * 100.0, trim(limit * 100.0, 3))
+            format!("coverage mismatch {:.3} % {relation} {} %", value * 100.0, trim(limit * 100.0, 3))
         }
-        _ => format!("{value} {criterion} > {limit}"),
+        _ => format!("{value} {criterion} {relation} {limit}"),
     }
 }
 
@@ -61,24 +71,41 @@ pub fn trim(value: f64, digits: usize) -> String {
     }
 }
 
-/// A ratio as a statement writes it: whole above 10, two decimals below.
+/// A ratio as a statement writes it: whole above 10, two decimals down to 0.1, two
+/// significant digits below (so a saving of 300× reads 0.0033, not 0.00).
 pub fn ratio_text(r: f64) -> String {
     if r >= 10.0 {
         format!("{r:.0}")
-    } else {
+    } else if r >= 0.1 || r <= 0.0 || !r.is_finite() {
         format!("{r:.2}")
+    } else {
+        let digits = (1.0 - r.log10().floor()) as usize;
+        format!("{r:.digits$}")
     }
 }
 
 /// A GPU time with its noise, ranked by `statistic`: "3.20 ± 0.40 ms" (the median and
 /// half its interval), or "1.10 ms (+0.30)" (the minimum and how far above it its
-/// interval reaches): the interval the ranking compares ([`noise_interval`]).
-pub fn time_text(t: &Timing, statistic: Statistic) -> String {
-    let (low, high) = noise_interval(t, statistic);
+/// interval reaches): the interval the ranking compared, as the study recorded it.
+pub fn time_text(value_ms: f64, [low, high]: [f64; 2], statistic: Statistic) -> String {
     match statistic {
-        Statistic::Median => format!("{:.2} ± {:.2} ms", t.median, 0.5 * (high - low)),
-        Statistic::Minimum => format!("{:.2} ms (+{:.2})", t.min, high - low),
+        Statistic::Median => format!("{value_ms:.2} ± {:.2} ms", 0.5 * (high - low)),
+        Statistic::Minimum => format!("{value_ms:.2} ms (+{:.2})", high - low),
     }
+}
+
+/// A cost against another's: "0.41× GPU time, 0.08× evaluations", or the evaluations
+/// alone where there are no GPU times to compare.
+pub fn cost_ratios(times_ms: Option<(f64, f64)>, evaluations: f64) -> String {
+    match times_ms {
+        Some((a, b)) if b > 0.0 => format!("{}× GPU time, {}× evaluations", ratio_text(a / b), ratio_text(evaluations)),
+        _ => format!("{}× evaluations", ratio_text(evaluations)),
+    }
+}
+
+/// The name of `sweep`'s series parameter ("shininess"), if it has a series.
+pub fn series_name<'a>(summary: &'a SummaryReport, sweep: &str) -> Option<&'a str> {
+    summary.cases.iter().find(|c| c.sweep == sweep).and_then(|c| c.series_parameter.as_deref()).map(parameter_name)
 }
 
 /// A model's name in prose.
@@ -114,6 +141,16 @@ pub fn budget_text(b: &Budget) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn small_ratios_keep_two_significant_digits() {
+        assert_eq!(super::ratio_text(184.4), "184");
+        assert_eq!(super::ratio_text(1.714), "1.71");
+        assert_eq!(super::ratio_text(0.24), "0.24");
+        assert_eq!(super::ratio_text(0.0598), "0.060");
+        assert_eq!(super::ratio_text(0.0055), "0.0055");
+        assert_eq!(super::ratio_text(0.0), "0.00");
+    }
+
     #[test]
     fn counts_are_plural_unless_one() {
         assert_eq!(super::count(1, "round"), "1 round");

@@ -5,6 +5,7 @@ mod budget;
 mod diff;
 mod grade;
 mod plan;
+mod question;
 mod refine;
 mod shard;
 mod stability;
@@ -14,7 +15,11 @@ mod timings;
 pub use budget::{limit_out_of_range, Budget, Failure, Measured};
 pub use diff::{ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA};
 pub use grade::{AgainstPhong, GradeReport, GradeTolerance, PositionResult, ProbeResult, RenderJudged, GRADE_SCHEMA};
-pub use plan::{ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, WholeImage, PLAN_SCHEMA};
+pub use plan::{
+    ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, PlanTimingsReport, WholeImage, PLAN_SCHEMA,
+    PLAN_TIMINGS_SCHEMA,
+};
+pub use question::{DecidedQuestion, Margin, Weighed};
 pub use refine::{
     BoundReport, Certificate, JudgedMesh, MeshSize, RangeReport, RangeView, RefineIteration, RefineReport,
     RefineVerdict, ScanSettings, StillFailing, UniformLevel, ViewJudged, ViewSearch, REFINE_SCHEMA,

@@ -11,6 +11,9 @@ use crate::gpu::Timing;
 /// The schema of `plan.json`.
 pub const PLAN_SCHEMA: &str = "shading-study/plan/1";
 
+/// Schema id of [`PlanTimingsReport`].
+pub const PLAN_TIMINGS_SCHEMA: &str = "shading-study/plan-timings/1";
+
 /// One way to shade an object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
@@ -38,6 +41,9 @@ pub struct PlanOption {
     pub measured: Measured,
     /// The budget criteria it breaks.
     pub failures: Vec<Failure>,
+    /// Where it meets the budget: the criterion that comes closest to its limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tightest: Option<super::Margin>,
 }
 
 /// One object's plan.
@@ -109,4 +115,17 @@ pub struct PlanTiming {
     pub all_gouraud_ms: Option<Timing>,
     /// All-Phong, ms.
     pub all_phong_ms: Option<Timing>,
+}
+
+/// The `plan` command's `timings.json`: what varies from run to run, apart from
+/// `plan.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanTimingsReport {
+    /// Always [`PLAN_TIMINGS_SCHEMA`].
+    pub schema: String,
+    /// The adapter the plan was timed on.
+    pub adapter: crate::gpu::AdapterReport,
+    /// The three images' GPU times.
+    pub plan: PlanTiming,
 }

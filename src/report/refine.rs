@@ -193,43 +193,27 @@ impl Certificate {
     }
 }
 
-/// Why a refinement stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum RefineVerdict {
-    /// `meets the budget`: every view does.
-    #[serde(rename = "meets the budget")]
-    MeetsBudget,
-    /// `vertex cap reached`: the next split would pass `max_vertices`.
-    #[serde(rename = "vertex cap reached")]
-    VertexCap,
-    /// `nothing left to split`: what fails is not on any triangle (e.g. coverage).
-    #[serde(rename = "nothing left to split")]
-    NothingToSplit,
-    /// `iteration limit`: the most splitting rounds were taken.
-    #[serde(rename = "iteration limit")]
-    IterationLimit,
-    /// `search limit`: the most searches for a worst view were made and the last still
-    /// found one breaking the budget.
-    #[serde(rename = "search limit")]
-    SearchLimit,
-    /// `certificate failed`: views drawn at random broke the budget on every draw allowed.
-    #[serde(rename = "certificate failed")]
-    CertificateFailed,
-}
-
-impl RefineVerdict {
-    /// As `refine.json` writes it.
-    pub fn name(self) -> &'static str {
-        match self {
-            RefineVerdict::MeetsBudget => "meets the budget",
-            RefineVerdict::VertexCap => "vertex cap reached",
-            RefineVerdict::NothingToSplit => "nothing left to split",
-            RefineVerdict::IterationLimit => "iteration limit",
-            RefineVerdict::SearchLimit => "search limit",
-            RefineVerdict::CertificateFailed => "certificate failed",
-        }
+crate::names::spelled! {
+    /// Why a refinement stopped.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum RefineVerdict {
+        /// `meets the budget`: every view does.
+        MeetsBudget = "meets the budget",
+        /// `vertex cap reached`: the next split would pass `max_vertices`.
+        VertexCap = "vertex cap reached",
+        /// `nothing left to split`: what fails is not on any triangle (e.g. coverage).
+        NothingToSplit = "nothing left to split",
+        /// `iteration limit`: the most splitting rounds were taken.
+        IterationLimit = "iteration limit",
+        /// `search limit`: the most searches for a worst view were made and the last still
+        /// found one breaking the budget.
+        SearchLimit = "search limit",
+        /// `certificate failed`: views drawn at random broke the budget on every draw allowed.
+        CertificateFailed = "certificate failed",
     }
 }
+
+impl RefineVerdict {}
 
 /// One mesh a refinement judged, adaptive or uniform: its label, size, whether it meets
 /// the budget, and each view's verdict.

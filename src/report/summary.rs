@@ -311,27 +311,19 @@ pub struct Evaluations {
     pub source: EvaluationSource,
 }
 
-/// Where a count of lighting evaluations comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum EvaluationSource {
-    /// The adapter counted shader invocations.
-    #[serde(rename = "pipeline statistics")]
-    PipelineStatistics,
-    /// Vertices and covered pixels, where the adapter cannot count: helper lanes and
-    /// overdraw make the real counts higher.
-    #[serde(rename = "lower bound")]
-    LowerBound,
-}
-
-impl EvaluationSource {
-    /// As `summary.json` writes it.
-    pub fn name(self) -> &'static str {
-        match self {
-            EvaluationSource::PipelineStatistics => "pipeline statistics",
-            EvaluationSource::LowerBound => "lower bound",
-        }
+crate::names::spelled! {
+    /// Where a count of lighting evaluations comes from.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum EvaluationSource {
+        /// The adapter counted shader invocations.
+        PipelineStatistics = "pipeline statistics",
+        /// Vertices and covered pixels, where the adapter cannot count: helper lanes and
+        /// overdraw make the real counts higher.
+        LowerBound = "lower bound",
     }
 }
+
+impl EvaluationSource {}
 
 /// One sweep's answer, per series value when it has a series.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -418,6 +410,10 @@ pub struct Answer {
     /// reference, one per value where each value is its own reference. Empty when nothing
     /// meets it.
     pub chosen: Vec<Choice>,
+    /// Every question decided, with the configurations its words speak of (ranked by
+    /// evaluations); absent in summaries written before it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub questions: Vec<super::DecidedQuestion>,
     /// The answer in words.
     pub statement: String,
 }

@@ -7,7 +7,7 @@ use crate::report::Choice;
 use crate::shading::ShadingModel;
 
 /// Schema id of [`TimingsReport`].
-pub const TIMINGS_SCHEMA: &str = "shading-study/timings/3";
+pub const TIMINGS_SCHEMA: &str = "shading-study/timings/4";
 
 /// A suite's timings: `timings.json`, apart from the deterministic metrics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -97,6 +97,9 @@ pub struct TimedAnswer {
     /// The chosen configurations, as in [`Answer::chosen`](crate::report::Answer::chosen), with their GPU time
     /// and what decided them.
     pub chosen: Vec<TimedChoice>,
+    /// Every question decided, with the configurations its words and its row of the
+    /// answers table speak of.
+    pub questions: Vec<super::DecidedQuestion>,
     /// The answer in words, with both costs.
     pub statement: String,
 }
@@ -137,68 +140,44 @@ pub struct FinalistPass {
     pub gpu_time_ms: Option<Timing>,
 }
 
-/// What decided an answer's chosen configuration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum DecidedBy {
-    /// It is the only configuration that meets the budget.
-    #[serde(rename = "budget")]
-    Budget,
-    /// Its GPU time is below every other's beyond their noise.
-    #[serde(rename = "GPU time")]
-    GpuTime,
-    /// Others cost the same within noise; it has the fewest lighting evaluations.
-    #[serde(rename = "tie: fewer evaluations")]
-    TieEvaluations,
-    /// Others cost the same within noise and as many evaluations; it has the fewest vertices.
-    #[serde(rename = "tie: fewer vertices")]
-    TieVertices,
-    /// Others cost the same in time, evaluations and vertices; it comes first in the suite.
-    #[serde(rename = "tie: suite order")]
-    TieOrder,
-    /// Ranked by lighting evaluations (a configuration has no GPU time).
-    #[serde(rename = "evaluations")]
-    Evaluations,
+crate::names::spelled! {
+    /// What decided an answer's chosen configuration.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum DecidedBy {
+        /// It is the only configuration that meets the budget.
+        Budget = "budget",
+        /// Its GPU time is below every other's beyond their noise.
+        GpuTime = "GPU time",
+        /// Others cost the same within noise; it has the fewest lighting evaluations.
+        TieEvaluations = "tie: fewer evaluations",
+        /// Others cost the same within noise and as many evaluations; it has the fewest vertices.
+        TieVertices = "tie: fewer vertices",
+        /// Others cost the same in time, evaluations and vertices; it comes first in the suite.
+        TieOrder = "tie: suite order",
+        /// Ranked by lighting evaluations (a configuration has no GPU time).
+        Evaluations = "evaluations",
+    }
 }
 
 impl DecidedBy {
-    /// As the reports write it.
-    pub fn name(self) -> &'static str {
-        match self {
-            DecidedBy::Budget => "budget",
-            DecidedBy::GpuTime => "GPU time",
-            DecidedBy::TieEvaluations => "tie: fewer evaluations",
-            DecidedBy::TieVertices => "tie: fewer vertices",
-            DecidedBy::TieOrder => "tie: suite order",
-            DecidedBy::Evaluations => "evaluations",
-        }
-    }
-
     /// Whether a tie rule decided.
     pub fn is_tie(self) -> bool {
         matches!(self, DecidedBy::TieEvaluations | DecidedBy::TieVertices | DecidedBy::TieOrder)
     }
 }
 
-/// What configurations are ranked by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Ranking {
-    /// Lighting evaluations: deterministic.
-    #[serde(rename = "evaluations")]
-    Evaluations,
-    /// Measured GPU time of the shipped pipelines.
-    #[serde(rename = "GPU time")]
-    GpuTime,
-}
-
-impl Ranking {
-    /// As the reports and statements write it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Ranking::Evaluations => "evaluations",
-            Ranking::GpuTime => "GPU time",
-        }
+crate::names::spelled! {
+    /// What configurations are ranked by.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Ranking {
+        /// Lighting evaluations: deterministic.
+        Evaluations = "evaluations",
+        /// Measured GPU time of the shipped pipelines.
+        GpuTime = "GPU time",
     }
 }
+
+impl Ranking {}
 
 /// A chosen configuration with both its costs and what decided it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

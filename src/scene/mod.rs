@@ -244,7 +244,18 @@ pub const MAX_GRID: u32 = 4096;
 
 impl Scene {
     /// Parses and validates a scene from JSON text. `file` names the source in errors and
-    /// anchors relative OBJ paths (its parent folder).
+    /// anchors relative OBJ paths (its parent folder). What the text leaves out keeps the
+    /// exercise's value.
+    ///
+    /// ```
+    /// use shading_study::Scene;
+    ///
+    /// let scene = Scene::from_json(r#"{ "material": { "shininess": 200 } }"#, "sharp.json".as_ref())?;
+    /// assert_eq!((scene.material.shininess, scene.image.width), (200.0, Scene::default().image.width));
+    /// let error = Scene::from_json(r#"{ "material": { "shininess": -1 } }"#, "bad.json".as_ref()).unwrap_err();
+    /// assert!(error.to_string().starts_with("bad.json"), "{error}");
+    /// # Ok::<(), shading_study::scene::SceneError>(())
+    /// ```
     pub fn from_json(text: &str, file: &Path) -> Result<Scene, SceneError> {
         let file_name = file.display().to_string();
         let deserializer = &mut serde_json::Deserializer::from_str(text);

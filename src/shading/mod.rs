@@ -13,27 +13,20 @@ pub use mistakes::{vertex_color, Mistake, MistakeSet, VertexInputs};
 
 use crate::scene::{Light, Scene, Space};
 
-/// Where the lighting equations are evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ShadingModel {
-    /// Per vertex, colours interpolated across triangles: the exercise's pipeline.
-    Gouraud,
-    /// Per fragment, position and normal interpolated: the reference.
-    Phong,
+crate::names::spelled! {
+    /// Where the lighting equations are evaluated.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+    pub enum ShadingModel {
+        /// Per vertex, colours interpolated across triangles: the exercise's pipeline.
+        Gouraud = "gouraud",
+        /// Per fragment, position and normal interpolated: the reference.
+        Phong = "phong",
+    }
 }
 
 impl ShadingModel {
     /// Both models, test first: the order renders and reports use.
     pub const ALL: [ShadingModel; 2] = [ShadingModel::Gouraud, ShadingModel::Phong];
-
-    /// Lowercase name: shader stem, output file stem, JSON key and wgpu label.
-    pub fn name(self) -> &'static str {
-        match self {
-            ShadingModel::Gouraud => "gouraud",
-            ShadingModel::Phong => "phong",
-        }
-    }
 }
 
 impl fmt::Display for ShadingModel {

@@ -5,8 +5,8 @@
 use crate::gpu::{Statistic, Timing};
 use crate::metric::Metric;
 use crate::report::{
-    Answer, Budget, Choice, DecidedBy, Failure, Judged, Measured, Ranking, ReferencePer, TiedChoice, TimedAnswer,
-    TimedChoice,
+    Answer, Budget, Choice, DecidedBy, DecidedQuestion, Failure, Judged, Margin, Measured, Ranking, ReferencePer,
+    TiedChoice, TimedAnswer, TimedChoice, Weighed,
 };
 use crate::shading::ShadingModel;
 
@@ -245,6 +245,75 @@ pub fn decide<'a>(per: ReferencePer, candidates: &'a [Candidate], budget: &Budge
     questions
 }
 
+/// Where `measured` meets `budget`: the criterion with a limit above 0 whose value comes
+/// closest to it (the first of the budget's order on a tie); `None` where one breaks it.
+pub fn tightest(measured: &Measured, budget: &Budget) -> Option<Margin> {
+    if !failures(measured, budget).is_empty() {
+        return None;
+    }
+    let mut best: Option<Margin> = None;
+    for criterion in Metric::BUDGET {
+        let (Some(value), Some(limit)) = (measured.value(criterion), budget.limit(criterion)) else { continue };
+        if limit > 0.0 && best.as_ref().is_none_or(|b| value / limit > b.value / b.limit) {
+            best = Some(Margin { criterion, value, limit });
+        }
+    }
+    best
+}
+
+/// A configuration as its question's answer names it, with its cost under `rank`.
+fn weighed(c: &Candidate, budget: &Budget, rank: Ranking) -> Weighed {
+    let time = c.gpu_time.as_ref().filter(|_| rank == Ranking::GpuTime);
+    Weighed {
+        choice: c.choice.clone(),
+        vertices: c.vertices,
+        gpu_time_ms: time.map(|t| RANKED_STATISTIC.value(t)),
+        noise_ms: time.map(|t| {
+            let (low, high) = noise_interval(t, RANKED_STATISTIC);
+            [low, high]
+        }),
+        reference: c.choice.model == ShadingModel::Phong && c.reference == c.choice.case,
+        failures: failures(&c.measured, budget),
+        tightest: tightest(&c.measured, budget),
+    }
+}
+
+/// A decided question as the reports keep it: every configuration its answer names.
+fn record(q: &Question, budget: &Budget, rank: Ranking) -> DecidedQuestion {
+    let w = |c: &Candidate| weighed(c, budget, rank);
+    let cheapest = |model| q.of_model(model, rank).into_iter().next().map(w);
+    let meeting = |model| q.of_model(model, rank).into_iter().find(|c| meets(c, budget)).map(w);
+    let closest = match q.decision {
+        Some(_) => None,
+        None => q.candidates.iter().copied().min_by_key(|c| failures(&c.measured, budget).len()).map(w),
+    };
+    let finest_gouraud = q
+        .of_model(ShadingModel::Gouraud, rank)
+        .into_iter()
+        .max_by(|a, b| a.choice.value.unwrap_or(0.0).total_cmp(&b.choice.value.unwrap_or(0.0)))
+        .map(w);
+    let d = q.decision.as_ref();
+    DecidedQuestion {
+        value: q.value,
+        reference: q
+            .candidates
+            .iter()
+            .copied()
+            .find(|c| c.choice.model == ShadingModel::Phong && c.reference == c.choice.case)
+            .map(w),
+        chosen: d.map(|d| w(d.chosen)),
+        decided_by: d.map(|d| d.by),
+        tied_with: d.map_or(vec![], |d| d.tied.iter().copied().map(w).collect()),
+        runner_up: d.and_then(|d| d.runner_up).map(w),
+        cheapest_gouraud: cheapest(ShadingModel::Gouraud),
+        cheapest_phong: cheapest(ShadingModel::Phong),
+        gouraud_meeting: meeting(ShadingModel::Gouraud),
+        phong_meeting: meeting(ShadingModel::Phong),
+        closest,
+        finest_gouraud,
+    }
+}
+
 /// Every configuration judged under `budget`.
 fn judged(candidates: &[Candidate], budget: &Budget) -> Vec<Judged> {
     candidates
@@ -271,12 +340,13 @@ pub fn answer(per: ReferencePer, candidates: &[Candidate], budget: &Budget) -> A
         .filter(|j| j.choice.model == ShadingModel::Gouraud && j.meets_budget)
         .filter_map(|j| j.choice.value)
         .min_by(f64::total_cmp);
-    let chosen = decide(per, candidates, budget, Ranking::Evaluations);
+    let decided = decide(per, candidates, budget, Ranking::Evaluations);
     Answer {
         configurations,
         gouraud_required,
         models_required: Vec::new(),
-        chosen: chosen.iter().filter_map(|q| q.chosen()).map(|c| c.choice.clone()).collect(),
+        chosen: decided.iter().filter_map(|q| q.chosen()).map(|c| c.choice.clone()).collect(),
+        questions: decided.iter().map(|q| record(q, budget, Ranking::Evaluations)).collect(),
         statement: String::new(),
     }
 }
@@ -302,12 +372,13 @@ pub fn timed_answer(
     budget: &Budget,
 ) -> TimedAnswer {
     let rank = timed_ranking(candidates);
+    let decided = decide(per, candidates, budget, rank);
     TimedAnswer {
         sweep: sweep.to_owned(),
         series_value,
         ranked_by: rank,
         statistic: RANKED_STATISTIC,
-        chosen: decide(per, candidates, budget, rank)
+        chosen: decided
             .iter()
             .filter_map(|q| q.decision.as_ref())
             .map(|d| TimedChoice {
@@ -325,6 +396,7 @@ pub fn timed_answer(
                     .collect(),
             })
             .collect(),
+        questions: decided.iter().map(|q| record(q, budget, rank)).collect(),
         statement: String::new(),
     }
 }

@@ -5,18 +5,18 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::diff::{diff, reduce_to_height, Compared, DiffOptions, ErrorMap, TermWeights};
+use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::{Context, PassCost, PreparedScene, Renderer};
+use crate::pictured::{diff_and_show, Shown, ShownDiff};
 use crate::report::{
     AgainstReference, CaseMetrics, CaseOutcome, CaseSummary, CaseTimings, DiffReport, EvaluationSource, Evaluations,
     Measured, Stages,
 };
 use crate::shading::{LightingParams, ShadingModel};
-use crate::shown::{diff_and_show, Shown, ShownDiff};
 use crate::study::observer::{CaseArtifacts, Observer};
 use crate::study::options::StudyOptions;
 use crate::study::suite::CaseSpec;
-use crate::Error;
 
 /// Tallest filmstrip thumbnail.
 const THUMBNAIL_SIDE: u32 = 128;
@@ -122,7 +122,7 @@ pub(crate) fn load_case(
     if let Some(available) = crate::io::available_memory() {
         scene.check_memory(&case.id, available, keeps_frames(case, &scene, referenced))?;
     }
-    let mesh = crate::io::load_mesh(&scene)?;
+    let mesh = crate::load::load_mesh(&scene)?;
     let degenerate = mesh.degenerate_triangle_count();
     if degenerate == mesh.triangle_count() {
         return Err(crate::mesh::MeshError::new(

@@ -3,7 +3,6 @@
 
 mod answer;
 mod case;
-mod checks;
 mod finalists;
 mod law;
 mod models;
@@ -15,13 +14,13 @@ mod run;
 mod suite;
 mod summarize;
 mod thumbnails;
+mod validation;
 
 pub use answer::{
-    answer, cheaper, choose, decide, failures, finalists, meets, noise_interval, questions, timed_answer,
+    answer, cheaper, choose, decide, failures, finalists, meets, noise_interval, questions, tightest, timed_answer,
     timed_ranking, Candidate, Decision, Question, FINALIST_MARGIN, MAX_FINALISTS, RANKED_STATISTIC, RUN_TO_RUN_NOISE,
 };
 pub use case::Thumbnails;
-pub use checks::{check_name, name_rule};
 pub use finalists::measure_finalists;
 pub use law::{law_edge_angle_deg, power_law, required_edge_angles, required_spacings, vertex_rule_edge_angle_deg};
 pub use models::{exercise_terms, judge_models, model_answers, user_pipelines};
@@ -39,13 +38,14 @@ pub use suite::{
 };
 pub use summarize::{answers, candidates};
 pub use thumbnails::{thumbnails_from_bytes, thumbnails_to_bytes};
+pub use validation::{check_name, name_rule};
 
 use crate::diff::{diff, DiffOptions, TermWeights};
+use crate::error::Error;
 use crate::gpu::{Context, Renderer};
 use crate::report::DiffReport;
 use crate::scene::Scene;
 use crate::shading::{LightingParams, ShadingModel};
-use crate::Error;
 
 /// A GPU ready to compare the two models on any scene: the entry point for users' own
 /// regression tests (see the crate example).
@@ -68,7 +68,7 @@ impl Study {
     pub fn compare(&self, scene: &Scene) -> Result<DiffReport, Error> {
         scene.validate("<scene>")?;
         scene.check_image_limit("<scene>", self.context.max_image_dimension(), &self.context.report.name)?;
-        let mesh = crate::io::load_mesh(scene)?;
+        let mesh = crate::load::load_mesh(scene)?;
         let prepared = self.renderer.prepare(scene, &mesh)?;
         let gouraud = self.renderer.render(&prepared, ShadingModel::Gouraud)?;
         let phong = self.renderer.render(&prepared, ShadingModel::Phong)?;

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use glam::DVec3;
 
 use crate::diff::{diff, Compared, DiffOptions};
+use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer, UserModule, UserPipelines, UserUniforms};
 use crate::mesh::Mesh;
@@ -17,7 +18,6 @@ use crate::shader::{Compiled, ShaderLanguage, ShaderUse};
 use crate::shading::{vertex_color, MistakeSet, ShadingModel, VertexInputs};
 use crate::study::case::load_case;
 use crate::study::suite::CaseSpec;
-use crate::Error;
 
 /// A user's compiled shader built into its pipelines.
 pub fn user_pipelines(ctx: &Context, shader: &Compiled) -> Result<UserPipelines, Error> {

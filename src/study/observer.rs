@@ -2,10 +2,10 @@
 //! refinement's meshes, so the caller decides what to keep, show or write.
 
 use crate::diff::Diff;
+use crate::error::Error;
 use crate::frame::Frame;
+use crate::pictured::Shown;
 use crate::report::{BoundReport, Certificate, DiffReport, FinalistRound, MeshSize, Stages, ViewJudged, ViewSearch};
-use crate::shown::Shown;
-use crate::Error;
 
 /// A case that ran, before its frames and diff are dropped.
 pub struct CaseArtifacts<'a> {

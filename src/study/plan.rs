@@ -5,8 +5,9 @@
 //! measured against all-Phong and all-Gouraud.
 
 use crate::diff::{diff, Compared, DiffOptions};
+use crate::error::Error;
 use crate::frame::Frame;
-use crate::gpu::{Context, Renderer};
+use crate::gpu::{Context, PreparedScene, Renderer};
 use crate::mesh::Mesh;
 use crate::report::{
     Budget, Failure, Measured, ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, WholeImage, PLAN_SCHEMA,
@@ -14,8 +15,7 @@ use crate::report::{
 use crate::scene::{Scene, MAX_SUBDIVIDE};
 use crate::shading::ShadingModel;
 use crate::study::refine::load;
-use crate::study::{failures, refine, DeclaredViews, RefineOptions, RefineTarget, Silent, View};
-use crate::Error;
+use crate::study::{failures, refine, tightest, DeclaredViews, RefineOptions, RefineTarget, Silent, View};
 
 /// Extra subdivision levels a plan tries for Gouraud unless told otherwise.
 pub const DEFAULT_PLAN_LEVELS: u32 = 3;
@@ -80,6 +80,216 @@ fn judge(reference: &Frame, test: &Frame, budget: &Budget) -> Result<(Measured, 
     Ok((measured, failed))
 }
 
+/// One view an option must hold in: Phong there (the reference), the object each pixel
+/// shows, and Gouraud on the mesh as authored.
+struct ViewFrames {
+    reference: Frame,
+    ids: Vec<u32>,
+    authored: Frame,
+}
+
+/// How a plan judges an object's option: its pixels in the reference of every view it
+/// must hold in, against the same pixels of the option's Gouraud render there.
+struct Judging<'a> {
+    renderer: &'a Renderer,
+    budget: &'a Budget,
+    views: Vec<(String, Scene)>,
+    frames: Vec<ViewFrames>,
+    objects: usize,
+}
+
+/// `frame`'s pixels of object `k` alone.
+fn own(frame: &Frame, ids: &[u32], k: usize) -> Frame {
+    frame.masked(|i| ids[i] == k as u32 + 1)
+}
+
+impl Judging<'_> {
+    /// Each object's judgement of Gouraud renders, one per view with the object each of
+    /// its pixels shows, the worst view deciding.
+    fn judged(&self, gouraud: &[(&Frame, &[u32])]) -> Result<Vec<(Measured, Vec<Failure>)>, Error> {
+        let mut per_object: Vec<Vec<(Measured, Vec<Failure>)>> = vec![Vec::new(); self.objects];
+        for (view, (frame, ids_at)) in self.frames.iter().zip(gouraud) {
+            for (k, judged) in per_object.iter_mut().enumerate() {
+                judged.push(judge(&own(&view.reference, &view.ids, k), &own(frame, ids_at, k), self.budget)?);
+            }
+        }
+        Ok(per_object.into_iter().map(|j| worst_view(j, self.budget)).collect())
+    }
+
+    /// Each object's judgement of Gouraud on `mesh` (the scene subdivided `subdivide` more
+    /// levels); the mesh as authored was drawn with the references.
+    fn in_views(&self, mesh: &Mesh, subdivide: u32) -> Result<Vec<(Measured, Vec<Failure>)>, Error> {
+        let mut drawn = Vec::new();
+        for (_, view) in &self.views {
+            let at = subdivided(view, subdivide);
+            let gouraud = self.renderer.render(&self.renderer.prepare(&at, mesh)?, ShadingModel::Gouraud)?;
+            drawn.push((gouraud, object_ids(self.renderer, &at, mesh)?));
+        }
+        self.judged(&drawn.iter().map(|(f, ids)| (f, ids.as_slice())).collect::<Vec<_>>())
+    }
+
+    /// Each object's judgement of Gouraud on the mesh as authored.
+    fn as_authored(&self) -> Result<Vec<(Measured, Vec<Failure>)>, Error> {
+        self.judged(&self.frames.iter().map(|v| (&v.authored, v.ids.as_slice())).collect::<Vec<_>>())
+    }
+
+    /// Each object's option of `shading`, judged as `judged`, on a mesh of `vertices` per
+    /// object.
+    fn options(
+        &self,
+        judged: Vec<(Measured, Vec<Failure>)>,
+        vertices: Vec<usize>,
+        shading: PlanShading,
+    ) -> Vec<PlanOption> {
+        judged
+            .into_iter()
+            .zip(vertices)
+            .map(|((measured, failed), vertices)| PlanOption {
+                tightest: tightest(&measured, self.budget),
+                shading,
+                evaluations: vertices as u64,
+                measured,
+                failures: failed,
+            })
+            .collect()
+    }
+}
+
+/// The frames of every view in `views`: the scene's own where it declares none (its
+/// reference and ids already drawn: `own`, with `prepared`).
+fn view_frames(
+    renderer: &Renderer,
+    scene: &Scene,
+    mesh: &Mesh,
+    views: &[(String, Scene)],
+    own: (&PreparedScene, &Frame, &[u32]),
+) -> Result<Vec<ViewFrames>, Error> {
+    if scene.views.is_none() {
+        let authored = renderer.render(own.0, ShadingModel::Gouraud)?;
+        return Ok(vec![ViewFrames { reference: own.1.clone(), ids: own.2.to_vec(), authored }]);
+    }
+    views
+        .iter()
+        .map(|(_, v)| {
+            let prepared = renderer.prepare(v, mesh)?;
+            Ok(ViewFrames {
+                reference: renderer.render(&prepared, ShadingModel::Phong)?,
+                authored: renderer.render(&prepared, ShadingModel::Gouraud)?,
+                ids: object_ids(renderer, v, mesh)?,
+            })
+        })
+        .collect()
+}
+
+/// The plan drawn as one image: each object's chosen mesh (Phong's as authored), the
+/// scene with each object's subdivision as chosen, and each object's model.
+fn plan_drawing(
+    scene: &Scene,
+    chosen: &[&PlanOption],
+    meshes: &[Mesh],
+    refined: &Mesh,
+) -> (Mesh, Scene, Vec<ShadingModel>) {
+    let parts: Vec<Mesh> = chosen
+        .iter()
+        .enumerate()
+        .map(|(k, o)| match o.shading {
+            PlanShading::Gouraud { subdivide } => meshes[subdivide as usize].part(k),
+            PlanShading::GouraudRefined => refined.part(k),
+            PlanShading::Phong => meshes[0].part(k),
+        })
+        .collect();
+    let mut plan_scene = scene.clone();
+    for (k, o) in chosen.iter().enumerate() {
+        let extra = match o.shading {
+            PlanShading::Gouraud { subdivide } => subdivide,
+            PlanShading::GouraudRefined | PlanShading::Phong => 0,
+        };
+        match plan_scene.objects.get_mut(k) {
+            Some(object) => object.subdivide = (object.subdivide + extra).min(MAX_SUBDIVIDE),
+            None => plan_scene.object.subdivide = (plan_scene.object.subdivide + extra).min(MAX_SUBDIVIDE),
+        }
+    }
+    let models = chosen
+        .iter()
+        .map(|o| match o.shading {
+            PlanShading::Gouraud { .. } | PlanShading::GouraudRefined => ShadingModel::Gouraud,
+            PlanShading::Phong => ShadingModel::Phong,
+        })
+        .collect();
+    (Mesh::concatenate(&parts), plan_scene, models)
+}
+
+/// The mesh refined where Gouraud breaks the budget, so each failing object gains
+/// vertices where it fails and the others keep theirs; with declared views, over their
+/// whole range.
+fn refined_mesh(
+    ctx: &Context,
+    renderer: &Renderer,
+    name: &str,
+    scene: &Scene,
+    mesh: &Mesh,
+    budget: &Budget,
+) -> Result<Mesh, Error> {
+    let target = RefineTarget {
+        name: name.to_owned(),
+        source: format!("plan {name}"),
+        views: vec![View { name: "scene".to_owned(), scene: scene.clone() }],
+        mesh: mesh.clone(),
+        range: DeclaredViews::of_scene(scene),
+    };
+    let options = RefineOptions { budget: *budget, max_uniform_level: 0, ..RefineOptions::default() };
+    Ok(refine(ctx, renderer, &target, &options, &Silent)?.mesh)
+}
+
+/// `test` judged as one image against `reference`.
+fn whole_image(reference: &Frame, test: &Frame, evaluations: u64, budget: &Budget) -> Result<WholeImage, Error> {
+    let (measured, failures) = judge(reference, test, budget)?;
+    Ok(WholeImage { evaluations, measured, failures })
+}
+
+/// An object's Phong option: its own pixels of the reference, judged against themselves.
+fn phong_option(pixels_of: &Frame, pixels: u64, budget: &Budget) -> Result<PlanOption, Error> {
+    let (measured, failures) = judge(pixels_of, pixels_of, budget)?;
+    Ok(PlanOption {
+        shading: PlanShading::Phong,
+        evaluations: pixels,
+        tightest: tightest(&measured, budget),
+        measured,
+        failures,
+    })
+}
+
+/// Each object's Gouraud options at 0, 1, … extra levels, stopping once every object
+/// meets the budget, with the mesh of each level.
+fn gouraud_options(
+    judging: &Judging,
+    scene: &Scene,
+    mesh: &Mesh,
+    levels: u32,
+) -> Result<(Vec<Vec<PlanOption>>, Vec<Mesh>), Error> {
+    let mut options: Vec<Vec<PlanOption>> = vec![Vec::new(); judging.objects];
+    let mut meshes: Vec<Mesh> = Vec::new();
+    for extra in 0..=levels {
+        let (mesh_at, judged) = if extra == 0 {
+            (mesh.clone(), judging.as_authored()?)
+        } else {
+            let at = crate::load::load_mesh(&subdivided(scene, extra))?;
+            let judged = judging.in_views(&at, extra)?;
+            (at, judged)
+        };
+        let shading = PlanShading::Gouraud { subdivide: extra };
+        for (k, option) in judging.options(judged, mesh_at.part_vertex_counts(), shading).into_iter().enumerate() {
+            options[k].push(option);
+        }
+        meshes.push(mesh_at);
+        // More levels help nobody once every object meets the budget.
+        if options.iter().all(|o| o.last().is_some_and(|o| o.failures.is_empty())) {
+            break;
+        }
+    }
+    Ok((options, meshes))
+}
+
 /// Plans `scene`: Gouraud at 0..=`levels` extra subdivision levels, Gouraud on the mesh
 /// refined where it fails, and Phong for each object, each judged on the pixels the object
 /// covers in the reference; the cheapest option by lighting evaluations that meets
@@ -94,93 +304,24 @@ pub fn plan(
     levels: u32,
     rounds: u32,
 ) -> Result<Planned, Error> {
-    let mesh = crate::io::load_mesh(scene)?;
+    let mesh = crate::load::load_mesh(scene)?;
     let n = scene.object_count();
     let prepared = renderer.prepare(scene, &mesh)?;
     let reference = renderer.render(&prepared, ShadingModel::Phong)?;
     let ids = object_ids(renderer, scene, &mesh)?;
-    let own = |frame: &Frame, ids: &[u32], k: usize| frame.masked(|i| ids[i] == k as u32 + 1);
     let pixels: Vec<u64> = (0..n).map(|k| ids.iter().filter(|&&id| id == k as u32 + 1).count() as u64).collect();
-    let authored = mesh.part_vertex_counts();
-    let mut options: Vec<Vec<PlanOption>> = vec![Vec::new(); n];
-    let mut meshes: Vec<Mesh> = Vec::new();
-    let mut all_gouraud = None;
     let views = judged_views(scene);
-    // Each view's reference and object ids; the scene's own are those above.
-    let references: Vec<(Frame, Vec<u32>)> = if scene.views.is_none() {
-        vec![(reference.clone(), ids.clone())]
-    } else {
-        views
-            .iter()
-            .map(|(_, v)| {
-                let frame = renderer.render(&renderer.prepare(v, &mesh)?, ShadingModel::Phong)?;
-                Ok((frame, object_ids(renderer, v, &mesh)?))
-            })
-            .collect::<Result<_, Error>>()?
-    };
-    // Each object's judgement of a mesh over every view.
-    let judge_in_views = |mesh: &Mesh, subdivide: u32| -> Result<Vec<(Measured, Vec<Failure>)>, Error> {
-        let mut per_object: Vec<Vec<(Measured, Vec<Failure>)>> = vec![Vec::new(); n];
-        for ((_, view), (reference, ids)) in views.iter().zip(&references) {
-            let at = subdivided(view, subdivide);
-            let gouraud = renderer.render(&renderer.prepare(&at, mesh)?, ShadingModel::Gouraud)?;
-            let ids_at = object_ids(renderer, &at, mesh)?;
-            for (k, judged) in per_object.iter_mut().enumerate() {
-                judged.push(judge(&own(reference, ids, k), &own(&gouraud, &ids_at, k), budget)?);
-            }
-        }
-        Ok(per_object.into_iter().map(|j| worst_view(j, budget)).collect())
-    };
-    for extra in 0..=levels {
-        let at = subdivided(scene, extra);
-        let mesh_at = if extra == 0 { mesh.clone() } else { crate::io::load_mesh(&at)? };
-        let judged = judge_in_views(&mesh_at, extra)?;
-        let vertices = mesh_at.part_vertex_counts();
-        for (k, (measured, failed)) in judged.into_iter().enumerate() {
-            options[k].push(PlanOption {
-                shading: PlanShading::Gouraud { subdivide: extra },
-                evaluations: vertices[k] as u64,
-                measured,
-                failures: failed,
-            });
-        }
-        if extra == 0 {
-            let gouraud = renderer.render(&prepared, ShadingModel::Gouraud)?;
-            let (measured, failed) = judge(&reference, &gouraud, budget)?;
-            let evaluations = authored.iter().map(|&v| v as u64).sum();
-            all_gouraud = Some(WholeImage { evaluations, measured, failures: failed });
-        }
-        meshes.push(mesh_at);
-        // More levels help nobody once every object meets the budget.
-        if options.iter().all(|o| o.last().is_some_and(|o| o.failures.is_empty())) {
-            break;
-        }
+    let frames = view_frames(renderer, scene, &mesh, &views, (&prepared, &reference, &ids))?;
+    let judging = Judging { renderer, budget, views, frames, objects: n };
+    let (mut options, meshes) = gouraud_options(&judging, scene, &mesh, levels)?;
+    let refined = refined_mesh(ctx, renderer, name, scene, &mesh, budget)?;
+    let judged = judging.in_views(&refined, 0)?;
+    let refined_options = judging.options(judged, refined.part_vertex_counts(), PlanShading::GouraudRefined);
+    for (k, option) in refined_options.into_iter().enumerate() {
+        options[k].push(option);
     }
-    // Refinement splits only where Gouraud breaks the budget, so each failing object gains
-    // vertices where it fails and the others keep theirs; with declared views, over their
-    // whole range.
-    let target = RefineTarget {
-        name: name.to_owned(),
-        source: format!("plan {name}"),
-        views: vec![View { name: "scene".to_owned(), scene: scene.clone() }],
-        mesh: mesh.clone(),
-        range: DeclaredViews::of_scene(scene),
-    };
-    let refine_options = RefineOptions { budget: *budget, max_uniform_level: 0, ..RefineOptions::default() };
-    let refined = refine(ctx, renderer, &target, &refine_options, &Silent)?.mesh;
-    let refined_judged = judge_in_views(&refined, 0)?;
-    let refined_vertices = refined.part_vertex_counts();
-    for (k, (measured, failed)) in refined_judged.into_iter().enumerate() {
-        options[k].push(PlanOption {
-            shading: PlanShading::GouraudRefined,
-            evaluations: refined_vertices[k] as u64,
-            measured,
-            failures: failed,
-        });
-    }
-    for k in 0..n {
-        let (measured, failed) = judge(&own(&reference, &ids, k), &own(&reference, &ids, k), budget)?;
-        options[k].push(PlanOption { shading: PlanShading::Phong, evaluations: pixels[k], measured, failures: failed });
+    for (k, object_options) in options.iter_mut().enumerate() {
+        object_options.push(phong_option(&own(&reference, &ids, k), pixels[k], budget)?);
     }
     let chosen: Vec<&PlanOption> = options
         .iter()
@@ -191,48 +332,28 @@ pub fn plan(
                 .unwrap_or_else(|| o.last().expect("Phong is an option"))
         })
         .collect();
-    // The plan's mesh: each object at its chosen level (Phong's as authored).
-    let parts: Vec<Mesh> = chosen
-        .iter()
-        .enumerate()
-        .map(|(k, o)| match o.shading {
-            PlanShading::Gouraud { subdivide } => meshes[subdivide as usize].part(k),
-            PlanShading::GouraudRefined => refined.part(k),
-            PlanShading::Phong => meshes[0].part(k),
-        })
-        .collect();
-    let plan_mesh = Mesh::concatenate(&parts);
-    let plan_scene = {
-        let mut s = scene.clone();
-        for (k, o) in chosen.iter().enumerate() {
-            let extra = match o.shading {
-                PlanShading::Gouraud { subdivide } => subdivide,
-                PlanShading::GouraudRefined | PlanShading::Phong => 0,
-            };
-            match s.objects.get_mut(k) {
-                Some(object) => object.subdivide = (object.subdivide + extra).min(MAX_SUBDIVIDE),
-                None => s.object.subdivide = (s.object.subdivide + extra).min(MAX_SUBDIVIDE),
-            }
-        }
-        s
-    };
-    let models: Vec<ShadingModel> = chosen
-        .iter()
-        .map(|o| match o.shading {
-            PlanShading::Gouraud { .. } | PlanShading::GouraudRefined => ShadingModel::Gouraud,
-            PlanShading::Phong => ShadingModel::Phong,
-        })
-        .collect();
+    let (plan_mesh, plan_scene, models) = plan_drawing(scene, &chosen, &meshes, &refined);
     let plan_prepared = renderer.prepare(&plan_scene, &plan_mesh)?;
     let plan_frame = renderer.render_plan(&plan_prepared, &models)?;
     // A pixel another object takes in the plan (its edges split differently) is coverage
     // the plan changed, not an error of either object's shading.
     let plan_ids = object_ids(renderer, &plan_scene, &plan_mesh)?;
     let same_object = reference.masked(|i| ids[i] == plan_ids[i]);
-    let (measured, failed) = judge(&same_object, &plan_frame, budget)?;
-    let plan_whole = WholeImage { evaluations: chosen.iter().map(|o| o.evaluations).sum(), measured, failures: failed };
-    let (measured, failed) = judge(&reference, &reference, budget)?;
-    let all_phong = WholeImage { evaluations: pixels.iter().sum(), measured, failures: failed };
+    let evaluations = chosen.iter().map(|o| o.evaluations).sum();
+    let plan_whole = whole_image(&same_object, &plan_frame, evaluations, budget)?;
+    // In its own view the scene's Gouraud is the first judged view's where it declares
+    // none.
+    let own_view;
+    let gouraud = match scene.views {
+        None => &judging.frames[0].authored,
+        Some(_) => {
+            own_view = renderer.render(&prepared, ShadingModel::Gouraud)?;
+            &own_view
+        }
+    };
+    let authored = mesh.part_vertex_counts();
+    let all_gouraud = whole_image(&reference, gouraud, authored.iter().map(|&v| v as u64).sum(), budget)?;
+    let all_phong = whole_image(&reference, &reference, pixels.iter().sum(), budget)?;
     let names = scene.object_names();
     let objects = (0..n)
         .map(|k| ObjectPlan {
@@ -249,19 +370,17 @@ pub fn plan(
         rounds,
     )?;
     let time = |k: usize| measured.costs[k].gpu_time_ms.clone();
+    let views =
+        if scene.views.is_some() { judging.views.iter().map(|(name, _)| name.clone()).collect() } else { Vec::new() };
     Ok(Planned {
         report: PlanReport {
             schema: PLAN_SCHEMA.into(),
             name: name.to_owned(),
             objects,
             plan: plan_whole,
-            all_gouraud: all_gouraud.expect("level 0 is judged"),
+            all_gouraud,
             all_phong,
-            views: if scene.views.is_some() {
-                views.iter().map(|(name, _)| name.clone()).collect()
-            } else {
-                Vec::new()
-            },
+            views,
             statement: String::new(),
         },
         timing: PlanTiming { name: name.to_owned(), plan_ms: time(0), all_gouraud_ms: time(1), all_phong_ms: time(2) },

@@ -30,6 +30,8 @@ fn uses(text: &str, me: &[String]) -> BTreeSet<(String, Option<String>)> {
         let sub = word(&code[k + "super::".len()..]);
         match me {
             [top, _] => found.insert((top.clone(), Some(sub))),
+            // Deeper, `super` is a folder inside the top module.
+            [top, folder, _, ..] => found.insert((top.clone(), Some(folder.clone()))),
             _ => found.insert((sub, None)),
         };
     }
@@ -123,4 +125,129 @@ fn the_binary_is_a_thin_shell() {
     let main = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/main.rs")).unwrap();
     let lines = main.lines().count();
     assert!(lines < 250, "src/main.rs has {lines} lines; move the work into src/app/");
+}
+
+/// The names a file takes from `crate::study`: `crate::study::a`, `crate::study::{a, b as c}`.
+fn study_names(text: &str) -> BTreeSet<String> {
+    let code = text.split("#[cfg(test)]").next().unwrap_or("");
+    let ident = |s: &str| s.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect::<String>();
+    let mut names = BTreeSet::new();
+    for (k, _) in code.match_indices("crate::study::") {
+        let rest = &code[k + "crate::study::".len()..];
+        match rest.strip_prefix('{') {
+            Some(list) => {
+                let list = &list[..list.find('}').unwrap_or(list.len())];
+                names.extend(list.split(',').map(|n| ident(n.trim())).filter(|n| !n.is_empty()));
+            }
+            None => {
+                names.insert(ident(rest));
+            }
+        }
+    }
+    names
+}
+
+/// What the presentation may take from the study: names, constants, the fitted law over
+/// decided answers and plain data. Deciding (choosing, judging a budget, ranking, noise)
+/// stays in the study, whose results carry each decision; a page or a sentence that
+/// decided again could disagree with the reports it sits beside.
+const PRESENTATION_MAY_USE: [&str; 8] = [
+    "parameter_name",
+    "value_text",
+    "RANKED_STATISTIC",
+    "Thumbnails",
+    "ViewPictures",
+    "power_law",
+    "required_edge_angles",
+    "required_spacings",
+];
+
+#[test]
+fn the_presentation_decides_nothing() {
+    let mut files = Vec::new();
+    sources(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src/presentation"), &mut files);
+    assert!(files.len() > 5, "{files:?}");
+    for file in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for name in study_names(&text) {
+            assert!(
+                PRESENTATION_MAY_USE.contains(&name.as_str()),
+                "{} takes `{name}` from the study: put what it decides in the study's results and read it there",
+                file.display()
+            );
+        }
+    }
+    // The reader finds a judging function in a list, after a path, and behind `as`.
+    let planted = "use crate::study::{parameter_name, decide};\nfn f() { crate::study::meets(c, b); }\n\
+                   use crate::study::{failures as broken};";
+    assert_eq!(
+        study_names(planted),
+        BTreeSet::from(["decide", "failures", "meets", "parameter_name"].map(String::from))
+    );
+}
+
+#[test]
+fn no_module_reaches_back_up_to_the_crate_root() {
+    // The root only gathers the modules: a module that took a name from it (`crate::Error`)
+    // would depend on everything the root re-exports, an arrow up past the whole house.
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    let tops: BTreeSet<String> = files.iter().map(|f| module_of(f, &src)[0].clone()).collect();
+    for file in &files {
+        let me = module_of(file, &src);
+        if me == ["lib"] || me == ["main"] {
+            continue;
+        }
+        let found = uses(&std::fs::read_to_string(file).unwrap(), &me);
+        let up: Vec<&String> = found.iter().map(|(top, _)| top).filter(|top| !tops.contains(*top)).collect();
+        assert!(up.is_empty(), "{} uses the crate root's {up:?}: name the module instead", file.display());
+    }
+    let planted = uses("use crate::Error;\nuse crate::io::read_text;", &["study".to_owned()]);
+    assert!(planted.iter().any(|(top, _)| !tops.contains(top)), "{planted:?}");
+}
+
+#[test]
+fn every_module_is_in_the_table() {
+    // docs/architecture.md's table names each top module once (`scene/`, `frame.rs`; a row
+    // may name two): each name it gives exists, and each module of src/ has a row.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("docs/architecture.md")).unwrap();
+    let mut named = BTreeSet::new();
+    for line in doc.lines().filter(|l| l.starts_with("| `")) {
+        let first = line.split('|').nth(1).unwrap();
+        for name in first.split('`').skip(1).step_by(2) {
+            assert!(root.join("src").join(name).exists(), "docs/architecture.md names {name}, which src/ lacks");
+            named.insert(name.trim_end_matches('/').trim_end_matches(".rs").to_owned());
+        }
+    }
+    let mut files = Vec::new();
+    sources(&root.join("src"), &mut files);
+    let tops: BTreeSet<String> = files.iter().map(|f| module_of(f, &root.join("src"))[0].clone()).collect();
+    let missing: Vec<&String> = tops.iter().filter(|t| *t != "lib" && !named.contains(*t)).collect();
+    assert!(missing.is_empty(), "docs/architecture.md has no row for {missing:?}");
+}
+
+#[test]
+fn the_crate_root_names_fewer_than_sixty_things() {
+    // A user reads the root to learn what to call: the few types of each concept, and the
+    // modules that hold the rest.
+    let lib = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+    let code: String = lib.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n");
+    let modules = code.lines().filter(|l| l.starts_with("pub mod ")).count();
+    let items: usize = code
+        .split("pub use ")
+        .skip(1)
+        .map(|u| {
+            let list = &u[..u.find(';').unwrap()];
+            match list.find('{') {
+                Some(open) => {
+                    list[open + 1..].trim_end_matches('}').split(',').filter(|i| !i.trim().is_empty()).count()
+                }
+                None => 1,
+            }
+        })
+        .sum();
+    assert!(modules >= 10 && items >= 20, "{modules} modules, {items} items: the count misread lib.rs");
+    assert!(modules + items < 60, "the crate root names {modules} modules and {items} items");
 }

@@ -6,8 +6,9 @@ use std::path::Path;
 
 use shading_study::ShadingModel::{Gouraud, Phong};
 use shading_study::{
-    diff, images, load_mesh, load_scene, to_json, BandedDiff, DiffOptions, DiffReport, Frame, LightingParams,
-    ReducedPanel, Shown, TermWeights, COMPOSITE_MAX_HEIGHT,
+    diff, diff::BandedDiff, diff::TermWeights, load_mesh, load_scene, pictured::ReducedPanel, pictured::Shown,
+    pictured::COMPOSITE_MAX_HEIGHT, presentation::images, shading::LightingParams, to_json, DiffOptions, DiffReport,
+    Frame,
 };
 
 use crate::common::{gpu, study};
@@ -96,7 +97,7 @@ fn a_tall_frames_reduced_panel_built_in_bands_is_the_whole_frames() {
     // Block means are not the 8-bit pixels' means: the panel is reduced from the floats.
     let first = frame.color[..3].iter().chain(&frame.color[13..16]).chain(&frame.color[26..29]);
     let mean = first.fold(0.0, |s, c| s + c[0].clamp(0.0, 1.0)) / 9.0;
-    assert_eq!(whole.panel().get_pixel(0, 0)[0], shading_study::to_level(mean));
+    assert_eq!(whole.panel().get_pixel(0, 0)[0], shading_study::frame::to_level(mean));
 }
 
 #[test]
@@ -122,7 +123,7 @@ fn a_case_drawn_in_bands_writes_the_files_of_the_whole_frame_path() {
         .arg(&out)
         .assert()
         .success();
-    let layout = shading_study::RunLayout::new(&out);
+    let layout = shading_study::layout::RunLayout::new(&out);
     let (whole, banded) = (layout.case("wide/subdivide-0"), layout.case("alone"));
     let mut files = vec![whole.render(Gouraud), whole.render(Phong)];
     let diff = whole.diff();

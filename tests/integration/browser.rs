@@ -70,8 +70,37 @@ fn the_index_page_loads_every_image_lists_every_case_and_flips_the_renders() {
     // One unit throughout: the table's p99 is the summary's in levels of 255.
     let summary: shading_study::SummaryReport =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+    // The answers table opens the first screen, one row per answer: a sweep with one
+    // reference answers once, one whose values are each their own reference once per value,
+    // and each refinement once; nothing stated in a sentence comes before it.
+    let questions: usize = summary
+        .sweeps
+        .iter()
+        .flat_map(|s| s.answers.iter().map(move |a| (s.reference_per, a)))
+        .map(|(per, a)| match per {
+            shading_study::report::ReferencePer::Sweep => 1,
+            shading_study::report::ReferencePer::Value => {
+                let mut values: Vec<String> =
+                    a.answer.configurations.iter().map(|c| format!("{:?}", c.choice.value)).collect();
+                values.sort();
+                values.dedup();
+                values.len()
+            }
+        })
+        .sum();
+    let expected_rows =
+        questions + summary.refinements.len() + summary.plans.iter().map(|p| p.objects.len() + 1).sum::<usize>();
+    assert!(expected_rows >= 3, "the quick suite has answers to show: {expected_rows}");
+    assert_eq!(check["answer_rows"].as_u64(), Some(expected_rows as u64), "{check}");
+    let top = check["answers_top"].as_f64().unwrap_or_else(|| panic!("no answers table: {check}"));
+    // Headless Chromium's 1280×800 window shows a viewport of about 660 CSS pixels.
+    let screen = check["viewport_height"].as_f64().unwrap();
+    assert!(screen > 500.0, "{check}");
+    assert!(top < 200.0, "the answers table starts {top} CSS pixels down, not at the top of the first screen: {check}");
+    assert_eq!(check["sentences_above_answers"].as_u64(), Some(0), "{check}");
     let first = &summary.cases[0];
-    let row_start = html.find(&format!(">{}</a></td>", first.id)).expect("the first case's row");
+    let table = html.find("<table id=\"summary\"").expect("the table of cases");
+    let row_start = table + html[table..].find(&format!(">{}</a></td>", first.id)).expect("the first case's row");
     let row = &html[row_start..row_start + html[row_start..].find("</tr>").unwrap()];
     let cells: Vec<&str> = row.split("<td>").skip(1).map(|c| c.trim_end_matches("</td>")).collect();
     assert_eq!(cells[2], format!("{:.1}", first.result().unwrap().p99 * 255.0), "{row}");

@@ -5,7 +5,9 @@ use crate::common::{self, study};
 
 use std::path::{Path, PathBuf};
 
-use shading_study::{check, to_json, Metric, Silent, Specialization, StudyOptions, SummaryReport, Tolerances};
+use shading_study::{
+    check, shading::Specialization, study::Silent, to_json, Metric, StudyOptions, SummaryReport, Tolerances,
+};
 
 const BASELINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reports/baseline/summary.json");
 
@@ -99,7 +101,10 @@ fn a_missing_case_fails_and_a_worse_highlight_verdict_fails() {
     totals.captured = totals.captured.saturating_sub(1);
     let result = check(&baseline(), &more_missed, &Tolerances::default());
     assert!(result.failed());
-    assert!(result.rows.iter().any(|r| r.metric == "highlights" && r.verdict == shading_study::CheckVerdict::Worse));
+    assert!(result
+        .rows
+        .iter()
+        .any(|r| r.metric == "highlights" && r.verdict == shading_study::regression::Verdict::Worse));
     assert!(!check(&baseline(), &baseline(), &Tolerances::default()).failed());
 }
 
@@ -168,7 +173,7 @@ fn an_atomic_write_that_cannot_complete_leaves_the_target_and_no_temporary_file(
     let target = dir.path().join("summary.json");
     std::fs::create_dir(&target).unwrap();
     std::fs::write(target.join("keep"), "kept").unwrap();
-    let error = shading_study::write_atomic(&target, b"new").unwrap_err();
+    let error = shading_study::io::write_atomic(&target, b"new").unwrap_err();
     assert!(error.to_string().contains("cannot write"), "{error}");
     assert_eq!(std::fs::read_to_string(target.join("keep")).unwrap(), "kept");
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
@@ -180,7 +185,7 @@ fn a_fuzzy_tolerance_holds_every_case_to_a_reftest_annotation() {
     let mut current = baseline();
     // One case 3 levels off at most on 12 pixels, the rest exact.
     for (k, case) in current.cases.iter_mut().enumerate() {
-        let shading_study::CaseOutcome::Ran(r) = &mut case.outcome else { continue };
+        let shading_study::report::CaseOutcome::Ran(r) = &mut case.outcome else { continue };
         r.max = if k == 0 { 3.0 / 255.0 } else { 0.0 };
         r.differing_pixels = if k == 0 { 12 } else { 0 };
     }
@@ -190,14 +195,14 @@ fn a_fuzzy_tolerance_holds_every_case_to_a_reftest_annotation() {
     };
     let within = rows("0-3,0-12");
     assert_eq!(within.len(), current.cases.len());
-    assert!(within.iter().all(|r| r.verdict == shading_study::CheckVerdict::Same), "{within:?}");
+    assert!(within.iter().all(|r| r.verdict == shading_study::regression::Verdict::Same), "{within:?}");
     assert_eq!(within[0].current, "3,12");
     let over = rows("0-2,0-100");
-    assert_eq!(over[0].verdict, shading_study::CheckVerdict::Worse);
-    assert!(over[1..].iter().all(|r| r.verdict == shading_study::CheckVerdict::Same));
+    assert_eq!(over[0].verdict, shading_study::regression::Verdict::Worse);
+    assert!(over[1..].iter().all(|r| r.verdict == shading_study::regression::Verdict::Same));
     // Above the cases' differences on the low side: they pass and say so.
     let loose = rows("1-9,1-100");
-    assert!(loose.iter().skip(1).all(|r| r.verdict == shading_study::CheckVerdict::Improved));
+    assert!(loose.iter().skip(1).all(|r| r.verdict == shading_study::regression::Verdict::Improved));
     assert!(loose[1].tolerance.contains("can be tightened, e.g. to 0,0"), "{:?}", loose[1]);
     let error = Tolerances::from_json(r#"{"fuzzy": "0-2"}"#, "t.json").unwrap_err().to_string();
     assert!(error.contains("t.json: fuzzy:") && error.contains("MAXDIFF,PIXELS"), "{error}");

@@ -539,7 +539,7 @@ fn refine_writes_a_loadable_mesh_and_a_documented_deterministic_report() {
     assert_eq!(capped.status.code(), Some(1));
     let report: shading_study::RefineReport =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("capped/refine.json")).unwrap()).unwrap();
-    assert_eq!(report.verdict, shading_study::RefineVerdict::VertexCap);
+    assert_eq!(report.verdict, shading_study::report::RefineVerdict::VertexCap);
 }
 
 #[test]

@@ -135,7 +135,7 @@ pub fn png(path: &std::path::Path, size: Option<(u32, u32)>) -> image::RgbImage 
 pub fn run_quick(
     suite: &std::path::Path,
     out: &std::path::Path,
-) -> Result<shading_study::SuiteOutcome, shading_study::Error> {
+) -> Result<shading_study::study::SuiteOutcome, shading_study::Error> {
     let settings = shading_study::app::RunSettings {
         suite: suite.to_str().unwrap().into(),
         quiet: true,

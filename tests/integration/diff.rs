@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use shading_study::{
-    analyze, diff, error_color, heatmap_image, statistics, to_json, DiffOptions, DiffReport, ErrorMap, Frame,
-    TermWeights, Verdict, BACKGROUND_CHECKER,
+    diff, diff::analyze, diff::statistics, diff::ErrorMap, diff::TermWeights, diff::Verdict, heatmap_image,
+    presentation::error_color, presentation::BACKGROUND_CHECKER, to_json, DiffOptions, DiffReport, Frame,
 };
 
 /// A fully covered grey frame of value `v`, without terms.
@@ -235,7 +235,8 @@ fn a_small_lit_pool_that_p99_cannot_see_fails_the_budget_when_missed() {
     let budget = shading_study::Budget::default();
     let measured = shading_study::Measured::of(&d);
     assert!(measured.p99 <= budget.p99, "p99 {} sees the pool", measured.p99);
-    let failed: Vec<&str> = shading_study::failures(&measured, &budget).iter().map(|f| f.criterion.name()).collect();
+    let failed: Vec<&str> =
+        shading_study::study::failures(&measured, &budget).iter().map(|f| f.criterion.name()).collect();
     assert_eq!(failed, ["highlight_max", "missed"]);
     // No specular highlight is involved: the specular analysis found nothing.
     assert!(d.highlights.as_ref().unwrap().highlights.regions.is_empty());
@@ -244,7 +245,7 @@ fn a_small_lit_pool_that_p99_cannot_see_fails_the_budget_when_missed() {
     let exact = diff(&reference, &reference, &options, None).unwrap();
     let pools = &exact.light_pools.as_ref().unwrap().highlights;
     assert_eq!((pools.regions[0].verdict, pools.max_error), (Some(Verdict::Captured), 0.0));
-    assert!(shading_study::failures(&shading_study::Measured::of(&exact), &budget).is_empty());
+    assert!(shading_study::study::failures(&shading_study::Measured::of(&exact), &budget).is_empty());
 
     // Half the peak: attenuated; smeared (a quarter of the peak at twice the width, the
     // same energy): attenuated too, never captured.
@@ -473,19 +474,19 @@ fn eight_bit_levels_round_like_clamp_then_round() {
     }
     values.extend([-1.0, -0.0, 1.5, f32::INFINITY, f32::NEG_INFINITY, f32::NAN]);
     for v in values {
-        assert_eq!(shading_study::to_level(v), oracle(v), "value {v:e}");
+        assert_eq!(shading_study::frame::to_level(v), oracle(v), "value {v:e}");
     }
 }
 
 #[test]
 fn tall_composites_are_reduced_to_fit() {
     let (reference, test) = (
-        flat(6, 2 * shading_study::COMPOSITE_MAX_HEIGHT + 2, 0.25),
-        flat(6, 2 * shading_study::COMPOSITE_MAX_HEIGHT + 2, 0.5),
+        flat(6, 2 * shading_study::pictured::COMPOSITE_MAX_HEIGHT + 2, 0.25),
+        flat(6, 2 * shading_study::pictured::COMPOSITE_MAX_HEIGHT + 2, 0.5),
     );
     let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
-    let shown = |f| shading_study::Shown::of(f);
-    let image = shading_study::images(&d, &shown(&reference), &shown(&test), 0.25, ["t", "r"]);
+    let shown = |f| shading_study::pictured::Shown::of(f);
+    let image = shading_study::presentation::images(&d, &shown(&reference), &shown(&test), 0.25, ["t", "r"]);
     // ⌈2050 / 1024⌉ = 3: panels of ⌈2050 / 3⌉ = 684 rows under a 20-row caption.
     assert_eq!(image.composite.height(), 20 + 684);
     // The full-resolution heatmap keeps every row.
@@ -501,7 +502,7 @@ fn gaussian(peak: f64, sigma: f64) -> impl Fn(u32, u32) -> f32 {
     }
 }
 
-fn only_region(test: impl Fn(u32, u32) -> f32) -> shading_study::Region {
+fn only_region(test: impl Fn(u32, u32) -> f32) -> shading_study::diff::Region {
     let reference = with_specular(97, 97, gaussian(1.0, 6.0));
     let test = with_specular(97, 97, test);
     let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
@@ -566,7 +567,7 @@ fn crowded_labels_are_placed_apart_or_left_out() {
     // its own spot, and the rest are left out rather than drawn over another.
     let boxes = vec![[30, 30, 33, 33]; 40];
     let sizes = vec![(12, 10); 40];
-    let placed = shading_study::place_labels(&boxes, &sizes, 64, 64);
+    let placed = shading_study::presentation::place_labels(&boxes, &sizes, 64, 64);
     let rects: Vec<_> = placed.iter().flatten().collect();
     assert!(rects.len() >= 10, "only {} placed", rects.len());
     for (i, a) in rects.iter().enumerate() {
@@ -580,7 +581,7 @@ fn crowded_labels_are_placed_apart_or_left_out() {
     // Disjoint 12 × 10 labels in 64² number at most 5 × 6 = 30: ten or more are left out.
     assert!(placed.iter().filter(|p| p.is_none()).count() >= 10);
     // A label larger than the image is never placed.
-    assert_eq!(shading_study::place_labels(&[[0, 0, 1, 1]], &[(100, 10)], 64, 64), [None]);
+    assert_eq!(shading_study::presentation::place_labels(&[[0, 0, 1, 1]], &[(100, 10)], 64, 64), [None]);
 }
 
 #[test]

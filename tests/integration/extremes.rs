@@ -5,7 +5,9 @@ use crate::common::coverage;
 
 use crate::common::gpu;
 use glam::{DMat3, DVec3};
-use shading_study::{diff, parse_obj, shade, DiffOptions, Frame, LightingParams, Mesh, Scene, ShadingModel};
+use shading_study::{
+    diff, mesh::parse_obj, shading::shade, shading::LightingParams, DiffOptions, Frame, Mesh, Scene, ShadingModel,
+};
 
 fn both(scene: &Scene, mesh: &Mesh) -> (Frame, Frame) {
     let (_, renderer) = gpu();

@@ -5,7 +5,9 @@ use crate::common;
 
 use crate::common::{classify, gpu, project, Inside};
 use glam::{DMat3, DVec2, DVec3};
-use shading_study::{plane, shade, Frame, LightingParams, Mesh, MeshSource, Scene, ShadingModel};
+use shading_study::{
+    mesh::plane, shading::shade, shading::LightingParams, Frame, Mesh, MeshSource, Scene, ShadingModel,
+};
 
 /// A plane scene lit so a highlight falls on the quad (light toward the camera's upper
 /// right; the exercise's default light is behind a camera-facing quad).
@@ -226,7 +228,7 @@ fn default_scene_passes_share_coverage_and_differ_at_highlights() {
 #[test]
 fn default_scene_study_finds_missed_highlights_and_a_specular_dominated_error() {
     let (gouraud, phong) = exercise_frames();
-    let weights = shading_study::TermWeights::from_params(&LightingParams::from_scene(&Scene::default()));
+    let weights = shading_study::diff::TermWeights::from_params(&LightingParams::from_scene(&Scene::default()));
     let d = shading_study::diff(phong, gouraud, &Default::default(), Some(weights)).unwrap();
     let totals = &d.highlights.as_ref().unwrap().highlights.totals;
     assert!(totals.missed + totals.attenuated >= 1, "{totals:?}");
@@ -249,7 +251,7 @@ fn the_shipped_pipelines_output_the_instrumented_colour_rounded_to_8_bits() {
     let (_, renderer) = gpu();
     let mut sphere = Scene::default();
     sphere.object.mesh = MeshSource::Icosphere { level: 3 };
-    sphere.image.background = shading_study::Rgb([0.2, 0.4, 0.6]);
+    sphere.image.background = shading_study::scene::Rgb([0.2, 0.4, 0.6]);
     for scene in [Scene::default(), sphere] {
         let mesh = shading_study::load_mesh(&scene).unwrap();
         let prepared = renderer.prepare(&scene, &mesh).unwrap();
@@ -260,7 +262,7 @@ fn the_shipped_pipelines_output_the_instrumented_colour_rounded_to_8_bits() {
             let mut worst = 0;
             let mut differing = 0usize;
             for (s, e) in shipped.iter().zip(&exact.color) {
-                let expected = [0, 1, 2].map(|c| shading_study::to_level(e[c]));
+                let expected = [0, 1, 2].map(|c| shading_study::frame::to_level(e[c]));
                 let off = (0..3).map(|c| s[c].abs_diff(expected[c])).max().unwrap_or(0);
                 worst = worst.max(off);
                 differing += usize::from(off > 0);
@@ -278,12 +280,12 @@ fn highlight_labels_on_the_exercise_overlay_never_overlap() {
     let (gouraud, phong) = exercise_frames();
     let d = shading_study::diff(phong, gouraud, &Default::default(), None).unwrap();
     let h = &d.highlights.as_ref().unwrap().highlights;
-    let regions: Vec<&shading_study::Region> = h.regions.iter().chain(&h.spurious).collect();
+    let regions: Vec<&shading_study::diff::Region> = h.regions.iter().chain(&h.spurious).collect();
     assert!(regions.len() >= 10, "the exercise has many small highlights close together");
     let boxes: Vec<[u32; 4]> = regions.iter().map(|r| r.bbox).collect();
     // The labels' sizes: ids of one or two digits in the overlay's 13-pixel font.
     let sizes: Vec<(u32, u32)> = regions.iter().map(|r| (if r.id < 10 { 8 } else { 16 }, 10)).collect();
-    let placed = shading_study::place_labels(&boxes, &sizes, 512, 512);
+    let placed = shading_study::presentation::place_labels(&boxes, &sizes, 512, 512);
     let rects: Vec<_> = placed.iter().map(|p| p.expect("room for every label on a 512² image")).collect();
     for (i, a) in rects.iter().enumerate() {
         assert!(a.left() >= 0 && a.top() >= 0 && a.right() < 512 && a.bottom() < 512);
@@ -292,5 +294,26 @@ fn highlight_labels_on_the_exercise_overlay_never_overlap() {
                 a.left() <= b.right() && b.left() <= a.right() && a.top() <= b.bottom() && b.top() <= a.bottom();
             assert!(!overlap, "labels {a:?} and {b:?} overlap");
         }
+    }
+}
+
+#[test]
+fn a_device_the_caller_owns_renders_what_the_studys_own_renders() {
+    // A wgpu application's own device, made as wgpu's examples make one (no optional
+    // features, default limits), on the adapter the environment picks.
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+        .expect("an adapter: install mesa-vulkan-drivers or run with WGPU_BACKEND=gl");
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
+    let own = shading_study::Context::from_device(device, queue);
+    let renderer = shading_study::Renderer::new(&own).unwrap();
+    let (ctx, study) = gpu();
+    assert_eq!(own.report, ctx.report, "the same adapter as Context::new, described the same");
+    let scene = plane_scene(64, 64);
+    for model in [ShadingModel::Gouraud, ShadingModel::Phong] {
+        let mine = renderer.render_scene(&scene, &plane(4), model).unwrap();
+        let theirs = study.render_scene(&scene, &plane(4), model).unwrap();
+        assert_eq!(mine.color, theirs.color, "{model:?}");
+        assert!(mine.covered_count() > 500);
     }
 }

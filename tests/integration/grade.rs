@@ -7,9 +7,12 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use shading_study::app::{grade, measured_tolerance, vertex_values, GradeSettings};
-use shading_study::user_pipelines;
-use shading_study::Mistake::*;
-use shading_study::{diagnose, probe_scenes, Mesh, Mistake, MistakeSet, Observed, ProbeScene, Scene, UserShader};
+use shading_study::shading::Mistake::*;
+use shading_study::study::user_pipelines;
+use shading_study::{
+    grade::diagnose, grade::probe_scenes, grade::Observed, grade::ProbeScene, shader::UserShader, shading::Mistake,
+    shading::MistakeSet, Mesh, Scene,
+};
 
 use crate::common::{gpu, study};
 
@@ -89,7 +92,7 @@ fn bench() -> &'static (Vec<ProbeScene>, Mesh, f64) {
         let (tolerance, error) = measured_tolerance(&builtin, &probes, &mesh).unwrap();
         // f32 against f64 at m = 60: a few ulps of colours near 1, far under the cap.
         assert!(error > 0.0 && error < 2e-5, "the built-in Gouraud's own error {error}");
-        assert!(tolerance <= shading_study::TOLERANCE_CAP);
+        assert!(tolerance <= shading_study::grade::TOLERANCE_CAP);
         (probes, mesh, tolerance)
     })
 }
@@ -98,8 +101,11 @@ fn bench() -> &'static (Vec<ProbeScene>, Mesh, f64) {
 fn diagnosed(text: &str) -> Vec<MistakeSet> {
     let (ctx, _) = gpu();
     let (probes, mesh, tolerance) = bench();
-    let shader =
-        UserShader { file: "planted.vert".into(), language: shading_study::ShaderLanguage::Glsl, text: text.into() };
+    let shader = UserShader {
+        file: "planted.vert".into(),
+        language: shading_study::shader::ShaderLanguage::Glsl,
+        text: text.into(),
+    };
     let compiled = shader.compile_both().unwrap_or_else(|e| panic!("{e}\n{text}"));
     let built = user_pipelines(ctx, &compiled).unwrap();
     let values = vertex_values(&built, &shader.file, probes, mesh).unwrap();
@@ -121,7 +127,7 @@ fn correct_shaders_as_students_write_them_equal_the_equations_and_the_builtin_re
         for p in &r.probes {
             assert!(p.max_error.is_some_and(|e| e <= r.tolerance.value), "{file}: {} {:?}", p.name, p.max_error);
         }
-        assert_eq!(r.position.verdict, shading_study::PositionVerdict::Correct, "{file}");
+        assert_eq!(r.position.verdict, shading_study::grade::PositionVerdict::Correct, "{file}");
         // The same triangles and the same per-vertex colours: within 1/255 of the built-in
         // Gouraud's render, so the same metrics against Phong.
         assert!(
@@ -231,13 +237,13 @@ fn a_wrong_gl_position_is_named() {
     let (_, _) = gpu();
     let dir = tempfile::tempdir().unwrap();
     let cases = [
-        ("projectionMatrix * mvPosition", "mvPosition", shading_study::PositionVerdict::ProjectionLeftOut),
+        ("projectionMatrix * mvPosition", "mvPosition", shading_study::grade::PositionVerdict::ProjectionLeftOut),
         (
             "projectionMatrix * mvPosition",
             "projectionMatrix * vec4(position, 1.0)",
-            shading_study::PositionVerdict::ModelViewLeftOut,
+            shading_study::grade::PositionVerdict::ModelViewLeftOut,
         ),
-        ("projectionMatrix * mvPosition", "vec4(position, 0.0)", shading_study::PositionVerdict::WIsZero),
+        ("projectionMatrix * mvPosition", "vec4(position, 0.0)", shading_study::grade::PositionVerdict::WIsZero),
     ];
     for (k, (old, new, expected)) in cases.into_iter().enumerate() {
         let file = dir.path().join(format!("position-{k}.vert"));
@@ -269,7 +275,7 @@ fn the_mistaken_shader_exits_1_naming_the_mistake_and_its_line() {
     let text = std::fs::read_to_string(examples("mistake-light-world-space.vert")).unwrap();
     assert!(text.lines().nth(17).unwrap().contains("viewMatrix"));
     assert!(stdout.contains("line 18 of"), "{stdout}");
-    let report: shading_study::GradeReport =
+    let report: shading_study::report::GradeReport =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("grade.json")).unwrap()).unwrap();
     assert_eq!(report.explained_by, vec![vec!["light-in-world-space".to_owned()]]);
 }
@@ -395,7 +401,7 @@ fn a_suite_with_a_user_model_judges_it_like_gouraud_and_check_catches_a_changed_
     let worse: Vec<&str> = changed
         .rows
         .iter()
-        .filter(|r| r.verdict == shading_study::CheckVerdict::Worse)
+        .filter(|r| r.verdict == shading_study::regression::Verdict::Worse)
         .map(|r| r.metric.as_str())
         .collect();
     assert!(!worse.is_empty() && worse.iter().all(|m| m.starts_with("mine: ")), "{worse:?}");

@@ -5,8 +5,9 @@ use std::path::Path;
 
 use crate::gpu::{assert_gouraud_triangle, assert_phong_plane};
 use shading_study::{
-    cone_factor, plane, range_window, DirectionalSpec, Light, LightingParams, MeshSource, PointSpec, Rgb, Scene, Space,
-    Specialization, SpotSpec,
+    mesh::plane, scene::DirectionalSpec, scene::PointSpec, scene::Rgb, scene::Space, scene::SpotSpec,
+    shading::cone_factor, shading::range_window, shading::LightingParams, shading::Specialization, Light, MeshSource,
+    Scene,
 };
 
 /// A camera-facing quad lit only by `lights`, seen from off-axis so world and camera
@@ -107,7 +108,7 @@ fn a_spot_lights_its_cone_and_nothing_outside() {
             let (p, n) = crate::gpu::plane_point(&scene, &plane(1), x, y);
             let world = scene.view_matrix().inverse().transform_point3(p);
             let radius = (world.x - 0.1).hypot(world.y);
-            let lit = shading_study::shade(&params, p, n).color.max_element() > 0.0;
+            let lit = shading_study::shading::shade(&params, p, n).color.max_element() > 0.0;
             if radius < 30f64.to_radians().tan() - 0.02 {
                 inside += 1;
                 assert!(lit && frame.color[i][1] > 0.0, "pixel ({x}, {y}) inside the cone is dark");
@@ -159,7 +160,7 @@ fn a_pipeline_compiles_only_the_lights_the_scene_has() {
     );
     // The uniforms hold them directional, point, spot.
     let kinds: Vec<_> = LightingParams::from_scene(&scene).lights.iter().map(|l| l.kind).collect();
-    use shading_study::LightKind::{Point, Spot};
+    use shading_study::shading::LightKind::{Point, Spot};
     assert_eq!(kinds, [Point, Point, Spot]);
 }
 
@@ -233,7 +234,7 @@ fn gouraud_on_one_quad_loses_a_close_point_lights_pool_and_the_budget_sees_it() 
         let options = shading_study::DiffOptions { flip: false, ..Default::default() };
         let d = shading_study::diff(&p, &g, &options, None).unwrap();
         let measured = shading_study::Measured::of(&d);
-        let failed: Vec<&str> = shading_study::failures(&measured, &shading_study::Budget::default())
+        let failed: Vec<&str> = shading_study::study::failures(&measured, &shading_study::Budget::default())
             .iter()
             .map(|f| f.criterion.name())
             .collect();
@@ -243,12 +244,12 @@ fn gouraud_on_one_quad_loses_a_close_point_lights_pool_and_the_budget_sees_it() 
     // (diffuse 0.7·0.1/0.09 = 0.78 at its centre) is lost.
     let (pools, failed) = judge(1);
     assert_eq!(pools.regions.len(), 1);
-    assert_eq!(pools.regions[0].verdict, Some(shading_study::Verdict::Missed));
+    assert_eq!(pools.regions[0].verdict, Some(shading_study::diff::Verdict::Missed));
     assert!(pools.max_error > 0.7, "{}", pools.max_error);
     assert!(failed.contains(&"missed") && failed.contains(&"highlight_max"), "{failed:?}");
     // 256 quads per side sample it finely enough to meet the budget.
     let (pools, failed) = judge(256);
-    assert_eq!(pools.regions[0].verdict, Some(shading_study::Verdict::Captured));
+    assert_eq!(pools.regions[0].verdict, Some(shading_study::diff::Verdict::Captured));
     assert!(failed.is_empty(), "{failed:?}, pool error {}", pools.max_error);
 }
 
@@ -256,12 +257,12 @@ const LIGHT_SWEEPS: [&str; 3] = ["point-light-height", "spot-cone-edge", "spot-c
 
 /// The default suite's light sweeps alone, run through the application as `run` does
 /// (once for every test that reads them).
-fn light_sweeps() -> &'static shading_study::SuiteOutcome {
-    static OUTCOME: std::sync::OnceLock<shading_study::SuiteOutcome> = std::sync::OnceLock::new();
+fn light_sweeps() -> &'static shading_study::study::SuiteOutcome {
+    static OUTCOME: std::sync::OnceLock<shading_study::study::SuiteOutcome> = std::sync::OnceLock::new();
     OUTCOME.get_or_init(run_light_sweeps)
 }
 
-fn run_light_sweeps() -> shading_study::SuiteOutcome {
+fn run_light_sweeps() -> shading_study::study::SuiteOutcome {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let default: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("assets/suites/default.json")).unwrap()).unwrap();
@@ -297,10 +298,10 @@ fn the_required_tessellation_follows_the_light_the_height_law_and_the_cone_edge(
     assert_eq!(point.iter().map(|p| p.0).collect::<Vec<_>>(), [0.1, 0.3, 1.0]);
     assert!(quads.windows(2).all(|w| w[0] >= w[1]) && quads[0] > quads[2], "required quads {quads:?}");
     let sweep = summary.sweeps.iter().find(|s| s.name == "point-light-height").unwrap();
-    let spacings = shading_study::required_spacings(summary, sweep);
+    let spacings = shading_study::study::required_spacings(summary, sweep);
     assert_eq!(spacings.len(), 3);
     assert!(spacings.iter().zip(&quads).all(|(s, q)| (s.1 - 2.0 / q).abs() < 1e-12));
-    let (k, _) = shading_study::power_law(&spacings).unwrap();
+    let (k, _) = shading_study::study::power_law(&spacings).unwrap();
     assert!((k - 1.0).abs() <= 0.3, "spacing ∝ h^{k}");
     // A sharper cone edge (inner → outer = 30°) never needs a coarser plane, and the
     // sharpest needs a finer one than a soft cone.
@@ -318,24 +319,24 @@ fn the_findings_time_ratio_is_the_measurement_the_statement_quotes() {
     // Where both models of the chosen configuration were re-measured as finalists, the
     // FINDINGS column is their ratio in that round, as the statement's own ratios are. Which
     // answers have such a round depends on the machine's timings, so one is given here.
-    use shading_study::{FinalistPass, FinalistRound, ShadingModel, Timing};
+    use shading_study::{gpu::Timing, report::FinalistPass, report::FinalistRound, ShadingModel};
     let outcome = light_sweeps();
-    let stability = shading_study::StabilityReport {
-        schema: shading_study::STABILITY_SCHEMA.into(),
+    let stability = shading_study::report::StabilityReport {
+        schema: shading_study::report::STABILITY_SCHEMA.into(),
         adapter: outcome.summary.adapter.clone(),
         cases: Vec::new(),
     };
-    let one_reference = |a: &&shading_study::TimedAnswer| {
+    let one_reference = |a: &&shading_study::report::TimedAnswer| {
         outcome
             .summary
             .sweeps
             .iter()
-            .any(|s| s.name == a.sweep && s.reference_per == shading_study::ReferencePer::Sweep)
+            .any(|s| s.name == a.sweep && s.reference_per == shading_study::report::ReferencePer::Sweep)
     };
     let answer = outcome.timings.answers.iter().filter(one_reference).find(|a| !a.chosen.is_empty()).unwrap();
     let case = answer.chosen[0].choice.case.clone();
     let cell = |timings: &shading_study::TimingsReport| {
-        let findings = shading_study::findings(&outcome.summary, timings, &stability);
+        let findings = shading_study::presentation::findings(&outcome.summary, timings, &stability);
         let row = findings.lines().find(|l| l.contains(&answer.statement)).expect("the answer's row").to_owned();
         row.rsplit('|').nth(2).unwrap().trim().to_owned()
     };

@@ -8,6 +8,7 @@ mod check;
 mod cli;
 mod common;
 mod diff;
+mod docs;
 mod extremes;
 mod gpu;
 mod grade;

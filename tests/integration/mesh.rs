@@ -5,7 +5,9 @@ use std::collections::HashSet;
 
 use crate::common::{suzanne, v};
 use glam::{DVec3, Vec3};
-use shading_study::{angle_weighted_normals, icosphere, parse_obj, plane, subdivide, uv_sphere, Mesh};
+use shading_study::{
+    mesh::angle_weighted_normals, mesh::icosphere, mesh::parse_obj, mesh::plane, mesh::subdivide, mesh::uv_sphere, Mesh,
+};
 
 /// Every triangle's winding agrees with its vertex normals (counter-clockwise seen from
 /// the side they face).

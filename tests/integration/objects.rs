@@ -5,7 +5,7 @@ use std::path::Path;
 
 use base64::Engine as _;
 use serde_json::{json, Value};
-use shading_study::{load_mesh, load_scene, plane, Budget, Mesh, PlanShading, Scene, ShadingModel};
+use shading_study::{load_mesh, load_scene, mesh::plane, report::PlanShading, Budget, Mesh, Scene, ShadingModel};
 
 /// A glTF document holding `meshes` (positions, normals unless `flat`, u16 indices) in one
 /// base64 buffer, with `nodes` and `scene_nodes` as given.
@@ -127,7 +127,7 @@ fn gltf_node_transforms_render_as_the_same_objects_written_out() {
     write(dir.path(), "quads.gltf", &doc);
     let from_gltf = scene_with(dir.path(), "gltf.json", json!({ "gltf": "quads.gltf" }));
     assert_eq!(from_gltf.object_names(), ["by matrix", "by TRS", "child"]);
-    std::fs::write(dir.path().join("quad.obj"), shading_study::to_obj(&quad, "quad")).unwrap();
+    std::fs::write(dir.path().join("quad.obj"), shading_study::mesh::to_obj(&quad, "quad")).unwrap();
     let matrices = [
         [0.5, 0., 0., 0., 0., 0.5, 0., 0., 0., 0., 0.5, 0., -0.75, 0.5, 0., 1.],
         [-0.5, 0., 0., 0., 0., -0.5, 0., 0., 0., 0., 0.5, 0., 0.75, 0.5, 0., 1.],
@@ -151,7 +151,7 @@ fn gltf_node_transforms_render_as_the_same_objects_written_out() {
 #[test]
 fn a_glb_with_two_objects_renders_as_the_json_scene_with_obj_meshes() {
     let dir = tempfile::tempdir().unwrap();
-    let (ball, quad) = (shading_study::icosphere(2), plane(1));
+    let (ball, quad) = (shading_study::mesh::icosphere(2), plane(1));
     let nodes = json!([
         { "name": "ball", "mesh": 0, "translation": [0.5, 0, 0], "scale": [0.5, 0.5, 0.5] },
         { "name": "floor", "mesh": 1, "translation": [0, -0.5, 0], "rotation": [0, 0, 0, 1] }
@@ -164,8 +164,8 @@ fn a_glb_with_two_objects_renders_as_the_json_scene_with_obj_meshes() {
         "glb.json",
         json!({ "gltf": "two.glb", "materials": { "ball": { "kd": 0.7, "ks": 0.7, "shininess": 20 }, "floor": { "kd": 0.5, "ks": 0.1 } } }),
     );
-    std::fs::write(dir.path().join("ball.obj"), shading_study::to_obj(&ball, "ball")).unwrap();
-    std::fs::write(dir.path().join("floor.obj"), shading_study::to_obj(&quad, "floor")).unwrap();
+    std::fs::write(dir.path().join("ball.obj"), shading_study::mesh::to_obj(&ball, "ball")).unwrap();
+    std::fs::write(dir.path().join("floor.obj"), shading_study::mesh::to_obj(&quad, "floor")).unwrap();
     let written = scene_with(
         dir.path(),
         "written.json",
@@ -183,13 +183,13 @@ fn a_glb_with_two_objects_renders_as_the_json_scene_with_obj_meshes() {
 
 /// A binary glTF of `doc` and `bin`.
 fn glb(doc: &Value, bin: &[u8]) -> Vec<u8> {
-    shading_study::glb_container(doc, bin.to_vec())
+    shading_study::asset::glb_container(doc, bin.to_vec())
 }
 
 #[test]
 fn a_primitive_without_normals_is_shaded_flat_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let ball = shading_study::icosphere(1);
+    let ball = shading_study::mesh::icosphere(1);
     let (doc, _) = gltf(&[&ball], true, json!([{ "name": "gem", "mesh": 0 }]), json!([0]));
     write(dir.path(), "gem.gltf", &doc);
     let scene = scene_with(dir.path(), "gem.json", json!({ "gltf": "gem.gltf" }));
@@ -318,7 +318,7 @@ fn refine_of_a_gltf_scene_writes_a_valid_glb_that_renders_as_its_obj() {
     // (object space and identity nodes) hold the same numbers; one material for both, so
     // the OBJ's single object draws them alike.
     let dir = tempfile::tempdir().unwrap();
-    let mut ball = shading_study::icosphere(1);
+    let mut ball = shading_study::mesh::icosphere(1);
     for p in &mut ball.positions {
         *p = [0.35 * p[0] + 0.3, 0.35 * p[1], 0.35 * p[2] + 0.4];
     }
@@ -477,7 +477,7 @@ fn strips_and_fans_become_triangle_lists_wound_as_gltf_says() {
 #[test]
 fn without_a_camera_the_view_frames_the_assets_bounds() {
     let dir = tempfile::tempdir().unwrap();
-    let ball = shading_study::icosphere(1);
+    let ball = shading_study::mesh::icosphere(1);
     let nodes = json!([{ "name": "far ball", "mesh": 0, "translation": [4, 2, -3], "scale": [2, 2, 2] }]);
     let (doc, _) = gltf(&[&ball], false, nodes, json!([0]));
     write(dir.path(), "far.gltf", &doc);
@@ -625,7 +625,7 @@ fn a_plan_for_declared_views_judges_every_option_at_its_worst_view() {
 #[test]
 fn materials_are_replaced_by_the_gltf_materials_name_or_the_objects_and_the_objects_wins() {
     let dir = tempfile::tempdir().unwrap();
-    let (ball, quad) = (shading_study::icosphere(1), plane(1));
+    let (ball, quad) = (shading_study::mesh::icosphere(1), plane(1));
     let nodes = json!([{ "name": "ball", "mesh": 0 }, { "name": "floor", "mesh": 1, "translation": [0, -1, 0] }]);
     let (mut doc, _) = gltf(&[&ball, &quad], false, nodes, json!([0, 1]));
     doc["meshes"][0]["primitives"][0]["material"] = json!(0);

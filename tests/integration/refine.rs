@@ -8,8 +8,8 @@ use std::collections::HashMap;
 use crate::common::{gpu, suzanne, v};
 use glam::DVec3;
 use shading_study::{
-    parse_obj, refine, subdivide, to_obj, Conforming, Mesh, MeshSource, RefineOptions, RefineTarget, Refiner, Scene,
-    ShadingModel, View,
+    mesh::parse_obj, mesh::subdivide, mesh::to_obj, mesh::Conforming, mesh::Refiner, refine, study::View, Mesh,
+    MeshSource, RefineOptions, RefineTarget, Scene, ShadingModel,
 };
 
 /// A deterministic pseudo-random marking of about one leaf in `one_in`.
@@ -277,7 +277,7 @@ fn coverage_of_a_refined_mesh_equals_the_originals() {
     }
 }
 
-fn refined(scene: &Scene, options: &RefineOptions) -> shading_study::Refinement {
+fn refined(scene: &Scene, options: &RefineOptions) -> shading_study::study::Refinement {
     let (ctx, renderer) = gpu();
     let target = RefineTarget {
         name: "test".into(),
@@ -286,7 +286,7 @@ fn refined(scene: &Scene, options: &RefineOptions) -> shading_study::Refinement 
         mesh: shading_study::load_mesh(scene).unwrap(),
         range: None,
     };
-    refine(ctx, renderer, &target, options, &shading_study::Silent).unwrap()
+    refine(ctx, renderer, &target, options, &shading_study::study::Silent).unwrap()
 }
 
 #[test]
@@ -305,7 +305,7 @@ fn on_one_big_quad_refinement_meets_the_budget_inside_the_highlight_only() {
     assert!((radius - 0.238).abs() < 1e-3);
     let r = refined(&scene, &RefineOptions::default());
     assert!(r.report.meets_budget, "{}", r.report.statement);
-    assert_eq!(r.report.verdict, shading_study::RefineVerdict::MeetsBudget);
+    assert_eq!(r.report.verdict, shading_study::report::RefineVerdict::MeetsBudget);
     let new: Vec<f64> = r.mesh.positions[4..].iter().map(|p| f64::from(p[0]).hypot(f64::from(p[1]))).collect();
     assert!(new.len() > 20, "it refined: {} new vertices", new.len());
     // The first splits of two triangles this large reach the border (their midpoints);
@@ -339,6 +339,6 @@ fn a_refinement_is_deterministic_and_stops_at_the_vertex_cap() {
     assert_eq!(a.report.refined.vertices as usize, a.mesh.vertex_count());
 
     let capped = refined(&scene, &RefineOptions { max_vertices: 1000, ..options });
-    assert_eq!(capped.report.verdict, shading_study::RefineVerdict::VertexCap);
+    assert_eq!(capped.report.verdict, shading_study::report::RefineVerdict::VertexCap);
     assert!(!capped.report.meets_budget && capped.mesh.vertex_count() <= 1000);
 }

@@ -3,9 +3,9 @@
 use std::path::Path;
 
 use glam::DVec3;
-use shading_study::{MeshSource, Rgb, Scene};
+use shading_study::{scene::Rgb, MeshSource, Scene};
 
-fn parse(json: &str) -> Result<Scene, shading_study::SceneError> {
+fn parse(json: &str) -> Result<Scene, shading_study::scene::SceneError> {
     Scene::from_json(json, Path::new("scenes/test.json"))
 }
 

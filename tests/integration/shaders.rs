@@ -4,7 +4,7 @@
 use std::mem::{offset_of, size_of};
 
 use naga::valid::{Capabilities, ValidationFlags, Validator};
-use shading_study::{shader_source, PipelineKind, SceneUniforms, ShadingModel, SHADER_FILES};
+use shading_study::{gpu::shader_source, gpu::PipelineKind, gpu::SHADER_FILES, uniforms::SceneUniforms, ShadingModel};
 
 fn parse_and_validate(name: &str, source: &str) -> naga::Module {
     let module = naga::front::wgsl::parse_str(source)
@@ -66,11 +66,11 @@ fn every_shader_file_validates_as_composed_into_its_pipeline() {
             }
         }
     }
-    let ids = parse_and_validate("ids", &shading_study::ids_source());
+    let ids = parse_and_validate("ids", &shading_study::gpu::ids_source());
     let (vertex, fragment) = PipelineKind::TriangleIds.entry_points(ShadingModel::Gouraud);
     assert!([vertex, fragment].iter().all(|entry| ids.entry_points.iter().any(|e| e.name == *entry)));
     assert_eq!(uniform_binding(&ids), (0, 0, "SceneUniforms".to_string()), "the id pass binds the same uniforms");
-    let probe = parse_and_validate("probe", &shading_study::probe_source());
+    let probe = parse_and_validate("probe", &shading_study::gpu::probe_source());
     assert!(probe.entry_points.iter().any(|e| e.name == "cs_main"));
     assert_eq!(uniform_binding(&probe), (0, 0, "SceneUniforms".to_string()), "the probe binds the same uniforms");
 }
@@ -112,14 +112,14 @@ fn both_pipelines_declare_the_same_uniform_layout() {
 
 #[test]
 fn a_generated_variant_declares_every_override_as_the_constant_of_its_value() {
-    let specialization = shading_study::Specialization {
+    let specialization = shading_study::shading::Specialization {
         specular: false,
         point_lights: 3,
         spot_lights: 1,
-        ..shading_study::Specialization::GENERAL
+        ..shading_study::shading::Specialization::GENERAL
     };
     for model in ShadingModel::ALL {
-        let source = shading_study::generated_source(&shader_source(model), &specialization.constants());
+        let source = shading_study::gpu::generated_source(&shader_source(model), &specialization.constants());
         assert!(!source.contains("override "), "{}: an override is left", model.name());
         for line in [
             "const USE_AMBIENT: bool = true;",
@@ -138,21 +138,21 @@ fn a_generated_variant_declares_every_override_as_the_constant_of_its_value() {
 #[test]
 fn the_user_shader_fragment_file_validates_and_the_three_js_block_is_the_rust_struct() {
     assert!(SHADER_FILES.iter().any(|(n, _)| *n == "user.wgsl"), "user.wgsl is listed");
-    let module = parse_and_validate("user.wgsl", &shading_study::user_fragment_source());
+    let module = parse_and_validate("user.wgsl", &shading_study::gpu::user_fragment_source());
     for entry in ["fs_points", "fs_triangles"] {
         assert!(module.entry_points.iter().any(|e| e.name == entry), "user.wgsl lacks {entry}");
     }
     // The prelude's std140 block of three.js names, as naga lays it out, against the Rust
     // mirror the GPU is given.
-    let shader = shading_study::UserShader {
+    let shader = shading_study::shader::UserShader {
         file: "layout.vert".into(),
-        language: shading_study::ShaderLanguage::Glsl,
+        language: shading_study::shader::ShaderLanguage::Glsl,
         text: "varying vec3 vColor;\nvoid main() { vColor = uLightColor; gl_Position = vec4(position, 1.0); }\n".into(),
     };
-    let module = shader.compile(shading_study::ShaderUse::Points).unwrap();
+    let module = shader.compile(shading_study::shader::ShaderUse::Points).unwrap();
     let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some("ShadingStudyThree")).expect("the block");
     let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("not a struct") };
-    use shading_study::ThreeUniforms as T;
+    use shading_study::uniforms::ThreeUniforms as T;
     let expected = [
         ("modelMatrix", offset_of!(T, model)),
         ("modelViewMatrix", offset_of!(T, model_view)),

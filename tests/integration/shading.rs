@@ -1,7 +1,7 @@
 //! The f64 reference of equations (1)–(4) against hand-computed values.
 
 use glam::DVec3;
-use shading_study::{lighting, shade, LightingParams, Scene, ShadingModel};
+use shading_study::{shading::lighting, shading::shade, shading::LightingParams, Scene, ShadingModel};
 
 fn params() -> LightingParams {
     LightingParams::from_scene(&Scene::default())

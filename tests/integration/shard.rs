@@ -92,11 +92,110 @@ fn merge_refused(args: &[&Path], out: &Path, expected: &[&str]) {
 
 /// A copy of shard folder `from` at `to` with `edit` applied to its shard.json.
 fn edited_copy(from: &Path, to: &Path, edit: impl Fn(&mut serde_json::Value)) {
-    shading_study::copy_tree(from, to).unwrap();
+    shading_study::io::copy_tree(from, to).unwrap();
     let path = to.join("shard.json");
     let mut value: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
     edit(&mut value);
     std::fs::write(&path, serde_json::to_string_pretty(&value).unwrap()).unwrap();
+}
+
+/// A file's bytes, naming it when it cannot be read.
+fn read_bytes(p: PathBuf) -> Vec<u8> {
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The merged run's summary, case files, figures and filmstrips are the whole run's bytes.
+fn assert_same_run(whole: &Path, merged: &Path, outcome: &shading_study::study::SuiteOutcome) {
+    let read = read_bytes;
+    assert!(read(merged.join("summary.json")) == read(whole.join("summary.json")), "summary.json differs");
+    // Every case's folder came along, byte for byte.
+    let (one, both) = (shading_study::layout::RunLayout::new(whole), shading_study::layout::RunLayout::new(merged));
+    for case in &outcome.summary.cases {
+        assert!(case.ran(), "{}", case.id);
+        let files = |l: &shading_study::layout::RunLayout| {
+            let c = l.case(&case.id);
+            [c.diff().report(), c.diff().heatmap(), c.render(Gouraud), c.render(Phong)]
+        };
+        for (a, b) in files(&one).into_iter().zip(files(&both)) {
+            assert!(read(a.clone()) == read(b), "{}", a.display());
+        }
+    }
+    // The same figures and filmstrips, drawn from the same numbers; the page and findings.
+    let names = |d: &Path| {
+        let mut n: Vec<String> = std::fs::read_dir(d.join("plots"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        n.sort();
+        n
+    };
+    assert_eq!(names(merged), names(whole));
+    let strips: Vec<String> = names(whole).into_iter().filter(|n| n.contains("filmstrip")).collect();
+    assert!(!strips.is_empty(), "the quick suite's sweeps have filmstrips");
+    for strip in &strips {
+        assert!(read(merged.join("plots").join(strip)) == read(whole.join("plots").join(strip)), "{strip}");
+    }
+    for file in ["index.html", "FINDINGS.md", "timings.json"] {
+        assert!(merged.join(file).is_file(), "{file}");
+    }
+    assert!(merged.join("refine/exercise/refined.obj").is_file());
+}
+
+/// Every bad set of shards is refused, each before anything is written.
+fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome: &shading_study::study::SuiteOutcome) {
+    let read = read_bytes;
+    let refused = dir.join("refused");
+    merge_refused(&[&shards[0], &shards[2]], &refused, &["shard 2/3 missing"]);
+    merge_refused(&[&shards[0], &shards[1], &shards[0], &shards[2]], &refused, &["shard 1/3 given twice", "shard-1"]);
+    merge_refused(&[&shards[0], &dir.join("nowhere")], &refused, &["nowhere", "no shard.json"]);
+    let other_suite = dir.join("other-suite");
+    edited_copy(&shards[1], &other_suite, |v| v["suite"]["sha256"] = "0".repeat(64).into());
+    merge_refused(&[&shards[0], &other_suite, &shards[2]], &refused, &["different studies", "suite", "other-suite"]);
+    let other_adapter = dir.join("other-adapter");
+    edited_copy(&shards[1], &other_adapter, |v| v["summary"]["adapter"]["name"] = "Another GPU".into());
+    merge_refused(&[&shards[0], &other_adapter, &shards[2]], &refused, &["adapter", "Another GPU", "other-adapter"]);
+    let other_version = dir.join("other-version");
+    edited_copy(&shards[1], &other_version, |v| v["version"] = "0.0.1".into());
+    merge_refused(&[&shards[0], &other_version, &shards[2]], &refused, &["0.0.1", "other-version"]);
+    let other_count = dir.join("other-count");
+    edited_copy(&shards[1], &other_count, |v| v["shard"]["count"] = 4.into());
+    merge_refused(&[&shards[0], &other_count, &shards[2]], &refused, &["shard count 3", "has 4", "other-count"]);
+    let other_settings = dir.join("other-settings");
+    edited_copy(&shards[1], &other_settings, |v| v["settings"]["repetitions"] = 7.into());
+    merge_refused(&[&shards[0], &other_settings, &shards[2]], &refused, &["settings", "repetitions: 7"]);
+    // A shard whose summary lacks a case its hash gives it (its case moved elsewhere, or
+    // it ran another suite's assignment).
+    let short = dir.join("short");
+    let dropped = std::cell::RefCell::new(String::new());
+    edited_copy(&shards[1], &short, |v| {
+        let cases = v["summary"]["cases"].as_array_mut().unwrap();
+        *dropped.borrow_mut() = cases.remove(0)["id"].as_str().unwrap().to_owned();
+    });
+    let dropped = dropped.into_inner();
+    // Its thumbnails.bin lists one fewer case too, so only the assignment is wrong.
+    let bytes = std::fs::read(short.join("thumbnails.bin")).unwrap();
+    let report: serde_json::Value = serde_json::from_slice(&read(shards[1].join("shard.json"))).unwrap();
+    let held = report["summary"]["cases"].as_array().unwrap().len();
+    let mut thumbnails = shading_study::study::thumbnails_from_bytes(&bytes, held).unwrap();
+    thumbnails.remove(0);
+    std::fs::write(short.join("thumbnails.bin"), shading_study::study::thumbnails_to_bytes(&thumbnails)).unwrap();
+    merge_refused(
+        &[&shards[0], &short, &shards[2]],
+        &refused,
+        &["short", "shard 2/3 should hold case", &dropped, "run that shard again"],
+    );
+    let damaged = dir.join("damaged");
+    edited_copy(&shards[1], &damaged, |_| {});
+    let thumbs = std::fs::read(damaged.join("thumbnails.bin")).unwrap();
+    std::fs::write(damaged.join("thumbnails.bin"), &thumbs[..thumbs.len() / 2]).unwrap();
+    merge_refused(&[&shards[0], &damaged, &shards[2]], &refused, &["thumbnails.bin", "ends early"]);
+
+    let linked = dir.join("linked");
+    edited_copy(&shards[1], &linked, |_| {});
+    let case = outcome.summary.cases.iter().find(|c| linked.join(&c.id).is_dir()).expect("shard 2 holds a case");
+    std::fs::remove_dir_all(linked.join(&case.id)).unwrap();
+    std::os::unix::fs::symlink(whole.join(&case.id), linked.join(&case.id)).unwrap();
+    merge_refused(&[&shards[0], &linked, &shards[2]], &refused, &["not a plain folder (a link?)", &case.id]);
 }
 
 #[test]
@@ -115,108 +214,24 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     let settings =
         MergeSettings { shards: shards.clone(), out: merged.clone(), suite: None, measure: false, quiet: true };
     let outcome = merge(&settings).unwrap();
-    let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    assert!(read(merged.join("summary.json")) == read(whole.join("summary.json")), "summary.json differs");
-    // Every case's folder came along, byte for byte.
-    let (one, both) = (shading_study::RunLayout::new(&whole), shading_study::RunLayout::new(&merged));
-    for case in &outcome.summary.cases {
-        assert!(case.ran(), "{}", case.id);
-        let files = |l: &shading_study::RunLayout| {
-            let c = l.case(&case.id);
-            [c.diff().report(), c.diff().heatmap(), c.render(Gouraud), c.render(Phong)]
-        };
-        for (a, b) in files(&one).into_iter().zip(files(&both)) {
-            assert!(read(a.clone()) == read(b), "{}", a.display());
-        }
-    }
-    // The same figures and filmstrips, drawn from the same numbers; the page and findings.
-    let names = |d: &Path| {
-        let mut n: Vec<String> = std::fs::read_dir(d.join("plots"))
-            .unwrap()
-            .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .collect();
-        n.sort();
-        n
-    };
-    assert_eq!(names(&merged), names(&whole));
-    let strips: Vec<String> = names(&whole).into_iter().filter(|n| n.contains("filmstrip")).collect();
-    assert!(!strips.is_empty(), "the quick suite's sweeps have filmstrips");
-    for strip in &strips {
-        assert!(read(merged.join("plots").join(strip)) == read(whole.join("plots").join(strip)), "{strip}");
-    }
-    for file in ["index.html", "FINDINGS.md", "timings.json"] {
-        assert!(merged.join(file).is_file(), "{file}");
-    }
-    assert!(merged.join("refine/exercise/refined.obj").is_file());
+    assert_same_run(&whole, &merged, &outcome);
     // Without --measure the answers rank by evaluations, and say so.
     let timings = &outcome.timings;
     assert_eq!(timings.merged.as_ref().map(|m| (m.shards, m.finalists_measured)), Some((3, false)));
     assert!(!timings.answers.is_empty());
     for a in &timings.answers {
-        assert_eq!(a.ranked_by, shading_study::Ranking::Evaluations, "{}", a.sweep);
+        assert_eq!(a.ranked_by, shading_study::report::Ranking::Evaluations, "{}", a.sweep);
         assert!(a.statement.contains("ranked by evaluations"), "{}", a.statement);
         assert!(a.statement.ends_with("(merge --measure measures the finalists together)"), "{}", a.statement);
     }
 
-    // Refusals, each before anything is written.
-    let refused = dir.path().join("refused");
-    merge_refused(&[&shards[0], &shards[2]], &refused, &["shard 2/3 missing"]);
-    merge_refused(&[&shards[0], &shards[1], &shards[0], &shards[2]], &refused, &["shard 1/3 given twice", "shard-1"]);
-    merge_refused(&[&shards[0], &dir.path().join("nowhere")], &refused, &["nowhere", "no shard.json"]);
-    let other_suite = dir.path().join("other-suite");
-    edited_copy(&shards[1], &other_suite, |v| v["suite"]["sha256"] = "0".repeat(64).into());
-    merge_refused(&[&shards[0], &other_suite, &shards[2]], &refused, &["different studies", "suite", "other-suite"]);
-    let other_adapter = dir.path().join("other-adapter");
-    edited_copy(&shards[1], &other_adapter, |v| v["summary"]["adapter"]["name"] = "Another GPU".into());
-    merge_refused(&[&shards[0], &other_adapter, &shards[2]], &refused, &["adapter", "Another GPU", "other-adapter"]);
-    let other_version = dir.path().join("other-version");
-    edited_copy(&shards[1], &other_version, |v| v["version"] = "0.0.1".into());
-    merge_refused(&[&shards[0], &other_version, &shards[2]], &refused, &["0.0.1", "other-version"]);
-    let other_count = dir.path().join("other-count");
-    edited_copy(&shards[1], &other_count, |v| v["shard"]["count"] = 4.into());
-    merge_refused(&[&shards[0], &other_count, &shards[2]], &refused, &["shard count 3", "has 4", "other-count"]);
-    let other_settings = dir.path().join("other-settings");
-    edited_copy(&shards[1], &other_settings, |v| v["settings"]["repetitions"] = 7.into());
-    merge_refused(&[&shards[0], &other_settings, &shards[2]], &refused, &["settings", "repetitions: 7"]);
-    // A shard whose summary lacks a case its hash gives it (its case moved elsewhere, or
-    // it ran another suite's assignment).
-    let short = dir.path().join("short");
-    let dropped = std::cell::RefCell::new(String::new());
-    edited_copy(&shards[1], &short, |v| {
-        let cases = v["summary"]["cases"].as_array_mut().unwrap();
-        *dropped.borrow_mut() = cases.remove(0)["id"].as_str().unwrap().to_owned();
-    });
-    let dropped = dropped.into_inner();
-    // Its thumbnails.bin lists one fewer case too, so only the assignment is wrong.
-    let bytes = std::fs::read(short.join("thumbnails.bin")).unwrap();
-    let report: serde_json::Value = serde_json::from_slice(&read(shards[1].join("shard.json"))).unwrap();
-    let held = report["summary"]["cases"].as_array().unwrap().len();
-    let mut thumbnails = shading_study::thumbnails_from_bytes(&bytes, held).unwrap();
-    thumbnails.remove(0);
-    std::fs::write(short.join("thumbnails.bin"), shading_study::thumbnails_to_bytes(&thumbnails)).unwrap();
-    merge_refused(
-        &[&shards[0], &short, &shards[2]],
-        &refused,
-        &["short", "shard 2/3 should hold case", &dropped, "run that shard again"],
-    );
-    let damaged = dir.path().join("damaged");
-    edited_copy(&shards[1], &damaged, |_| {});
-    let thumbs = std::fs::read(damaged.join("thumbnails.bin")).unwrap();
-    std::fs::write(damaged.join("thumbnails.bin"), &thumbs[..thumbs.len() / 2]).unwrap();
-    merge_refused(&[&shards[0], &damaged, &shards[2]], &refused, &["thumbnails.bin", "ends early"]);
-
-    let linked = dir.path().join("linked");
-    edited_copy(&shards[1], &linked, |_| {});
-    let case = outcome.summary.cases.iter().find(|c| linked.join(&c.id).is_dir()).expect("shard 2 holds a case");
-    std::fs::remove_dir_all(linked.join(&case.id)).unwrap();
-    std::os::unix::fs::symlink(whole.join(&case.id), linked.join(&case.id)).unwrap();
-    merge_refused(&[&shards[0], &linked, &shards[2]], &refused, &["not a plain folder (a link?)", &case.id]);
+    assert_bad_sets_refused(dir.path(), &shards, &whole, &outcome);
 
     // --measure: the finalists measured again here, and the answers say so.
     let measured = dir.path().join("measured");
     let settings = MergeSettings { shards, out: measured.clone(), suite: None, measure: true, quiet: true };
     let outcome = merge(&settings).unwrap();
-    assert!(read(measured.join("summary.json")) == read(whole.join("summary.json")));
+    assert!(read_bytes(measured.join("summary.json")) == read_bytes(whole.join("summary.json")));
     assert_eq!(outcome.timings.merged.as_ref().map(|m| m.finalists_measured), Some(true));
     let timings = &outcome.timings;
     for a in &timings.answers {
@@ -302,7 +317,7 @@ fn shard_auto_reads_slurm_and_kubernetes_and_refuses_without_them() {
         command.output().unwrap()
     };
     let shard_of = |out: &Path| {
-        let report: shading_study::ShardReport =
+        let report: shading_study::report::ShardReport =
             serde_json::from_slice(&std::fs::read(out.join("shard.json")).unwrap()).unwrap();
         (report.shard, report.shard_from)
     };

@@ -5,7 +5,8 @@ use crate::common;
 
 use glam::Vec3;
 use shading_study::{
-    extremes, shade, stability, unit, LightingParams, Probe, ProbeInput, Scene, SceneUniforms, Specialization,
+    gpu::Probe, gpu::ProbeInput, shading::shade, shading::unit, shading::LightingParams, shading::Specialization,
+    stability::extremes, stability::stability, uniforms::SceneUniforms, Scene,
 };
 
 /// Each dot product of two unit vectors on the GPU (n·l, and r·v after r is formed and
@@ -65,7 +66,7 @@ fn every_quantity_of_every_extreme_case_is_within_its_own_derived_bound() {
                 // The other lights scale colours far from 1: their sum is held to the case's
                 // own tolerance (a relative one), against the f64 equations on the f32
                 // inputs the GPU got (a light 1e-3 from the surface amplifies their rounding).
-                let exact = shade(&shading_study::probed_params(&case.scene), position, normal);
+                let exact = shade(&shading_study::stability::probed_params(&case.scene), position, normal);
                 for (k, &got) in c.iter().take(3).enumerate() {
                     let error = (f64::from(got) - exact.color[k]).abs();
                     assert!(

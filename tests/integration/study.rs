@@ -6,18 +6,17 @@ use std::path::Path;
 use crate::common::{self, gpu};
 use shading_study::app::RunSettings;
 use shading_study::{
-    answer, answer_statement, choose, diff, failures, finalists, questions, run_suite, timed_answer, Answer, Budget,
-    Candidate, CaseArtifacts, Choice, DecidedBy, DiffOptions, Measured, MeshSource, Metric, Observer, Ranking,
-    ReferencePer, Scene, ShadingModel, Specialization, Stages, Statistic, StudyOptions, SuiteFile, TimedAnswer, Timing,
-    Totals,
+    diff, diff::Totals, gpu::Statistic, gpu::Timing, presentation::answer_statement, presentation::question_row,
+    presentation::AnswerRow, report::Answer, report::Choice, report::DecidedBy, report::Ranking, report::ReferencePer,
+    report::Stages, report::TimedAnswer, run_suite, shading::Specialization, study::answer, study::choose,
+    study::failures, study::finalists, study::questions, study::timed_answer, study::Candidate, study::CaseArtifacts,
+    study::Observer, Budget, DiffOptions, Measured, MeshSource, Metric, Scene, ShadingModel, StudyOptions, SuiteFile,
 };
 
 /// The answer with its statement, as a run writes them.
 fn stated(parameter: &str, per: ReferencePer, candidates: &[Candidate], budget: &Budget) -> Answer {
-    Answer {
-        statement: answer_statement(parameter, per, candidates, budget, Ranking::Evaluations),
-        ..answer(per, candidates, budget)
-    }
+    let a = answer(per, candidates, budget);
+    Answer { statement: answer_statement(parameter, per, &a.questions, Ranking::Evaluations), ..a }
 }
 
 /// The answer ranked by GPU time with its statement, as a run writes them.
@@ -30,7 +29,7 @@ fn stated_timed(
     budget: &Budget,
 ) -> TimedAnswer {
     let timed = timed_answer(sweep, series, per, candidates, budget);
-    TimedAnswer { statement: answer_statement(parameter, per, candidates, budget, timed.ranked_by), ..timed }
+    TimedAnswer { statement: answer_statement(parameter, per, &timed.questions, timed.ranked_by), ..timed }
 }
 
 fn measured(p99: f64, highlight_max: f64, missed: u32, coverage_mismatch: f64) -> Measured {
@@ -197,7 +196,7 @@ fn when_only_the_reference_meets_the_budget_the_answer_is_the_reference() {
     let a = stated("level", ReferencePer::Sweep, &sweep, &Budget::default());
     assert_eq!((a.chosen[0].case.as_str(), a.chosen[0].model), ("l4", Phong));
     assert!(
-        a.statement.starts_with("Phong at level 4 (the reference itself) meets the budget")
+        a.statement.starts_with("the reference itself, Phong at level 4, meets the budget at the lowest cost")
             && a.statement.ends_with(
                 "; Gouraud meets it at no level in the sweep (Gouraud at level 4: highlight error 127.5/255 > 8/255)"
             ),
@@ -279,7 +278,7 @@ fn meeting(specs: &[(&str, ShadingModel, u64, u32, Timing)]) -> Vec<Candidate> {
 
 /// The decision by GPU time among `candidates`: their intervals (the same under either
 /// statistic here) decide.
-fn decide_among(candidates: &[Candidate]) -> shading_study::Decision<'_> {
+fn decide_among(candidates: &[Candidate]) -> shading_study::study::Decision<'_> {
     let all: Vec<&Candidate> = candidates.iter().collect();
     let decision = choose(&all, Ranking::GpuTime, Statistic::Median).expect("something meets the budget");
     let by_minimum = choose(&all, Ranking::GpuTime, Statistic::Minimum).expect("something meets the budget");
@@ -320,6 +319,61 @@ fn costs_within_each_others_noise_are_a_tie_broken_by_evaluations() {
     assert_eq!((d.chosen.choice.case.as_str(), d.by), ("coarse", DecidedBy::TieVertices));
 }
 
+/// The answers table's row of a sweep's one question.
+fn row(t: &TimedAnswer) -> AnswerRow {
+    question_row("q".into(), "sweep-s".into(), "level", &t.questions[0])
+}
+
+#[test]
+fn the_answers_table_gives_the_answer_its_closest_criterion_and_its_cost_against_per_fragment() {
+    let t = stated_timed("s", None, "level", ReferencePer::Sweep, &level_sweep(), &Budget::default());
+    let r = row(&t);
+    assert_eq!(r.answer, "Gouraud, level 3");
+    // Gouraud at level 3: p99 0.006 of 2/255 (0.77 of it), highlight error 0.03 of 8/255
+    // (0.96), coverage 0.001 of 0.005 (0.2): the highlight error comes closest.
+    assert_eq!(r.deciding, format!("highlight error {:.1}/255 ≤ 8/255", 0.03 * 255.0));
+    // Against the cheapest Phong that meets the budget, level 2's 2.0 ms and 9500
+    // evaluations: 1.2 / 2.0 and 162 / 9500 = 0.01705.
+    assert_eq!(r.cost, "0.60× GPU time, 0.017× evaluations");
+    assert_eq!(r.decided_by, "GPU time, beyond noise");
+    // A tie within noise names who it ties with and the rule that broke it.
+    let sweep = meeting(&[
+        ("level-5", Gouraud, 14368, 10242, noisy(3.30, 2.90, 3.70)),
+        ("level-4", Phong, 240032, 2562, noisy(3.20, 3.10, 3.90)),
+    ]);
+    let tie = row(&stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default()));
+    assert_eq!(tie.decided_by, "tie within noise with Phong at level 2: fewer evaluations");
+    assert_eq!(tie.cost, format!("{:.2}× GPU time, 0.060× evaluations", 2.90 / 3.10));
+    // A per-fragment answer tied with a Gouraud one within noise does not say it is faster.
+    let phong_wins_a_tie = meeting(&[
+        ("quads-256", Gouraud, 66049, 66049, noisy(0.90, 0.85, 0.95)),
+        ("quads-1", Phong, 31680, 4, noisy(0.95, 0.90, 1.00)),
+    ]);
+    let t = stated_timed("s", None, "level", ReferencePer::Sweep, &phong_wins_a_tie, &Budget::default());
+    let tie = row(&t);
+    assert_eq!(tie.answer, "per-fragment, level 2");
+    assert_eq!(tie.deciding, "GPU time 0.90 ms ≈ 0.85 ms of Gouraud at level 1");
+    assert_eq!(tie.decided_by, "tie within noise with Gouraud at level 1: fewer evaluations");
+    // Where only the reference meets the budget, the answer is the reference, and what
+    // decides is what the finest Gouraud breaks.
+    let only = vec![
+        candidate("l1", 1.0, Gouraud, 12, 1.0, measured(0.2, 0.6, 1, 0.0)),
+        candidate("l4", 4.0, Gouraud, 642, 2.2, measured(0.009, 0.01, 0, 0.0)),
+        candidate("l4", 4.0, Phong, 9900, 2.3, Measured::exact()),
+    ];
+    let reference = row(&stated_timed("s", None, "level", ReferencePer::Sweep, &only, &Budget::default()));
+    assert_eq!(reference.answer, "per-fragment (the reference)");
+    assert_eq!(reference.deciding, format!("Gouraud at level 4: p99 {:.1}/255 > 2/255", 0.009 * 255.0));
+    assert_eq!(reference.cost, "1× (per-fragment)");
+    assert_eq!(reference.decided_by, "the budget: the only one that meets it");
+    // Nothing meets it: the row says so and names the closest configuration's failure.
+    let none = vec![candidate("l1", 1.0, Gouraud, 12, 1.0, measured(0.2, 0.6, 1, 0.0))];
+    let nothing = row(&stated_timed("s", None, "level", ReferencePer::Sweep, &none, &Budget::default()));
+    assert_eq!(nothing.answer, "nothing meets the budget");
+    assert_eq!(nothing.deciding, format!("Gouraud at level 1: p99 {:.1}/255 > 2/255", 0.2 * 255.0));
+    assert_eq!((nothing.cost.as_str(), nothing.decided_by.as_str()), ("—", "—"));
+}
+
 #[test]
 fn costs_apart_beyond_their_noise_rank_by_time() {
     // Intervals 2.8–4.2 (3.0, widened to the run-to-run floor of 50 %) and 4.5–4.7 do not
@@ -339,8 +393,8 @@ fn costs_apart_beyond_their_noise_rank_by_time() {
     // more than that between runs, so they are a tie.
     let close = meeting(&[("a", Gouraud, 10, 10, noisy(2.2, 2.2, 2.25)), ("b", Phong, 20, 10, noisy(2.0, 2.0, 2.05))]);
     assert_eq!(decide_among(&close).by, DecidedBy::TieEvaluations);
-    assert_eq!(shading_study::noise_interval(&noisy(2.0, 2.0, 2.05), Statistic::Minimum), (2.0, 3.0));
-    assert_eq!(shading_study::noise_interval(&noisy(2.0, 2.0, 3.5), Statistic::Minimum), (2.0, 3.5));
+    assert_eq!(shading_study::study::noise_interval(&noisy(2.0, 2.0, 2.05), Statistic::Minimum), (2.0, 3.0));
+    assert_eq!(shading_study::study::noise_interval(&noisy(2.0, 2.0, 3.5), Statistic::Minimum), (2.0, 3.5));
 }
 
 #[test]
@@ -435,13 +489,13 @@ fn a_timings_intervals_are_the_order_statistics_the_binomial_gives() {
             .filter(|&k| 40 * choose[..k].iter().sum::<u128>() <= total)
             .max()
             .unwrap_or(1);
-        assert_eq!(shading_study::median_interval_rank(n), expected, "n = {n}");
+        assert_eq!(shading_study::gpu::median_interval_rank(n), expected, "n = {n}");
     }
     // Large n stays near the normal approximation n/2 − 0.98 √n, without underflow.
-    let k = shading_study::median_interval_rank(2000) as f64;
+    let k = shading_study::gpu::median_interval_rank(2000) as f64;
     assert!((k - (1000.0 - 0.98 * 2000f64.sqrt())).abs() <= 2.0, "{k}");
     for (n, m) in [(1, 1), (2, 2), (5, 3), (10, 4), (20, 4), (1000, 4)] {
-        assert_eq!(shading_study::minimum_interval_rank(n), m, "n = {n}");
+        assert_eq!(shading_study::gpu::minimum_interval_rank(n), m, "n = {n}");
     }
 }
 
@@ -649,7 +703,7 @@ fn lighting_evaluations_are_bounded_by_the_geometry_from_both_sides() {
     let (ctx, renderer) = gpu();
     let vulkan = ctx.report.backend == "vulkan";
     let mut exercise = small(Scene::default());
-    exercise.image = shading_study::Image { width: 160, height: 120, ..exercise.image };
+    exercise.image = shading_study::scene::Image { width: 160, height: 120, ..exercise.image };
     let scenes: Vec<Scene> = [1u32, 4, 16].into_iter().map(plane).chain([exercise]).collect();
     for scene in scenes {
         let mesh = shading_study::load_mesh(&scene).unwrap();
@@ -725,7 +779,7 @@ fn a_specialized_pipeline_gives_the_general_pipelines_image() {
     let mut no_specular = small(Scene::default());
     no_specular.material.ks = 0.0;
     let mut no_ambient = small(Scene::default());
-    no_ambient.ambient_light.color = shading_study::Rgb([0.0; 3]);
+    no_ambient.ambient_light.color = shading_study::scene::Rgb([0.0; 3]);
     for (scene, expected) in [
         (no_specular, Specialization { specular: false, ..Specialization::GENERAL }),
         (no_ambient, Specialization { ambient: false, ..Specialization::GENERAL }),
@@ -995,7 +1049,7 @@ fn the_icosphere_sweep_requires_finer_meshes_for_sharper_highlights_as_one_over_
             h > budget.highlight_max || p99 > budget.p99 || other,
             "shininess {m}: {coarser} is within the budget on its frames (highlight {h}, p99 {p99}) yet judged failing"
         );
-        points.push((m, mean_edge_angle(&shading_study::icosphere(level as u32))));
+        points.push((m, mean_edge_angle(&shading_study::mesh::icosphere(level as u32))));
     }
     assert!(points.len() >= 4, "Gouraud meets the budget for most shininess values: {points:?}");
     // Least squares of ln(angle) on ln(m), in f64 by hand.
@@ -1006,6 +1060,7 @@ fn the_icosphere_sweep_requires_finer_meshes_for_sharper_highlights_as_one_over_
         / x.iter().map(|a| (a - mx).powi(2)).sum::<f64>();
     assert!((slope + 0.5).abs() <= 0.2, "required edge angle ∝ m^{slope}; theory −0.5");
     // The study's own fit (what FINDINGS.md states) is the same law.
-    let fitted = shading_study::power_law(&shading_study::required_edge_angles(&outcome.summary, sweep)).unwrap();
+    let fitted =
+        shading_study::study::power_law(&shading_study::study::required_edge_angles(&outcome.summary, sweep)).unwrap();
     assert!((fitted.0 - slope).abs() < 1e-6, "study fit {} vs {slope}", fitted.0);
 }

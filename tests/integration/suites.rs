@@ -161,7 +161,7 @@ fn negative_numbers_on_the_command_line_get_a_message_about_the_value() {
 
 #[test]
 fn a_limit_may_be_anything_from_0_to_1_inclusive() {
-    use shading_study::limit_out_of_range;
+    use shading_study::report::limit_out_of_range;
     for v in [0.0, 1e-9, 0.5, 1.0] {
         assert_eq!(limit_out_of_range(v), None, "{v}");
     }

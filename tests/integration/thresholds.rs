@@ -4,8 +4,8 @@
 //! out, not read from the code under test.
 
 use shading_study::{
-    diff, failures, Budget, Compared, DiffOptions, Frame, Measured, Metric, Region, Verdict, ATTENUATED_BELOW,
-    MISSED_BELOW, OVERLAP_AT_LEAST, OVERSHOOT_ABOVE,
+    diff, diff::Compared, diff::Region, diff::Verdict, diff::ATTENUATED_BELOW, diff::MISSED_BELOW,
+    diff::OVERLAP_AT_LEAST, diff::OVERSHOOT_ABOVE, study::failures, Budget, DiffOptions, Frame, Measured, Metric,
 };
 
 const SIDE: u32 = 97;
@@ -318,7 +318,7 @@ fn a_bridge_the_test_closes_at_the_references_own_level_is_not_a_change_of_shape
         let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
         d.highlights.unwrap().highlights
     };
-    let small = |h: &shading_study::Highlights| {
+    let small = |h: &shading_study::diff::Highlights| {
         assert_eq!(h.regions.len(), 2);
         h.regions.iter().find(|r| r.area == 1).map(|r| (r.overlap, r.verdict)).expect("the one-pixel region")
     };

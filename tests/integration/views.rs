@@ -4,8 +4,8 @@
 
 use crate::common::gpu;
 use shading_study::{
-    judge_range_views, load_mesh, random_views, refine, DeclaredViews, MeshSource, RangeOptions, RefineOptions,
-    RefineTarget, RefineVerdict, Scene, View, ViewRange,
+    load_mesh, refine, report::RefineVerdict, scene::ViewRange, study::judge_range_views, study::random_views,
+    study::DeclaredViews, study::RangeOptions, study::View, MeshSource, RefineOptions, RefineTarget, Scene,
 };
 
 /// An icosphere of level 1 (42 vertices) at 128²: its facets put the exercise's highlight
@@ -37,7 +37,7 @@ fn a_mesh_refined_over_the_range_holds_at_views_it_never_saw_and_one_views_mesh_
         mesh: mesh.clone(),
         range: Some(declared.clone()),
     };
-    let r = refine(ctx, renderer, &target, &options, &shading_study::Silent).unwrap();
+    let r = refine(ctx, renderer, &target, &options, &shading_study::study::Silent).unwrap();
     let report = r.report.range.as_ref().expect("a range report");
     assert_eq!(r.report.verdict, RefineVerdict::MeetsBudget, "{:?}", r.report.still_failing);
     assert!(r.report.meets_budget && report.certificate.holds);
@@ -90,7 +90,7 @@ fn a_mesh_refined_over_the_range_holds_at_views_it_never_saw_and_one_views_mesh_
         mesh: mesh.clone(),
         range: None,
     };
-    let single = refine(ctx, renderer, &one, &options, &shading_study::Silent).unwrap();
+    let single = refine(ctx, renderer, &one, &options, &shading_study::study::Silent).unwrap();
     assert!(single.report.meets_budget, "the one view is met");
     let held = judge_range_views(renderer, &declared, &mesh, &single.mesh, &single.origin, &fresh, &options).unwrap();
     assert!(

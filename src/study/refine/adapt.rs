@@ -2,12 +2,12 @@
 //! a pixel breaking the budget, split them, and repeat.
 
 use crate::diff::Diff;
+use crate::error::Error;
 use crate::gpu::Renderer;
 use crate::mesh::{Mesh, Refiner};
 use crate::metric::Metric;
 use crate::report::{Budget, Failure, RefineIteration, RefineVerdict, ViewJudged};
 use crate::study::observer::{JudgedStep, MeshJudgement, Observer};
-use crate::Error;
 
 use super::judge::{judge, Judgement, Reference, Tested};
 use super::{size, RefineOptions, View};

@@ -2,6 +2,7 @@
 //! Phong on the original mesh there, on the pixels where both show the same surface.
 
 use crate::diff::{diff, Compared, Diff, DiffOptions};
+use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::Renderer;
 use crate::mesh::Mesh;
@@ -9,7 +10,6 @@ use crate::report::{Measured, ViewJudged};
 use crate::scene::Scene;
 use crate::shading::ShadingModel;
 use crate::study::answer::failures;
-use crate::Error;
 
 use super::{RefineOptions, View};
 

@@ -6,6 +6,7 @@
 use std::time::Instant;
 
 use crate::diff::{DiffOptions, ErrorMap};
+use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
 use crate::mesh::{subdivide, subdivided_origins, Mesh, Refiner};
@@ -16,7 +17,6 @@ use crate::report::{
 };
 use crate::scene::Scene;
 use crate::study::observer::{JudgedStep, Observer};
-use crate::Error;
 
 mod adapt;
 mod bound;
@@ -246,6 +246,26 @@ fn pictures(
 /// Refines the target's mesh until Gouraud meets `options.budget` in every view (or, with
 /// a declared range, in every view of the range) against Phong on the original mesh there.
 /// The observer hears every mesh judged.
+///
+/// ```
+/// use shading_study::study::{Silent, View};
+/// use shading_study::{load_mesh, refine, Context, RefineOptions, RefineTarget, Renderer, Scene};
+///
+/// let (ctx, scene) = (Context::new()?, Scene::default()); // Suzanne, as the exercise draws it
+/// let renderer = Renderer::new(&ctx)?;
+/// let target = RefineTarget {
+///     name: "suzanne".into(),
+///     source: "the exercise".into(),
+///     views: vec![View { name: "scene".into(), scene: scene.clone() }],
+///     mesh: load_mesh(&scene)?,
+///     range: None, // or the views a turning scene declares: every one must hold
+/// };
+/// let options = RefineOptions { max_uniform_level: 0, ..RefineOptions::default() }; // no uniform comparison
+/// let refined = refine(&ctx, &renderer, &target, &options, &Silent)?;
+/// assert!(refined.report.meets_budget, "{}", refined.report.verdict.name());
+/// assert!(refined.mesh.vertex_count() > target.mesh.vertex_count());
+/// # Ok::<(), shading_study::Error>(())
+/// ```
 pub fn refine(
     ctx: &Context,
     renderer: &Renderer,

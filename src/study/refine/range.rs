@@ -13,6 +13,7 @@ use super::bound::{split_over_range, BoundOptions};
 use super::judge::ViewJudgement;
 use super::{adapt, judge_view, Adapted, Reference, RefineOptions, Tested, View};
 use crate::diff::Diff;
+use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::Renderer;
 use crate::mesh::{Mesh, Refiner};
@@ -23,7 +24,6 @@ use crate::report::{
 };
 use crate::scene::{Scene, ViewPoint, ViewRange};
 use crate::study::observer::Observer;
-use crate::Error;
 
 /// How a range is searched and certified.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -22,83 +22,98 @@ impl SuiteFile {
             let field = if path.is_empty() || path == "." { position } else { format!("{path} ({position})") };
             SceneError { file: file.display().to_string(), field, message: inner.to_string() }
         })?;
-        for (k, sweep) in suite.sweeps.iter().enumerate() {
-            let error = |field: &str, message: String| SceneError {
-                file: file.display().to_string(),
-                field: format!("sweeps[{k}] ({}){field}", sweep.name),
-                message,
-            };
-            if sweep.parameter.is_some() == sweep.values.is_empty() {
-                return Err(error("", "give both `parameter` and `values`, or neither for a single case".into()));
-            }
-            if let Some(series) = &sweep.series {
-                for (path, values) in &series.with {
-                    if values.len() != series.values.len() {
-                        return Err(error(
-                            &format!(".series.with.{path}"),
-                            format!(
-                                "has {} values for the series' {}; give one per series value",
-                                values.len(),
-                                series.values.len()
-                            ),
-                        ));
-                    }
-                }
-            }
-            match (sweep.reference_per(), sweep.reference, sweep.reference_value()) {
-                (ReferencePer::Value, Some(_), _) => {
-                    return Err(error(
-                        ".reference",
-                        format!(
-                            "`{}` changes what the scene looks like, so each value is its own reference; \
-                             remove `reference` (it applies to object.subdivide and object.mesh.… sweeps)",
-                            sweep.parameter.as_deref().unwrap_or("a single case")
-                        ),
-                    ))
-                }
-                (ReferencePer::Sweep, _, Some(value)) if !sweep.values.contains(&value) => {
-                    return Err(error(
-                        ".reference",
-                        format!(
-                            "the reference value {} is not among `values`; add it there or declare another \
-                             `reference`",
-                            value_text(value)
-                        ),
-                    ))
-                }
-                _ => {}
-            }
-        }
-        for (k, spec) in suite.refine.iter().enumerate() {
-            let error = |message: String| SceneError {
-                file: file.display().to_string(),
-                field: format!("refine[{k}] ({})", spec.name),
-                message,
-            };
-            match (&spec.scene, &spec.sweep) {
-                (Some(_), None) => {}
-                (None, Some(name)) if suite.sweeps.iter().any(|s| &s.name == name) => {}
-                (None, Some(name)) => {
-                    let names: Vec<&str> = suite.sweeps.iter().map(|s| s.name.as_str()).collect();
-                    return Err(error(format!("no sweep `{name}` in this suite; use one of {}", names.join(", "))));
-                }
-                _ => return Err(error("give either `scene` or `sweep`".into())),
-            }
-        }
-        for name in suite.models.keys() {
-            let error = |message: String| SceneError {
-                file: file.display().to_string(),
-                field: format!("models.{name}"),
-                message,
-            };
-            check_name(name).map_err(|why| error(format!("{why}; {}", name_rule())))?;
-            if ["gouraud", "phong"].iter().any(|m| m.eq_ignore_ascii_case(name)) {
-                return Err(error("names a built-in model; call yours something else".into()));
-            }
-        }
+        check_sweeps(&suite, file)?;
+        check_refinements(&suite, file)?;
+        check_models(&suite, file)?;
         check_suite(&suite, file)?;
         Ok(suite)
     }
+}
+
+/// Each sweep's parameter, series and reference agree with one another.
+fn check_sweeps(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
+    for (k, sweep) in suite.sweeps.iter().enumerate() {
+        let error = |field: &str, message: String| SceneError {
+            file: file.display().to_string(),
+            field: format!("sweeps[{k}] ({}){field}", sweep.name),
+            message,
+        };
+        if sweep.parameter.is_some() == sweep.values.is_empty() {
+            return Err(error("", "give both `parameter` and `values`, or neither for a single case".into()));
+        }
+        if let Some(series) = &sweep.series {
+            for (path, values) in &series.with {
+                if values.len() != series.values.len() {
+                    return Err(error(
+                        &format!(".series.with.{path}"),
+                        format!(
+                            "has {} values for the series' {}; give one per series value",
+                            values.len(),
+                            series.values.len()
+                        ),
+                    ));
+                }
+            }
+        }
+        match (sweep.reference_per(), sweep.reference, sweep.reference_value()) {
+            (ReferencePer::Value, Some(_), _) => {
+                return Err(error(
+                    ".reference",
+                    format!(
+                        "`{}` changes what the scene looks like, so each value is its own reference; \
+                         remove `reference` (it applies to object.subdivide and object.mesh.… sweeps)",
+                        sweep.parameter.as_deref().unwrap_or("a single case")
+                    ),
+                ))
+            }
+            (ReferencePer::Sweep, _, Some(value)) if !sweep.values.contains(&value) => {
+                return Err(error(
+                    ".reference",
+                    format!(
+                        "the reference value {} is not among `values`; add it there or declare another \
+                         `reference`",
+                        value_text(value)
+                    ),
+                ))
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Each refinement names a scene or one of the suite's sweeps.
+fn check_refinements(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
+    for (k, spec) in suite.refine.iter().enumerate() {
+        let error = |message: String| SceneError {
+            file: file.display().to_string(),
+            field: format!("refine[{k}] ({})", spec.name),
+            message,
+        };
+        match (&spec.scene, &spec.sweep) {
+            (Some(_), None) => {}
+            (None, Some(name)) if suite.sweeps.iter().any(|s| &s.name == name) => {}
+            (None, Some(name)) => {
+                let names: Vec<&str> = suite.sweeps.iter().map(|s| s.name.as_str()).collect();
+                return Err(error(format!("no sweep `{name}` in this suite; use one of {}", names.join(", "))));
+            }
+            _ => return Err(error("give either `scene` or `sweep`".into())),
+        }
+    }
+    Ok(())
+}
+
+/// Each user model's name is a plain name and none of the built-in models'.
+fn check_models(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
+    for name in suite.models.keys() {
+        let error =
+            |message: String| SceneError { file: file.display().to_string(), field: format!("models.{name}"), message };
+        check_name(name).map_err(|why| error(format!("{why}; {}", name_rule())))?;
+        if ["gouraud", "phong"].iter().any(|m| m.eq_ignore_ascii_case(name)) {
+            return Err(error("names a built-in model; call yours something else".into()));
+        }
+    }
+    Ok(())
 }
 
 /// The longest name (a sweep's, a refinement's, a case folder's) accepted.

@@ -261,7 +261,64 @@ fn model_rows(b: &CaseSummary, c: &CaseSummary, tolerances: &Tolerances) -> Vec<
     rows
 }
 
+/// The reftest annotation's row for a case, where the tolerances carry one.
+fn fuzzy_row(b: &CaseSummary, c: &CaseSummary, tolerances: &Tolerances) -> Option<Row> {
+    let (fuzzy, r) = (tolerances.fuzzy.as_ref()?, c.result()?);
+    let result = fuzzy.judge((r.max * 255.0).round() as u64, r.differing_pixels);
+    Some(Row {
+        case: b.id.clone(),
+        metric: "fuzzy".to_owned(),
+        baseline: "—".to_owned(),
+        current: format!("{},{}", result.max_difference, result.total_pixels),
+        tolerance: match &result.note {
+            Some(note) if result.passed => format!("{} ({note})", result.annotation),
+            _ => result.annotation.clone(),
+        },
+        // Below a lower bound: better than annotated, and the note says how to tighten.
+        verdict: match (result.passed, &result.note) {
+            (false, _) => Verdict::Worse,
+            (true, Some(_)) => Verdict::Improved,
+            (true, None) => Verdict::Same,
+        },
+    })
+}
+
+/// The highlight verdicts' row for a case: worse when one more is missed or one fewer
+/// captured.
+fn highlights_row(b: &CaseSummary, c: &CaseSummary) -> Option<Row> {
+    let (old, new) = (&b.result()?.highlights, &c.result()?.highlights);
+    let verdict = if new.missed > old.missed || new.captured < old.captured {
+        Verdict::Worse
+    } else if new.missed < old.missed || new.captured > old.captured {
+        Verdict::Improved
+    } else {
+        Verdict::Same
+    };
+    let show = |t: &crate::diff::Totals| {
+        format!("{}m {}a {}d {}c {}s", t.missed, t.attenuated, t.distorted, t.captured, t.spurious)
+    };
+    Some(Row {
+        case: b.id.clone(),
+        metric: "highlights".to_owned(),
+        baseline: show(old),
+        current: show(new),
+        tolerance: "exact".to_owned(),
+        verdict,
+    })
+}
+
 /// Compares every case and metric of `current` with `baseline`.
+///
+/// ```
+/// use shading_study::{check, SummaryReport, Tolerances};
+///
+/// let text = std::fs::read_to_string("reports/baseline/summary.json")?;
+/// let baseline: SummaryReport = serde_json::from_str(&text)?;
+/// // In a test of your own, `current` is the summary of a fresh run.
+/// let gate = check(&baseline, &baseline, &Tolerances::default());
+/// assert!(!gate.failed(), "{}", gate.table(false));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tolerances) -> Check {
     let mut rows = Vec::new();
     let missing = |case: &str, baseline: &str, current: &str| Row {
@@ -299,47 +356,9 @@ pub fn check(baseline: &SummaryReport, current: &SummaryReport, tolerances: &Tol
                 verdict,
             });
         }
-        if let (Some(fuzzy), Some(r)) = (&tolerances.fuzzy, c.result()) {
-            let result = fuzzy.judge((r.max * 255.0).round() as u64, r.differing_pixels);
-            rows.push(Row {
-                case: b.id.clone(),
-                metric: "fuzzy".to_owned(),
-                baseline: "—".to_owned(),
-                current: format!("{},{}", result.max_difference, result.total_pixels),
-                tolerance: match &result.note {
-                    Some(note) if result.passed => format!("{} ({note})", result.annotation),
-                    _ => result.annotation.clone(),
-                },
-                // Below a lower bound: better than annotated, and the note says how to tighten.
-                verdict: match (result.passed, &result.note) {
-                    (false, _) => Verdict::Worse,
-                    (true, Some(_)) => Verdict::Improved,
-                    (true, None) => Verdict::Same,
-                },
-            });
-        }
+        rows.extend(fuzzy_row(b, c, tolerances));
         rows.extend(model_rows(b, c, tolerances));
-        let (old, new) = (b.result().map(|r| &r.highlights), c.result().map(|r| &r.highlights));
-        if let (Some(old), Some(new)) = (old, new) {
-            let verdict = if new.missed > old.missed || new.captured < old.captured {
-                Verdict::Worse
-            } else if new.missed < old.missed || new.captured > old.captured {
-                Verdict::Improved
-            } else {
-                Verdict::Same
-            };
-            let show = |t: &crate::diff::Totals| {
-                format!("{}m {}a {}d {}c {}s", t.missed, t.attenuated, t.distorted, t.captured, t.spurious)
-            };
-            rows.push(Row {
-                case: b.id.clone(),
-                metric: "highlights".to_owned(),
-                baseline: show(old),
-                current: show(new),
-                tolerance: "exact".to_owned(),
-                verdict,
-            });
-        }
+        rows.extend(highlights_row(b, c));
     }
     for c in &current.cases {
         if !baseline.cases.iter().any(|b| b.id == c.id) {
