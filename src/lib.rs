@@ -46,16 +46,16 @@
 //! ([`check()`], [`Tolerances`]). Each module holds the rest of its concept: [`scene`],
 //! [`mesh`], [`asset`] (glTF), [`gpu`], [`shader`] (users' shaders), [`grade`], [`diff`](mod@diff),
 //! [`report`] (every JSON schema), [`study`], [`presentation`] (pictures and words),
-//! [`regression`], [`stability`], [`shard`].
+//! [`regression`], [`stability`], [`shard`]. [`jobs`] holds each command of the
+//! `shading-study` binary as a function: run a suite into a folder, merge shards, grade a
+//! shader, refine, plan, check against a baseline.
 #![warn(missing_docs)]
 #![warn(clippy::too_many_lines)]
 
 // In the order data flows: scene → mesh → gpu → diff → report → study → presentation →
-// application. A module uses only those above it (io, the filesystem edge, and the
+// jobs (each command's work). A module uses only those above it (io, the filesystem edge, and the
 // vocabulary modules frame, metric and layout sit beside the flow).
 mod allocator;
-#[doc(hidden)]
-pub mod app;
 pub mod asset;
 pub mod diff;
 mod error;
@@ -64,6 +64,7 @@ pub mod fuzzy;
 pub mod gpu;
 pub mod grade;
 pub mod io;
+pub mod jobs;
 pub mod layout;
 mod load;
 pub mod mesh;

@@ -323,8 +323,6 @@ crate::names::spelled! {
     }
 }
 
-impl EvaluationSource {}
-
 /// One sweep's answer, per series value when it has a series.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

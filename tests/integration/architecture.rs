@@ -73,11 +73,13 @@ fn in_loops(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
 fn graphs(src: &Path) -> (BTreeMap<String, BTreeSet<String>>, BTreeMap<String, BTreeSet<String>>) {
     let mut files = Vec::new();
     sources(src, &mut files);
+    // The binary is its own crate: its `crate::` is not the library's.
+    files.retain(|f| !f.starts_with(src.join("bin")));
     let modules: BTreeSet<Vec<String>> = files.iter().map(|f| module_of(f, src)).collect();
     let (mut tops, mut inner) = (BTreeMap::new(), BTreeMap::new());
     for file in &files {
         let me = module_of(file, src);
-        if me == ["lib"] || me == ["main"] {
+        if me == ["lib"] {
             continue;
         }
         for (top, sub) in uses(&std::fs::read_to_string(file).unwrap(), &me) {
@@ -99,7 +101,7 @@ fn no_two_modules_import_each_other() {
     // The flow itself, spot-checked: the judging code never reaches up to the words.
     assert!(tops["study"].contains("report") && !tops["study"].contains("presentation"), "{:?}", tops["study"]);
     assert!(tops["presentation"].contains("study"), "{:?}", tops["presentation"]);
-    assert!(!tops.values().any(|uses| uses.contains("app")), "only the binary uses the application layer");
+    assert!(!tops.values().any(|uses| uses.contains("jobs")), "the jobs are the top: nothing in the library uses them");
     assert_eq!(in_loops(&tops), Vec::<String>::new(), "{tops:#?}");
     assert_eq!(in_loops(&files), Vec::<String>::new(), "{files:#?}");
 }
@@ -113,18 +115,44 @@ fn a_planted_loop_is_found() {
     graph.insert("diff".to_owned(), BTreeSet::from(["study".to_owned()]));
     assert_eq!(in_loops(&graph), ["diff", "report", "study"]);
     let me = ["presentation".to_owned(), "heatmap".to_owned()];
-    let found = uses("use super::draw::text;\nuse crate::study::Thumbnails;\n#[cfg(test)]\nuse crate::app;", &me);
+    let found = uses("use super::draw::text;\nuse crate::study::Thumbnails;\n#[cfg(test)]\nuse crate::jobs;", &me);
     assert!(found.contains(&("presentation".to_owned(), Some("draw".to_owned()))));
     // A type after the module (`crate::study::Thumbnails`) names the module only.
     assert!(found.contains(&("study".to_owned(), None)), "{found:?}");
-    assert!(!found.iter().any(|(top, _)| top == "app"), "test modules do not count");
+    assert!(!found.iter().any(|(top, _)| top == "jobs"), "test modules do not count");
 }
 
 #[test]
 fn the_binary_is_a_thin_shell() {
-    let main = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/main.rs")).unwrap();
-    let lines = main.lines().count();
-    assert!(lines < 250, "src/main.rs has {lines} lines; move the work into src/app/");
+    // Arguments, progress and printing: the work is the library's jobs.
+    let bin = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/bin/shading-study");
+    let mut files = Vec::new();
+    sources(&bin, &mut files);
+    let lines: usize = files.iter().map(|f| std::fs::read_to_string(f).unwrap().lines().count()).sum();
+    assert!(lines < 900, "src/bin/shading-study has {lines} lines; move the work into src/jobs/");
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        for job in ["Context::new", "Renderer::new", "write_atomic", "run_suite("] {
+            assert!(!text.contains(job), "{} calls {job}: that is a job's work (src/jobs/)", file.display());
+        }
+    }
+}
+
+/// No library module names the command line's parser or its progress bar: those are the
+/// binary's, and a program calling the library gets neither.
+#[test]
+fn the_library_has_no_command_line() {
+    let mut files = Vec::new();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    sources(&src, &mut files);
+    for file in files.iter().filter(|f| !f.starts_with(src.join("bin"))) {
+        let text = std::fs::read_to_string(file).unwrap();
+        let before_tests = text.split("#[cfg(test)]").next().unwrap_or("");
+        let code: String = before_tests.lines().filter(|l| !l.trim_start().starts_with("//")).collect();
+        for word in ["clap::", "indicatif", "println!", "eprintln!"] {
+            assert!(!code.contains(word), "{} uses {word}: the binary's, not the library's", file.display());
+        }
+    }
 }
 
 /// The names a file takes from `crate::study`: `crate::study::a`, `crate::study::{a, b as c}`.
@@ -193,10 +221,12 @@ fn no_module_reaches_back_up_to_the_crate_root() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     sources(&src, &mut files);
+    // The binary is its own crate, whose root declares its modules.
+    files.retain(|f| !f.starts_with(src.join("bin")));
     let tops: BTreeSet<String> = files.iter().map(|f| module_of(f, &src)[0].clone()).collect();
     for file in &files {
         let me = module_of(file, &src);
-        if me == ["lib"] || me == ["main"] {
+        if me == ["lib"] {
             continue;
         }
         let found = uses(&std::fs::read_to_string(file).unwrap(), &me);
@@ -218,7 +248,8 @@ fn every_module_is_in_the_table() {
         let first = line.split('|').nth(1).unwrap();
         for name in first.split('`').skip(1).step_by(2) {
             assert!(root.join("src").join(name).exists(), "docs/architecture.md names {name}, which src/ lacks");
-            named.insert(name.trim_end_matches('/').trim_end_matches(".rs").to_owned());
+            let top = name.split('/').next().unwrap_or(name);
+            named.insert(top.trim_end_matches(".rs").to_owned());
         }
     }
     let mut files = Vec::new();

@@ -23,7 +23,7 @@ fn save(dir: &Path, name: &str, summary: &SummaryReport) -> PathBuf {
 
 /// The quick suite run through the library, writing no files.
 fn quick_suite(options: &StudyOptions) -> SummaryReport {
-    let cases = shading_study::app::builtin_or_file_suite("quick").unwrap().checked_cases().unwrap();
+    let cases = shading_study::jobs::builtin_or_file_suite("quick").unwrap().checked_cases().unwrap();
     let (ctx, renderer) = common::gpu();
     shading_study::run_suite(ctx, renderer, "quick", &cases, options, &Silent).summary
 }

@@ -136,13 +136,12 @@ pub fn run_quick(
     suite: &std::path::Path,
     out: &std::path::Path,
 ) -> Result<shading_study::study::SuiteOutcome, shading_study::Error> {
-    let settings = shading_study::app::RunSettings {
+    let settings = shading_study::jobs::RunSettings {
         suite: suite.to_str().unwrap().into(),
-        quiet: true,
         repetitions: 1,
         finalist_repetitions: 1,
         flip: false,
         ..Default::default()
     };
-    shading_study::app::run_suite_to(&settings, out)
+    shading_study::jobs::run_suite_to(&settings, out, &shading_study::jobs::Quiet)
 }

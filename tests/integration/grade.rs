@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use shading_study::app::{grade, measured_tolerance, vertex_values, GradeSettings};
+use shading_study::jobs::{grade, measured_tolerance, vertex_values, GradeSettings};
 use shading_study::shading::Mistake::*;
 use shading_study::study::user_pipelines;
 use shading_study::{
@@ -88,7 +88,7 @@ fn bench() -> &'static (Vec<ProbeScene>, Mesh, f64) {
         let scene = Scene::default();
         let mesh = shading_study::load_mesh(&scene).unwrap();
         let probes = probe_scenes(&scene);
-        let builtin = user_pipelines(ctx, &shading_study::app::builtin_shader().compile_both().unwrap()).unwrap();
+        let builtin = user_pipelines(ctx, &shading_study::jobs::builtin_shader().compile_both().unwrap()).unwrap();
         let (tolerance, error) = measured_tolerance(&builtin, &probes, &mesh).unwrap();
         // f32 against f64 at m = 60: a few ulps of colours near 1, far under the cap.
         assert!(error > 0.0 && error < 2e-5, "the built-in Gouraud's own error {error}");
@@ -253,7 +253,7 @@ fn a_wrong_gl_position_is_named() {
         assert_eq!(graded.report.position.verdict, expected, "{new}");
         // The colours are still the exercise's: the position is judged apart, and fails.
         assert!(graded.report.equals_exercise, "{new}");
-        assert_eq!(graded.outcome, shading_study::app::Outcome::CheckFailed, "{new}");
+        assert!(!graded.passed, "{new}");
         assert!(graded.report.verdict.contains("gl_Position does not"), "{}", graded.report.verdict);
     }
 }
@@ -340,7 +340,7 @@ fn an_endless_loop_is_stopped_and_refused() {
 
 #[test]
 fn a_suite_with_a_user_model_judges_it_like_gouraud_and_check_catches_a_changed_shader() {
-    use shading_study::app::{run_suite_to, RunSettings};
+    use shading_study::jobs::{run_suite_to, Quiet, RunSettings};
     let dir = tempfile::tempdir().unwrap();
     let shader = dir.path().join("mine.vert");
     std::fs::copy(examples("exercise.vert"), &shader).unwrap();
@@ -356,13 +356,12 @@ fn a_suite_with_a_user_model_judges_it_like_gouraud_and_check_catches_a_changed_
         let settings = RunSettings {
             suite: suite.to_str().unwrap().into(),
             out: out.to_owned(),
-            quiet: true,
             repetitions: 1,
             finalist_repetitions: 2,
             flip: false,
             ..Default::default()
         };
-        let outcome = run_suite_to(&settings, out).unwrap();
+        let outcome = run_suite_to(&settings, out, &Quiet).unwrap();
         // The model's shipped pass is timed apart from the metrics, once per case.
         assert_eq!(outcome.timings.models.len(), outcome.summary.cases.len());
         let page = std::fs::read_to_string(out.join("index.html")).unwrap();
@@ -450,7 +449,7 @@ fn the_exercises_own_normal_advice_is_right_with_a_note_under_a_non_uniform_scal
     let graded = grade(&GradeSettings { vertex: file, scene: None, out: dir.path().join("out") }).unwrap();
     let r = &graded.report;
     assert!(r.equals_exercise, "{}", r.diagnosis);
-    assert_eq!(graded.outcome, shading_study::app::Outcome::Success);
+    assert!(graded.passed);
     let probe = r.probes.iter().find(|p| p.name == "non-uniform").unwrap();
     assert!(!probe.in_verdict && probe.vertices_over > 0, "{probe:?}");
     assert_eq!(r.notes.len(), 1);

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use shading_study::app::{merge, run_suite_to, MergeSettings, RunSettings};
+use shading_study::jobs::{merge, run_suite_to, MergeSettings, Quiet, RunSettings};
 use shading_study::shard::{case_key, plan_key, refinement_key, Shard, ShardRequest};
 
 use shading_study::ShadingModel::{Gouraud, Phong};
@@ -12,7 +12,7 @@ use crate::common::study;
 
 /// Every key of a built-in suite: its cases', refinements' and plans'.
 fn keys_of(suite: &str) -> Vec<String> {
-    let loaded = shading_study::app::builtin_or_file_suite(suite).unwrap();
+    let loaded = shading_study::jobs::builtin_or_file_suite(suite).unwrap();
     let mut keys: Vec<String> = loaded.checked_cases().unwrap().iter().map(|c| case_key(&c.id)).collect();
     keys.extend(loaded.suite.refine.iter().map(|r| refinement_key(&r.name)));
     keys.extend(loaded.suite.plans.iter().map(|p| plan_key(&p.name)));
@@ -46,7 +46,7 @@ fn adding_a_case_moves_no_other_case() {
                 "parameter": "object.mesh.plane.quads", "values": [{values}] }}] }}"#
         );
         std::fs::write(&path, text).unwrap();
-        let loaded = shading_study::app::builtin_or_file_suite(path.to_str().unwrap()).unwrap();
+        let loaded = shading_study::jobs::builtin_or_file_suite(path.to_str().unwrap()).unwrap();
         loaded.checked_cases().unwrap().into_iter().map(|c| c.id).collect::<Vec<String>>()
     };
     let before = suite("1, 2, 4, 8, 16, 32, 64");
@@ -67,7 +67,6 @@ fn settings(out: &Path, shard: Option<Shard>) -> RunSettings {
     RunSettings {
         suite: "quick".into(),
         out: out.to_owned(),
-        quiet: true,
         repetitions: 1,
         finalist_repetitions: 2,
         flip: false,
@@ -202,18 +201,17 @@ fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome
 fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let whole = dir.path().join("whole");
-    run_suite_to(&settings(&whole, None), &whole).unwrap();
+    run_suite_to(&settings(&whole, None), &whole, &Quiet).unwrap();
     let shards: Vec<PathBuf> = (1..=3).map(|i| dir.path().join(format!("shard-{i}"))).collect();
     for (i, out) in shards.iter().enumerate() {
         let shard = Shard::new(i as u32 + 1, 3).unwrap();
-        let outcome = run_suite_to(&settings(out, Some(shard)), out).unwrap();
+        let outcome = run_suite_to(&settings(out, Some(shard)), out, &Quiet).unwrap();
         assert!(outcome.summary.sweeps.is_empty(), "a shard answers nothing");
         assert!(out.join("shard.json").is_file() && !out.join("summary.json").exists());
     }
     let merged = dir.path().join("merged");
-    let settings =
-        MergeSettings { shards: shards.clone(), out: merged.clone(), suite: None, measure: false, quiet: true };
-    let outcome = merge(&settings).unwrap();
+    let settings = MergeSettings { shards: shards.clone(), out: merged.clone(), suite: None, measure: false };
+    let outcome = merge(&settings, &Quiet).unwrap();
     assert_same_run(&whole, &merged, &outcome);
     // Without --measure the answers rank by evaluations, and say so.
     let timings = &outcome.timings;
@@ -229,8 +227,8 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
 
     // --measure: the finalists measured again here, and the answers say so.
     let measured = dir.path().join("measured");
-    let settings = MergeSettings { shards, out: measured.clone(), suite: None, measure: true, quiet: true };
-    let outcome = merge(&settings).unwrap();
+    let settings = MergeSettings { shards, out: measured.clone(), suite: None, measure: true };
+    let outcome = merge(&settings, &Quiet).unwrap();
     assert!(read_bytes(measured.join("summary.json")) == read_bytes(whole.join("summary.json")));
     assert_eq!(outcome.timings.merged.as_ref().map(|m| m.finalists_measured), Some(true));
     let timings = &outcome.timings;
@@ -262,7 +260,6 @@ fn a_merge_draws_the_filmstrip_of_one_run_where_gpu_times_tie() {
     let settings = |out: &Path, shard: Option<Shard>| RunSettings {
         suite: suite.to_str().unwrap().into(),
         out: out.to_owned(),
-        quiet: true,
         repetitions: 2,
         finalist_repetitions: 3,
         flip: false,
@@ -270,7 +267,7 @@ fn a_merge_draws_the_filmstrip_of_one_run_where_gpu_times_tie() {
         ..Default::default()
     };
     let whole = dir.path().join("whole");
-    let outcome = run_suite_to(&settings(&whole, None), &whole).unwrap();
+    let outcome = run_suite_to(&settings(&whole, None), &whole, &Quiet).unwrap();
     let answer = &outcome.summary.sweeps[0].answers[0].answer;
     let within: Vec<&str> =
         answer.configurations.iter().filter(|j| j.meets_budget).map(|j| j.choice.case.as_str()).collect();
@@ -280,10 +277,10 @@ fn a_merge_draws_the_filmstrip_of_one_run_where_gpu_times_tie() {
     assert_eq!(chosen, [("grid/quads-1", Gouraud)]);
     let shards: Vec<PathBuf> = (1..=2).map(|i| dir.path().join(format!("shard-{i}"))).collect();
     for (i, out) in shards.iter().enumerate() {
-        run_suite_to(&settings(out, Some(Shard::new(i as u32 + 1, 2).unwrap())), out).unwrap();
+        run_suite_to(&settings(out, Some(Shard::new(i as u32 + 1, 2).unwrap())), out, &Quiet).unwrap();
     }
     let merged = dir.path().join("merged");
-    merge(&MergeSettings { shards, out: merged.clone(), suite: None, measure: false, quiet: true }).unwrap();
+    merge(&MergeSettings { shards, out: merged.clone(), suite: None, measure: false }, &Quiet).unwrap();
     let strip = |d: &Path| std::fs::read(d.join("plots/grid-filmstrip.png")).unwrap();
     assert!(strip(&merged) == strip(&whole), "the merged filmstrip differs from one run's");
 }
@@ -345,9 +342,8 @@ fn shard_auto_reads_slurm_and_kubernetes_and_refuses_without_them() {
         out: merged.clone(),
         suite: None,
         measure: false,
-        quiet: true,
     };
-    assert_eq!(merge(&settings).unwrap().summary.cases.len(), 2);
+    assert_eq!(merge(&settings, &Quiet).unwrap().summary.cases.len(), 2);
     // Kubernetes without the count, and no scheduler at all: exit 2, one line, nothing run.
     for (env, expected) in
         [(&[("JOB_COMPLETION_INDEX", "1")][..], "--shard-count"), (&[][..], "no scheduler's variables are set")]

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use crate::common::{self, gpu};
-use shading_study::app::RunSettings;
+use shading_study::jobs::RunSettings;
 use shading_study::{
     diff, diff::Totals, gpu::Statistic, gpu::Timing, presentation::answer_statement, presentation::question_row,
     presentation::AnswerRow, report::Answer, report::Choice, report::DecidedBy, report::Ranking, report::ReferencePer,
@@ -800,8 +800,8 @@ fn a_specialized_pipeline_gives_the_general_pipelines_image() {
 fn the_quick_suite_runs_end_to_end_and_writes_every_file() {
     // In-process, through the application layer the binary calls.
     let out = tempfile::tempdir().unwrap();
-    let settings = RunSettings { suite: "quick".into(), quiet: true, repetitions: 2, ..RunSettings::default() };
-    let outcome = shading_study::app::run_suite_to(&settings, out.path()).unwrap();
+    let settings = RunSettings { suite: "quick".into(), repetitions: 2, ..RunSettings::default() };
+    let outcome = shading_study::jobs::run_suite_to(&settings, out.path(), &shading_study::jobs::Quiet).unwrap();
     assert_eq!(outcome.failed, 0);
     let summary: shading_study::SummaryReport =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
@@ -872,10 +872,10 @@ fn two_runs_of_the_quick_suite_give_the_same_answers() {
     // The summary's answers (budget, then evaluations) are the same bytes; the GPU-time
     // ranking may pick either of two configurations whose costs sit at the edge of a tie,
     // so of it only what cannot flip is asserted: each pick meets the budget.
-    let settings = RunSettings { suite: "quick".into(), quiet: true, ..RunSettings::default() };
+    let settings = RunSettings { suite: "quick".into(), ..RunSettings::default() };
     let run = || {
         let out = tempfile::tempdir().unwrap();
-        let outcome = shading_study::app::run_suite_to(&settings, out.path()).unwrap();
+        let outcome = shading_study::jobs::run_suite_to(&settings, out.path(), &shading_study::jobs::Quiet).unwrap();
         (std::fs::read(out.path().join("summary.json")).unwrap(), outcome)
     };
     let (first_bytes, first) = run();

@@ -204,15 +204,14 @@ fn flip_criteria_in_the_budget_are_off_by_default_and_judge_when_set() {
         path
     };
     let run = |path: &std::path::Path, flip: bool| {
-        let settings = shading_study::app::RunSettings {
+        let settings = shading_study::jobs::RunSettings {
             suite: path.to_str().unwrap().into(),
-            quiet: true,
             repetitions: 1,
             finalist_repetitions: 1,
             flip,
             ..Default::default()
         };
-        shading_study::app::run_suite_to(&settings, &dir.path().join("out"))
+        shading_study::jobs::run_suite_to(&settings, &dir.path().join("out"), &shading_study::jobs::Quiet)
     };
     let failed_on = |summary: &shading_study::SummaryReport, criterion: &str| {
         summary.sweeps[0].answers[0]

@@ -2,11 +2,11 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::app::run::{run_suite_to, RunSettings};
-use crate::app::Outcome;
 use crate::error::Error;
 use crate::io::{create_dir, read_text, write_atomic, IoError};
-use crate::regression::{check, check_schema, Tolerances, Verdict};
+use crate::jobs::progress::Quiet;
+use crate::jobs::run::{run_suite_to, RunSettings};
+use crate::regression::{check, check_schema, Check, Tolerances};
 use crate::report::{to_json, SummaryReport};
 
 /// What `check` is asked to do.
@@ -22,8 +22,30 @@ pub struct CheckSettings {
     pub suite: String,
     /// Rewrite the baseline with the current summary instead of checking.
     pub bless: bool,
-    /// Print every compared row, not only the changed ones.
-    pub all: bool,
+}
+
+/// What `check` found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Checked {
+    /// The current summary compared with the baseline, row by row.
+    Compared {
+        /// The rows and their verdicts; [`Check::failed`] says whether the gate fails.
+        result: Check,
+        /// The summary checked.
+        current: Box<SummaryReport>,
+        /// The baseline it was checked against.
+        baseline: Box<SummaryReport>,
+    },
+    /// The baseline rewritten with the current summary, of this many cases.
+    Blessed {
+        /// The cases of the new baseline.
+        cases: usize,
+    },
+    /// Not blessed, the baseline unchanged: these cases of the current summary failed.
+    NotBlessed {
+        /// The ids of the failed cases.
+        failed: Vec<String>,
+    },
 }
 
 /// Reads a `summary.json` of this schema.
@@ -49,19 +71,18 @@ fn current(settings: &CheckSettings) -> Result<SummaryReport, Error> {
             let scratch = tempfile::tempdir().map_err(|cause| IoError::Write { path: std::env::temp_dir(), cause })?;
             let run = RunSettings {
                 suite: settings.suite.clone(),
-                quiet: true,
                 repetitions: 2,
                 finalist_repetitions: 2,
                 ..RunSettings::default()
             };
-            Ok(run_suite_to(&run, scratch.path())?.summary)
+            Ok(run_suite_to(&run, scratch.path(), &Quiet)?.summary)
         }
     }
 }
 
-/// Checks (exit 1 when a metric got worse beyond its tolerance, a verdict got worse or a
-/// case is missing) or blesses (exit 1, baseline unchanged, when a case failed).
-pub fn check_command(settings: &CheckSettings) -> Result<Outcome, Error> {
+/// Checks the current summary against the baseline, or blesses it (rewrites the baseline
+/// atomically, unless a case failed).
+pub fn check_against_baseline(settings: &CheckSettings) -> Result<Checked, Error> {
     let current = current(settings)?;
     if settings.bless {
         return bless(&settings.baseline, &current);
@@ -75,29 +96,17 @@ pub fn check_command(settings: &CheckSettings) -> Result<Outcome, Error> {
         Tolerances::default()
     };
     let result = check(&baseline, &current, &tolerances);
-    print!("{}", result.table(settings.all));
-    let worse = result.rows.iter().filter(|r| matches!(r.verdict, Verdict::Worse | Verdict::Missing)).count();
-    let improved = result.rows.iter().filter(|r| r.verdict == Verdict::Improved).count();
-    println!(
-        "{} rows compared: {worse} worse or missing, {improved} improved ({} on {} vs baseline on {})",
-        result.rows.len(),
-        current.adapter.name,
-        current.adapter.backend,
-        baseline.adapter.backend
-    );
-    Ok(Outcome::from_ok(!result.failed()))
+    Ok(Checked::Compared { result, current: Box::new(current), baseline: Box::new(baseline) })
 }
 
-fn bless(baseline: &Path, current: &SummaryReport) -> Result<Outcome, Error> {
-    let failed: Vec<&str> = current.cases.iter().filter(|c| !c.ran()).map(|c| c.id.as_str()).collect();
+fn bless(baseline: &Path, current: &SummaryReport) -> Result<Checked, Error> {
+    let failed: Vec<String> = current.cases.iter().filter(|c| !c.ran()).map(|c| c.id.clone()).collect();
     if !failed.is_empty() {
-        eprintln!("not blessing: {} case(s) failed ({}); the baseline is unchanged", failed.len(), failed.join(", "));
-        return Ok(Outcome::CheckFailed);
+        return Ok(Checked::NotBlessed { failed });
     }
     if let Some(folder) = baseline.parent().filter(|p| !p.as_os_str().is_empty()) {
         create_dir(folder)?;
     }
     write_atomic(baseline, to_json(current).as_bytes())?;
-    eprintln!("blessed {} with {} cases", baseline.display(), current.cases.len());
-    Ok(Outcome::Success)
+    Ok(Checked::Blessed { cases: current.cases.len() })
 }

@@ -3,13 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::app::inputs::{builtin_or_file_suite, LoadedSuite};
-use crate::app::run::study_options;
-use crate::app::write::{inside, write_run};
-use crate::app::Outcome;
 use crate::error::Error;
 use crate::gpu::{Context, Renderer};
 use crate::io::{check_plain_tree, copy_tree, create_dir, read_text};
+use crate::jobs::inputs::{builtin_or_file_suite, LoadedSuite};
+use crate::jobs::progress::Progress;
+use crate::jobs::run::study_options;
+use crate::jobs::write::{inside, write_run};
 use crate::layout::RunLayout;
 use crate::presentation::state_answers;
 use crate::report::{
@@ -33,8 +33,6 @@ pub struct MergeSettings {
     /// Measure the finalists again here (answers by GPU time) instead of ranking by
     /// evaluations.
     pub measure: bool,
-    /// No lines.
-    pub quiet: bool,
 }
 
 /// A shard as read: its folder and its report.
@@ -43,22 +41,8 @@ struct ReadShard {
     report: ShardReport,
 }
 
-/// Merges the shards and prints the answers (unless quiet): exit 1 when a case failed.
-pub fn merge_command(settings: &MergeSettings) -> Result<Outcome, Error> {
-    let outcome = merge(settings)?;
-    if !settings.quiet {
-        for a in &outcome.timings.answers {
-            let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
-            eprintln!("{}{series}: {}", a.sweep, a.statement);
-        }
-        let (n, shards) = (outcome.summary.cases.len(), settings.shards.len());
-        eprintln!("merged {shards} shards ({n} cases) into {}", settings.out.display());
-    }
-    Ok(Outcome::from_ok(outcome.failed == 0))
-}
-
 /// Checks the shards, combines them and writes the merged run into `settings.out`.
-pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
+pub fn merge(settings: &MergeSettings, progress: &dyn Progress) -> Result<SuiteOutcome, Error> {
     let shards = settings.shards.iter().map(|dir| read_shard(dir)).collect::<Result<Vec<_>, _>>()?;
     check_same_study(&shards)?;
     check_complete(&shards)?;
@@ -79,7 +63,7 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
 
     let options = study_options(&base.settings, base.summary.budget, None);
     let (finalists, measured_on) = if settings.measure {
-        measure_again(settings, &cases, &summaries, &case_timings, &options)?
+        measure_again(progress, &cases, &summaries, &case_timings, &options)?
     } else {
         (Vec::new(), None)
     };
@@ -133,7 +117,7 @@ pub fn merge(settings: &MergeSettings) -> Result<SuiteOutcome, Error> {
 fn suite_of_shards(settings: &MergeSettings, shards: &[ReadShard]) -> Result<(LoadedSuite, Vec<CaseSpec>), Error> {
     let base = &shards[0].report;
     let source = settings.suite.clone().unwrap_or_else(|| base.suite.source.clone());
-    let loaded = crate::app::within(builtin_or_file_suite(&source), || {
+    let loaded = crate::jobs::within(builtin_or_file_suite(&source), || {
         "the shards' suite (give it with --suite where it is elsewhere here)".to_owned()
     })?;
     let cases = loaded.checked_cases()?;
@@ -159,7 +143,7 @@ fn suite_of_shards(settings: &MergeSettings, shards: &[ReadShard]) -> Result<(Lo
 
 /// The finalists measured again together on this machine's adapter, and its name.
 fn measure_again(
-    settings: &MergeSettings,
+    progress: &dyn Progress,
     cases: &[CaseSpec],
     summaries: &[CaseSummary],
     case_timings: &[CaseTimings],
@@ -167,9 +151,7 @@ fn measure_again(
 ) -> Result<(Vec<FinalistRound>, Option<String>), Error> {
     let ctx = Context::new()?;
     let renderer = Renderer::new(&ctx)?;
-    if !settings.quiet {
-        eprintln!("measuring the finalists again together on {}", ctx.report.name);
-    }
+    progress.say(&format!("measuring the finalists again together on {}", ctx.report.name));
     let rounds = measure_finalists(&ctx, &renderer, cases, summaries, case_timings, options, &Silent);
     Ok((rounds, Some(ctx.report.name)))
 }

@@ -1,11 +1,10 @@
-//! Command-line values the binary's parser hands to the library to check: each returns
+//! Command-line values checked as clap parses them: each returns
 //! the value or a message about the value, naming what would be accepted. The flags that
 //! take numbers accept a leading `-` so that a negative number reaches these checks
 //! instead of being read as an unknown flag.
 
-use crate::metric::Metric;
-use crate::report::limit_out_of_range;
-use crate::shading::ShadingModel;
+use shading_study::report::limit_out_of_range;
+use shading_study::{Metric, ShadingModel};
 
 fn number(text: &str) -> Result<f64, String> {
     text.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{text}` is not a number"))

@@ -1,55 +1,43 @@
-//! What a user sees while a command works: a progress bar over a suite's cases, a line per
-//! mesh a refinement judges, and quiet drivers.
+//! What a job says while it works: the cases of a suite done one by one, a line per mesh a
+//! refinement judges, the notes on its input. The job says it to a [`Progress`]; the
+//! binary shows it (a bar, lines on standard error), a test or a program may ignore it.
 
-use std::io::IsTerminal;
-
-use indicatif::{ProgressBar, ProgressStyle};
-
-use crate::app::write::write_case;
 use crate::error::Error;
+use crate::jobs::write::write_case;
 use crate::layout::RunLayout;
 use crate::presentation::views_verdict;
 use crate::report::{BoundReport, Certificate, FinalistRound, Stages, ViewSearch};
 use crate::study::{value_text as show, CaseArtifacts, JudgedStep, MeshJudgement, Observer};
 
-/// Where progress lines go.
-#[derive(Clone, Copy)]
-pub(crate) enum Lines<'a> {
-    /// Nowhere.
-    Quiet,
-    /// Standard error.
-    Stderr,
-    /// Above a progress bar (nowhere when the bar is hidden).
-    Bar(&'a ProgressBar),
+/// Where a job's progress goes. Every method does nothing unless implemented.
+pub trait Progress: Sync {
+    /// A note on the input that the user should read even when asking for quiet (a mesh's
+    /// degenerate triangles).
+    fn note(&self, _line: &str) {}
+    /// A line of progress (a mesh judged, a plan made, a shard started).
+    fn say(&self, _line: &str) {}
+    /// `count` cases start on the adapter named `adapter`.
+    fn cases_started(&self, _count: usize, _adapter: &str) {}
+    /// One case is done.
+    fn case_done(&self) {}
+    /// What the run is doing now, for a status line (the finalists measured again).
+    fn status(&self, _message: &str) {}
+    /// Every case is done.
+    fn cases_finished(&self) {}
 }
 
-impl Lines<'_> {
-    pub(crate) fn say(&self, line: &str) {
-        match self {
-            Lines::Quiet => {}
-            Lines::Stderr => eprintln!("{line}"),
-            Lines::Bar(bar) => bar.println(line),
-        }
-    }
-}
+/// Progress that goes nowhere.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Quiet;
 
-/// A bar over `len` cases, hidden when quiet or when standard error is not a terminal.
-pub(crate) fn case_bar(len: usize, quiet: bool, adapter: &str) -> ProgressBar {
-    let bar =
-        if quiet || !std::io::stderr().is_terminal() { ProgressBar::hidden() } else { ProgressBar::new(len as u64) };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} cases, {elapsed} {msg}").expect("a valid template"),
-    );
-    bar.set_message(format!("on {adapter}"));
-    bar
-}
+impl Progress for Quiet {}
 
 /// A suite run's observer: writes each case's files where the layout says, advances the
 /// bar, and names each case that fails.
 pub(crate) struct RunObserver<'a> {
     pub layout: &'a RunLayout,
     pub heatmap_scale: f64,
-    pub bar: &'a ProgressBar,
+    pub progress: &'a dyn Progress,
 }
 
 impl Observer for RunObserver<'_> {
@@ -59,15 +47,15 @@ impl Observer for RunObserver<'_> {
 
     fn case_done(&self, id: &str, error: Option<&str>) {
         if error.is_some() {
-            self.bar.println(format!("case {id} failed (see summary.json)"));
+            self.progress.say(&format!("case {id} failed (see summary.json)"));
         }
-        self.bar.inc(1);
+        self.progress.case_done();
     }
 
     fn finalists(&self, round: &FinalistRound) {
         let series = round.series_value.map_or(String::new(), |v| format!(", series {}", show(v)));
         let value = round.value.map_or(String::new(), |v| format!(", value {}", show(v)));
-        self.bar.set_message(format!(
+        self.progress.status(&format!(
             "measuring {} finalists of {}{series}{value} again, {} interleaved repetitions each",
             round.passes.len(),
             round.sweep,
@@ -79,7 +67,7 @@ impl Observer for RunObserver<'_> {
 /// A refinement's observer: a line per mesh judged, after `prefix`.
 pub(crate) struct RefineLines<'a> {
     pub prefix: String,
-    pub lines: Lines<'a>,
+    pub lines: &'a dyn Progress,
 }
 
 impl Observer for RefineLines<'_> {

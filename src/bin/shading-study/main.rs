@@ -1,10 +1,17 @@
-//! The `shading-study` command line: arguments in, an application call, exit code out.
+//! The `shading-study` command line: arguments in, the library's job, what it found
+//! printed, exit code out.
+
+mod args;
+mod cli;
+mod commands;
+mod progress;
 
 use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, Subcommand};
-use shading_study::app::{self, BudgetOverrides, Outcome, RefineInput, RunSettings};
-use shading_study::{fuzzy::Fuzzy, DiffOptions, Metric, RefineOptions};
+use commands::Outcome;
+use shading_study::jobs::{CheckSettings, DiffCommand, GradeSettings, RunSettings};
+use shading_study::{fuzzy::Fuzzy, DiffOptions, Metric};
 
 /// Measures what per-vertex (Gouraud) lighting costs in accuracy against per-fragment
 /// (Phong) lighting of the same scene. Without a subcommand, runs the default study.
@@ -26,7 +33,7 @@ enum Command {
         #[arg(long)]
         scene: PathBuf,
         /// Which pipeline(s) to render.
-        #[arg(long, default_value = "both", value_parser = clap::builder::PossibleValuesParser::new(app::MODEL_CHOICES))]
+        #[arg(long, default_value = "both", value_parser = clap::builder::PossibleValuesParser::new(args::MODEL_CHOICES))]
         model: String,
         /// Output folder; gets gouraud.png and/or phong.png.
         #[arg(long)]
@@ -38,13 +45,13 @@ enum Command {
     /// index.html.
     #[command(after_help = "Examples:\n  shading-study run --suite quick --out reports/latest\n  \
                             shading-study run --shard 1/3 --out shards/1")]
-    Run(app::RunArgs),
+    Run(cli::RunArgs),
     /// What did a sharded run answer? Combine the shards of a suite run (`run --shard I/N`)
     /// into everything one run writes: summary.json (the same bytes as one run's on the
     /// same adapter), timings.json, the answers, plots, filmstrips, FINDINGS.md and
     /// index.html.
     #[command(after_help = "Examples:\n  shading-study merge shards/1 shards/2 shards/3 --out reports/latest")]
-    Merge(app::MergeArgs),
+    Merge(cli::MergeArgs),
     /// Did a change make vertex lighting's error worse? Compare a suite's metrics with the
     /// committed baseline: exit 0 when all hold, 1 when an error metric got worse beyond its
     /// tolerance, a highlight verdict got worse or a case is missing, 2 on bad input.
@@ -80,13 +87,13 @@ enum Command {
     #[command(after_help = "Examples:\n  shading-study refine --scene assets/scenes/exercise.json --out refined/\n  \
                             shading-study refine --scene assets/scenes/exercise.json --views rotation_y_deg=0:360 --out turning/\n  \
                             shading-study refine --suite lights.json --sweep light-around --out refined/")]
-    Refine(RefineArgs),
+    Refine(cli::RefineArgs),
     /// Which objects of a scene can be lit per vertex? Plan a scene of several objects:
     /// each object's cheapest shading that meets the budget on its pixels (Gouraud, Gouraud
     /// subdivided or refined, Phong), then the plan as one image, judged against all-Phong
     /// and measured. Exits 1 when it breaks the budget.
     #[command(after_help = "Examples:\n  shading-study plan --scene assets/scenes/still-life.json --out plan/")]
-    Plan(app::PlanSettings),
+    Plan(cli::PlanArgs),
     /// Does the lighting stay finite and exact at the extremes? Probe the lighting function
     /// on the GPU against the f64 reference; exit 1 when a case exceeds its tolerance or
     /// produces a non-finite value.
@@ -132,115 +139,128 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         #[command(flatten)]
-        diff: app::DiffArgs,
+        diff: cli::DiffArgs,
         /// Also compute FLIP (NVIDIA's perceptual metric) into diff.json: about ten times the
         /// rest of the diff's time on large images. Implied by --fail-above flip=….
         #[arg(long)]
         flip: bool,
         /// Exit 1 when a metric exceeds a limit, e.g. p99=0.0078 (repeatable). Metrics:
         /// mean, rmse, max, p50, p90, p99, p999, flip.
-        #[arg(long, value_name = "METRIC=VALUE", value_parser = app::parse_limit)]
+        #[arg(long, value_name = "METRIC=VALUE", value_parser = args::parse_limit)]
         fail_above: Vec<(Metric, f64)>,
         /// Exit 1 unless the largest difference (levels) and differing pixels lie in these ranges: 0-2,0-100.
-        #[arg(long, value_name = "MAXDIFF,PIXELS")]
+        #[arg(long, value_name = "MAXDIFF,PIXELS", allow_hyphen_values = true)]
         fuzzy: Option<Fuzzy>,
     },
-}
-
-#[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("input").required(true).args(["scene", "suite"])))]
-struct RefineArgs {
-    /// The scene whose mesh is refined (one view).
-    #[arg(long)]
-    scene: Option<PathBuf>,
-    /// A suite (a name in assets/suites or a file) whose sweep gives the views.
-    #[arg(long, requires = "sweep")]
-    suite: Option<String>,
-    /// The sweep of --suite: every case (the light or camera moved around one mesh) must
-    /// meet the budget.
-    #[arg(long, requires = "suite")]
-    sweep: Option<String>,
-    /// Output folder.
-    #[arg(long)]
-    out: PathBuf,
-    /// What moves and over which range, in degrees (replaces the scene's `views`): the
-    /// mesh is refined until no view of the range breaks the budget, and certified by views
-    /// drawn at random from it. Parameters: rotation_x_deg, rotation_y_deg, rotation_z_deg
-    /// (every object turned about its origin), camera_azimuth_deg, camera_elevation_deg
-    /// (orbiting the target), light_azimuth_deg, light_elevation_deg (the directional light).
-    #[arg(long, value_name = "NAME=FROM:TO,…", value_parser = |s: &str| shading_study::scene::ViewRange::parse(s), requires = "scene")]
-    views: Option<shading_study::scene::ViewRange>,
-    /// The most vertices the refined mesh may have.
-    #[arg(long, default_value_t = RefineOptions::default().max_vertices, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 3, u32::MAX))]
-    max_vertices: u32,
-    /// The most levels of uniform subdivision to compare with.
-    #[arg(long, default_value_t = RefineOptions::default().max_uniform_level, allow_negative_numbers = true, value_parser = |s: &str| app::parse_count_in(s, 0, 8))]
-    max_uniform_level: u32,
-    /// No progress lines.
-    #[arg(long)]
-    quiet: bool,
-    #[command(flatten)]
-    budget: BudgetOverrides,
-    #[command(flatten)]
-    diff: app::DiffArgs,
 }
 
 /// Whole frames and maps in huge pages: far fewer page faults.
 #[global_allocator]
 static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
 
-fn refine_settings(args: RefineArgs) -> app::RefineSettings {
-    let input = match (args.scene, args.suite, args.sweep) {
-        (Some(scene), _, _) => RefineInput::Scene(scene),
-        (None, Some(suite), Some(sweep)) => RefineInput::Sweep { suite, sweep },
-        _ => unreachable!("clap requires --scene, or --suite with --sweep"),
-    };
-    let options = RefineOptions {
-        max_vertices: args.max_vertices,
-        max_uniform_level: args.max_uniform_level,
-        threshold: args.diff.threshold,
-        heatmap_scale: args.diff.scale,
-        ..RefineOptions::default()
-    };
-    app::RefineSettings { input, out: args.out, budget: args.budget, options, quiet: args.quiet, views: args.views }
-}
-
 fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
     match command {
-        Some(Command::Render { scene, model, out }) => app::render_command(&scene, app::models_named(&model), &out),
-        Some(Command::Run(args)) => app::run_command(&args.into()),
-        Some(Command::Merge(args)) => app::merge_command(&args.into()),
-        Some(Command::Check { baseline, current, tolerances, suite, bless, all }) => {
-            app::check_command(&app::CheckSettings { baseline, current, tolerances, suite, bless, all })
+        Some(Command::Render { scene, model, out }) => commands::render(&scene, args::models_named(&model), &out),
+        Some(Command::Run(args)) => {
+            let (settings, quiet) = args.settings();
+            commands::run(&settings, quiet)
         }
-        Some(Command::Refine(args)) => app::refine_command(&refine_settings(args)),
-        Some(Command::Plan(settings)) => app::plan_command(&settings),
-        Some(Command::Stability { out }) => app::stability_command(&out),
-        Some(Command::Grade { vertex, scene, out }) => app::grade_command(&app::GradeSettings { vertex, scene, out }),
+        Some(Command::Merge(args)) => commands::merge(args),
+        Some(Command::Check { baseline, current, tolerances, suite, bless, all }) => {
+            commands::check(&CheckSettings { baseline, current, tolerances, suite, bless }, all)
+        }
+        Some(Command::Refine(args)) => commands::refine(args),
+        Some(Command::Plan(args)) => commands::plan(args),
+        Some(Command::Stability { out }) => commands::stability(&out),
+        Some(Command::Grade { vertex, scene, out }) => commands::grade(&GradeSettings { vertex, scene, out }),
         Some(Command::Diff { reference, test, out, diff, flip, fail_above, fuzzy }) => {
             let options = DiffOptions { threshold: diff.threshold, flip, ..DiffOptions::default() };
-            app::diff_command(&app::DiffCommand {
-                reference,
-                test,
-                out,
-                options,
-                heatmap_scale: diff.scale,
-                fail_above,
-                fuzzy,
-            })
+            commands::diff(&DiffCommand { reference, test, out, options, heatmap_scale: diff.scale, fail_above, fuzzy })
         }
-        None => app::run_command(&RunSettings::default()),
+        None => commands::run(&RunSettings::default(), false),
     }
 }
 
 fn main() -> ExitCode {
     let _runtime = shading_study::gpu::private_runtime_dir();
-    match dispatch(Cli::parse().command) {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => return refused_arguments(&err),
+    };
+    match dispatch(cli.command) {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::CheckFailed) => ExitCode::from(1),
         Err(err) => {
-            eprintln!("Error: {}", app::one_line(&err.to_string()));
+            eprintln!("Error: {}", one_line(&err.to_string()));
             ExitCode::from(2)
         }
+    }
+}
+
+/// Help and version as clap prints them; any other refusal of the arguments as one line,
+/// like every other error: clap's first line, its tips, and where the flags are listed.
+fn refused_arguments(err: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        err.kind(),
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = err.print();
+        return ExitCode::from(u8::try_from(err.exit_code()).unwrap_or(2));
+    }
+    eprintln!("Error: {}", one_line(&clap_line(&err.to_string())));
+    ExitCode::from(2)
+}
+
+/// clap's rendered error (`error: …`, tips, `Usage: shading-study diff …`) in one line.
+fn clap_line(rendered: &str) -> String {
+    let mut lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty());
+    let first = lines.next().unwrap_or("the arguments are not understood");
+    let mut line = first.strip_prefix("error: ").unwrap_or(first).to_owned();
+    let (mut tips, mut command) = (Vec::new(), "shading-study".to_owned());
+    for l in lines {
+        if let Some(tip) = l.strip_prefix("tip: ") {
+            tips.push(tip.to_owned());
+        } else if let Some(usage) = l.strip_prefix("Usage: ") {
+            let words: Vec<&str> = usage.split_whitespace().take_while(|w| !w.starts_with(['-', '[', '<'])).collect();
+            command = words.join(" ");
+        }
+    }
+    if !tips.is_empty() {
+        line.push_str(&format!(" ({})", tips.join("; ")));
+    }
+    line.push_str(&format!("; `{command} --help` lists the flags"));
+    line
+}
+
+/// `message` on one line: control characters a user's name or path may carry (a newline,
+/// a tab, an escape) written as escapes (`a\nb`), so an error is always one line.
+fn one_line(message: &str) -> String {
+    message.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_clap_error_reads_as_one_line_with_its_tip_and_command() {
+        let rendered = "error: unexpected argument '-1' found\n\n  tip: to pass '-1' as a value, use '-- -1'\n\n\
+                        Usage: shading-study diff --reference <REFERENCE> --test <TEST>\n\n\
+                        For more information, try '--help'.\n";
+        assert_eq!(
+            super::clap_line(rendered),
+            "unexpected argument '-1' found (to pass '-1' as a value, use '-- -1'); `shading-study diff --help` \
+             lists the flags"
+        );
+        let rendered = "error: invalid value '-1' for '--repetitions <REPETITIONS>': -1 is negative\n\n\
+                        For more information, try '--help'.\n";
+        assert_eq!(
+            super::clap_line(rendered),
+            "invalid value '-1' for '--repetitions <REPETITIONS>': -1 is negative; `shading-study --help` lists the flags"
+        );
+    }
+
+    #[test]
+    fn control_characters_are_escaped_and_the_rest_is_kept() {
+        assert_eq!(super::one_line("objects[1].name: `a\nb\tc\u{1b}` ≥ é"), "objects[1].name: `a\\nb\\tc\\u{1b}` ≥ é");
     }
 }

@@ -2,20 +2,21 @@
 
 use std::path::Path;
 
-use crate::app::inputs::load_scene_and_mesh;
-use crate::app::write::write_renders;
-use crate::app::{within, Outcome};
 use crate::error::Error;
 use crate::frame::Frame;
 use crate::gpu::{Context, Renderer};
+use crate::jobs::inputs::load_scene_and_mesh;
+use crate::jobs::progress::Progress;
+use crate::jobs::within;
+use crate::jobs::write::write_renders;
 use crate::layout::CaseLayout;
 use crate::pictured::Shown;
 use crate::shading::ShadingModel;
 
 /// Renders the scene file with each model into `out` (`gouraud.png`, `phong.png`).
-pub fn render_command(scene: &Path, models: &[ShadingModel], out: &Path) -> Result<Outcome, Error> {
+pub fn render_scene(scene: &Path, models: &[ShadingModel], out: &Path, progress: &dyn Progress) -> Result<(), Error> {
     // Bad input is reported before the GPU is opened: it needs no driver to diagnose.
-    let loaded = load_scene_and_mesh(scene)?;
+    let loaded = load_scene_and_mesh(scene, progress)?;
     let ctx = Context::new()?;
     let renderer = Renderer::new(&ctx)?;
     let file = loaded.path.display().to_string();
@@ -30,6 +31,5 @@ pub fn render_command(scene: &Path, models: &[ShadingModel], out: &Path) -> Resu
         .collect::<Result<_, Error>>()?;
     let shown: Vec<(ShadingModel, Shown)> = frames.iter().map(|(m, f)| (*m, Shown::of(f))).collect();
     let borrowed: Vec<(ShadingModel, &Shown)> = shown.iter().map(|(m, f)| (*m, f)).collect();
-    write_renders(&CaseLayout::at(out), &borrowed)?;
-    Ok(Outcome::Success)
+    Ok(write_renders(&CaseLayout::at(out), &borrowed)?)
 }

@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::app::within;
 use crate::error::Error;
+use crate::jobs::progress::Progress;
+use crate::jobs::within;
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 use crate::study::{CaseSpec, RefineSpec, SuiteFile};
@@ -19,17 +20,17 @@ pub struct LoadedScene {
     pub mesh: Mesh,
 }
 
-/// Reads a scene file and builds its mesh; notes degenerate triangles on stderr.
-pub fn load_scene_and_mesh(scene_path: &Path) -> Result<LoadedScene, Error> {
+/// Reads a scene file and builds its mesh; notes degenerate triangles to `progress`.
+pub fn load_scene_and_mesh(scene_path: &Path, progress: &dyn Progress) -> Result<LoadedScene, Error> {
     let scene = crate::load::load_scene(scene_path)?;
     let mesh = within(crate::load::load_mesh(&scene), || format!("{}: object.mesh", scene_path.display()))?;
     let degenerate = mesh.degenerate_triangle_count();
     if degenerate > 0 {
-        eprintln!(
+        progress.note(&format!(
             "note: {}: {degenerate} of {} triangles are degenerate (zero area) and draw nothing",
             scene_path.display(),
             mesh.triangle_count()
-        );
+        ));
     }
     Ok(LoadedScene { path: scene_path.to_owned(), scene, mesh })
 }

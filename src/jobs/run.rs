@@ -3,15 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::app::args::{parse_count, parse_limit_value};
-use crate::app::inputs::{builtin_or_file_suite, CheckedRefinement};
-use crate::app::progress::{case_bar, Lines, RefineLines, RunObserver};
-use crate::app::write::{inside, write_plan_images, write_refinement, write_run, write_shard};
-use crate::app::Outcome;
 use crate::diff::{DiffOptions, DEFAULT_HEATMAP_SCALE};
 use crate::error::Error;
 use crate::gpu::{Context, Probe, Renderer};
 use crate::io::{create_dir, remove_if_present};
+use crate::jobs::inputs::{builtin_or_file_suite, CheckedRefinement};
+use crate::jobs::progress::{Progress, RefineLines, RunObserver};
+use crate::jobs::write::{inside, write_plan_images, write_refinement, write_run, write_shard};
 use crate::layout::RunLayout;
 use crate::presentation::{state_answers, state_refinement};
 use crate::report::{Budget, RefineTiming, ShardReport, ShardSettings, SuiteIdentity, SHARD_SCHEMA};
@@ -29,38 +27,27 @@ use crate::study::{
 pub const DEFAULT_REPETITIONS: u32 = 6;
 pub use crate::study::DEFAULT_FINALIST_REPETITIONS;
 
-/// The error budget a configuration must meet against its reference, as given on the
-/// command line (`run`'s and `refine`'s `--budget-*` flags): each replaces the suite's
-/// `budget` field, which replaces the default.
-#[derive(Debug, Clone, Copy, Default, PartialEq, clap::Args)]
+/// Budget criteria that replace a suite's (or the default budget's): `None` keeps its
+/// value. The command line's `--budget-*` flags.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BudgetOverrides {
-    /// Largest acceptable p99 of the max-channel error [default: 2/255 = 0.0078].
-    #[arg(long = "budget-p99", value_name = "ERROR", value_parser = parse_limit_value, allow_negative_numbers = true)]
+    /// The largest p99 of the max-channel error.
     pub p99: Option<f64>,
-    /// Largest acceptable max-channel error inside any reference highlight [default: 8/255 = 0.031].
-    #[arg(long = "budget-highlight-max", value_name = "ERROR", value_parser = parse_limit_value, allow_negative_numbers = true)]
+    /// The largest max-channel error inside a reference highlight.
     pub highlight_max: Option<f64>,
-    /// Largest acceptable number of missed highlights [default: 0].
-    #[arg(long = "budget-missed", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
+    /// The most missed highlights.
     pub missed: Option<u32>,
-    /// Largest acceptable number of attenuated highlights [default: 0].
-    #[arg(long = "budget-attenuated", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
+    /// The most attenuated highlights.
     pub attenuated: Option<u32>,
-    /// Largest acceptable number of distorted highlights [default: 0].
-    #[arg(long = "budget-distorted", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
+    /// The most distorted highlights.
     pub distorted: Option<u32>,
-    /// Largest acceptable number of spurious highlights [default: 0].
-    #[arg(long = "budget-spurious", value_name = "COUNT", value_parser = parse_count, allow_negative_numbers = true)]
+    /// The most spurious highlights.
     pub spurious: Option<u32>,
-    /// Largest acceptable fraction of the reference's covered pixels that only one frame
-    /// covers [default: 0.005].
-    #[arg(long = "budget-coverage-mismatch", value_name = "FRACTION", value_parser = parse_limit_value, allow_negative_numbers = true)]
+    /// The largest fraction of covered pixels that only one frame covers.
     pub coverage_mismatch: Option<f64>,
-    /// Largest acceptable mean FLIP [default: off].
-    #[arg(long = "budget-flip-mean", value_name = "FLIP", value_parser = parse_limit_value, allow_negative_numbers = true)]
+    /// The largest mean FLIP.
     pub flip_mean: Option<f64>,
-    /// Largest acceptable 99th percentile of FLIP [default: off].
-    #[arg(long = "budget-flip-p99", value_name = "FLIP", value_parser = parse_limit_value, allow_negative_numbers = true)]
+    /// The largest 99th percentile of FLIP.
     pub flip_p99: Option<f64>,
 }
 
@@ -88,8 +75,6 @@ pub struct RunSettings {
     pub suite: String,
     /// The output folder.
     pub out: PathBuf,
-    /// No progress bar, no lines.
-    pub quiet: bool,
     /// Measured repetitions per pass.
     pub repetitions: u32,
     /// Interleaved repetitions of each finalist.
@@ -113,7 +98,6 @@ impl Default for RunSettings {
         RunSettings {
             suite: "default".to_owned(),
             out: PathBuf::from("reports/latest"),
-            quiet: false,
             repetitions: DEFAULT_REPETITIONS,
             finalist_repetitions: DEFAULT_FINALIST_REPETITIONS,
             budget: BudgetOverrides::default(),
@@ -126,33 +110,10 @@ impl Default for RunSettings {
     }
 }
 
-/// Runs the suite and prints its answers (unless quiet): exit 1 when a case failed.
-pub fn run_command(settings: &RunSettings) -> Result<Outcome, Error> {
-    let outcome = run_suite_to(settings, &settings.out)?;
-    if settings.shard.is_some() {
-        if !settings.quiet {
-            let (n, out) = (outcome.summary.cases.len(), settings.out.display());
-            eprintln!("wrote this shard's {n} cases and shard.json to {out}; `shading-study merge` answers the sweeps");
-        }
-        return Ok(Outcome::from_ok(outcome.failed == 0));
-    }
-    if !settings.quiet {
-        for a in &outcome.timings.answers {
-            let series = a.series_value.map_or(String::new(), |v| format!(" (series {v})"));
-            eprintln!("{}{series}: {}", a.sweep, a.statement);
-        }
-        for r in &outcome.summary.refinements {
-            eprintln!("refine {}: {}", r.name, r.statement);
-        }
-        let n = outcome.summary.cases.len();
-        eprintln!("wrote {n} cases, summary.json and timings.json to {}", settings.out.display());
-    }
-    Ok(Outcome::from_ok(outcome.failed == 0))
-}
-
 /// Runs `settings.suite` into `out` and writes everything there. The suite is checked
-/// before the GPU opens or the folder is made.
-pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, Error> {
+/// before the GPU opens or the folder is made. A case that fails is recorded in the
+/// summary (`failed` counts them); bad input is an error.
+pub fn run_suite_to(settings: &RunSettings, out: &Path, progress: &dyn Progress) -> Result<SuiteOutcome, Error> {
     let loaded = builtin_or_file_suite(&settings.suite)?;
     let found = match settings.shard {
         Some(request) => Some(request.resolve(settings.shard_count, |n| std::env::var(n).ok()).map_err(Error::Input)?),
@@ -173,8 +134,8 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     }
     let ctx = Context::new()?;
     let renderer = Renderer::new(&ctx)?;
-    if let (Some(found), false) = (&found, settings.quiet) {
-        eprintln!("shard {} (from {})", found.shard, found.source);
+    if let Some(found) = &found {
+        progress.say(&format!("shard {} (from {})", found.shard, found.source));
     }
     let layout = RunLayout::new(out);
     create_dir(layout.root())?;
@@ -184,20 +145,19 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
     }
     let options = study_options(&shard_settings(settings), budget, found.as_ref().map(|f| f.shard));
     let owned = cases.iter().filter(|c| owns(case_key(&c.id))).count();
-    let bar = case_bar(owned, settings.quiet, &ctx.report.name);
-    let observer = RunObserver { layout: &layout, heatmap_scale: settings.heatmap_scale, bar: &bar };
+    progress.cases_started(owned, &ctx.report.name);
+    let observer = RunObserver { layout: &layout, heatmap_scale: settings.heatmap_scale, progress };
     let mut outcome = run_suite(&ctx, &renderer, &loaded.name(), &cases, &options, &observer);
-    bar.finish_and_clear();
+    progress.cases_finished();
     if !models.is_empty() {
         run_models(&ctx, &renderer, &models, &cases, &options, &mut outcome)?;
     }
     let steps = Steps { ctx: &ctx, renderer: &renderer, options: &options, layout: &layout };
-    let lines = if settings.quiet { Lines::Quiet } else { Lines::Bar(&bar) };
     for refinement in refinements {
-        steps.refine(refinement, &loaded.path, lines, &mut outcome)?;
+        steps.refine(refinement, &loaded.path, progress, &mut outcome)?;
     }
     for (spec, scene) in plans {
-        steps.plan(spec, &scene, settings.finalist_repetitions, lines, &mut outcome)?;
+        steps.plan(spec, &scene, settings.finalist_repetitions, progress, &mut outcome)?;
     }
     state_answers(&mut outcome.summary, &mut outcome.timings);
     // The probe takes milliseconds: the findings always carry a fresh stability summary.
@@ -218,9 +178,6 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path) -> Result<SuiteOutcome, 
             write_shard(&layout, &report, &outcome.thumbnails)?;
         }
         None => write_run(&layout, &outcome, &stability)?,
-    }
-    for case in outcome.summary.cases.iter().filter(|c| !c.ran()) {
-        eprintln!("case {} failed: {}", case.id, case.error().unwrap_or("unknown error"));
     }
     Ok(outcome)
 }
@@ -260,7 +217,7 @@ impl Steps<'_> {
         &self,
         CheckedRefinement { spec, views, mesh }: CheckedRefinement,
         suite: &Path,
-        lines: Lines,
+        lines: &dyn Progress,
         outcome: &mut SuiteOutcome,
     ) -> Result<(), Error> {
         let (options, defaults) = (self.options, RefineOptions::default());
@@ -300,7 +257,7 @@ impl Steps<'_> {
         spec: &crate::study::PlanSpec,
         scene: &crate::scene::Scene,
         rounds: u32,
-        lines: Lines,
+        lines: &dyn Progress,
         outcome: &mut SuiteOutcome,
     ) -> Result<(), Error> {
         lines.say(&format!("plan {}: shading each object", spec.name));
@@ -354,7 +311,7 @@ pub(crate) fn run_refinement(
     renderer: &Renderer,
     target: &RefineTarget,
     options: &RefineOptions,
-    lines: Lines,
+    lines: &dyn Progress,
     prefix: &str,
 ) -> Result<Refinement, Error> {
     let observer = RefineLines { prefix: prefix.to_owned(), lines };

@@ -2,10 +2,8 @@
 //! the scene and its probes, its mistakes named from the catalogue, and its render judged
 //! against Phong beside the built-in Gouraud's.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use crate::app::write::write_diff_outputs;
-use crate::app::{within, Outcome};
 use crate::diff::DiffOptions;
 use crate::error::Error;
 use crate::frame::Frame;
@@ -15,6 +13,8 @@ use crate::grade::{
     ProbeScene, TOLERANCE_CAP, TOLERANCE_FLOOR, TOLERANCE_MARGIN,
 };
 use crate::io::{create_dir, write_atomic, write_frame_png, write_png};
+use crate::jobs::within;
+use crate::jobs::write::write_diff_outputs;
 use crate::layout::GradeLayout;
 use crate::mesh::Mesh;
 use crate::pictured::diff_and_show;
@@ -67,12 +67,12 @@ pub struct GradeSettings {
     pub out: PathBuf,
 }
 
-/// A graded shader: the report and the frames its pictures come from.
+/// A graded shader: its report and whether it passed.
 pub struct Graded {
     /// grade.json's content.
     pub report: GradeReport,
-    /// Exit 0 when it equals the equations, 1 when it differs.
-    pub outcome: Outcome,
+    /// Whether it equals the equations and places the vertices where the exercise does.
+    pub passed: bool,
 }
 
 /// Every probe's per-vertex values, refused where a vertex ran past the loop bound.
@@ -342,8 +342,8 @@ pub fn grade(settings: &GradeSettings) -> Result<Graded, Error> {
         },
     };
     write_grade(&GradeLayout::new(&settings.out), &report, &drawn, &judged_vertices, &builtin, &mesh)?;
-    let outcome = Outcome::from_ok(judged_vertices.equals_exercise() && judged_vertices.placed());
-    Ok(Graded { report, outcome })
+    let passed = judged_vertices.equals_exercise() && judged_vertices.placed();
+    Ok(Graded { report, passed })
 }
 
 /// The grade's files, each written whole, grade.json last.
@@ -391,29 +391,4 @@ fn per_pixel_vertex_error(
     let frame: Frame = builtin.render(scene, mesh, &terms)?;
     let terms = frame.terms.unwrap_or_default();
     Ok(frame.color.iter().zip(&terms).map(|(c, t)| (c[3] > 0.5).then_some(t[0])).collect())
-}
-
-/// `grade` as the binary runs it: the report's verdict line on stdout.
-pub fn grade_command(settings: &GradeSettings) -> Result<Outcome, Error> {
-    let graded = grade(settings)?;
-    let r = &graded.report;
-    println!("{}", r.verdict);
-    if !r.equals_exercise {
-        println!("{}", r.diagnosis);
-        if let Some(line) = r.line {
-            println!("most likely on line {line} of {}", r.shader);
-        }
-    }
-    if r.position.verdict != crate::grade::PositionVerdict::Correct {
-        println!("{}", r.position.statement);
-    }
-    for note in &r.notes {
-        println!("note: {note}");
-    }
-    println!("grade.md, grade.json and the pictures are in {}", display(&settings.out));
-    Ok(graded.outcome)
-}
-
-fn display(path: &Path) -> String {
-    path.display().to_string()
 }

@@ -3,18 +3,17 @@
 
 use std::path::PathBuf;
 
-use crate::app::inputs::{builtin_or_file_suite, load_scene_and_mesh, shared_mesh};
-use crate::app::progress::Lines;
-use crate::app::run::{refine_timing, run_refinement, BudgetOverrides};
-use crate::app::write::write_refinement;
-use crate::app::Outcome;
 use crate::error::Error;
 use crate::gpu::{Context, Renderer};
 use crate::io::{create_dir, write_atomic};
+use crate::jobs::inputs::{builtin_or_file_suite, load_scene_and_mesh, shared_mesh};
+use crate::jobs::progress::Progress;
+use crate::jobs::run::{refine_timing, run_refinement, BudgetOverrides};
+use crate::jobs::write::write_refinement;
 use crate::layout::RefineLayout;
 use crate::report::{to_json, Budget, TimingsReport, TIMINGS_SCHEMA};
 use crate::scene::{Scene, ViewRange};
-use crate::study::{DeclaredViews, RefineOptions, RefineTarget, View};
+use crate::study::{DeclaredViews, RefineOptions, RefineTarget, Refinement, View};
 
 /// What is refined.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,8 +40,6 @@ pub struct RefineSettings {
     pub budget: BudgetOverrides,
     /// The refinement's limits and diff settings; its budget is replaced by `budget`'s.
     pub options: RefineOptions,
-    /// No progress lines.
-    pub quiet: bool,
     /// The range of views to refine over, replacing the scene's `views`.
     pub views: Option<ViewRange>,
 }
@@ -57,10 +54,10 @@ struct Views {
 }
 
 /// The views, each scene checked.
-fn views(input: &RefineInput, range: Option<&ViewRange>) -> Result<Views, Error> {
+fn views(input: &RefineInput, range: Option<&ViewRange>, progress: &dyn Progress) -> Result<Views, Error> {
     match input {
         RefineInput::Scene(scene) => {
-            let loaded = load_scene_and_mesh(scene)?;
+            let loaded = load_scene_and_mesh(scene, progress)?;
             let range = range.cloned().or_else(|| loaded.scene.views.clone());
             let views = vec![("scene".to_owned(), loaded.scene)];
             Ok(Views { source: scene.display().to_string(), views, budget: Budget::default(), range })
@@ -79,11 +76,12 @@ fn views(input: &RefineInput, range: Option<&ViewRange>) -> Result<Views, Error>
     }
 }
 
-/// Refines and writes refined.obj, refine.json, timings.json and the pictures into
-/// `settings.out`: exit 1 when the refined mesh does not meet the budget.
-pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
+/// Refines and writes refined.obj, refined.glb, refine.json, timings.json and the pictures
+/// into `settings.out`. `report.meets_budget` says whether the refined mesh meets the budget.
+pub fn refine_mesh(settings: &RefineSettings, progress: &dyn Progress) -> Result<Refinement, Error> {
     // Bad input is reported before the GPU is opened.
-    let Views { source, views, budget: base_budget, range } = views(&settings.input, settings.views.as_ref())?;
+    let Views { source, views, budget: base_budget, range } =
+        views(&settings.input, settings.views.as_ref(), progress)?;
     let mesh = shared_mesh(&views)?;
     let options = RefineOptions { budget: settings.budget.over(base_budget), ..settings.options };
     let ctx = Context::new()?;
@@ -99,21 +97,14 @@ pub fn refine_command(settings: &RefineSettings) -> Result<Outcome, Error> {
         views: views.into_iter().map(|(name, scene)| View { name, scene }).collect(),
         mesh,
     };
-    let lines = if settings.quiet { Lines::Quiet } else { Lines::Stderr };
-    let refinement = run_refinement(&ctx, &renderer, &target, &options, lines, "")?;
+    let refinement = run_refinement(&ctx, &renderer, &target, &options, progress, "")?;
     let layout = RefineLayout::new(&settings.out);
     write_refinement(&layout, &refinement, &target.views[0].scene, options.heatmap_scale)?;
     write_timings(&layout, &ctx, &refinement)?;
-    lines.say(&format!(
-        "refinement {:.1} s, uniform comparison {:.1} s; wrote refined.obj, refined.glb and refine.json to {}",
-        refinement.refine_ms / 1e3,
-        refinement.uniform_ms / 1e3,
-        settings.out.display()
-    ));
-    Ok(Outcome::from_ok(refinement.report.meets_budget))
+    Ok(refinement)
 }
 
-fn write_timings(layout: &RefineLayout, ctx: &Context, refinement: &crate::study::Refinement) -> Result<(), Error> {
+fn write_timings(layout: &RefineLayout, ctx: &Context, refinement: &Refinement) -> Result<(), Error> {
     let timings = TimingsReport {
         schema: TIMINGS_SCHEMA.to_owned(),
         adapter: ctx.report.clone(),

@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
-use crate::app::write::write_diff_outputs;
-use crate::app::{within, Outcome};
 use crate::diff::DiffOptions;
 use crate::error::Error;
 use crate::io::load_png_frame;
+use crate::jobs::within;
+use crate::jobs::write::write_diff_outputs;
 use crate::layout::DiffLayout;
 use crate::metric::Metric;
 use crate::pictured::diff_and_show;
@@ -32,8 +32,19 @@ pub struct DiffCommand {
     pub fuzzy: Option<crate::fuzzy::Fuzzy>,
 }
 
+/// A diff written, and what its gates found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diffed {
+    /// diff.json's content.
+    pub report: DiffReport,
+    /// Each gate that failed, in words (`p99 = 0.03 exceeds 0.0078`); empty when all held.
+    pub failures: Vec<String>,
+    /// What a gate that passed wants said (a `--fuzzy` range that is wider than needed).
+    pub notes: Vec<String>,
+}
+
 /// Diffs the images, writes diff.json and the pictures, and applies the gates.
-pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
+pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
     let DiffCommand { reference, test, out, heatmap_scale, fail_above, fuzzy, .. } = command;
     let flip = command.options.flip || fail_above.iter().any(|(metric, _)| *metric == Metric::Flip);
     let options = DiffOptions { flip, ..command.options };
@@ -51,15 +62,12 @@ pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
     });
     let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
     write_diff_outputs(&DiffLayout::new(out), &report, &pictures)?;
-    let mut failed = false;
+    let (mut failures, mut notes) = (Vec::new(), Vec::new());
     if let Some(result) = &report.fuzzy {
         let measured = format!("maxDifference {}, totalPixels {}", result.max_difference, result.total_pixels);
         match (&result.note, result.passed) {
-            (Some(note), false) => {
-                eprintln!("check failed: --fuzzy {}: {note}", result.annotation);
-                failed = true;
-            }
-            (Some(note), true) => eprintln!("note: --fuzzy {}: {measured} passes; {note}", result.annotation),
+            (Some(note), false) => failures.push(format!("--fuzzy {}: {note}", result.annotation)),
+            (Some(note), true) => notes.push(format!("--fuzzy {}: {measured} passes; {note}", result.annotation)),
             (None, _) => {}
         }
     }
@@ -68,9 +76,8 @@ pub fn diff_command(command: &DiffCommand) -> Result<Outcome, Error> {
             return Err(Error::Input(format!("--fail-above {metric}: the report has no {metric}")));
         };
         if value > *limit {
-            eprintln!("check failed: {metric} = {value} exceeds {limit}");
-            failed = true;
+            failures.push(format!("{metric} = {value} exceeds {limit}"));
         }
     }
-    Ok(Outcome::from_ok(!failed))
+    Ok(Diffed { report, failures, notes })
 }
