@@ -108,14 +108,14 @@ fn unit(v: vec3<f32>) -> vec3<f32> {
     return scaled * inverseSqrt(dot(scaled, scaled));
 }
 
-// KHR_lights_punctual's range window: clamp(1 − (d / range)⁴, 0, 1)², 1 without a range.
+// KHR_lights_punctual's recommended range window: clamp(1 − (d / range)⁴, 0, 1), 1 without
+// a range.
 fn range_window(d: f32, range: f32) -> f32 {
     if range <= 0.0 {
         return 1.0;
     }
     let q = d / range;
-    let w = clamp(1.0 - q * q * q * q, 0.0, 1.0);
-    return w * w;
+    return clamp(1.0 - q * q * q * q, 0.0, 1.0);
 }
 
 // A spot's cone factor t², t = clamp((cos θ − cos outer) / max(1e-3, cos inner − cos outer), 0, 1).

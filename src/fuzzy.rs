@@ -48,6 +48,10 @@ fn range(text: &str, name: &str) -> Result<Range, String> {
     let number = |t: &str| {
         t.trim().parse::<u64>().map_err(|_| format!("`{t}` in the {name} range is not a whole number 0 or more"))
     };
+    if let Some(rest) = text.trim_start().strip_prefix('-') {
+        let bound = rest.split('-').next().unwrap_or(rest);
+        return Err(format!("the {name} range `{text}` starts at -{bound}, a negative bound; bounds are whole numbers 0 or more, e.g. 0-2"));
+    }
     let (min, max) = match text.split_once('-') {
         Some((lo, hi)) => (number(lo)?, number(hi)?),
         None => {
@@ -158,6 +162,21 @@ mod tests {
         assert!("0-300,0".parse::<Fuzzy>().unwrap_err().contains("exceeds 255"));
         assert!("0-2".parse::<Fuzzy>().unwrap_err().contains("MAXDIFF,PIXELS"));
         assert!("x,0".parse::<Fuzzy>().unwrap_err().contains("not a whole number"));
+        assert!("0-2,0-100,3".parse::<Fuzzy>().unwrap_err().contains("MAXDIFF,PIXELS"));
+        assert!("maxDiff=0-2;totalPixels=0".parse::<Fuzzy>().unwrap_err().contains("`maxDiff` is not `maxDifference`"));
+        assert!("0-2;pixels=0".parse::<Fuzzy>().unwrap_err().contains("`pixels` is not `totalPixels`"));
+        assert!("0-2,5-".parse::<Fuzzy>().unwrap_err().contains("`` in the totalPixels range"));
+        assert_eq!("2,7".parse::<Fuzzy>().unwrap().total_pixels, Range { min: 7, max: 7 });
+    }
+
+    #[test]
+    fn a_negative_bound_is_named_as_negative() {
+        let e = "-1-2,0-100".parse::<Fuzzy>().unwrap_err();
+        assert!(e.contains("maxDifference range `-1-2` starts at -1, a negative bound"), "{e}");
+        let e = "0-2,-5".parse::<Fuzzy>().unwrap_err();
+        assert!(e.contains("totalPixels range `-5` starts at -5"), "{e}");
+        let e = "0--2,0".parse::<Fuzzy>().unwrap_err();
+        assert!(e.contains("`-2` in the maxDifference range is not a whole number 0 or more"), "{e}");
     }
 
     #[test]

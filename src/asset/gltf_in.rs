@@ -77,7 +77,70 @@ fn load(path: &Path) -> Result<Loaded, SceneError> {
     let document = gltf.document;
     check_views(path, &document)?;
     check_accessors(path, &document)?;
+    check_node_trees(path, &document)?;
     Ok(Loaded { document, buffers })
+}
+
+/// The nodes form trees, as glTF requires: no node is the child of two nodes or its own
+/// ancestor, and a scene lists only roots. A walk from the scenes then visits each node once.
+fn check_node_trees(path: &Path, document: &gltf::Document) -> Result<(), SceneError> {
+    let mut parent: Vec<Option<usize>> = vec![None; document.nodes().len()];
+    for node in document.nodes() {
+        for child in node.children() {
+            let at = format!("nodes[{}].children", node.index());
+            match parent[child.index()] {
+                Some(first) if first != node.index() => {
+                    return Err(fail(
+                        path,
+                        at,
+                        format!(
+                            "lists node {}, which is already node {first}'s child; a node has one parent in glTF, \
+                         re-export the asset",
+                            child.index()
+                        ),
+                    ));
+                }
+                Some(_) => {
+                    return Err(fail(path, at, format!("lists node {} twice; re-export the asset", child.index())));
+                }
+                None => parent[child.index()] = Some(node.index()),
+            }
+        }
+    }
+    for start in 0..parent.len() {
+        // Each node has one parent at most, so following parents either ends at a root or,
+        // within as many steps as there are nodes, stands on a loop.
+        let (mut at, mut steps) = (start, 0);
+        while let Some(up) = parent[at] {
+            steps += 1;
+            if up == start || steps > parent.len() {
+                return Err(fail(
+                    path,
+                    format!("nodes[{up}]"),
+                    format!(
+                        "is its own ancestor (its parents lead back to it through node {at}); glTF nodes form \
+                     trees, re-export the asset"
+                    ),
+                ));
+            }
+            at = up;
+        }
+    }
+    for scene in document.scenes() {
+        for node in scene.nodes() {
+            if let Some(up) = parent[node.index()] {
+                return Err(fail(
+                    path,
+                    format!("scenes[{}].nodes", scene.index()),
+                    format!(
+                        "lists node {}, which is node {up}'s child; a scene lists root nodes only, re-export the asset",
+                        node.index()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Every buffer's bytes (the .glb's binary chunk, a `data:` URI or a file beside it), each
@@ -383,7 +446,7 @@ pub fn import(path: &Path) -> Result<Imported, SceneError> {
             }
         }
         if let Some(light) = node.light() {
-            out.lights.push(light_of(&light, world));
+            out.lights.push(light_of(path, &light, world)?);
         }
         if let (None, Some(camera)) = (&out.camera, node.camera()) {
             if let gltf::camera::Projection::Perspective(p) = camera.projection() {
@@ -413,14 +476,40 @@ pub fn import(path: &Path) -> Result<Imported, SceneError> {
     Ok(out)
 }
 
-fn light_of(light: &gltf::khr_lights_punctual::Light, world: DMat4) -> Light {
+/// A punctual light in world space, refused where KHR_lights_punctual's own bounds are broken
+/// (a negative or infinite intensity, a range not above 0, cones outside 0 ≤ inner < outer ≤ π/2).
+fn light_of(path: &Path, light: &gltf::khr_lights_punctual::Light, world: DMat4) -> Result<Light, SceneError> {
+    let at = format!("extensions.KHR_lights_punctual.lights[{}]", light.index());
     let color = Rgb(light.color().map(|c| f64::from(c).clamp(0.0, 1.0)));
     let intensity = f64::from(light.intensity());
+    if !(intensity.is_finite() && intensity >= 0.0) {
+        return Err(fail(path, format!("{at}.intensity"), format!("is {intensity}; give a finite intensity ≥ 0")));
+    }
     let range = light.range().map(f64::from);
+    if let Some(range) = range.filter(|r| !(r.is_finite() && *r > 0.0)) {
+        return Err(fail(
+            path,
+            format!("{at}.range"),
+            format!("is {range}; give a finite distance > 0, or leave it out for an unlimited range"),
+        ));
+    }
+    if let gltf::khr_lights_punctual::Kind::Spot { inner_cone_angle, outer_cone_angle } = light.kind() {
+        let (inner, outer) = (f64::from(inner_cone_angle), f64::from(outer_cone_angle));
+        if !(0.0 <= inner && inner < outer && outer <= std::f64::consts::FRAC_PI_2) {
+            return Err(fail(
+                path,
+                format!("{at}.spot"),
+                format!(
+                    "innerConeAngle {inner} and outerConeAngle {outer} are not 0 ≤ inner < outer ≤ π/2 (radians); \
+                     fix the cone angles"
+                ),
+            ));
+        }
+    }
     let position = world.transform_point3(DVec3::ZERO).to_array();
     // Lights point down their node's −z.
     let direction = world.transform_vector3(DVec3::NEG_Z).normalize_or(DVec3::NEG_Z).to_array();
-    match light.kind() {
+    Ok(match light.kind() {
         gltf::khr_lights_punctual::Kind::Directional => {
             Light::Directional(DirectionalSpec { direction, color, intensity, space: Space::World })
         }
@@ -437,7 +526,7 @@ fn light_of(light: &gltf::khr_lights_punctual::Light, world: DMat4) -> Light {
             outer_cone_deg: f64::from(outer_cone_angle).to_degrees(),
             space: Space::World,
         }),
-    }
+    })
 }
 
 /// A camera that frames world-space bounds: looking down −z at their centre from far

@@ -28,7 +28,7 @@ pub struct Scene {
     pub object: Object,
     /// Several objects instead of `object`, each with its own mesh, transform and
     /// material.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(skip_serializing_if = "Vec::is_empty", deserialize_with = "objects_listed")]
     pub objects: Vec<NamedObject>,
     /// A glTF 2.0 file (`.gltf` or `.glb`, relative to the scene file) whose default
     /// scene's triangles become objects after `objects`; its lights and first camera are
@@ -547,6 +547,19 @@ impl Checks<'_> {
 
 /// serde_json's message without its trailing " at line L column C" (the field path or the
 /// position is reported separately), with the position kept for syntax errors.
+/// `objects`, refused when given empty: such a scene would draw nothing (left out, the
+/// scene draws `object`).
+fn objects_listed<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Vec<NamedObject>, D::Error> {
+    let objects = Vec::<NamedObject>::deserialize(deserializer)?;
+    if objects.is_empty() {
+        return Err(serde::de::Error::custom(
+            "is an empty list, so the scene would draw nothing; list at least one object, or leave `objects` out to \
+             draw `object`",
+        ));
+    }
+    Ok(objects)
+}
+
 fn json_message(err: &serde_json::Error) -> String {
     let text = err.to_string();
     let suffix = format!(" at line {} column {}", err.line(), err.column());

@@ -111,11 +111,12 @@ impl PunctualLight {
     }
 }
 
-/// KHR_lights_punctual's range window: clamp(1 − (d / range)⁴, 0, 1)², and 1 without a
+/// KHR_lights_punctual's recommended range window: clamp(1 − (d / range)⁴, 0, 1) (its text:
+/// `max(min(1 − (d / range)⁴, 1), 0) / d²`, the 1/d² applied beside it), and 1 without a
 /// range.
 pub fn range_window(d: f64, range: Option<f64>) -> f64 {
     match range {
-        Some(r) => (1.0 - (d / r).powi(4)).clamp(0.0, 1.0).powi(2),
+        Some(r) => (1.0 - (d / r).powi(4)).clamp(0.0, 1.0),
         None => 1.0,
     }
 }

@@ -43,6 +43,7 @@ fn bad_scenes_exit_2_with_one_line() {
         (r#"{"camera": {"far": 0.05}}"#, &["camera.far", "camera.near"]),
         (r#"{"camera": {"target": [0, 0, 3.5]}}"#, &["camera.target", "equals camera.eye"]),
         (r#"{"camera": {"far": 1e400}}"#, &["camera.far", "number out of range"]),
+        (r#"{"objects": []}"#, &["objects", "is an empty list, so the scene would draw nothing"]),
     ];
     for (json, expected) in cases {
         assert_bad_input(d, json, expected);
@@ -426,6 +427,30 @@ fn diff_bad_inputs_exit_2_with_one_line() {
         for needle in expected {
             assert!(lines[0].contains(needle), "{:?} lacks {needle:?}", lines[0]);
         }
+    }
+}
+
+#[test]
+fn every_bad_fuzzy_form_exits_2_with_one_line_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = dir.path().join("a.png");
+    write_png(&image, 4, 4, |_, _| [0, 0, 0]);
+    let cases: [(&str, &str); 6] = [
+        ("-1-2,0-100", "starts at -1, a negative bound"),
+        ("0-2,-5", "starts at -5, a negative bound"),
+        ("2-1,0", "smaller bound first"),
+        ("0-256,0", "exceeds 255"),
+        ("0-2", "is not MAXDIFF,PIXELS"),
+        ("maxDiff=0-2;totalPixels=0", "`maxDiff` is not `maxDifference`"),
+    ];
+    for (annotation, expected) in cases {
+        let out = dir.path().join("out");
+        let output = diff_command(&image, &image, &out).args(["--fuzzy", annotation]).output().unwrap();
+        let lines = messages(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "--fuzzy {annotation}: {lines:?}");
+        assert_eq!(lines.len(), 1, "--fuzzy {annotation}: {lines:?}");
+        assert!(lines[0].contains(expected), "--fuzzy {annotation}: {:?} lacks {expected:?}", lines[0]);
+        assert!(!out.exists(), "--fuzzy {annotation} wrote {}", out.display());
     }
 }
 

@@ -1,13 +1,12 @@
-//! Both passes on the GPU (lavapipe or llvmpipe) against the f64 reference of the
-//! equations. Tolerances are f32 rounding budgets, each explained where it is used.
+//! Both passes on the GPU (lavapipe or llvmpipe) against the equations in f64, as the
+//! tests' own oracle (`oracle.rs`) writes them from the exercise's and KHR's texts.
+//! Tolerances are f32 rounding budgets, each explained where it is used.
 
 use crate::common;
 
 use crate::common::{classify, gpu, project, Inside};
 use glam::{DMat3, DVec2, DVec3};
-use shading_study::{
-    mesh::plane, shading::shade, shading::LightingParams, Frame, Mesh, MeshSource, Scene, ShadingModel,
-};
+use shading_study::{mesh::plane, shading::LightingParams, Frame, Mesh, MeshSource, Scene, ShadingModel};
 
 /// A plane scene lit so a highlight falls on the quad (light toward the camera's upper
 /// right; the exercise's default light is behind a camera-facing quad).
@@ -60,19 +59,19 @@ pub(crate) fn max_error(frame: &Frame, scene: &Scene, mesh: &Mesh, expected: imp
     worst
 }
 
-pub(crate) fn reference(params: &LightingParams, position: DVec3, normal: DVec3) -> [f64; 6] {
-    let s = shade(params, position, normal);
-    [s.color.x, s.color.y, s.color.z, s.diffuse, s.specular, s.n_dot_l]
+/// The colour and the exercise light's three terms at a camera-space point, from the
+/// oracle.
+pub(crate) fn reference(scene: &Scene, position: DVec3, normal: DVec3) -> [f64; 6] {
+    crate::oracle::lit(scene, position, normal)
 }
 
 /// The Phong pass on a plane equals the f64 equations at the point the pixel centre sees.
 pub(crate) fn assert_phong_plane(scene: &Scene, mesh: &Mesh, tolerance: f64) -> Frame {
     let (_, renderer) = gpu();
     let frame = renderer.render_scene(scene, mesh, ShadingModel::Phong).unwrap();
-    let params = LightingParams::from_scene(scene);
     let error = max_error(&frame, scene, mesh, |x, y| {
         let (p, n) = plane_point(scene, mesh, x, y);
-        reference(&params, p, n)
+        reference(scene, p, n)
     });
     assert!(error <= tolerance, "Phong plane: max error {error:e} > {tolerance:e}");
     frame
@@ -119,10 +118,9 @@ fn non_uniform_scale_is_lit_with_the_normal_matrix() {
     let frame = assert_phong_plane(&scene, &mesh, 1e-5);
 
     // The exercise's shortcut normalize(M · n) tilts the normal: its lighting differs.
-    let params = LightingParams::from_scene(&scene);
     let shortcut = (DMat3::from_mat4(scene.model_view_matrix()) * DVec3::from(normal.map(f64::from))).normalize();
     let difference =
-        max_error(&frame, &scene, &mesh, |x, y| reference(&params, plane_point(&scene, &mesh, x, y).0, shortcut));
+        max_error(&frame, &scene, &mesh, |x, y| reference(&scene, plane_point(&scene, &mesh, x, y).0, shortcut));
     assert!(difference > 0.05, "the shortcut normal should light visibly differently (max difference {difference})");
 }
 
@@ -152,12 +150,11 @@ pub(crate) fn assert_gouraud_triangle(scene: &Scene, tolerance: f64) -> [[f64; 6
     let (_, renderer) = gpu();
     let frame = renderer.render_scene(scene, &mesh, ShadingModel::Gouraud).unwrap();
 
-    let params = LightingParams::from_scene(scene);
     let mv = scene.model_view_matrix();
     let nm = scene.normal_matrix();
     let vertex = |k: usize| {
         let p = mv.transform_point3(DVec3::from(mesh.positions[k].map(f64::from)));
-        reference(&params, p, nm * DVec3::from(mesh.normals[k].map(f64::from)))
+        reference(scene, p, nm * DVec3::from(mesh.normals[k].map(f64::from)))
     };
     let colours = [vertex(0), vertex(1), vertex(2)];
     let ws = [0, 1, 2].map(|k| project(scene, mesh.positions[k]).w);

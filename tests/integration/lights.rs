@@ -43,7 +43,8 @@ fn spot(inner: f64, outer: f64) -> Light {
 fn the_range_window_and_the_cone_factor_at_closed_form_points() {
     assert_eq!(range_window(2.0, Some(2.0)), 0.0, "nothing at the range");
     assert_eq!(range_window(3.0, Some(2.0)), 0.0, "nor beyond");
-    assert_eq!(range_window(1.0, Some(2.0)), (15.0f64 / 16.0).powi(2), "(1 − (1/2)⁴)² at half the range");
+    // KHR_lights_punctual's text: max(min(1 − (d / range)⁴, 1), 0), unsquared.
+    assert_eq!(range_window(1.0, Some(2.0)), 15.0 / 16.0, "1 − (1/2)⁴ at half the range");
     assert_eq!(range_window(0.0, Some(2.0)), 1.0);
     assert_eq!(range_window(1e9, None), 1.0, "no range: no window");
     let (inner, outer) = (20f64.to_radians().cos(), 30f64.to_radians().cos());
@@ -95,7 +96,6 @@ fn a_spot_lights_its_cone_and_nothing_outside() {
     let scene = lit_quad(vec![spot(20.0, 30.0)]);
     let (_, renderer) = crate::common::gpu();
     let frame = renderer.render_scene(&scene, &plane(1), shading_study::ShadingModel::Phong).unwrap();
-    let params = LightingParams::from_scene(&scene);
     // The cone of half-angle 30° from 1 above the quad meets it in a disc of radius
     // tan 30° around (0.1, 0); the edge's pixels are where the f64 colour drops to 0.
     let (mut inside, mut outside) = (0, 0);
@@ -108,7 +108,7 @@ fn a_spot_lights_its_cone_and_nothing_outside() {
             let (p, n) = crate::gpu::plane_point(&scene, &plane(1), x, y);
             let world = scene.view_matrix().inverse().transform_point3(p);
             let radius = (world.x - 0.1).hypot(world.y);
-            let lit = shading_study::shading::shade(&params, p, n).color.max_element() > 0.0;
+            let lit = crate::oracle::lit(&scene, p, n)[..3].iter().any(|&c| c > 0.0);
             if radius < 30f64.to_radians().tan() - 0.02 {
                 inside += 1;
                 assert!(lit && frame.color[i][1] > 0.0, "pixel ({x}, {y}) inside the cone is dark");
@@ -119,6 +119,78 @@ fn a_spot_lights_its_cone_and_nothing_outside() {
         }
     }
     assert!(inside > 100 && outside > 100, "{inside} pixels inside, {outside} outside");
+}
+
+#[test]
+fn the_phong_pool_of_a_point_light_has_the_closed_form_peak_and_half_width() {
+    // Intensity I at height h over a matte white plane seen straight down: the irradiance is
+    // I·h/(h² + r²)^{3/2}, I/h² at the foot and half that at r = h·√(2^{2/3} − 1) ≈ 0.766 h.
+    let (h, intensity) = (0.3, 0.05);
+    let mut scene = lit_quad(vec![point([0.0, 0.0, h], intensity, None)]);
+    scene.camera.eye = [0.0, 0.0, 3.0];
+    scene.image.width = 128;
+    scene.image.height = 128;
+    scene.material = shading_study::scene::Material { color: Rgb([1.0; 3]), kd: 1.0, ks: 0.0, shininess: 60.0 };
+    let (_, renderer) = crate::common::gpu();
+    let frame = renderer.render_scene(&scene, &plane(1), shading_study::ShadingModel::Phong).unwrap();
+    let (peak, half) = (intensity / (h * h), h * (2f64.powf(2.0 / 3.0) - 1.0).sqrt());
+    let brightest = frame.color.iter().map(|c| f64::from(c[0])).fold(0.0, f64::max);
+    // The pixel centres nearest the foot lie half a pixel off each axis: r ≈ 0.014, where
+    // the pool is 0.3 % below its peak.
+    assert!(brightest <= peak && brightest > 0.99 * peak, "peak {brightest}, closed form {peak}");
+    let to_world = scene.view_matrix().inverse();
+    let (mut inside, mut outside) = (0, 0);
+    for y in 0..frame.height {
+        for x in 0..frame.width {
+            let i = frame.index(x, y);
+            let (p, _) = crate::gpu::plane_point(&scene, &plane(1), x, y);
+            let world = to_world.transform_point3(p);
+            let (r, value) = (world.x.hypot(world.y), f64::from(frame.color[i][0]));
+            if r < half - 0.005 {
+                inside += 1;
+                assert!(value > peak / 2.0, "({x}, {y}) at r = {r:.4} inside the half width {half:.4}: {value}");
+            } else if r > half + 0.005 && frame.is_covered(i) {
+                outside += 1;
+                assert!(value < peak / 2.0, "({x}, {y}) at r = {r:.4} outside the half width {half:.4}: {value}");
+            }
+        }
+    }
+    assert!(inside > 300 && outside > 3000, "{inside} pixels inside the half width, {outside} outside");
+}
+
+#[test]
+fn the_crates_f64_lighting_equals_the_oracle_everywhere() {
+    // The crate's f64 reference (what the grade, the refinement's bound and the stability
+    // probe judge with) and the oracle, written apart, agree at points all over a scene
+    // with every kind of light in both spaces.
+    let directional = Light::Directional(DirectionalSpec {
+        direction: [-0.3, -0.2, -1.0],
+        intensity: 0.5,
+        space: Space::Camera,
+        ..DirectionalSpec::default()
+    });
+    let mut scene = lit_quad(vec![
+        directional,
+        point([0.2, -0.1, 0.5], 0.3, Some(0.9)),
+        spot(20.0, 30.0),
+        Light::Spot(SpotSpec { range: Some(1.5), ..SpotSpec::default() }),
+    ]);
+    scene.directional_light.color = Rgb([1.0, 0.8, 0.6]);
+    scene.ambient_light.color = Rgb([0.1, 0.1, 0.1]);
+    let params = LightingParams::from_scene(&scene);
+    let mut checked = 0;
+    for k in 0..2000u32 {
+        // A low-discrepancy walk over positions in front of the camera and normals.
+        let f = |a: f64| (f64::from(k) * a).fract();
+        let p = glam::DVec3::new(2.0 * f(0.754_877_7) - 1.0, 2.0 * f(0.569_840_3) - 1.0, -1.0 - 3.0 * f(0.618_034));
+        let n = glam::DVec3::new(2.0 * f(0.414_213_6) - 1.0, 2.0 * f(0.732_050_8) - 1.0, f(0.236_068) + 0.05);
+        let crate_says = shading_study::shading::shade(&params, p, n).color;
+        let oracle = crate::oracle::lit(&scene, p, n);
+        let gap = (crate_says - glam::DVec3::new(oracle[0], oracle[1], oracle[2])).abs().max_element();
+        assert!(gap < 1e-12, "at {p:?}, n {n:?}: the crate gives {crate_says:?}, the oracle {oracle:?}");
+        checked += usize::from(oracle[..3].iter().any(|&c| c > 0.2));
+    }
+    assert!(checked > 500, "only {checked} of the points are lit");
 }
 
 #[test]

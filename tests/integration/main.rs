@@ -15,6 +15,7 @@ mod grade;
 mod lights;
 mod mesh;
 mod objects;
+mod oracle;
 mod refine;
 mod scene;
 mod setup;

@@ -260,6 +260,132 @@ fn malformed_gltf_files_are_refused_with_one_line_and_nothing_written() {
 }
 
 #[test]
+fn every_refusal_of_a_gltf_reader_names_its_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let quad = plane(1);
+    let one_node = || json!([{ "mesh": 0 }]);
+    let mut cases: Vec<(&str, Value, &str)> = Vec::new();
+    let mut mesh_case = |name: &'static str, change: &dyn Fn(&mut Mesh), expected: &'static str| {
+        let mut mesh = quad.clone();
+        change(&mut mesh);
+        cases.push((name, gltf(&[&mesh], false, one_node(), json!([0])).0, expected));
+    };
+    mesh_case(
+        "index-past.gltf",
+        &|m| m.indices[4] = 99,
+        "meshes[0].primitives[0].indices: index 99 is not below the vertex count 4",
+    );
+    mesh_case("normals.gltf", &|m| m.normals.truncate(3), "attributes.NORMAL: has a different count than POSITION");
+    mesh_case("not-three.gltf", &|m| m.indices.truncate(5), "has 5 indices, not a multiple of 3");
+    let base = || gltf(&[&quad], false, one_node(), json!([0])).0;
+    let mut edit = |name: &'static str, change: &dyn Fn(&mut Value), expected: &'static str| {
+        let mut doc = base();
+        change(&mut doc);
+        cases.push((name, doc, expected));
+    };
+    edit(
+        "no-position.gltf",
+        &|d| drop(d["meshes"][0]["primitives"][0]["attributes"].as_object_mut().unwrap().remove("POSITION")),
+        "POSITION",
+    );
+    edit("view-past.gltf", &|d| d["bufferViews"][0]["byteLength"] = json!(100_000), "bufferViews[0]");
+    edit(
+        "not-base64.gltf",
+        &|d| d["buffers"][0]["uri"] = json!("data:application/octet-stream,AAAA"),
+        "buffers[0].uri: is a data: URI that is not base64",
+    );
+    edit(
+        "bad-base64.gltf",
+        &|d| d["buffers"][0]["uri"] = json!("data:application/octet-stream;base64,@@@@"),
+        "buffers[0].uri: has invalid base64",
+    );
+    edit(
+        "web.gltf",
+        &|d| d["buffers"][0]["uri"] = json!("https://example.com/quad.bin"),
+        "is not a file beside the asset",
+    );
+    let lit = |light: Value| {
+        move |d: &mut Value| {
+            d["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+            d["extensions"] = json!({ "KHR_lights_punctual": { "lights": [light.clone()] } });
+            d["nodes"] = json!([{ "mesh": 0 }, { "extensions": { "KHR_lights_punctual": { "light": 0 } } }]);
+            d["scenes"][0]["nodes"] = json!([0, 1]);
+        }
+    };
+    let light = "extensions.KHR_lights_punctual.lights[0]";
+    edit(
+        "range.gltf",
+        &lit(json!({ "type": "point", "range": -2.0 })),
+        "lights[0].range: is -2; give a finite distance > 0",
+    );
+    edit(
+        "intensity.gltf",
+        &lit(json!({ "type": "point", "intensity": -1.0 })),
+        "lights[0].intensity: is -1; give a finite intensity ≥ 0",
+    );
+    edit(
+        "cone.gltf",
+        &lit(json!({ "type": "spot", "spot": { "innerConeAngle": 1.0, "outerConeAngle": 0.5 } })),
+        "lights[0].spot: innerConeAngle 1 and outerConeAngle 0.5 are not 0 ≤ inner < outer ≤ π/2",
+    );
+    edit(
+        "wide.gltf",
+        &lit(json!({ "type": "spot", "spot": { "innerConeAngle": 0.2, "outerConeAngle": 2.0 } })),
+        "outerConeAngle 2 are not",
+    );
+    // The node graph: glTF's nodes are trees.
+    let nodes = |nodes: Value, roots: Value| {
+        move |d: &mut Value| {
+            d["nodes"] = nodes.clone();
+            d["scenes"][0]["nodes"] = roots.clone();
+        }
+    };
+    edit(
+        "cycle.gltf",
+        &nodes(json!([{ "mesh": 0, "children": [1] }, { "children": [0] }]), json!([0])),
+        "is its own ancestor",
+    );
+    edit("self.gltf", &nodes(json!([{ "mesh": 0, "children": [0] }]), json!([0])), "nodes[0]");
+    edit(
+        "two-parents.gltf",
+        &nodes(json!([{ "children": [2] }, { "children": [2] }, { "mesh": 0 }]), json!([0, 1])),
+        "nodes[1].children: lists node 2, which is already node 0's child",
+    );
+    edit(
+        "child-as-root.gltf",
+        &nodes(json!([{ "children": [1] }, { "mesh": 0 }]), json!([0, 1])),
+        "scenes[0].nodes: lists node 1, which is node 0's child",
+    );
+    for (name, doc, expected) in &cases {
+        write(dir.path(), name, doc);
+        refused(dir.path(), name, expected);
+        if name.contains("range") || name.contains("intensity") || name.contains("cone") {
+            refused(dir.path(), name, light);
+            refused(dir.path(), name, &format!("{name}: {light}"));
+        }
+    }
+}
+
+/// A long chain of nodes (each the only child of the one before) is read in one pass, and
+/// a cycle anywhere in it is refused at once: the walk is bounded by the node count.
+#[test]
+fn a_deep_node_chain_is_read_and_a_cycle_in_it_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let quad = plane(1);
+    let depth = 5000;
+    let mut chain: Vec<Value> = (0..depth).map(|k| json!({ "children": [k + 1] })).collect();
+    chain.push(json!({ "name": "leaf", "mesh": 0 }));
+    let (doc, _) = gltf(&[&quad], false, json!(chain), json!([0]));
+    write(dir.path(), "chain.gltf", &doc);
+    let scene = scene_with(dir.path(), "chain.json", json!({ "gltf": "chain.gltf" }));
+    assert_eq!(scene.object_names(), ["leaf"]);
+    let mut looped = doc.clone();
+    looped["nodes"][depth] = json!({ "name": "leaf", "mesh": 0, "children": [0] });
+    write(dir.path(), "looped.gltf", &looped);
+    refused(dir.path(), "looped.gltf", "is its own ancestor");
+}
+
+#[test]
 fn the_plan_lights_a_matte_floor_per_vertex_and_a_glossy_ball_per_fragment() {
     // A flat, matte floor under the directional light alone is one colour, which Gouraud
     // on two triangles reproduces exactly; a glossy ball close to a point light has a
