@@ -69,16 +69,99 @@ fn load(path: &Path) -> Result<Loaded, SceneError> {
             .map(<[u8]>::to_vec)
             .ok_or_else(|| fail(path, "file", format!("cannot be read ({e}); check the `gltf` path of the scene")))?,
     };
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| {
+    let invalid = |e: gltf::Error| {
         let message = e.to_string().split_whitespace().collect::<Vec<_>>().join(" ");
         fail(path, "file", format!("is not valid glTF 2.0 ({message}); re-export it, e.g. from Blender"))
-    })?;
+    };
+    // The gltf crate's validation reads each primitive's POSITION accessor before checking
+    // its index: that index is checked here first.
+    check_position_indices(
+        path,
+        gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?.document.as_json(),
+    )?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(invalid)?;
     let buffers = read_buffers(path, &gltf)?;
     let document = gltf.document;
     check_views(path, &document)?;
     check_accessors(path, &document)?;
     check_node_trees(path, &document)?;
     Ok(Loaded { document, buffers })
+}
+
+/// A primitive draws triangles, and the accessors it is read through have the types glTF
+/// requires (POSITION and NORMAL three floats, indices one unsigned integer): the gltf
+/// crate's readers assume them.
+fn check_primitive_kind(path: &Path, at: &str, p: &gltf::Primitive) -> Result<(), SceneError> {
+    use gltf::accessor::{DataType, Dimensions};
+    use gltf::mesh::Mode;
+    let refused = match p.mode() {
+        Mode::Points => Some("points"),
+        Mode::Lines | Mode::LineLoop | Mode::LineStrip => Some("lines"),
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan => None,
+    };
+    if let Some(kind) = refused {
+        return Err(fail(
+            path,
+            format!("{at}.mode"),
+            format!("draws {kind}, not triangles; the study shades surfaces, so remove it or export it as triangles"),
+        ));
+    }
+    for (semantic, name) in [(gltf::Semantic::Positions, "POSITION"), (gltf::Semantic::Normals, "NORMAL")] {
+        if let Some(a) = p.get(&semantic) {
+            if a.data_type() != DataType::F32 || a.dimensions() != Dimensions::Vec3 || a.normalized() {
+                return Err(fail(
+                    path,
+                    format!("{at}.attributes.{name}"),
+                    format!(
+                        "is accessor {}, a {:?} of {:?}; glTF's {name} is a VEC3 of floats (5126), re-export the asset",
+                        a.index(),
+                        a.dimensions(),
+                        a.data_type()
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(a) = p.indices() {
+        if !matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+            || a.dimensions() != Dimensions::Scalar
+        {
+            return Err(fail(
+                path,
+                format!("{at}.indices"),
+                format!(
+                    "is accessor {}, a {:?} of {:?}; glTF's indices are a SCALAR of unsigned integers (5121, 5123 or \
+                     5125), re-export the asset",
+                    a.index(),
+                    a.dimensions(),
+                    a.data_type()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every primitive's POSITION names an accessor the file has.
+fn check_position_indices(path: &Path, root: &gltf::json::Root) -> Result<(), SceneError> {
+    use gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (k, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive.attributes.get(&Checked::Valid(gltf::json::mesh::Semantic::Positions));
+            if let Some(index) = position.filter(|i| i.value() >= root.accessors.len()) {
+                return Err(fail(
+                    path,
+                    format!("meshes[{m}].primitives[{k}].attributes.POSITION"),
+                    format!(
+                        "is accessor {}, but the file has {} accessors; the file is corrupt",
+                        index.value(),
+                        root.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The nodes form trees, as glTF requires: no node is the child of two nodes or its own
@@ -288,19 +371,7 @@ fn read_primitive(path: &Path, loaded: &Loaded, mesh: usize, primitive: usize) -
     let Some(p) = loaded.document.meshes().nth(mesh).and_then(|m| m.primitives().nth(primitive)) else {
         return Err(fail(path, &at, "does not exist in the file"));
     };
-    use gltf::mesh::Mode;
-    let refused = match p.mode() {
-        Mode::Points => Some("points"),
-        Mode::Lines | Mode::LineLoop | Mode::LineStrip => Some("lines"),
-        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan => None,
-    };
-    if let Some(kind) = refused {
-        return Err(fail(
-            path,
-            format!("{at}.mode"),
-            format!("draws {kind}, not triangles; the study shades surfaces, so remove it or export it as triangles"),
-        ));
-    }
+    check_primitive_kind(path, &at, &p)?;
     let reader = p.reader(|b| loaded.buffers.get(b.index()).map(Vec::as_slice));
     let positions: Vec<[f32; 3]> = reader
         .read_positions()
@@ -322,14 +393,14 @@ fn read_primitive(path: &Path, loaded: &Loaded, mesh: usize, primitive: usize) -
         return Err(fail(path, format!("{at}.indices"), format!("index {i} is not below the vertex count {n}")));
     }
     let indices: Vec<u32> = match p.mode() {
-        Mode::TriangleStrip => (0..order.len().saturating_sub(2))
+        gltf::mesh::Mode::TriangleStrip => (0..order.len().saturating_sub(2))
             .flat_map(|i| {
                 // glTF's strip: odd triangles swap their first two corners to keep the winding.
                 let (a, b) = if i % 2 == 0 { (i, i + 1) } else { (i + 1, i) };
                 [order[a], order[b], order[i + 2]]
             })
             .collect(),
-        Mode::TriangleFan => {
+        gltf::mesh::Mode::TriangleFan => {
             (1..order.len().saturating_sub(1)).flat_map(|i| [order[i], order[i + 1], order[0]]).collect()
         }
         _ => {

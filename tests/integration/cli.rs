@@ -631,3 +631,43 @@ fn each_commands_help_starts_with_its_question_and_ends_with_examples() {
         assert!(lines[examples + 1..].iter().all(|l| l.starts_with(&example)), "{command}: {:?}", &lines[examples..]);
     }
 }
+
+#[test]
+fn diff_gates_on_real_renders_pass_at_their_bounds_and_fail_one_step_inside() {
+    // The exercise rendered both ways by `render`; the bounds come from the two PNGs,
+    // counted here pixel by pixel, not from the tool's report.
+    let dir = tempfile::tempdir().unwrap();
+    let (scene, renders) = (dir.path().join("scene.json"), dir.path().join("renders"));
+    std::fs::write(&scene, r#"{ "image": { "width": 96, "height": 96 } }"#).unwrap();
+    study().args(["render", "--scene"]).arg(&scene).arg("--out").arg(&renders).assert().success();
+    let (phong, gouraud) = (renders.join("phong.png"), renders.join("gouraud.png"));
+    let (a, b) = (crate::common::png(&phong, Some((96, 96))), crate::common::png(&gouraud, Some((96, 96))));
+    let mut largest = 0u32;
+    let mut differing = 0u32;
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let most = (0..3).map(|c| p.0[c].abs_diff(q.0[c]) as u32).max().unwrap();
+        largest = largest.max(most);
+        differing += u32::from(most > 0);
+    }
+    assert!(largest > 20 && differing > 200, "Suzanne's highlights differ: {largest} levels on {differing} pixels");
+    let out = dir.path().join("out");
+    let gate = |args: &[String]| diff_command(&phong, &gouraud, &out).args(args).output().unwrap().status.code();
+    let fuzzy = |max: u32, pixels: u32| gate(&["--fuzzy".into(), format!("0-{max},0-{pixels}")]);
+    assert_eq!(fuzzy(largest, differing), Some(0), "at both bounds");
+    assert_eq!(fuzzy(largest - 1, differing), Some(1), "a level under the largest difference");
+    assert_eq!(fuzzy(largest, differing - 1), Some(1), "a pixel under the differing count");
+    // Differences below a lower bound pass, with a note that the annotation can be tightened.
+    let loose = diff_command(&phong, &gouraud, &out)
+        .args(["--fuzzy", &format!("{}-255,0-{differing}", largest + 1)])
+        .output()
+        .unwrap();
+    assert_eq!(loose.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&loose.stderr).contains("note: --fuzzy"), "{:?}", loose);
+    // FLIP's gate at the mean the report gives, and just under it.
+    assert_eq!(gate(&["--flip".into()]), Some(0));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("diff.json")).unwrap()).unwrap();
+    let mean = report["flip"]["mean"].as_f64().unwrap();
+    assert!(mean > 0.01 && mean < 0.5, "{mean}");
+    assert_eq!(gate(&["--fail-above".into(), format!("flip={mean}")]), Some(0), "a mean equal to its limit passes");
+    assert_eq!(gate(&["--fail-above".into(), format!("flip={}", mean * 0.999)]), Some(1));
+}

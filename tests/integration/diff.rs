@@ -633,3 +633,41 @@ fn fuzzy_gates_hold_the_largest_difference_and_the_differing_pixels_to_their_ran
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("smaller bound first"), "{stderr}");
 }
+
+#[test]
+fn flips_mean_and_p99_on_real_renders_equal_the_official_flips_pool() {
+    // The exercise rendered both ways; FLIP's own pool (nv-flip's FLIPPooling, the official
+    // C++) over the compared pixels gives the mean and the 99th percentile the report reads.
+    let (_, renderer) = crate::common::gpu();
+    let mut scene = shading_study::Scene::default();
+    scene.image.width = 128;
+    scene.image.height = 128;
+    let mesh = shading_study::load_mesh(&scene).unwrap();
+    let phong = renderer.render_scene(&scene, &mesh, shading_study::ShadingModel::Phong).unwrap();
+    let gouraud = renderer.render_scene(&scene, &mesh, shading_study::ShadingModel::Gouraud).unwrap();
+    let d = diff(&phong, &gouraud, &DiffOptions { flip: true, ..Default::default() }, None).unwrap();
+    let flip = d.flip.as_ref().expect("FLIP was asked for");
+    let compared: Vec<f32> = flip.map.iter().zip(&d.error.mask).filter(|(_, &m)| m).map(|(&f, _)| f).collect();
+    assert!(compared.len() > 3000, "{} compared pixels", compared.len());
+    let mut pool =
+        nv_flip::FlipPool::from_image(&nv_flip::FlipImageFloat::with_data(compared.len() as u32, 1, &compared));
+    let (official_mean, official_p99) = (f64::from(pool.mean()), f64::from(pool.get_percentile(0.99, false)));
+    assert!((flip.mean - official_mean).abs() < 1e-6, "mean {} against the pool's {official_mean}", flip.mean);
+    let p99 = shading_study::diff::flip_percentile(flip, &d.error.mask, 0.99);
+    assert!(p99 > 0.1, "Suzanne's missed highlights are visible to FLIP: p99 {p99}");
+    // Both take a rank of the sorted values: the crate the nearest rank ⌈0.99·n⌉ (1-based),
+    // as for every percentile it reports; FLIP's pool, whose comment also says nearest
+    // rank, indexes its sorted vector at ⌈0.99·n⌉ from 0 (pooling.h), one rank higher.
+    let mut sorted = compared.clone();
+    sorted.sort_by(f32::total_cmp);
+    let n = sorted.len();
+    let rank = (0.99 * n as f64).ceil() as usize;
+    assert_eq!(p99, f64::from(sorted[rank - 1]), "the crate's p99 is the nearest rank");
+    let official_index = (n as f32 * 0.99f32).ceil() as usize;
+    assert_eq!(official_p99, f64::from(sorted[official_index]), "the pool's p99 is the value at index ⌈0.99·n⌉");
+    assert_eq!(official_index, rank, "the pool takes the next rank up");
+    assert!(p99 <= official_p99 && official_p99 - p99 < 0.01, "p99 {p99}, the pool's {official_p99}");
+    // And the budget's criterion reads that value.
+    let measured = shading_study::Measured::of(&d);
+    assert_eq!(measured.flip_p99, Some(p99));
+}

@@ -259,51 +259,85 @@ fn malformed_gltf_files_are_refused_with_one_line_and_nothing_written() {
     refused(dir.path(), "above.gltf", "not a file beside the asset");
 }
 
-#[test]
-fn every_refusal_of_a_gltf_reader_names_its_field() {
-    let dir = tempfile::tempdir().unwrap();
-    let quad = plane(1);
-    let one_node = || json!([{ "mesh": 0 }]);
-    let mut cases: Vec<(&str, Value, &str)> = Vec::new();
-    let mut mesh_case = |name: &'static str, change: &dyn Fn(&mut Mesh), expected: &'static str| {
-        let mut mesh = quad.clone();
+/// An asset the reader refuses: its file name, how it differs from a one-quad asset, and
+/// what the one-line error says.
+type Refusal = (&'static str, Box<dyn Fn(&mut Value)>, &'static str);
+
+fn refusal(name: &'static str, change: impl Fn(&mut Value) + 'static, expected: &'static str) -> Refusal {
+    (name, Box::new(change), expected)
+}
+
+/// Refusals of a primitive's data: its indices, normals, positions and their accessors.
+fn primitive_refusals() -> Vec<Refusal> {
+    let with_mesh = |change: fn(&mut Mesh)| {
+        let mut mesh = plane(1);
         change(&mut mesh);
-        cases.push((name, gltf(&[&mesh], false, one_node(), json!([0])).0, expected));
+        let doc = gltf(&[&mesh], false, json!([{ "mesh": 0 }]), json!([0])).0;
+        move |d: &mut Value| *d = doc.clone()
     };
-    mesh_case(
-        "index-past.gltf",
-        &|m| m.indices[4] = 99,
-        "meshes[0].primitives[0].indices: index 99 is not below the vertex count 4",
-    );
-    mesh_case("normals.gltf", &|m| m.normals.truncate(3), "attributes.NORMAL: has a different count than POSITION");
-    mesh_case("not-three.gltf", &|m| m.indices.truncate(5), "has 5 indices, not a multiple of 3");
-    let base = || gltf(&[&quad], false, one_node(), json!([0])).0;
-    let mut edit = |name: &'static str, change: &dyn Fn(&mut Value), expected: &'static str| {
-        let mut doc = base();
-        change(&mut doc);
-        cases.push((name, doc, expected));
-    };
-    edit(
-        "no-position.gltf",
-        &|d| drop(d["meshes"][0]["primitives"][0]["attributes"].as_object_mut().unwrap().remove("POSITION")),
-        "POSITION",
-    );
-    edit("view-past.gltf", &|d| d["bufferViews"][0]["byteLength"] = json!(100_000), "bufferViews[0]");
-    edit(
-        "not-base64.gltf",
-        &|d| d["buffers"][0]["uri"] = json!("data:application/octet-stream,AAAA"),
-        "buffers[0].uri: is a data: URI that is not base64",
-    );
-    edit(
-        "bad-base64.gltf",
-        &|d| d["buffers"][0]["uri"] = json!("data:application/octet-stream;base64,@@@@"),
-        "buffers[0].uri: has invalid base64",
-    );
-    edit(
-        "web.gltf",
-        &|d| d["buffers"][0]["uri"] = json!("https://example.com/quad.bin"),
-        "is not a file beside the asset",
-    );
+    vec![
+        refusal(
+            "index-past.gltf",
+            with_mesh(|m| m.indices[4] = 99),
+            "meshes[0].primitives[0].indices: index 99 is not below the vertex count 4",
+        ),
+        refusal(
+            "normals.gltf",
+            with_mesh(|m| m.normals.truncate(3)),
+            "attributes.NORMAL: has a different count than POSITION",
+        ),
+        refusal("not-three.gltf", with_mesh(|m| m.indices.truncate(5)), "has 5 indices, not a multiple of 3"),
+        refusal(
+            "no-position.gltf",
+            |d| drop(d["meshes"][0]["primitives"][0]["attributes"].as_object_mut().unwrap().remove("POSITION")),
+            "POSITION",
+        ),
+        // Found by the fuzzer: the gltf crate's own validation indexed this before checking it.
+        refusal(
+            "position-index.gltf",
+            |d| d["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(7),
+            "attributes.POSITION: is accessor 7, but the file has 3 accessors",
+        ),
+        // Found by the fuzzer too: the gltf crate's index reader assumed an integer type.
+        refusal(
+            "float-indices.gltf",
+            |d| {
+                // Three floats fill the indices' 12-byte view, so only the type is wrong.
+                d["accessors"][2]["componentType"] = json!(5126);
+                d["accessors"][2]["count"] = json!(3);
+            },
+            "indices: is accessor 2, a Scalar of F32; glTF's indices are a SCALAR of unsigned integers",
+        ),
+        refusal(
+            "short-positions.gltf",
+            |d| d["accessors"][0]["componentType"] = json!(5123),
+            "attributes.POSITION: is accessor 0, a Vec3 of U16; glTF's POSITION is a VEC3 of floats",
+        ),
+    ]
+}
+
+/// Refusals of where the bytes are: views past their buffer, URIs that are not data or a
+/// file beside the asset.
+fn buffer_refusals() -> Vec<Refusal> {
+    let uri = |uri: &'static str| move |d: &mut Value| d["buffers"][0]["uri"] = json!(uri);
+    vec![
+        refusal("view-past.gltf", |d| d["bufferViews"][0]["byteLength"] = json!(100_000), "bufferViews[0]"),
+        refusal(
+            "not-base64.gltf",
+            uri("data:application/octet-stream,AAAA"),
+            "buffers[0].uri: is a data: URI that is not base64",
+        ),
+        refusal(
+            "bad-base64.gltf",
+            uri("data:application/octet-stream;base64,@@@@"),
+            "buffers[0].uri: has invalid base64",
+        ),
+        refusal("web.gltf", uri("https://example.com/quad.bin"), "is not a file beside the asset"),
+    ]
+}
+
+/// Refusals of KHR_lights_punctual's bounds, each on a light node beside the quad.
+fn light_refusals() -> Vec<Refusal> {
     let lit = |light: Value| {
         move |d: &mut Value| {
             d["extensionsUsed"] = json!(["KHR_lights_punctual"]);
@@ -312,57 +346,75 @@ fn every_refusal_of_a_gltf_reader_names_its_field() {
             d["scenes"][0]["nodes"] = json!([0, 1]);
         }
     };
-    let light = "extensions.KHR_lights_punctual.lights[0]";
-    edit(
-        "range.gltf",
-        &lit(json!({ "type": "point", "range": -2.0 })),
-        "lights[0].range: is -2; give a finite distance > 0",
-    );
-    edit(
-        "intensity.gltf",
-        &lit(json!({ "type": "point", "intensity": -1.0 })),
-        "lights[0].intensity: is -1; give a finite intensity ≥ 0",
-    );
-    edit(
-        "cone.gltf",
-        &lit(json!({ "type": "spot", "spot": { "innerConeAngle": 1.0, "outerConeAngle": 0.5 } })),
-        "lights[0].spot: innerConeAngle 1 and outerConeAngle 0.5 are not 0 ≤ inner < outer ≤ π/2",
-    );
-    edit(
-        "wide.gltf",
-        &lit(json!({ "type": "spot", "spot": { "innerConeAngle": 0.2, "outerConeAngle": 2.0 } })),
-        "outerConeAngle 2 are not",
-    );
-    // The node graph: glTF's nodes are trees.
+    vec![
+        refusal(
+            "range.gltf",
+            lit(json!({ "type": "point", "range": -2.0 })),
+            "lights[0].range: is -2; give a finite distance > 0",
+        ),
+        refusal(
+            "intensity.gltf",
+            lit(json!({ "type": "point", "intensity": -1.0 })),
+            "lights[0].intensity: is -1; give a finite intensity ≥ 0",
+        ),
+        refusal(
+            "cone.gltf",
+            lit(json!({ "type": "spot", "spot": { "innerConeAngle": 1.0, "outerConeAngle": 0.5 } })),
+            "lights[0].spot: innerConeAngle 1 and outerConeAngle 0.5 are not 0 ≤ inner < outer ≤ π/2",
+        ),
+        refusal(
+            "wide-cone.gltf",
+            lit(json!({ "type": "spot", "spot": { "innerConeAngle": 0.2, "outerConeAngle": 2.0 } })),
+            "outerConeAngle 2 are not",
+        ),
+    ]
+}
+
+/// Refusals of a node graph that is not trees.
+fn node_refusals() -> Vec<Refusal> {
     let nodes = |nodes: Value, roots: Value| {
         move |d: &mut Value| {
             d["nodes"] = nodes.clone();
             d["scenes"][0]["nodes"] = roots.clone();
         }
     };
-    edit(
-        "cycle.gltf",
-        &nodes(json!([{ "mesh": 0, "children": [1] }, { "children": [0] }]), json!([0])),
-        "is its own ancestor",
-    );
-    edit("self.gltf", &nodes(json!([{ "mesh": 0, "children": [0] }]), json!([0])), "nodes[0]");
-    edit(
-        "two-parents.gltf",
-        &nodes(json!([{ "children": [2] }, { "children": [2] }, { "mesh": 0 }]), json!([0, 1])),
-        "nodes[1].children: lists node 2, which is already node 0's child",
-    );
-    edit(
-        "child-as-root.gltf",
-        &nodes(json!([{ "children": [1] }, { "mesh": 0 }]), json!([0, 1])),
-        "scenes[0].nodes: lists node 1, which is node 0's child",
-    );
-    for (name, doc, expected) in &cases {
-        write(dir.path(), name, doc);
+    vec![
+        refusal(
+            "cycle.gltf",
+            nodes(json!([{ "mesh": 0, "children": [1] }, { "children": [0] }]), json!([0])),
+            "is its own ancestor",
+        ),
+        refusal("self.gltf", nodes(json!([{ "mesh": 0, "children": [0] }]), json!([0])), "nodes[0]"),
+        refusal(
+            "two-parents.gltf",
+            nodes(json!([{ "children": [2] }, { "children": [2] }, { "mesh": 0 }]), json!([0, 1])),
+            "nodes[1].children: lists node 2, which is already node 0's child",
+        ),
+        refusal(
+            "child-as-root.gltf",
+            nodes(json!([{ "children": [1] }, { "mesh": 0 }]), json!([0, 1])),
+            "scenes[0].nodes: lists node 1, which is node 0's child",
+        ),
+    ]
+}
+
+#[test]
+fn every_refusal_of_a_gltf_reader_names_its_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = gltf(&[&plane(1)], false, json!([{ "mesh": 0 }]), json!([0])).0;
+    let lights = light_refusals();
+    let light_files: Vec<&str> = lights.iter().map(|(name, _, _)| *name).collect();
+    for (name, change, expected) in
+        primitive_refusals().into_iter().chain(buffer_refusals()).chain(lights).chain(node_refusals())
+    {
+        let mut doc = base.clone();
+        change(&mut doc);
+        write(dir.path(), name, &doc);
         refused(dir.path(), name, expected);
-        if name.contains("range") || name.contains("intensity") || name.contains("cone") {
-            refused(dir.path(), name, light);
-            refused(dir.path(), name, &format!("{name}: {light}"));
-        }
+    }
+    // A light's refusal names the asset and the light there, not the scene that reads it.
+    for name in light_files {
+        refused(dir.path(), name, &format!("{name}: extensions.KHR_lights_punctual.lights[0]"));
     }
 }
 
@@ -776,4 +828,95 @@ fn materials_are_replaced_by_the_gltf_materials_name_or_the_objects_and_the_obje
     let error = load_scene(&write(dir.path(), "brass.json", &value)).unwrap_err().to_string();
     assert!(error.contains("materials.Brass"), "{error}");
     assert!(error.contains("ball, floor (objects) or Steel, Wood (the glTF's materials)"), "{error}");
+}
+
+/// `plan` as a user runs it: its exit code, and the shading plan.json chose per object.
+fn plan_cli(dir: &Path, scene: &str) -> (Option<i32>, Value) {
+    let out = dir.join(format!("{scene}-plan"));
+    let output = crate::common::study()
+        .args(["plan", "--quiet", "--repetitions", "2", "--scene"])
+        .arg(dir.join(scene))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.trim().is_empty(), "{scene}: {stderr}");
+    let plan: Value = serde_json::from_slice(&std::fs::read(out.join("plan.json")).unwrap()).unwrap();
+    (output.status.code(), plan)
+}
+
+fn chosen(plan: &Value) -> Vec<(String, Value)> {
+    plan["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| (o["name"].as_str().unwrap().to_owned(), o["chosen"].clone()))
+        .collect()
+}
+
+#[test]
+fn plan_from_the_command_line_keeps_gouraud_where_it_holds_and_refines_or_shades_per_fragment_where_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/gltf/still-life.glb"), d.join("still-life.glb"))
+        .unwrap();
+    let floor = json!({ "name": "floor", "mesh": { "plane": { "quads": 1 } },
+        "transform": { "translation": [0, -0.2, -0.5], "scale": [1.6, 1.6, 1] },
+        "material": { "color": "#8080ff", "kd": 0.8, "ks": 0 } });
+    let ball = |level: u32, material: Value| {
+        json!({ "name": "ball", "mesh": { "icosphere": { "level": level } }, "transform": { "scale": [0.5, 0.5, 0.5] },
+                "material": material })
+    };
+    // Matte: a flat floor is one colour per vertex and a 642-vertex ball's diffuse shading
+    // interpolates within the budget, with fewer vertices than its 1 500 pixels.
+    let matte = json!({ "objects": [floor, ball(3, json!({ "ks": 0 }))],
+        "directional_light": { "direction": [0.2, 0.3, 1] }, "image": { "width": 128, "height": 128 } });
+    write(d, "matte.json", &matte);
+    // Glossy: the ball's shininess-200 highlight is far narrower than its 162 vertices' spacing.
+    let glossy = json!({ "objects": [floor, ball(2, json!({ "ks": 0.9, "shininess": 200 }))],
+        "directional_light": { "direction": [0, 0, 1] }, "image": { "width": 64, "height": 64 } });
+    write(d, "glossy.json", &glossy);
+    // The still life: a point light's pool on the floor's two triangles, which refinement
+    // splits where it falls, and a glossy hero.
+    write(
+        d,
+        "still.json",
+        &json!({ "gltf": "still-life.glb", "directional_light": { "color": "#000000" },
+        "materials": { "floor": { "ks": 0 } }, "image": { "width": 96, "height": 96 } }),
+    );
+
+    let gouraud = json!({ "model": "gouraud", "subdivide": 0 });
+    let (phong, refined) = (json!({ "model": "phong" }), json!({ "model": "gouraud_refined" }));
+    let (code, plan) = plan_cli(d, "matte.json");
+    assert_eq!(code, Some(0));
+    assert_eq!(chosen(&plan), [("floor".into(), gouraud.clone()), ("ball".into(), gouraud.clone())]);
+    assert_eq!(plan["all_gouraud"]["failures"], json!([]), "all-Gouraud holds");
+    let (code, plan) = plan_cli(d, "glossy.json");
+    assert_eq!(code, Some(0));
+    assert_eq!(chosen(&plan), [("floor".into(), gouraud.clone()), ("ball".into(), phong.clone())]);
+    assert_ne!(plan["all_gouraud"]["failures"], json!([]), "all-Gouraud loses the highlight");
+    let (code, plan) = plan_cli(d, "still.json");
+    assert_eq!(code, Some(0));
+    let still = chosen(&plan);
+    assert_eq!(still[0], ("floor".into(), refined), "{still:?}");
+    assert_eq!(still[1], ("hero".into(), phong), "{still:?}");
+    assert_ne!(still[2].1, gouraud, "the pebble as authored breaks the budget: {still:?}");
+    assert_eq!(plan["plan"]["failures"], json!([]));
+
+    // Bad input exits 2 with one line and writes nothing.
+    write(d, "empty.json", &json!({ "objects": [] }));
+    for (args, expected) in [
+        (vec!["--scene", "empty.json"], "is an empty list"),
+        (vec!["--scene", "matte.json", "--levels", "9"], "9 is out of range"),
+    ] {
+        let out = d.join("refused");
+        let output =
+            crate::common::study().current_dir(d).arg("plan").args(&args).arg("--out").arg(&out).output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
 }

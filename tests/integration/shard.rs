@@ -137,7 +137,9 @@ fn assert_same_run(whole: &Path, merged: &Path, outcome: &shading_study::study::
     for file in ["index.html", "FINDINGS.md", "timings.json"] {
         assert!(merged.join(file).is_file(), "{file}");
     }
-    assert!(merged.join("refine/exercise/refined.obj").is_file());
+    for refinement in &outcome.summary.refinements {
+        assert!(both.refinement(&refinement.name).dir().join("refined.obj").is_file(), "{}", refinement.name);
+    }
 }
 
 /// Every bad set of shards is refused, each before anything is written.
@@ -237,6 +239,77 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
         match round {
             Some(_) => assert!(a.statement.contains("measured again together by merge"), "{}", a.statement),
             None => assert!(a.statement.contains("nothing for merge to measure again"), "{}", a.statement),
+        }
+    }
+}
+
+/// A suite with every kind of unit a study has: sweeps under point and spot lights (one
+/// with a range), a glTF asset's objects, a refinement and a plan of that asset, FLIP on.
+const EVERYTHING: &str = r##"{
+  "budget": { "flip_p99": 0.6 },
+  "sweeps": [
+    { "name": "pool", "scene": "pool.json", "parameter": "object.mesh.plane.quads", "values": [1, 4, 16] },
+    { "name": "asset", "scene": "asset.json", "parameter": "material.shininess", "values": [20, 80] }
+  ],
+  "refine": [ { "name": "pool", "scene": "pool.json", "max_vertices": 600, "max_uniform_level": 2 } ],
+  "plans": [ { "name": "asset", "scene": "asset.json", "levels": 1 } ]
+}"##;
+
+const POOL: &str = r##"{
+  "object": { "mesh": { "plane": { "quads": 1 } } },
+  "ambient_light": { "color": "#000000" }, "directional_light": { "color": "#000000" },
+  "lights": [
+    { "point": { "position": [0.1, 0, 0.35], "intensity": 0.06, "range": 1.5, "space": "world" } },
+    { "spot": { "position": [-0.3, 0.2, 1], "direction": [0.2, -0.1, -1], "intensity": 0.4,
+                "inner_cone_deg": 10, "outer_cone_deg": 25, "space": "world" } }
+  ],
+  "image": { "width": 48, "height": 48 }
+}"##;
+
+const ASSET: &str = r##"{
+  "gltf": "still-life.glb", "directional_light": { "color": "#000000" },
+  "materials": { "floor": { "ks": 0 } }, "image": { "width": 64, "height": 64 }
+}"##;
+
+#[test]
+fn four_shards_of_a_suite_with_lights_gltf_a_refinement_a_plan_and_flip_merge_into_one_runs_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in [("everything.json", EVERYTHING), ("pool.json", POOL), ("asset.json", ASSET)] {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    let asset = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/gltf/still-life.glb");
+    std::fs::copy(asset, dir.path().join("still-life.glb")).unwrap();
+    let suite = dir.path().join("everything.json");
+    let settings = |out: &Path, shard: Option<Shard>| RunSettings {
+        suite: suite.to_str().unwrap().into(),
+        out: out.to_owned(),
+        repetitions: 1,
+        finalist_repetitions: 2,
+        flip: true,
+        shard: shard.map(ShardRequest::Given),
+        ..Default::default()
+    };
+    let whole = dir.path().join("whole");
+    let outcome = run_suite_to(&settings(&whole, None), &whole, &Quiet).unwrap();
+    let summary = &outcome.summary;
+    assert_eq!(outcome.failed, 0, "every case ran");
+    assert_eq!((summary.sweeps.len(), summary.refinements.len(), summary.plans.len()), (2, 1, 1));
+    let ran: Vec<_> = summary.cases.iter().filter_map(|c| c.result()).collect();
+    assert!(ran.len() >= 5 && ran.iter().all(|r| r.flip.is_some()), "every case has its FLIP");
+    let shards: Vec<PathBuf> = (1..=4).map(|i| dir.path().join(format!("shard-{i}"))).collect();
+    for (i, out) in shards.iter().enumerate() {
+        run_suite_to(&settings(out, Some(Shard::new(i as u32 + 1, 4).unwrap())), out, &Quiet).unwrap();
+    }
+    let merged = dir.path().join("merged");
+    let outcome = merge(&MergeSettings { shards, out: merged.clone(), suite: None, measure: false }, &Quiet).unwrap();
+    assert_same_run(&whole, &merged, &outcome);
+    // The refinement's and the plan's own files, byte for byte.
+    for folder in ["refine/pool", "plan/asset"] {
+        let files: Vec<PathBuf> = std::fs::read_dir(whole.join(folder)).unwrap().map(|e| e.unwrap().path()).collect();
+        assert!(files.len() >= 3, "{folder}: {files:?}");
+        for file in files {
+            let name = file.file_name().unwrap();
+            assert!(read_bytes(merged.join(folder).join(name)) == read_bytes(file.clone()), "{}", file.display());
         }
     }
 }
