@@ -190,23 +190,35 @@ fn check_node_trees(path: &Path, document: &gltf::Document) -> Result<(), SceneE
             }
         }
     }
+    // Each node has one parent at most, so following parents from a node either ends at a
+    // root or comes back onto the path walked. Each node is walked once: a walk stops at a
+    // node an earlier walk showed to reach a root.
+    let mut reaches_root = vec![false; parent.len()];
+    let mut on_path = vec![false; parent.len()];
     for start in 0..parent.len() {
-        // Each node has one parent at most, so following parents either ends at a root or,
-        // within as many steps as there are nodes, stands on a loop.
-        let (mut at, mut steps) = (start, 0);
-        while let Some(up) = parent[at] {
-            steps += 1;
-            if up == start || steps > parent.len() {
+        let mut path_walked = Vec::new();
+        let mut at = start;
+        while !reaches_root[at] {
+            if on_path[at] {
+                let below = path_walked.last().copied().unwrap_or(at);
                 return Err(fail(
                     path,
-                    format!("nodes[{up}]"),
+                    format!("nodes[{at}]"),
                     format!(
-                        "is its own ancestor (its parents lead back to it through node {at}); glTF nodes form \
-                     trees, re-export the asset"
+                        "is its own ancestor (its parents lead back to it through node {below}); glTF nodes form \
+                         trees, re-export the asset"
                     ),
                 ));
             }
-            at = up;
+            on_path[at] = true;
+            path_walked.push(at);
+            match parent[at] {
+                Some(up) => at = up,
+                None => break,
+            }
+        }
+        for k in path_walked {
+            reaches_root[k] = true;
         }
     }
     for scene in document.scenes() {
