@@ -10,7 +10,8 @@
 #                                                           split on spaces)
 #
 # Groups: highlights, answer (the answer and the budget), split-refine, stats, stability,
-# check. Results: mutants/<group>/mutants.out/{caught,missed,timeout,unviable}.txt.
+# check, fuzzy (the reftest annotations), shard (which shard owns what). The filters pick
+# tests by name in the library's unit tests and the integration binary alike. Results: mutants/<group>/mutants.out/{caught,missed,timeout,unviable}.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v cargo-mutants >/dev/null || cargo install cargo-mutants --locked
@@ -27,6 +28,8 @@ group() {
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;
         stability) files=(src/stability.rs) tests=(stability::) ;;
         check) files=(src/regression.rs) tests=(check::) ;;
+        fuzzy) files=(src/fuzzy.rs) tests=(fuzzy diff_gates_on_real_renders) ;;
+        shard) files=(src/shard.rs) tests=(shard::tests every_case_refinement_and_plan adding_a_case_moves shard_auto_reads) ;;
         *) echo "unknown group $1" >&2; exit 2 ;;
     esac
 }
@@ -44,7 +47,7 @@ for g in "${groups[@]}"; do
     status=0
     # shellcheck disable=SC2086
     cargo mutants --no-shuffle --timeout 20 ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
-        -- --test integration -- "${tests[@]}" || status=$?
+        -- --lib --test integration -- "${tests[@]}" || status=$?
     [ "$status" = 0 ] || [ "$status" = 2 ] || [ "$status" = 3 ] || exit "$status"
     out="mutants/$g/mutants.out"
     count() { if [ -f "$out/$1.txt" ]; then wc -l <"$out/$1.txt"; else echo 0; fi; }

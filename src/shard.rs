@@ -187,6 +187,50 @@ mod tests {
     }
 
     #[test]
+    fn each_kind_of_unit_has_its_own_key_and_the_same_shard_in_every_version() {
+        // SHA-256 of the key, its first eight bytes big-endian, modulo the count, plus one:
+        // computed apart (Python's hashlib) for these keys.
+        let pinned = [
+            (case_key("exercise"), [2, 2, 2, 5]),
+            (refinement_key("exercise"), [1, 1, 3, 5]),
+            (plan_key("still-life"), [1, 2, 1, 7]),
+            (refinement_key("pool"), [2, 1, 4, 6]),
+            (plan_key("asset"), [1, 1, 3, 7]),
+        ];
+        for (key, shards) in pinned {
+            assert_eq!([2, 3, 4, 7].map(|n| shard_of(&key, n)), shards, "{key}");
+        }
+        assert_eq!(sha256_hex(b"abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    }
+
+    #[test]
+    fn a_given_shard_and_a_shard_count_must_agree() {
+        let given = ShardRequest::Given(Shard { index: 2, count: 4 });
+        let none = |_: &str| None;
+        assert_eq!(given.resolve(None, none).unwrap().shard, Shard { index: 2, count: 4 });
+        assert_eq!(given.resolve(Some(4), none).unwrap().source, "--shard");
+        let error = given.resolve(Some(3), none).unwrap_err();
+        assert!(error.contains("--shard 2/4 with --shard-count 3: they disagree"), "{error}");
+    }
+
+    #[test]
+    fn a_slurm_task_outside_its_array_is_refused() {
+        let task = |id: &str, min: &str, step: &str| {
+            let vars = [
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_MIN", min),
+                ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ("SLURM_ARRAY_TASK_STEP", step),
+            ];
+            shard_from_env(env(&vars), None)
+        };
+        // Below the array's first task (on its step), and between two tasks of a step of 2.
+        assert!(task("1", "3", "1").unwrap_err().contains("SLURM_ARRAY_TASK_ID=1 is not in the array from 3 by 1"));
+        assert!(task("4", "1", "2").unwrap_err().contains("is not in the array from 1 by 2"));
+        assert_eq!(task("5", "1", "2").unwrap().shard, Shard { index: 3, count: 4 });
+    }
+
+    #[test]
     fn parses_i_of_n_and_refuses_the_rest() {
         assert_eq!(Shard::parse("2/4"), Ok(Shard { index: 2, count: 4 }));
         assert_eq!(Shard::parse("1/1"), Ok(Shard { index: 1, count: 1 }));
