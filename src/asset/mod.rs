@@ -3,6 +3,7 @@
 //! and its first camera; and objects written back out as a `.glb`.
 
 mod glb;
+mod gltf_checks;
 mod gltf_in;
 
 pub use glb::{glb_container, to_glb, GlbObject};
