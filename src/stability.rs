@@ -336,41 +336,126 @@ pub fn stability(probe: &Probe, adapter: &AdapterReport) -> Result<StabilityRepo
     let mut cases = Vec::new();
     for spec in extremes() {
         let uniforms = SceneUniforms::from_scene(&spec.scene);
-        let params = probed_params(&spec.scene);
         let inputs: Vec<ProbeInput> = spec.inputs.iter().map(|&(p, n)| ProbeInput::at(p, n)).collect();
         let specialization = Specialization::GENERAL.with_lights_of(&spec.scene);
         let outputs = probe.run_specialized(&uniforms, specialization, &inputs)?;
-        let mut errors = [0f64; 4];
-        let mut finite = true;
-        for (input, out) in inputs.iter().zip(&outputs) {
-            let widen = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]).as_dvec3();
-            let s = shade(&params, widen(input.position), widen(input.normal));
-            let ProbeOutput { color_diffuse: c, specular_n_dot_l: t } = *out;
-            finite &= c.iter().chain(&t).all(|v| v.is_finite());
-            let color = (0..3).map(|k| (f64::from(c[k]) - s.color[k]).abs()).fold(0.0, f64::max);
-            let values = [
-                color,
-                (f64::from(c[3]) - s.diffuse).abs(),
-                (f64::from(t[0]) - s.specular).abs(),
-                (f64::from(t[1]) - s.n_dot_l).abs(),
-            ];
-            for (e, v) in errors.iter_mut().zip(values) {
-                *e = if v.is_nan() { f64::INFINITY } else { e.max(v) };
-            }
-        }
-        let passed = finite && errors.iter().all(|&e| e <= spec.tolerance);
-        cases.push(StabilityCase {
-            name: spec.name,
-            what: spec.what,
-            inputs: inputs.len() as u32,
-            color_error: errors[0],
-            diffuse_error: errors[1],
-            specular_error: errors[2],
-            n_dot_l_error: errors[3],
-            tolerance: spec.tolerance,
-            finite,
-            passed,
-        });
+        cases.push(judge(spec, &inputs, &outputs));
     }
     Ok(StabilityReport { schema: STABILITY_SCHEMA.to_owned(), adapter: adapter.clone(), cases })
+}
+
+/// One case's verdict from what the probe gave for its inputs: the largest error of each
+/// quantity against the f64 reference on the same f32 inputs (a NaN counts as infinite),
+/// passed when every output is finite and every error within the case's tolerance.
+fn judge(spec: Extreme, inputs: &[ProbeInput], outputs: &[ProbeOutput]) -> StabilityCase {
+    let params = probed_params(&spec.scene);
+    let mut errors = [0f64; 4];
+    let mut finite = true;
+    for (input, out) in inputs.iter().zip(outputs) {
+        let widen = |v: [f32; 4]| Vec3::new(v[0], v[1], v[2]).as_dvec3();
+        let s = shade(&params, widen(input.position), widen(input.normal));
+        let ProbeOutput { color_diffuse: c, specular_n_dot_l: t } = *out;
+        finite &= c.iter().chain(&t).all(|v| v.is_finite());
+        // f64::max passes over a NaN: it is made infinite before any maximum is taken.
+        let gap = |got: f32, want: f64| {
+            let e = (f64::from(got) - want).abs();
+            if e.is_nan() { f64::INFINITY } else { e }
+        };
+        let color = (0..3).map(|k| gap(c[k], s.color[k])).fold(0.0, f64::max);
+        let values = [color, gap(c[3], s.diffuse), gap(t[0], s.specular), gap(t[1], s.n_dot_l)];
+        for (e, v) in errors.iter_mut().zip(values) {
+            *e = e.max(v);
+        }
+    }
+    let passed = finite && errors.iter().all(|&e| e <= spec.tolerance);
+    StabilityCase {
+        name: spec.name,
+        what: spec.what,
+        inputs: inputs.len() as u32,
+        color_error: errors[0],
+        diffuse_error: errors[1],
+        specular_error: errors[2],
+        n_dot_l_error: errors[3],
+        tolerance: spec.tolerance,
+        finite,
+        passed,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A case of one input whose reference is known exactly: head-on, the light along the
+    /// view and the normal, so n·l = r·v = 1, diffuse = specular = 1 and each channel is
+    /// ambient + kd·light·material + ks·light (the scene's defaults, in f32 as the GPU has them).
+    fn head_on() -> (Extreme, ProbeInput, ProbeOutput) {
+        let mut scene = Scene::default();
+        scene.directional_light.direction = [0.0, 0.0, 1.0];
+        let u = SceneUniforms::from_scene(&scene);
+        let channel = |k: usize| {
+            u.light_ambient_color[k] + u.kd * u.light_color[k] * u.material_color[k] + u.ks * u.light_color[k]
+        };
+        let out = ProbeOutput { color_diffuse: [channel(0), channel(1), channel(2), 1.0], specular_n_dot_l: [1.0, 1.0, 0.0, 0.0] };
+        let input = ProbeInput { position: [0.0, 0.0, -3.0, 1.0], normal: [0.0, 0.0, 1.0, 0.0] };
+        let spec = Extreme { name: "head on".into(), what: "n = l = v".into(), scene, inputs: vec![], tolerance: 1e-3 };
+        (spec, input, out)
+    }
+
+    fn judged(change: impl Fn(&mut ProbeOutput)) -> StabilityCase {
+        let (spec, input, mut out) = head_on();
+        change(&mut out);
+        judge(spec, &[input], &[out])
+    }
+
+    #[test]
+    fn each_error_is_how_far_its_own_output_is_from_the_reference() {
+        let exact = judged(|_| {});
+        assert!(exact.passed && exact.finite, "{exact:?}");
+        // The f32 sum of three terms against f64: a few ulps of a colour near 1.
+        assert!(exact.color_error < 1e-6, "{exact:?}");
+        assert_eq!([exact.diffuse_error, exact.specular_error, exact.n_dot_l_error], [0.0; 3]);
+        // Each output moved by a power of two, exact in f32 and f64: that error alone.
+        let moved = |k: usize, by: f32| {
+            judged(move |o| if k < 4 { o.color_diffuse[k] += by } else { o.specular_n_dot_l[k - 4] += by })
+        };
+        for k in 0..3 {
+            let c = moved(k, -2f32.powi(-12));
+            assert!((c.color_error - 2f64.powi(-12)).abs() < 1e-6, "channel {k}: {c:?}");
+            assert_eq!([c.diffuse_error, c.specular_error, c.n_dot_l_error], [0.0; 3]);
+        }
+        let quantities = |c: &StabilityCase| [c.diffuse_error, c.specular_error, c.n_dot_l_error];
+        for (k, at) in [(3, 0), (4, 1), (5, 2)] {
+            let mut expected = [0.0; 3];
+            expected[at] = 2f64.powi(-11);
+            assert_eq!(quantities(&moved(k, -2f32.powi(-11))), expected, "output {k}");
+            assert_eq!(quantities(&moved(k, 2f32.powi(-11))), expected, "output {k}");
+        }
+    }
+
+    #[test]
+    fn a_case_passes_at_its_tolerance_and_fails_past_it_or_on_a_non_finite_output() {
+        // 2^-10 is just under the tolerance 1e-3 and 2^-9 over it.
+        let under = judged(|o| o.specular_n_dot_l[0] -= 2f32.powi(-10));
+        assert!(under.passed, "{under:?}");
+        let over = judged(|o| o.specular_n_dot_l[0] -= 2f32.powi(-9));
+        assert!(!over.passed && over.finite, "{over:?}");
+        let (mut spec, input, out) = head_on();
+        spec.tolerance = 0.0;
+        let exact_tolerance = judge(spec, &[input], &[ProbeOutput { specular_n_dot_l: [1.0, 1.0, 0.0, 0.0], ..out }]);
+        assert_eq!(exact_tolerance.specular_error, 0.0);
+        // The colour's few ulps exceed a tolerance of 0; the specular alone is at it.
+        assert!(!exact_tolerance.passed);
+        for bad in [f32::NAN, f32::INFINITY] {
+            let c = judged(|o| o.specular_n_dot_l[2] = bad);
+            assert!(!c.finite && !c.passed, "{bad}: {c:?}");
+            let c = judged(|o| o.specular_n_dot_l[1] = bad);
+            assert!(!c.finite && !c.passed && c.n_dot_l_error == f64::INFINITY, "{bad}: {c:?}");
+        }
+        // One bad input of two spoils the case; the good one does not mend it.
+        let (spec, input, out) = head_on();
+        let nan = ProbeOutput { color_diffuse: [f32::NAN; 4], ..out };
+        let c = judge(spec, &[input, input], &[nan, out]);
+        assert!(!c.finite && !c.passed && c.color_error == f64::INFINITY && c.inputs == 2, "{c:?}");
+    }
 }

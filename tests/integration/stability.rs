@@ -1,7 +1,7 @@
 //! The lighting function at the extremes, on the GPU through the probe (the render
 //! pipelines' own WGSL), against the f64 reference.
 
-use crate::common;
+use crate::{common, oracle};
 
 use glam::Vec3;
 use shading_study::{
@@ -102,6 +102,8 @@ fn the_specular_bound_grows_with_shininess_and_the_report_agrees_with_the_probe(
     assert_eq!(report.cases.len(), extremes().len());
     for case in &report.cases {
         assert!(case.finite, "{}: a NaN or infinity came out", case.name);
+        // Every case holds at the tolerance its derivation gives, on the software drivers.
+        assert!(case.passed, "{case:?}");
         // Errors that do not grow with m stay at the dot's bound in every case.
         assert!(case.diffuse_error <= DOT && case.n_dot_l_error <= DOT, "{case:?}");
     }
@@ -132,4 +134,199 @@ fn pow_0_0_is_1_and_degenerate_normals_are_not_nan_on_the_gpu() {
     // The reference's unit() agrees: tiny vectors are the zero vector.
     assert_eq!(unit(glam::DVec3::new(1e-39, 0.0, 0.0)), glam::DVec3::ZERO);
     assert_eq!(unit(glam::DVec3::new(0.0, 3e20, 0.0)), glam::DVec3::Y);
+}
+
+/// The cases' names, in report order: the matrix the report and FINDINGS.md tabulate.
+const CASES: [&str; 24] = [
+    "shininess 0e0",
+    "shininess 1e-3",
+    "shininess 1e0",
+    "shininess 6e1",
+    "shininess 1e3",
+    "shininess 1e4",
+    "shininess 1e5",
+    "shininess 1e6",
+    "n·l",
+    "grazing view",
+    "light along the view",
+    "black light",
+    "kd = ks = 0",
+    "unnormalized normals",
+    "denormal-length normals",
+    "pow(0, 0)",
+    "point on the surface",
+    "point inside the object",
+    "range tiny and huge",
+    "intensity 0",
+    "intensity 1e6",
+    "hard cone edge",
+    "spot pointing away",
+    "8 lights at once",
+];
+
+/// The specular bound of a case at shininess m, from its derivation: 2e-6 for the colour
+/// sum's rounding plus 8 f32 ulps of r·v below 1 (2⁻²¹) amplified by m (at least 1).
+fn derived_tolerance(m: f64) -> f64 {
+    2e-6 + m.max(1.0) / (1u64 << 21) as f64
+}
+
+/// r·v, n·l and the angle between v and n of an input, from the scene's exercise light in
+/// f64 with nothing of the crate: v = unit(−p), r = 2(n·l)n − l.
+fn geometry(scene: &Scene, p: glam::DVec3, normal: glam::DVec3) -> (f64, f64, f64) {
+    let (n, v) = (normal.normalize(), (-p).normalize());
+    let l = glam::DVec3::from(scene.directional_light.direction).normalize();
+    let r = 2.0 * n.dot(l) * n - l;
+    // atan2 of sine and cosine keeps small angles that acos near 1 would round away.
+    (r.dot(v), n.dot(l), v.cross(n).length().atan2(v.dot(n)).to_degrees())
+}
+
+fn close(got: &[f64], want: &[f64], within: f64, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: {got:?} vs {want:?}");
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() <= within, "{what}: {got:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn every_extreme_case_probes_the_inputs_its_description_names() {
+    let cases = extremes();
+    let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, CASES);
+    let case = |name: &str| cases.iter().find(|c| c.name == name).unwrap();
+    let dist = |c: &shading_study::stability::Extreme| c.inputs.iter().map(|&(p, _)| p.length()).collect::<Vec<_>>();
+    // The exercise's light 30° from +z toward +x, the view 3 away, wherever the scene is the base.
+    let below_one = [0.0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 0.1, 0.5, 1.0, 1.5];
+    let around: Vec<f64> = below_one.iter().map(|e| 1.0 - e).collect();
+    for m in [0.0, 1e-3, 1.0, 60.0, 1e3, 1e4, 1e5, 1e6] {
+        let c = case(&format!("shininess {m:e}"));
+        assert_eq!(c.scene.material.shininess, m);
+        let l = glam::DVec3::from(c.scene.directional_light.direction).normalize();
+        close(&[l.z, l.x, l.y], &[30f64.to_radians().cos(), 0.5, 0.0], 1e-15, &c.name);
+        let r_dot_v: Vec<f64> = c.inputs.iter().map(|&(p, n)| geometry(&c.scene, p, n).0).collect();
+        close(&r_dot_v, &around, 1e-14, &c.name);
+        close(&dist(c), &[3.0; 11], 1e-14, &c.name);
+        assert!((c.tolerance - derived_tolerance(m)).abs() <= 1e-18, "{}: {}", c.name, c.tolerance);
+    }
+    let n_dot_l = case("n·l");
+    let values: Vec<f64> = n_dot_l.inputs.iter().map(|&(p, n)| geometry(&n_dot_l.scene, p, n).1).collect();
+    close(&values, &[1.0, 0.5, 1e-3, 0.0, -1e-3, -1.0], 1e-15, "n·l");
+    let grazing = case("grazing view");
+    let angles: Vec<f64> = grazing.inputs.iter().map(|&(p, n)| geometry(&grazing.scene, p, n).2).collect();
+    close(&angles, &[89.9, 89.99, 89.999, 90.0], 1e-9, "grazing view");
+    let along = case("light along the view");
+    assert_eq!(along.scene.directional_light.direction, [0.0, 0.0, 1.0]);
+    let tilts: Vec<f64> = along.inputs.iter().map(|&(p, n)| geometry(&along.scene, p, n).2).collect();
+    close(&tilts, &[0.0, 1e-4, 0.01, 10.0, 45.0, 80.0], 1e-9, "light along the view");
+    for name in ["black light", "kd = ks = 0"] {
+        let c = case(name);
+        let r_dot_v: Vec<f64> = c.inputs.iter().map(|&(p, n)| geometry(&c.scene, p, n).0).collect();
+        close(&r_dot_v, &around, 1e-14, name);
+    }
+    assert_eq!(case("black light").scene.directional_light.color.0, [0.0; 3]);
+    let dark = &case("kd = ks = 0").scene.material;
+    assert_eq!((dark.kd, dark.ks), (0.0, 0.0));
+    let lengths = |c: &shading_study::stability::Extreme| c.inputs.iter().map(|&(_, n)| n.length()).collect::<Vec<_>>();
+    let long = case("unnormalized normals");
+    for (got, want) in lengths(long).iter().zip([1e-20, 1e-3, 1e3, 1e20]) {
+        assert!((got / want - 1.0).abs() < 1e-15, "unnormalized: {got:e}");
+    }
+    assert_eq!(lengths(case("denormal-length normals")), [1e-39, 1e-45, 0.0]);
+    // Where the description has the view head-on: the point 3 in front of the camera.
+    for name in ["n·l", "light along the view", "unnormalized normals", "denormal-length normals"] {
+        assert!(case(name).inputs.iter().all(|&(p, _)| p == glam::DVec3::new(0.0, 0.0, -3.0)), "{name}");
+    }
+    let zero = case("pow(0, 0)");
+    assert_eq!(zero.scene.material.shininess, 0.0);
+    let r_dot_v: Vec<f64> = zero.inputs.iter().map(|&(p, n)| geometry(&zero.scene, p, n).0).collect();
+    close(&r_dot_v, &[0.0, -0.5, -1.0], 1e-15, "pow(0, 0)");
+    assert!((zero.tolerance - derived_tolerance(0.0)).abs() <= 1e-18);
+    for name in &CASES[8..16] {
+        if *name != "pow(0, 0)" {
+            assert!((case(name).tolerance - derived_tolerance(60.0)).abs() <= 1e-18, "{name}");
+        }
+    }
+    the_light_cases_are_the_lights_their_descriptions_name(&cases);
+}
+
+fn the_light_cases_are_the_lights_their_descriptions_name(cases: &[shading_study::stability::Extreme]) {
+    use shading_study::scene::Light;
+    let case = |name: &str| cases.iter().find(|c| c.name == name).unwrap();
+    let base = derived_tolerance(60.0);
+    for c in cases.iter().filter(|c| !c.scene.lights.is_empty()) {
+        // Only the case's own lights: the exercise's two are black; the points lie on the
+        // plane 3 in front of the camera, facing it.
+        assert_eq!(c.scene.directional_light.color.0, [0.0; 3], "{}", c.name);
+        assert_eq!(c.scene.ambient_light.color.0, [0.0; 3], "{}", c.name);
+        for &(p, n) in &c.inputs {
+            assert_eq!((p.y, p.z, n), (0.0, -3.0, glam::DVec3::Z), "{}", c.name);
+        }
+        // The tolerance: the floor, or 1e-5 of the largest channel the oracle gives.
+        let peak = c
+            .inputs
+            .iter()
+            .map(|&(p, n)| oracle::lit(&c.scene, p, n)[..3].iter().copied().fold(0.0, f64::max))
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        let floor = if c.name == "hard cone edge" { 5e-4 } else { base };
+        if c.name != "point on the surface" {
+            let want = floor.max(1e-5 * peak);
+            assert!((c.tolerance - want).abs() <= 1e-12 * want, "{}: {} vs {want}", c.name, c.tolerance);
+        }
+    }
+    let positions = |c: &shading_study::stability::Extreme| -> Vec<(f64, f64, Option<f64>)> {
+        c.scene
+            .lights
+            .iter()
+            .map(|l| match l {
+                Light::Point(p) => (p.position[2], p.intensity, p.range),
+                other => panic!("{}: {other:?}", c.name),
+            })
+            .collect()
+    };
+    // On the surface (z = −3) and 1e-3 above it, each of intensity 1; the first point under both.
+    let surface = case("point on the surface");
+    assert_eq!(positions(surface), [(-3.0, 1.0, None), (-3.0 + 1e-3, 1.0, None)]);
+    assert_eq!(surface.inputs[0].0.x, 0.0);
+    // Each light floored at 1/1e-4: the two together give at most 2·1e4 of kd·material + ks.
+    let m = &surface.scene.material;
+    let most = 2e4 * m.color.0.iter().map(|c| m.kd * c + m.ks).fold(0.0, f64::max);
+    assert!(surface.tolerance > base && surface.tolerance <= 1e-5 * most, "{}", surface.tolerance);
+    assert_eq!(positions(case("point inside the object")), [(-3.5, 1.0, None)]);
+    assert_eq!(positions(case("range tiny and huge")), [(-2.0, 1.0, Some(1e-30)), (-2.0, 1.0, Some(1e-6)), (-2.0, 1.0, Some(1e30))]);
+    assert_eq!(positions(case("intensity 0")), [(-2.0, 0.0, None)]);
+    assert_eq!(positions(case("intensity 1e6")), [(-2.0, 1e6, None)]);
+    // Nothing lit where the description says so, by the oracle.
+    for name in ["point inside the object", "intensity 0", "spot pointing away"] {
+        for &(p, n) in &case(name).inputs {
+            assert_eq!(oracle::lit(&case(name).scene, p, n)[..3], [0.0; 3], "{name} at {p}");
+        }
+    }
+    let spot = |c: &shading_study::stability::Extreme| match &c.scene.lights[..] {
+        [Light::Spot(s)] => s.clone(),
+        other => panic!("{}: {other:?}", c.name),
+    };
+    let edge = case("hard cone edge");
+    let s = spot(edge);
+    assert_eq!((s.position, s.direction, s.inner_cone_deg, s.outer_cone_deg), ([0.0, 0.0, -2.0], [0.0, 0.0, -1.0], 30.0, 30.000001));
+    // Each point at its angle from the spot's axis, across the edge.
+    let off_axis: Vec<f64> = edge
+        .inputs
+        .iter()
+        .map(|&(p, _)| {
+            let (to, axis) = ((p - glam::DVec3::from(s.position)).normalize(), glam::DVec3::from(s.direction));
+            to.cross(axis).length().atan2(to.dot(axis)).to_degrees()
+        })
+        .collect();
+    close(&off_axis, &[29.9, 29.99, 30.0, 30.01, 30.1], 1e-9, "hard cone edge");
+    let away = spot(case("spot pointing away"));
+    assert_eq!((away.position, away.direction), ([0.0, 0.0, -2.0], [0.0, 0.0, 1.0]));
+    let kinds = case("8 lights at once").scene.lights.iter().fold([0; 3], |mut k, l| {
+        k[match l {
+            Light::Directional(_) => 0,
+            Light::Point(_) => 1,
+            Light::Spot(_) => 2,
+        }] += 1;
+        k
+    });
+    assert_eq!(kinds, [2, 3, 3]);
 }
