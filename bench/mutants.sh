@@ -10,7 +10,8 @@
 #                                                           split on spaces)
 #
 # Groups: highlights, answer (the answer and the budget), split-refine, stats, stability,
-# check, fuzzy (the reftest annotations), shard (which shard owns what). The filters pick
+# check, fuzzy (the reftest annotations), shard (which shard owns what), merge, plan, gltf
+# (the glTF reader and its checks), scene (lights and objects); `all` runs every one. The filters pick
 # tests by name in the library's unit tests and the integration binary alike. Results: mutants/<group>/mutants.out/{caught,missed,timeout,unviable}.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,12 +31,26 @@ group() {
         check) files=(src/regression.rs) tests=(check::) ;;
         fuzzy) files=(src/fuzzy.rs) tests=(fuzzy diff_gates_on_real_renders) ;;
         shard) files=(src/shard.rs) tests=(shard::tests every_case_refinement_and_plan adding_a_case_moves shard_auto_reads) ;;
+        merge) files=(src/jobs/merge.rs) tests=(shard::) ;;
+        plan) files=(src/study/plan.rs) tests=(objects::the_plan objects::a_plan_for objects::plan_from) ;;
+        gltf)
+            files=(src/asset/gltf_in.rs src/asset/gltf_checks.rs src/asset/glb.rs)
+            tests=(asset:: objects::gltf objects::a_glb objects::a_primitive objects::malformed objects::every_refusal
+                objects::a_deep objects::the_shipped objects::strips objects::without_a_camera objects::a_textured
+                objects::materials_are)
+            ;;
+        scene)
+            files=(src/scene/lights.rs src/scene/objects.rs)
+            tests=(scene:: lights::bad_lights objects::bad_object_lists objects::materials_are objects::one_object)
+            ;;
         *) echo "unknown group $1" >&2; exit 2 ;;
     esac
 }
 
 groups=("$@")
 [ ${#groups[@]} -gt 0 ] || groups=(highlights answer split-refine)
+[ "${groups[*]}" != all ] ||
+    groups=(highlights answer split-refine stats stability check fuzzy shard merge plan gltf scene)
 for g in "${groups[@]}"; do
     group "$g"
     args=()
@@ -46,8 +61,10 @@ for g in "${groups[@]}"; do
     # below say so. Anything else (a baseline that fails, bad options) stops the script.
     status=0
     # shellcheck disable=SC2086
-    cargo mutants --no-shuffle --timeout 20 ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
-        -- --lib --test integration -- "${tests[@]}" || status=$?
+    # The mutants profile builds without debuginfo (linking is most of a mutant's time), and
+    # only the library's unit tests and the integration binary are built.
+    cargo mutants --no-shuffle --timeout 60 --profile mutants ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
+        -C --lib -C --test=integration -- -- "${tests[@]}" || status=$?
     [ "$status" = 0 ] || [ "$status" = 2 ] || [ "$status" = 3 ] || exit "$status"
     out="mutants/$g/mutants.out"
     count() { if [ -f "$out/$1.txt" ]; then wc -l <"$out/$1.txt"; else echo 0; fi; }

@@ -327,9 +327,7 @@ fn with_p99(value: f64) -> SummaryReport {
 }
 
 fn p99_alone(absolute: f64, relative: f64) -> Tolerances {
-    let mut policy = Tolerances::default();
-    policy.metrics = [(Metric::P99, shading_study::regression::Tolerance { absolute, relative })].into();
-    policy
+    Tolerances { metrics: [(Metric::P99, shading_study::regression::Tolerance { absolute, relative })].into(), fuzzy: None }
 }
 
 fn row<'a>(check: &'a shading_study::regression::Check, case: &str, metric: &str) -> &'a shading_study::regression::Row {
