@@ -133,6 +133,13 @@ fn tolerance_files_tighten_single_metrics() {
     );
     let error = Tolerances::from_json(r#"{"metrics": {"p98": {"absolute": 0, "relative": 0}}}"#, "t.json").unwrap_err();
     assert!(error.to_string().contains("metrics.p98"), "{error}");
+    for (part, text) in [
+        ("absolute", r#"{"metrics": {"p99": {"absolute": -0.001, "relative": 0}}}"#),
+        ("relative", r#"{"metrics": {"p99": {"absolute": 0, "relative": -1}}}"#),
+    ] {
+        let error = Tolerances::from_json(text, "t.json").unwrap_err().to_string();
+        assert!(error.starts_with(&format!("t.json: metrics.p99.{part}")) && error.contains("a tolerance is 0 or more"), "{error}");
+    }
 }
 
 #[test]
@@ -199,6 +206,8 @@ fn a_fuzzy_tolerance_holds_every_case_to_a_reftest_annotation() {
     assert_eq!(within[0].current, "3,12");
     let over = rows("0-2,0-100");
     assert_eq!(over[0].verdict, shading_study::regression::Verdict::Worse);
+    // A failing row's tolerance is the annotation alone; the note of tightening is for passes.
+    assert_eq!(over[0].tolerance, "0-2,0-100");
     assert!(over[1..].iter().all(|r| r.verdict == shading_study::regression::Verdict::Same));
     // Above the cases' differences on the low side: they pass and say so.
     let loose = rows("1-9,1-100");
@@ -348,6 +357,18 @@ fn a_metric_is_the_same_at_exactly_its_allowance_and_worse_or_better_one_ulp_pas
     let at_bound = check(&with_p99(0.5), &with_p99(0.75), &policy);
     let r = row(&at_bound, &id, "p99");
     assert_eq!((r.baseline.as_str(), r.current.as_str(), r.tolerance.as_str()), ("0.500000", "0.750000", "±0.250000"));
+    // The default policy compares every checked metric of a case, each from its own field.
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(BASELINE).unwrap()).unwrap();
+    let every = check(&baseline(), &baseline(), &Tolerances::default());
+    for metric in ["p99", "rmse", "mean", "max", "highlight_max", "flip"] {
+        let value = json["cases"][1]["result"][metric].as_f64().unwrap();
+        assert_eq!(row(&every, &id, metric).current, format!("{value:.6}"), "{metric}");
+    }
+    // A metric neither side has (FLIP off in both runs) is no row and no failure.
+    let mut without_flip = baseline();
+    without_flip.cases.iter_mut().for_each(|c| c.result_mut().unwrap().flip = None);
+    let gate = check(&without_flip, &without_flip, &Tolerances::default());
+    assert!(!gate.failed() && gate.rows.iter().all(|r| r.metric != "flip"), "{}", gate.table(true));
     // Only p99 is in the policy: no other metric has a row, nor a fuzzy row.
     assert!(at_bound.rows.iter().all(|r| r.metric != "rmse" && r.metric != "flip" && r.metric != "fuzzy"));
     // The larger allowance holds: relative 0.5 of 0.5 is 0.25, over an absolute 0.125.

@@ -191,6 +191,49 @@ fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome
     std::fs::write(damaged.join("thumbnails.bin"), &thumbs[..thumbs.len() / 2]).unwrap();
     merge_refused(&[&shards[0], &damaged, &shards[2]], &refused, &["thumbnails.bin", "ends early"]);
 
+    // shard.json of another schema, of none, or with a field of the wrong type.
+    let old_schema = dir.join("old-schema");
+    edited_copy(&shards[1], &old_schema, |v| v["schema"] = "shading-study/shard/0".into());
+    merge_refused(&[&shards[0], &old_schema, &shards[2]], &refused, &["schema shading-study/shard/0 is not", "run the shard again"]);
+    let no_schema = dir.join("no-schema");
+    edited_copy(&shards[1], &no_schema, |v| drop(v.as_object_mut().unwrap().remove("schema")));
+    merge_refused(&[&shards[0], &no_schema, &shards[2]], &refused, &["no-schema", "schema missing"]);
+    let mistyped = dir.join("mistyped");
+    edited_copy(&shards[1], &mistyped, |v| v["shard"]["index"] = "two".into());
+    merge_refused(&[&shards[0], &mistyped, &shards[2]], &refused, &["mistyped", "shard.index"]);
+    // A shard holding a case the hash gives another shard, or one the suite does not have.
+    let report = |k: usize| -> serde_json::Value { serde_json::from_slice(&read(shards[k].join("shard.json"))).unwrap() };
+    let foreign = report(0)["summary"]["cases"][0].clone();
+    let foreign_id = foreign["id"].as_str().unwrap().to_owned();
+    let holds_foreign = dir.join("holds-foreign");
+    edited_copy(&shards[1], &holds_foreign, |v| v["summary"]["cases"].as_array_mut().unwrap().push(foreign.clone()));
+    merge_refused(&[&shards[0], &holds_foreign, &shards[2]], &refused, &["holds-foreign", &format!("holds case {foreign_id}, which is not shard 2/3's")]);
+    let holds_unknown = dir.join("holds-unknown");
+    edited_copy(&shards[1], &holds_unknown, |v| v["summary"]["cases"][0]["id"] = "no-such-case".into());
+    merge_refused(&[&shards[0], &holds_unknown, &shards[2]], &refused, &["holds case no-such-case"]);
+    // The output folder is a shard's own: refused, and the shard is left as it was.
+    let before = read(shards[1].join("shard.json"));
+    let output = study().arg("merge").args(shards).arg("--out").arg(&shards[1]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("it is a shard's folder") && !shards[1].join("summary.json").exists(), "{stderr}");
+    assert!(read(shards[1].join("shard.json")) == before);
+    // Another suite than the shards ran, or none where the shards say theirs is.
+    let other = dir.join("other.json");
+    std::fs::write(
+        &other,
+        r#"{ "sweeps": [{ "name": "grid", "scene": { "object": { "mesh": { "plane": { "quads": 1 } } } },
+             "parameter": "object.mesh.plane.quads", "values": [1, 2] }] }"#,
+    )
+    .unwrap();
+    for (suite, expected) in [(other.as_path(), "is not what the shards ran"), (&dir.join("absent.json"), "give it with --suite")] {
+        let output = study().arg("merge").args(shards).arg("--out").arg(&refused).arg("--suite").arg(suite).output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(expected) && stderr.trim().lines().count() == 1, "{stderr}");
+        assert!(!refused.exists());
+    }
+
     let linked = dir.join("linked");
     edited_copy(&shards[1], &linked, |_| {});
     let case = outcome.summary.cases.iter().find(|c| linked.join(&c.id).is_dir()).expect("shard 2 holds a case");
