@@ -259,6 +259,10 @@ fn bad_lights_name_the_field_and_the_fix() {
         ),
         (r#"{"lights": [{"spot": {"outer_cone_deg": 91}}]}"#, "lights[0].spot.outer_cone_deg", "at most 90"),
         (r#"{"lights": [{"spot": {"inner_cone_deg": -1}}]}"#, "lights[0].spot.inner_cone_deg", "0..90"),
+        (r#"{"lights": [{"spot": {"inner_cone_deg": 90, "outer_cone_deg": 90}}]}"#, "lights[0].spot.inner_cone_deg", "0..90"),
+        (r#"{"lights": [{"spot": {"range": 1e999}}]}"#, "lights[0].spot.range", "out of range"),
+        (r#"{"lights": [{"spot": {"direction": [0, 1e999, -1]}}]}"#, "lights[0].spot.direction", "out of range"),
+        (r#"{"lights": [{"directional": {"intensity": -0.5}}]}"#, "lights[0].directional.intensity", "negative"),
         (r#"{"lights": [{"spot": {"direction": [0, 0, 0]}}]}"#, "lights[0].spot.direction", "zero-length"),
         (
             r#"{"lights": [{"directional": {"direction": [0, 0, 0]}}]}"#,
@@ -288,6 +292,28 @@ fn bad_lights_name_the_field_and_the_fix() {
     let text = serde_json::to_string(&scene).unwrap();
     assert_eq!(Scene::from_json(&text, Path::new("s.json")).unwrap(), scene);
     assert!(!serde_json::to_string(&Scene::default()).unwrap().contains("lights"));
+}
+
+#[test]
+fn non_finite_light_values_of_a_code_built_scene_are_refused_by_field() {
+    use shading_study::scene::{DirectionalSpec, Light, PointSpec, Rgb, SpotSpec};
+    let refused = |light: Light, field: &str| {
+        let mut scene = Scene::default();
+        scene.lights = vec![light];
+        let message = scene.validate("<scene>").unwrap_err().to_string();
+        assert!(message.starts_with(&format!("<scene>: lights[0].{field}: ")), "{message}");
+    };
+    let (nan, inf) = (f64::NAN, f64::INFINITY);
+    refused(Light::Point(PointSpec { range: Some(inf), ..Default::default() }), "point.range");
+    refused(Light::Point(PointSpec { range: Some(nan), ..Default::default() }), "point.range");
+    refused(Light::Point(PointSpec { position: [nan, 0.0, 0.0], ..Default::default() }), "point.position");
+    refused(Light::Point(PointSpec { intensity: nan, ..Default::default() }), "point.intensity");
+    refused(Light::Spot(SpotSpec { direction: [0.0, inf, -1.0], ..Default::default() }), "spot.direction");
+    refused(Light::Spot(SpotSpec { inner_cone_deg: nan, ..Default::default() }), "spot.inner_cone_deg");
+    refused(Light::Spot(SpotSpec { outer_cone_deg: nan, ..Default::default() }), "spot.outer_cone_deg");
+    refused(Light::Spot(SpotSpec { outer_cone_deg: inf, ..Default::default() }), "spot.outer_cone_deg");
+    refused(Light::Directional(DirectionalSpec { intensity: inf, ..Default::default() }), "directional.intensity");
+    refused(Light::Directional(DirectionalSpec { color: Rgb([nan, 0.0, 0.0]), ..Default::default() }), "directional.color");
 }
 
 #[test]

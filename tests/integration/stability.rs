@@ -210,6 +210,12 @@ fn every_extreme_case_probes_the_inputs_its_description_names() {
     let n_dot_l = case("n·l");
     let values: Vec<f64> = n_dot_l.inputs.iter().map(|&(p, n)| geometry(&n_dot_l.scene, p, n).1).collect();
     close(&values, &[1.0, 0.5, 1e-3, 0.0, -1e-3, -1.0], 1e-15, "n·l");
+    // Each normal is the light turned by acos(n·l) toward the view (+z) and past it, not
+    // away from it: (l × n)·y = sin(−acos c) = −√(1 − c²).
+    let l = glam::DVec3::from(n_dot_l.scene.directional_light.direction).normalize();
+    let turned: Vec<f64> = n_dot_l.inputs.iter().map(|&(_, n)| l.cross(n.normalize()).y).collect();
+    let want: Vec<f64> = [1.0f64, 0.5, 1e-3, 0.0, -1e-3, -1.0].iter().map(|c| -(1.0 - c * c).sqrt()).collect();
+    close(&turned, &want, 1e-12, "n·l: the normals' turn");
     let grazing = case("grazing view");
     let angles: Vec<f64> = grazing.inputs.iter().map(|&(p, n)| geometry(&grazing.scene, p, n).2).collect();
     close(&angles, &[89.9, 89.99, 89.999, 90.0], 1e-9, "grazing view");
