@@ -41,7 +41,7 @@ group() {
             ;;
         scene)
             files=(src/scene/lights.rs src/scene/objects.rs)
-            tests=(scene:: lights::bad_lights objects::bad_object_lists objects::materials_are objects::one_object)
+            tests=(scene:: lights::bad_lights lights::non_finite objects::bad_object_lists objects::materials_are objects::one_object)
             ;;
         *) echo "unknown group $1" >&2; exit 2 ;;
     esac

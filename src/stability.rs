@@ -359,7 +359,11 @@ fn judge(spec: Extreme, inputs: &[ProbeInput], outputs: &[ProbeOutput]) -> Stabi
         // f64::max passes over a NaN: it is made infinite before any maximum is taken.
         let gap = |got: f32, want: f64| {
             let e = (f64::from(got) - want).abs();
-            if e.is_nan() { f64::INFINITY } else { e }
+            if e.is_nan() {
+                f64::INFINITY
+            } else {
+                e
+            }
         };
         let color = (0..3).map(|k| gap(c[k], s.color[k])).fold(0.0, f64::max);
         let values = [color, gap(c[3], s.diffuse), gap(t[0], s.specular), gap(t[1], s.n_dot_l)];
@@ -396,7 +400,10 @@ mod tests {
         let channel = |k: usize| {
             u.light_ambient_color[k] + u.kd * u.light_color[k] * u.material_color[k] + u.ks * u.light_color[k]
         };
-        let out = ProbeOutput { color_diffuse: [channel(0), channel(1), channel(2), 1.0], specular_n_dot_l: [1.0, 1.0, 0.0, 0.0] };
+        let out = ProbeOutput {
+            color_diffuse: [channel(0), channel(1), channel(2), 1.0],
+            specular_n_dot_l: [1.0, 1.0, 0.0, 0.0],
+        };
         let input = ProbeInput { position: [0.0, 0.0, -3.0, 1.0], normal: [0.0, 0.0, 1.0, 0.0] };
         let spec = Extreme { name: "head on".into(), what: "n = l = v".into(), scene, inputs: vec![], tolerance: 1e-3 };
         (spec, input, out)

@@ -382,6 +382,22 @@ pub fn analyze(
 mod tests {
     use super::*;
 
+    #[test]
+    fn the_highlights_and_the_pools_add_verdict_by_verdict_and_keep_the_larger_error() {
+        let of = |max_error: f64, t: [u32; 5]| Highlights {
+            threshold: 0.5,
+            regions: Vec::new(),
+            spurious: Vec::new(),
+            max_error,
+            totals: Totals { missed: t[0], attenuated: t[1], distorted: t[2], captured: t[3], spurious: t[4] },
+        };
+        let (highlights, pools) = (of(0.25, [1, 2, 3, 4, 5]), of(0.5, [10, 20, 30, 40, 50]));
+        let both = Totals { missed: 11, attenuated: 22, distorted: 33, captured: 44, spurious: 55 };
+        assert_eq!(highlights.with_pools(Some(&pools)), (0.5, both.clone()));
+        assert_eq!(pools.with_pools(Some(&highlights)), (0.5, both));
+        assert_eq!(highlights.with_pools(None), (0.25, highlights.totals.clone()));
+    }
+
     /// The labeller on the whole image (and one unset row below it: imageproc 0.27 panics
     /// on an image whose every pixel is set), rows of the image alone.
     fn whole_image_labels(mask: &[bool], width: u32, height: u32) -> Vec<u32> {

@@ -225,3 +225,54 @@ impl Checks<'_> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_kind_gives_its_own_radiance_position_direction_and_range() {
+        let color = Rgb([0.5, 0.25, 1.0]);
+        let directional = Light::Directional(DirectionalSpec {
+            direction: [1.0, 2.0, 3.0],
+            color,
+            intensity: 4.0,
+            ..Default::default()
+        });
+        let point = Light::Point(PointSpec {
+            position: [4.0, 5.0, 6.0],
+            color,
+            intensity: 2.0,
+            range: Some(7.0),
+            ..Default::default()
+        });
+        let spot = Light::Spot(SpotSpec {
+            position: [-1.0, -2.0, -3.0],
+            direction: [0.0, 1.0, 0.0],
+            color,
+            intensity: 0.5,
+            range: Some(9.0),
+            ..Default::default()
+        });
+        assert_eq!(directional.radiance(), DVec3::new(2.0, 1.0, 4.0));
+        assert_eq!(point.radiance(), DVec3::new(1.0, 0.5, 2.0));
+        assert_eq!(spot.radiance(), DVec3::new(0.25, 0.125, 0.5));
+        assert_eq!(
+            [directional.position(), point.position(), spot.position()],
+            [None, Some([4.0, 5.0, 6.0]), Some([-1.0, -2.0, -3.0])]
+        );
+        assert_eq!(
+            [directional.direction(), point.direction(), spot.direction()],
+            [Some([1.0, 2.0, 3.0]), None, Some([0.0, 1.0, 0.0])]
+        );
+        assert_eq!([directional.range(), point.range(), spot.range()], [None, Some(7.0), Some(9.0)]);
+        assert_eq!([directional.kind(), point.kind(), spot.kind()], ["directional", "point", "spot"]);
+        for light in [
+            Light::Directional(DirectionalSpec { space: Space::World, ..Default::default() }),
+            Light::Point(PointSpec { space: Space::World, ..Default::default() }),
+            Light::Spot(SpotSpec { space: Space::World, ..Default::default() }),
+        ] {
+            assert_eq!(light.space(), Space::World, "{light:?}");
+        }
+    }
+}

@@ -138,7 +138,10 @@ fn tolerance_files_tighten_single_metrics() {
         ("relative", r#"{"metrics": {"p99": {"absolute": 0, "relative": -1}}}"#),
     ] {
         let error = Tolerances::from_json(text, "t.json").unwrap_err().to_string();
-        assert!(error.starts_with(&format!("t.json: metrics.p99.{part}")) && error.contains("a tolerance is 0 or more"), "{error}");
+        assert!(
+            error.starts_with(&format!("t.json: metrics.p99.{part}")) && error.contains("a tolerance is 0 or more"),
+            "{error}"
+        );
     }
 }
 
@@ -259,11 +262,14 @@ fn a_real_run_meets_fuzzy_and_flip_bounds_placed_at_its_own_values_and_fails_one
     let id = |k: usize| current["cases"][k]["id"].as_str().unwrap().to_owned();
 
     // Fuzzy: each case's largest difference in levels (round(max · 255)) and differing pixels.
-    let levels: Vec<u64> = (0..cases).map(|k| (field(&current, k, &["max"]).as_f64().unwrap() * 255.0).round() as u64).collect();
+    let levels: Vec<u64> =
+        (0..cases).map(|k| (field(&current, k, &["max"]).as_f64().unwrap() * 255.0).round() as u64).collect();
     let pixels: Vec<u64> = (0..cases).map(|k| field(&current, k, &["differing_pixels"]).as_u64().unwrap()).collect();
     let (most_levels, most_pixels) = (*levels.iter().max().unwrap(), *pixels.iter().max().unwrap());
     assert!(most_levels > 1 && most_pixels > 1, "{levels:?} {pixels:?}");
-    let fuzzy = |annotation: String| check_with(dir.path(), &baseline, &current_path, &format!(r#"{{"fuzzy": "{annotation}"}}"#));
+    let fuzzy = |annotation: String| {
+        check_with(dir.path(), &baseline, &current_path, &format!(r#"{{"fuzzy": "{annotation}"}}"#))
+    };
     let (code, table) = fuzzy(format!("0-{most_levels},0-{most_pixels}"));
     assert_eq!(code, 0, "{table}");
     for k in 0..cases {
@@ -271,7 +277,10 @@ fn a_real_run_meets_fuzzy_and_flip_bounds_placed_at_its_own_values_and_fails_one
     }
     // One level or one pixel fewer: exactly the cases at the bound fail.
     for (annotation, at_bound) in [
-        (format!("0-{},0-{most_pixels}", most_levels - 1), (0..cases).filter(|&k| levels[k] == most_levels).collect::<Vec<_>>()),
+        (
+            format!("0-{},0-{most_pixels}", most_levels - 1),
+            (0..cases).filter(|&k| levels[k] == most_levels).collect::<Vec<_>>(),
+        ),
         (format!("0-{most_levels},0-{}", most_pixels - 1), (0..cases).filter(|&k| pixels[k] == most_pixels).collect()),
     ] {
         let (code, table) = fuzzy(annotation.clone());
@@ -336,11 +345,22 @@ fn with_p99(value: f64) -> SummaryReport {
 }
 
 fn p99_alone(absolute: f64, relative: f64) -> Tolerances {
-    Tolerances { metrics: [(Metric::P99, shading_study::regression::Tolerance { absolute, relative })].into(), fuzzy: None }
+    Tolerances {
+        metrics: [(Metric::P99, shading_study::regression::Tolerance { absolute, relative })].into(),
+        fuzzy: None,
+    }
 }
 
-fn row<'a>(check: &'a shading_study::regression::Check, case: &str, metric: &str) -> &'a shading_study::regression::Row {
-    check.rows.iter().find(|r| r.case == case && r.metric == metric).unwrap_or_else(|| panic!("{case} {metric}: {check:?}"))
+fn row<'a>(
+    check: &'a shading_study::regression::Check,
+    case: &str,
+    metric: &str,
+) -> &'a shading_study::regression::Row {
+    check
+        .rows
+        .iter()
+        .find(|r| r.case == case && r.metric == metric)
+        .unwrap_or_else(|| panic!("{case} {metric}: {check:?}"))
 }
 
 #[test]
@@ -386,7 +406,10 @@ fn a_metric_is_the_same_at_exactly_its_allowance_and_worse_or_better_one_ulp_pas
     assert!(worse.failed());
     let table = worse.table(false);
     assert_eq!(table.lines().count(), 2, "{table}");
-    assert!(table.lines().next().unwrap().starts_with("case") && table.lines().nth(1).unwrap().ends_with("worse"), "{table}");
+    assert!(
+        table.lines().next().unwrap().starts_with("case") && table.lines().nth(1).unwrap().ends_with("worse"),
+        "{table}"
+    );
     assert!(check(&baseline(), &baseline(), &policy).table(false).is_empty());
     let all = check(&baseline(), &baseline(), &policy).table(true);
     assert_eq!(all.lines().count(), 1 + worse.rows.len(), "{all}");
@@ -427,14 +450,21 @@ fn a_failed_or_lost_case_and_a_lost_model_are_missing_rows_that_fail() {
     assert_eq!(highlights(&with_totals(3, 2), &with_totals(3, 3)), Improved);
     assert_eq!(highlights(&with_totals(3, 2), &with_totals(3, 1)), Worse);
     assert_eq!(highlights(&with_totals(3, 2), &with_totals(4, 2)), Worse);
-    assert_eq!(row(&check(&with_totals(3, 2), &with_totals(3, 2), &policy), &first, "highlights").current, "3m 1a 0d 2c 0s");
+    assert_eq!(
+        row(&check(&with_totals(3, 2), &with_totals(3, 2), &policy), &first, "highlights").current,
+        "3m 1a 0d 2c 0s"
+    );
     // A suite's own model: its p99 held like Gouraud's, its disappearance a missing row.
     let with_model = |p99: Option<f64>| {
         let mut s = baseline();
         let r = s.cases[0].result_mut().unwrap();
         if let Some(p99) = p99 {
             let measured = shading_study::report::Measured { p99, ..r.against_reference.gouraud.clone() };
-            r.against_reference.models.push(shading_study::report::ModelAgainst { name: "mine".into(), measured, evaluations: 1 });
+            r.against_reference.models.push(shading_study::report::ModelAgainst {
+                name: "mine".into(),
+                measured,
+                evaluations: 1,
+            });
         }
         s
     };

@@ -554,6 +554,37 @@ fn a_highlight_is_captured_only_when_its_peak_and_its_extent_are_reproduced() {
 }
 
 #[test]
+fn a_test_highlight_widens_only_over_a_reference_clearly_below_the_threshold() {
+    // τ = 0.1: a reference highlight (a 16-pixel square at 1) in a ring where the reference
+    // is exactly (1 − 0.25)·τ, not clearly below τ; the test lights the ring too. Over the
+    // ring the test's highlight is no widening, so the extent is the reference's: captured.
+    // One f32 step lower the ring is clearly below, and the test's region is 24² against 16².
+    let band = (0.75 * 0.1) as f32;
+    let inside = |lo: u32, hi: u32, x: u32, y: u32| (lo..hi).contains(&x) && (lo..hi).contains(&y);
+    let region = |ring: f32| {
+        let reference = with_specular(96, 96, |x, y| {
+            if inside(40, 56, x, y) {
+                1.0
+            } else if inside(36, 60, x, y) {
+                ring
+            } else {
+                0.0
+            }
+        });
+        let test = with_specular(96, 96, |x, y| if inside(36, 60, x, y) { 1.0 } else { 0.0 });
+        let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+        let h = d.highlights.unwrap().highlights;
+        assert_eq!((h.threshold, h.regions.len()), (0.1, 1));
+        h.regions[0].clone()
+    };
+    let at_band = region(band);
+    assert_eq!((at_band.verdict, at_band.overlap), (Some(Verdict::Captured), Some(1.0)));
+    let below = region(f32::from_bits(band.to_bits() - 1));
+    assert_eq!(below.verdict, Some(Verdict::Distorted));
+    assert!(below.overlap.unwrap() < 0.5, "{:?}", below.overlap);
+}
+
+#[test]
 fn the_region_error_is_the_largest_colour_error_inside_the_reference_highlight() {
     // Test at 40 % of the peak: the colour is 0.1 + 0.7·s in each channel, so the error at
     // the peak (r = 0) is 0.7 × 0.6 = 0.42, and nowhere in the region larger.

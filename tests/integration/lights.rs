@@ -259,7 +259,11 @@ fn bad_lights_name_the_field_and_the_fix() {
         ),
         (r#"{"lights": [{"spot": {"outer_cone_deg": 91}}]}"#, "lights[0].spot.outer_cone_deg", "at most 90"),
         (r#"{"lights": [{"spot": {"inner_cone_deg": -1}}]}"#, "lights[0].spot.inner_cone_deg", "0..90"),
-        (r#"{"lights": [{"spot": {"inner_cone_deg": 90, "outer_cone_deg": 90}}]}"#, "lights[0].spot.inner_cone_deg", "0..90"),
+        (
+            r#"{"lights": [{"spot": {"inner_cone_deg": 90, "outer_cone_deg": 90}}]}"#,
+            "lights[0].spot.inner_cone_deg",
+            "0..90",
+        ),
         (r#"{"lights": [{"spot": {"range": 1e999}}]}"#, "lights[0].spot.range", "out of range"),
         (r#"{"lights": [{"spot": {"direction": [0, 1e999, -1]}}]}"#, "lights[0].spot.direction", "out of range"),
         (r#"{"lights": [{"directional": {"intensity": -0.5}}]}"#, "lights[0].directional.intensity", "negative"),
@@ -287,6 +291,9 @@ fn bad_lights_name_the_field_and_the_fix() {
         let message = error_of(json);
         assert!(message.contains(unknown) && message.contains("lights"), "{json} gave: {message}");
     }
+    // Eight, the most, are accepted.
+    let eight = format!(r#"{{"lights": [{}]}}"#, [r#"{"point": {}}"#; 8].join(", "));
+    assert_eq!(Scene::from_json(&eight, Path::new("s.json")).unwrap().lights.len(), 8);
     // A valid list round-trips, and an absent one is not written.
     let scene = Scene::from_json(r#"{"lights": [{"spot": {"range": 4}}]}"#, Path::new("s.json")).unwrap();
     let text = serde_json::to_string(&scene).unwrap();
@@ -313,7 +320,10 @@ fn non_finite_light_values_of_a_code_built_scene_are_refused_by_field() {
     refused(Light::Spot(SpotSpec { outer_cone_deg: nan, ..Default::default() }), "spot.outer_cone_deg");
     refused(Light::Spot(SpotSpec { outer_cone_deg: inf, ..Default::default() }), "spot.outer_cone_deg");
     refused(Light::Directional(DirectionalSpec { intensity: inf, ..Default::default() }), "directional.intensity");
-    refused(Light::Directional(DirectionalSpec { color: Rgb([nan, 0.0, 0.0]), ..Default::default() }), "directional.color");
+    refused(
+        Light::Directional(DirectionalSpec { color: Rgb([nan, 0.0, 0.0]), ..Default::default() }),
+        "directional.color",
+    );
 }
 
 #[test]

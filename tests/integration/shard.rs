@@ -194,7 +194,11 @@ fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome
     // shard.json of another schema, of none, or with a field of the wrong type.
     let old_schema = dir.join("old-schema");
     edited_copy(&shards[1], &old_schema, |v| v["schema"] = "shading-study/shard/0".into());
-    merge_refused(&[&shards[0], &old_schema, &shards[2]], &refused, &["schema shading-study/shard/0 is not", "run the shard again"]);
+    merge_refused(
+        &[&shards[0], &old_schema, &shards[2]],
+        &refused,
+        &["schema shading-study/shard/0 is not", "run the shard again"],
+    );
     let no_schema = dir.join("no-schema");
     edited_copy(&shards[1], &no_schema, |v| drop(v.as_object_mut().unwrap().remove("schema")));
     merge_refused(&[&shards[0], &no_schema, &shards[2]], &refused, &["no-schema", "schema missing"]);
@@ -202,22 +206,29 @@ fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome
     edited_copy(&shards[1], &mistyped, |v| v["shard"]["index"] = "two".into());
     merge_refused(&[&shards[0], &mistyped, &shards[2]], &refused, &["mistyped", "shard.index"]);
     // A shard holding a case the hash gives another shard, or one the suite does not have.
-    let report = |k: usize| -> serde_json::Value { serde_json::from_slice(&read(shards[k].join("shard.json"))).unwrap() };
+    let report =
+        |k: usize| -> serde_json::Value { serde_json::from_slice(&read(shards[k].join("shard.json"))).unwrap() };
     let foreign = report(0)["summary"]["cases"][0].clone();
     let foreign_id = foreign["id"].as_str().unwrap().to_owned();
     let holds_foreign = dir.join("holds-foreign");
     edited_copy(&shards[1], &holds_foreign, |v| v["summary"]["cases"].as_array_mut().unwrap().push(foreign.clone()));
-    merge_refused(&[&shards[0], &holds_foreign, &shards[2]], &refused, &["holds-foreign", &format!("holds case {foreign_id}, which is not shard 2/3's")]);
+    merge_refused(
+        &[&shards[0], &holds_foreign, &shards[2]],
+        &refused,
+        &["holds-foreign", &format!("holds case {foreign_id}, which is not shard 2/3's")],
+    );
     let holds_unknown = dir.join("holds-unknown");
     edited_copy(&shards[1], &holds_unknown, |v| v["summary"]["cases"][0]["id"] = "no-such-case".into());
     merge_refused(&[&shards[0], &holds_unknown, &shards[2]], &refused, &["holds case no-such-case"]);
-    // The output folder is a shard's own: refused, and the shard is left as it was.
+    // The output folder is a shard's own, however spelled: refused, the shard left as it was.
     let before = read(shards[1].join("shard.json"));
-    let output = study().arg("merge").args(shards).arg("--out").arg(&shards[1]).output().unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("it is a shard's folder") && !shards[1].join("summary.json").exists(), "{stderr}");
-    assert!(read(shards[1].join("shard.json")) == before);
+    for out in [shards[1].clone(), shards[1].join("."), dir.join("shard-1/../shard-2")] {
+        let output = study().arg("merge").args(shards).arg("--out").arg(&out).output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{}: {stderr}", out.display());
+        assert!(stderr.contains("it is a shard's folder") && !shards[1].join("summary.json").exists(), "{stderr}");
+        assert!(read(shards[1].join("shard.json")) == before);
+    }
     // Another suite than the shards ran, or none where the shards say theirs is.
     let other = dir.join("other.json");
     std::fs::write(
@@ -226,8 +237,11 @@ fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome
              "parameter": "object.mesh.plane.quads", "values": [1, 2] }] }"#,
     )
     .unwrap();
-    for (suite, expected) in [(other.as_path(), "is not what the shards ran"), (&dir.join("absent.json"), "give it with --suite")] {
-        let output = study().arg("merge").args(shards).arg("--out").arg(&refused).arg("--suite").arg(suite).output().unwrap();
+    for (suite, expected) in
+        [(other.as_path(), "is not what the shards ran"), (&dir.join("absent.json"), "give it with --suite")]
+    {
+        let output =
+            study().arg("merge").args(shards).arg("--out").arg(&refused).arg("--suite").arg(suite).output().unwrap();
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains(expected) && stderr.trim().lines().count() == 1, "{stderr}");
@@ -258,6 +272,7 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     let settings = MergeSettings { shards: shards.clone(), out: merged.clone(), suite: None, measure: false };
     let outcome = merge(&settings, &Quiet).unwrap();
     assert_same_run(&whole, &merged, &outcome);
+    assert_eq!(outcome.failed, 0, "every case ran");
     // Without --measure the answers rank by evaluations, and say so.
     let timings = &outcome.timings;
     assert_eq!(timings.merged.as_ref().map(|m| (m.shards, m.finalists_measured)), Some((3, false)));
@@ -271,7 +286,9 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     assert_bad_sets_refused(dir.path(), &shards, &whole, &outcome);
 
     // --measure: the finalists measured again here, and the answers say so.
+    // Into a folder that exists already (empty): it is no shard's, so the merge goes ahead.
     let measured = dir.path().join("measured");
+    std::fs::create_dir(&measured).unwrap();
     let settings = MergeSettings { shards, out: measured.clone(), suite: None, measure: true };
     let outcome = merge(&settings, &Quiet).unwrap();
     assert!(read_bytes(measured.join("summary.json")) == read_bytes(whole.join("summary.json")));
@@ -280,10 +297,49 @@ fn three_shards_merge_into_the_bytes_of_one_run_and_bad_sets_are_refused() {
     for a in &timings.answers {
         let round = timings.finalists.iter().find(|f| f.sweep == a.sweep && f.series_value == a.series_value);
         match round {
-            Some(_) => assert!(a.statement.contains("measured again together by merge"), "{}", a.statement),
+            Some(_) => assert!(
+                a.statement.contains(&format!("measured again together by merge on {}", timings.adapter.name)),
+                "{}",
+                a.statement
+            ),
             None => assert!(a.statement.contains("nothing for merge to measure again"), "{}", a.statement),
         }
     }
+}
+
+#[test]
+fn merge_measure_measures_the_finalists_again_on_its_own_adapter() {
+    // A matte plane under the directional light is one colour: Gouraud on any grid meets the
+    // budget exactly, as Phong does, so the fastest of each model are finalists whatever
+    // the times.
+    let dir = tempfile::tempdir().unwrap();
+    let suite = dir.path().join("matte.json");
+    std::fs::write(
+        &suite,
+        r#"{ "sweeps": [{ "name": "matte",
+             "scene": { "object": { "mesh": { "plane": { "quads": 1 } } }, "material": { "ks": 0 },
+                        "image": { "width": 32, "height": 32 } },
+             "parameter": "object.mesh.plane.quads", "values": [1, 2, 4] }] }"#,
+    )
+    .unwrap();
+    let shards: Vec<PathBuf> = (1..=2).map(|i| dir.path().join(format!("shard-{i}"))).collect();
+    for (i, out) in shards.iter().enumerate() {
+        let settings = RunSettings {
+            suite: suite.to_str().unwrap().into(),
+            ..settings(out, Some(Shard::new(i as u32 + 1, 2).unwrap()))
+        };
+        run_suite_to(&settings, out, &Quiet).unwrap();
+    }
+    let out = dir.path().join("merged");
+    let outcome = merge(&MergeSettings { shards, out, suite: None, measure: true }, &Quiet).unwrap();
+    let timings = &outcome.timings;
+    let round = timings.finalists.iter().find(|f| f.sweep == "matte").expect("a finalist round for the matte sweep");
+    assert!(round.error.is_none() && round.passes.iter().all(|p| p.gpu_time_ms.is_some()), "{round:?}");
+    let models: std::collections::BTreeSet<String> = round.passes.iter().map(|p| format!("{:?}", p.model)).collect();
+    assert_eq!(models.len(), 2, "{round:?}");
+    let answer = timings.answers.iter().find(|a| a.sweep == "matte").unwrap();
+    let on = format!("(finalists measured again together by merge on {})", timings.adapter.name);
+    assert!(answer.statement.ends_with(&on), "{}", answer.statement);
 }
 
 /// A suite with every kind of unit a study has: sweeps under point and spot lights (one

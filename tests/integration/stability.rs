@@ -298,7 +298,10 @@ fn the_light_cases_are_the_lights_their_descriptions_name(cases: &[shading_study
     let most = 2e4 * m.color.0.iter().map(|c| m.kd * c + m.ks).fold(0.0, f64::max);
     assert!(surface.tolerance > base && surface.tolerance <= 1e-5 * most, "{}", surface.tolerance);
     assert_eq!(positions(case("point inside the object")), [(-3.5, 1.0, None)]);
-    assert_eq!(positions(case("range tiny and huge")), [(-2.0, 1.0, Some(1e-30)), (-2.0, 1.0, Some(1e-6)), (-2.0, 1.0, Some(1e30))]);
+    assert_eq!(
+        positions(case("range tiny and huge")),
+        [(-2.0, 1.0, Some(1e-30)), (-2.0, 1.0, Some(1e-6)), (-2.0, 1.0, Some(1e30))]
+    );
     assert_eq!(positions(case("intensity 0")), [(-2.0, 0.0, None)]);
     assert_eq!(positions(case("intensity 1e6")), [(-2.0, 1e6, None)]);
     // Nothing lit where the description says so, by the oracle.
@@ -313,7 +316,10 @@ fn the_light_cases_are_the_lights_their_descriptions_name(cases: &[shading_study
     };
     let edge = case("hard cone edge");
     let s = spot(edge);
-    assert_eq!((s.position, s.direction, s.inner_cone_deg, s.outer_cone_deg), ([0.0, 0.0, -2.0], [0.0, 0.0, -1.0], 30.0, 30.000001));
+    assert_eq!(
+        (s.position, s.direction, s.inner_cone_deg, s.outer_cone_deg),
+        ([0.0, 0.0, -2.0], [0.0, 0.0, -1.0], 30.0, 30.000001)
+    );
     // Each point at its angle from the spot's axis, across the edge.
     let off_axis: Vec<f64> = edge
         .inputs
