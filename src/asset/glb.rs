@@ -117,3 +117,51 @@ pub fn glb_container(doc: &Value, mut bin: Vec<u8>) -> Vec<u8> {
     out.extend_from_slice(&bin);
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Rgb;
+
+    #[test]
+    fn a_written_glb_reads_back_as_its_mesh_placement_and_material() {
+        let mesh = Mesh {
+            positions: vec![[0.0, 0.0, 0.0], [2.0, 0.0, -1.0], [0.0, 3.0, 0.5]],
+            normals: vec![[0.0, 0.0, 1.0]; 3],
+            indices: vec![0, 1, 2],
+            parts: Vec::new(),
+        };
+        // metallic 0.7: ks = 0.04 + 0.96 · 0.7 and kd = 1 − 0.7, as the import rule reads them.
+        let material = Material { color: Rgb([0.5, 0.25, 1.0]), kd: 0.3, ks: 0.04 + 0.96 * 0.7, shininess: 60.0 };
+        let matrix = DMat4::from_translation(glam::DVec3::new(1.0, 2.0, 3.0));
+        let objects = [
+            GlbObject { name: "moved", mesh: &mesh, matrix, material: &material },
+            GlbObject { name: "still", mesh: &mesh, matrix: DMat4::IDENTITY, material: &material },
+        ];
+        let bytes = to_glb(&objects, "test");
+        assert_eq!(&bytes[..4], b"glTF");
+        assert_eq!(u32::from_le_bytes(bytes[4..8].try_into().unwrap()), 2);
+        assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, bytes.len());
+        let glb = gltf::Gltf::from_slice(&bytes).unwrap();
+        let blob = glb.blob.clone().unwrap();
+        assert_eq!(glb.document.meshes().count(), 2);
+        let nodes: Vec<_> = glb.document.nodes().collect();
+        assert_eq!(nodes[0].transform().matrix(), matrix.as_mat4().to_cols_array_2d());
+        assert_eq!(nodes[1].transform().matrix(), glam::Mat4::IDENTITY.to_cols_array_2d());
+        for m in glb.document.meshes() {
+            let primitive = m.primitives().next().unwrap();
+            let reader = primitive.reader(|_| Some(&blob[..]));
+            assert_eq!(reader.read_positions().unwrap().collect::<Vec<_>>(), mesh.positions);
+            assert_eq!(reader.read_normals().unwrap().collect::<Vec<_>>(), mesh.normals);
+            assert_eq!(reader.read_indices().unwrap().into_u32().collect::<Vec<_>>(), mesh.indices);
+            let bounds = primitive.bounding_box();
+            assert_eq!((bounds.min, bounds.max), ([0.0, 0.0, -1.0], [2.0, 3.0, 0.5]));
+            // The import rule gives the material back, to the f32 rounding of the factors.
+            let (read, _) = super::super::gltf_in::gltf_material(&primitive.material());
+            assert_eq!(read.color, material.color);
+            for (got, want) in [(read.kd, material.kd), (read.ks, material.ks), (read.shininess / 60.0, 1.0)] {
+                assert!((got - want).abs() < 1e-5, "{read:?}");
+            }
+        }
+    }
+}

@@ -179,3 +179,33 @@ impl Checks<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_draws_its_one_object_or_each_of_its_list() {
+        let scene = Scene::from_json("{}", std::path::Path::new("s.json")).unwrap();
+        assert_eq!((scene.object_count(), scene.object_names()), (1, vec!["object".to_owned()]));
+        let listed = r#"{"objects": [{"name": "floor"}, {"name": "ball"}, {"name": "cup"}]}"#;
+        let scene = Scene::from_json(listed, std::path::Path::new("s.json")).unwrap();
+        assert_eq!(
+            (scene.object_count(), scene.object_names()),
+            (3, vec!["floor".into(), "ball".into(), "cup".into()])
+        );
+    }
+
+    #[test]
+    fn an_objects_scene_is_that_object_alone_with_its_material_resolved() {
+        let text = r#"{"objects": [{"name": "floor"}, {"name": "ball", "material": {"ks": 0.9}}],
+                       "materials": {"floor": {"kd": 0.25}}}"#;
+        let mut scene = Scene::from_json(text, std::path::Path::new("s.json")).unwrap();
+        scene.gltf = Some("still-life.glb".into());
+        for (k, (kd, ks)) in [(0.25, scene.material.ks), (scene.material.kd, 0.9)].into_iter().enumerate() {
+            let own = scene.object_scene(k);
+            assert!(own.objects.is_empty() && own.materials.is_empty() && own.gltf.is_none(), "{own:?}");
+            assert_eq!((own.material.kd, own.material.ks), (kd, ks), "object {k}");
+        }
+    }
+}
