@@ -309,6 +309,25 @@ fn primitive_refusals() -> Vec<Refusal> {
             "indices: is accessor 2, a Scalar of F32; glTF's indices are a SCALAR of unsigned integers",
         ),
         refusal(
+            "vec2-positions.gltf",
+            |d| d["accessors"][0]["type"] = json!("VEC2"),
+            "attributes.POSITION: is accessor 0, a Vec2 of F32; glTF's POSITION is a VEC3 of floats",
+        ),
+        refusal(
+            "normalized-normals.gltf",
+            |d| d["accessors"][1]["normalized"] = json!(true),
+            "attributes.NORMAL: is accessor 1, a Vec3 of F32; glTF's NORMAL is a VEC3 of floats",
+        ),
+        refusal(
+            "vector-indices.gltf",
+            |d| {
+                // Two VEC3s of u16 fill the six indices' view: only the type is wrong.
+                d["accessors"][2]["type"] = json!("VEC3");
+                d["accessors"][2]["count"] = json!(2);
+            },
+            "indices: is accessor 2, a Vec3 of U16; glTF's indices are a SCALAR of unsigned integers",
+        ),
+        refusal(
             "short-positions.gltf",
             |d| d["accessors"][0]["componentType"] = json!(5123),
             "attributes.POSITION: is accessor 0, a Vec3 of U16; glTF's POSITION is a VEC3 of floats",
