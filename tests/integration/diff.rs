@@ -582,6 +582,16 @@ fn a_test_highlight_widens_only_over_a_reference_clearly_below_the_threshold() {
     let below = region(f32::from_bits(band.to_bits() - 1));
     assert_eq!(below.verdict, Some(Verdict::Distorted));
     assert!(below.overlap.unwrap() < 0.5, "{:?}", below.overlap);
+    // Likewise a test highlight away from any reference one is made up (spurious) only
+    // where the reference is clearly below τ.
+    let spurious = |floor: f32| {
+        let reference = with_specular(96, 96, |x, y| if inside(10, 20, x, y) { 1.0 } else { floor });
+        let test = with_specular(96, 96, |x, y| if inside(10, 20, x, y) || inside(60, 70, x, y) { 1.0 } else { 0.0 });
+        let d = diff(&reference, &test, &DiffOptions { flip: false, ..Default::default() }, None).unwrap();
+        d.highlights.unwrap().highlights.spurious.len()
+    };
+    assert_eq!(spurious(band), 0);
+    assert_eq!(spurious(f32::from_bits(band.to_bits() - 1)), 1);
 }
 
 #[test]

@@ -309,6 +309,12 @@ fn primitive_refusals() -> Vec<Refusal> {
             "indices: is accessor 2, a Scalar of F32; glTF's indices are a SCALAR of unsigned integers",
         ),
         refusal(
+            "narrow-stride.gltf",
+            |d| d["bufferViews"][0]["byteStride"] = json!(4),
+            "accessors[0]: has count 4 and stride 4 for 12-byte elements",
+        ),
+        refusal("zero-count.gltf", |d| d["accessors"][1]["count"] = json!(0), "accessors[1]"),
+        refusal(
             "vec2-positions.gltf",
             |d| d["accessors"][0]["type"] = json!("VEC2"),
             "attributes.POSITION: is accessor 0, a Vec2 of F32; glTF's POSITION is a VEC3 of floats",
@@ -404,6 +410,11 @@ fn node_refusals() -> Vec<Refusal> {
             "is its own ancestor",
         ),
         refusal("self.gltf", nodes(json!([{ "mesh": 0, "children": [0] }]), json!([0])), "nodes[0]"),
+        refusal(
+            "twice.gltf",
+            nodes(json!([{ "children": [1, 1] }, { "mesh": 0 }]), json!([0])),
+            "nodes[0].children: lists node 1 twice",
+        ),
         refusal(
             "two-parents.gltf",
             nodes(json!([{ "children": [2] }, { "children": [2] }, { "mesh": 0 }]), json!([0, 1])),
