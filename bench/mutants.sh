@@ -23,7 +23,7 @@ group() {
         answer)
             files=(src/study/answer.rs src/report/budget.rs)
             tests=(thresholds:: suites:: study::failures study::phong_on study::ranking study::a_sweep
-                study::when_only study::a_single_case)
+                study::when_only study::a_single_case report::budget)
             ;;
         split-refine) files=(src/mesh/split.rs src/mesh/refine.rs) tests=(mesh:: refine::) ;;
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;

@@ -442,3 +442,32 @@ pub fn resolve(scene: &mut Scene, file: &str) -> Result<(), SceneError> {
     scene.check_material_names(file)?;
     scene.validate(file)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_built_in_asset_is_found_by_its_assets_gltf_path_from_any_folder() {
+        let shipped = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/gltf/still-life.glb")).unwrap();
+        for found in [
+            "assets/gltf/still-life.glb",
+            "/elsewhere/study/assets/gltf/still-life.glb",
+            "scenes/../assets/gltf/still-life.glb",
+            "assets/gltf/old/../still-life.glb",
+            "./assets/./gltf/still-life.glb",
+        ] {
+            assert_eq!(builtin_asset(Path::new(found)).map(<[u8]>::to_vec), Some(shipped.clone()), "{found}");
+        }
+        for not in [
+            "assets/gltf/missing.glb",
+            "models/gltf/still-life.glb",
+            "assets/models/still-life.glb",
+            "gltf/still-life.glb",
+            "assets/gltf/still-life.glb/..",
+            "still-life.glb",
+        ] {
+            assert!(builtin_asset(Path::new(not)).is_none(), "{not}");
+        }
+    }
+}

@@ -188,3 +188,42 @@ pub fn limit_out_of_range(v: f64) -> Option<String> {
         None
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_criterion_reads_its_own_limit_and_flip_is_needed_only_where_a_limit_names_it() {
+        let budget = Budget {
+            p99: 0.5,
+            highlight_max: 0.25,
+            missed: 1,
+            attenuated: 2,
+            distorted: 3,
+            spurious: 4,
+            coverage_mismatch: 0.125,
+            flip_mean: Some(0.75),
+            flip_p99: Some(0.875),
+        };
+        let limits = [
+            (Metric::P99, 0.5),
+            (Metric::HighlightMax, 0.25),
+            (Metric::Missed, 1.0),
+            (Metric::Attenuated, 2.0),
+            (Metric::Distorted, 3.0),
+            (Metric::Spurious, 4.0),
+            (Metric::CoverageMismatch, 0.125),
+            (Metric::FlipMean, 0.75),
+            (Metric::FlipP99, 0.875),
+        ];
+        for (metric, limit) in limits {
+            assert_eq!(budget.limit(metric), Some(limit), "{metric}");
+        }
+        assert_eq!(Budget::default().limit(Metric::FlipMean), None);
+        assert_eq!(Budget::default().limit(Metric::FlipP99), None);
+        assert!(!Budget::default().needs_flip());
+        assert!(Budget { flip_mean: Some(0.1), ..Budget::default() }.needs_flip());
+        assert!(Budget { flip_p99: Some(0.1), ..Budget::default() }.needs_flip());
+    }
+}

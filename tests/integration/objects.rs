@@ -358,6 +358,14 @@ fn buffer_refusals() -> Vec<Refusal> {
             "buffers[0].uri: has invalid base64",
         ),
         refusal("web.gltf", uri("https://example.com/quad.bin"), "is not a file beside the asset"),
+        refusal(
+            "truncated.gltf",
+            |d| {
+                let held = d["buffers"][0]["byteLength"].as_u64().unwrap();
+                d["buffers"][0]["byteLength"] = json!(held + 4);
+            },
+            "buffers[0].byteLength: is 112 but the data holds 108 bytes; the buffer is truncated",
+        ),
     ]
 }
 
