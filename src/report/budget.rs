@@ -220,6 +220,21 @@ mod tests {
         for (metric, limit) in limits {
             assert_eq!(budget.limit(metric), Some(limit), "{metric}");
         }
+        // A measurement of the same numbers reads each back under the same criterion.
+        let highlights = crate::diff::Totals { missed: 1, attenuated: 2, distorted: 3, captured: 9, spurious: 4 };
+        let measured = Measured {
+            p99: 0.5,
+            max: 0.625,
+            highlight_max: 0.25,
+            coverage_mismatch: 0.125,
+            highlights,
+            flip_mean: Some(0.75),
+            flip_p99: Some(0.875),
+        };
+        for (metric, value) in limits {
+            assert_eq!(measured.value(metric), Some(value), "{metric}");
+        }
+        assert_eq!(Measured::exact().value(Metric::FlipP99), None);
         assert_eq!(Budget::default().limit(Metric::FlipMean), None);
         assert_eq!(Budget::default().limit(Metric::FlipP99), None);
         assert!(!Budget::default().needs_flip());
