@@ -37,7 +37,7 @@ group() {
             files=(src/asset/gltf_in.rs src/asset/gltf_checks.rs src/asset/glb.rs)
             tests=(asset:: objects::gltf objects::a_glb objects::a_primitive objects::malformed objects::every_refusal
                 objects::a_deep objects::the_shipped objects::strips objects::without_a_camera objects::a_textured
-                objects::materials_are)
+                objects::materials_are objects::a_mesh_of)
             ;;
         scene)
             files=(src/scene/lights.rs src/scene/objects.rs)

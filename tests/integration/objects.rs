@@ -739,6 +739,37 @@ fn a_textured_material_uses_its_factors_and_says_its_textures_are_not_sampled() 
     assert_eq!(material.color.0, [0.5, 0.25, 1.0]);
     // roughness 0.5: α = 0.25, m = (2/0.0625 − 2)/4 = 7.5.
     assert!((material.shininess - 7.5).abs() < 1e-9 && material.kd == 1.0, "{material:?}");
+    // Each of the other texture slots alone says so too; a material without one does not.
+    let slots = [
+        ("metallic-roughness", json!({ "pbrMetallicRoughness": { "metallicRoughnessTexture": { "index": 0 } } })),
+        ("normal", json!({ "normalTexture": { "index": 0 } })),
+        ("occlusion", json!({ "occlusionTexture": { "index": 0 } })),
+        ("emissive", json!({ "emissiveTexture": { "index": 0 } })),
+        ("none", json!({ "pbrMetallicRoughness": { "baseColorFactor": [0.5, 0.25, 1, 1] } })),
+    ];
+    for (slot, material) in slots {
+        doc["materials"] = json!([material]);
+        write(dir.path(), &format!("{slot}.gltf"), &doc);
+        let scene = scene_with(dir.path(), &format!("{slot}.json"), json!({ "gltf": format!("{slot}.gltf") }));
+        let says = scene.objects[0].notes.iter().any(|n| n.contains("textures are not sampled"));
+        assert_eq!(says, slot != "none", "{slot}: {:?}", scene.objects[0].notes);
+    }
+}
+
+#[test]
+fn a_mesh_of_several_primitives_gives_one_object_each_named_by_its_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let quad = plane(1);
+    let (mut doc, _) = gltf(&[&quad], false, json!([{ "name": "tiles", "mesh": 0 }]), json!([0]));
+    write(dir.path(), "one.gltf", &doc);
+    let one = scene_with(dir.path(), "one.json", json!({ "gltf": "one.gltf" }));
+    let primitive = doc["meshes"][0]["primitives"][0].clone();
+    doc["meshes"][0]["primitives"] = json!([primitive.clone(), primitive]);
+    write(dir.path(), "two.gltf", &doc);
+    let two = scene_with(dir.path(), "two.json", json!({ "gltf": "two.gltf" }));
+    let names = |s: &Scene| s.objects.iter().map(|o| o.name.clone()).collect::<Vec<_>>();
+    let base = names(&one).pop().unwrap();
+    assert_eq!(names(&two), [format!("{base} #0"), format!("{base} #1")]);
 }
 
 #[test]
