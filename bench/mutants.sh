@@ -23,7 +23,8 @@ group() {
         answer)
             files=(src/study/answer.rs src/report/budget.rs)
             tests=(thresholds:: suites:: study::failures study::phong_on study::ranking study::a_sweep
-                study::when_only study::a_single_case report::budget)
+                study::when_only study::a_single_case study::costs study::the_answers_table study::a_tie_of_three
+                study::once_finalists study::finalists_are_the study::a_timings_intervals report::budget)
             ;;
         split-refine) files=(src/mesh/split.rs src/mesh/refine.rs) tests=(mesh:: refine::) ;;
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;
@@ -37,7 +38,7 @@ group() {
             files=(src/asset/gltf_in.rs src/asset/gltf_checks.rs src/asset/glb.rs)
             tests=(asset:: objects::gltf objects::a_glb objects::a_primitive objects::malformed objects::every_refusal
                 objects::a_deep objects::the_shipped objects::strips objects::without_a_camera objects::a_textured
-                objects::materials_are objects::a_mesh_of)
+                objects::materials_are objects::a_mesh_of objects::a_cameras)
             ;;
         scene)
             files=(src/scene/lights.rs src/scene/objects.rs)

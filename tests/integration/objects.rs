@@ -385,6 +385,12 @@ fn light_refusals() -> Vec<Refusal> {
             lit(json!({ "type": "point", "range": -2.0 })),
             "lights[0].range: is -2; give a finite distance > 0",
         ),
+        refusal("zero-range.gltf", lit(json!({ "type": "point", "range": 0.0 })), "lights[0].range: is 0; give"),
+        refusal(
+            "equal-cones.gltf",
+            lit(json!({ "type": "spot", "spot": { "innerConeAngle": 0.5, "outerConeAngle": 0.5 } })),
+            "lights[0].spot: innerConeAngle 0.5 and outerConeAngle 0.5 are not",
+        ),
         refusal(
             "intensity.gltf",
             lit(json!({ "type": "point", "intensity": -1.0 })),
@@ -753,6 +759,27 @@ fn a_textured_material_uses_its_factors_and_says_its_textures_are_not_sampled() 
         let scene = scene_with(dir.path(), &format!("{slot}.json"), json!({ "gltf": format!("{slot}.gltf") }));
         let says = scene.objects[0].notes.iter().any(|n| n.contains("textures are not sampled"));
         assert_eq!(says, slot != "none", "{slot}: {:?}", scene.objects[0].notes);
+    }
+}
+
+#[test]
+fn a_cameras_clip_planes_are_its_own_or_far_at_ten_thousand_times_near() {
+    let dir = tempfile::tempdir().unwrap();
+    let quad = plane(1);
+    let nodes = json!([{ "mesh": 0 }, { "camera": 0, "translation": [0, 0, 5] }]);
+    let (mut doc, _) = gltf(&[&quad], false, nodes, json!([0, 1]));
+    for (k, (perspective, far)) in
+        [(json!({ "yfov": 0.8, "znear": 0.25 }), 2500.0), (json!({ "yfov": 0.8, "znear": 0.25, "zfar": 40 }), 40.0)]
+            .into_iter()
+            .enumerate()
+    {
+        doc["cameras"] = json!([{ "type": "perspective", "perspective": perspective }]);
+        write(dir.path(), &format!("camera-{k}.gltf"), &doc);
+        let scene =
+            load_scene(&write(dir.path(), &format!("camera-{k}.json"), &json!({ "gltf": format!("camera-{k}.gltf") })))
+                .unwrap();
+        assert_eq!((scene.camera.near, scene.camera.far), (0.25, far), "{doc}");
+        assert_eq!(scene.camera.eye, [0.0, 0.0, 5.0]);
     }
 }
 

@@ -376,6 +376,10 @@ fn the_answers_table_gives_the_answer_its_closest_criterion_and_its_cost_against
 
 #[test]
 fn costs_apart_beyond_their_noise_rank_by_time() {
+    // Nothing to choose from is no choice, by either ranking.
+    for rank in [Ranking::GpuTime, Ranking::Evaluations] {
+        assert!(choose(&[], rank, Statistic::Minimum).is_none());
+    }
     // Intervals 2.8–4.2 (3.0, widened to the run-to-run floor of 50 %) and 4.5–4.7 do not
     // meet: the faster wins though it has 17× the evaluations.
     let sweep = meeting(&[
