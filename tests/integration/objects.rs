@@ -706,6 +706,19 @@ fn without_a_camera_the_view_frames_the_assets_bounds() {
     let scene = load_scene(&write(dir.path(), "far.json", &json!({ "gltf": "far.gltf" }))).unwrap();
     let target = glam::DVec3::from_array(scene.camera.target);
     assert!((target - glam::DVec3::new(4.0, 2.0, -3.0)).length() < 0.05, "looks at the bounds' centre: {target}");
+    // From down +z, far enough that the bounds' sphere (half their diagonal) with a tenth
+    // to spare fills a 45° field of view: d = 1.1 r / sin 22.5°.
+    let placed: Vec<glam::DVec3> = ball
+        .positions
+        .iter()
+        .map(|p| glam::DVec3::new(4.0, 2.0, -3.0) + 2.0 * glam::Vec3::from(*p).as_dvec3())
+        .collect();
+    let (lo, hi) =
+        placed.iter().fold((glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
+    let distance = 1.1 * (0.5 * (hi - lo).length()) / 22.5f64.to_radians().sin();
+    let eye = glam::DVec3::from_array(scene.camera.eye);
+    assert!((eye - (0.5 * (lo + hi) + glam::DVec3::new(0.0, 0.0, distance))).length() < 1e-5, "{eye} at {distance}");
+    assert_eq!(scene.camera.fov_y_deg, 45.0);
     // Every vertex, placed, lands inside the image and between the clip planes.
     let clip = scene.projection_matrix() * scene.view_matrix() * scene.object_scene(0).model_matrix();
     for p in &ball.positions {
