@@ -810,6 +810,16 @@ fn a_mesh_of_several_primitives_gives_one_object_each_named_by_its_index() {
     let names = |s: &Scene| s.objects.iter().map(|o| o.name.clone()).collect::<Vec<_>>();
     let base = names(&one).pop().unwrap();
     assert_eq!(names(&two), [format!("{base} #0"), format!("{base} #1")]);
+    // Three nodes of one name: numbered from the second, each name its own.
+    let (doc, _) = gltf(
+        &[&quad],
+        false,
+        json!([{ "name": "tile", "mesh": 0 }, { "name": "tile", "mesh": 0 }, { "name": "tile", "mesh": 0 }]),
+        json!([0, 1, 2]),
+    );
+    write(dir.path(), "three.gltf", &doc);
+    let three = scene_with(dir.path(), "three.json", json!({ "gltf": "three.gltf" }));
+    assert_eq!(names(&three), ["tile", "tile (2)", "tile (3)"]);
 }
 
 #[test]
