@@ -39,6 +39,31 @@ fn constant_offset_gives_exact_rmse_and_psnr() {
 }
 
 #[test]
+fn an_error_of_exactly_k_levels_is_not_above_k_levels() {
+    // An exact k/255 difference, rounded to f32, is at k levels, not above them; 1e-5 more
+    // (ten times the slack that absorbs that rounding) is above.
+    for k in shading_study::diff::LEVEL_THRESHOLDS {
+        let at = (f64::from(k) / 255.0) as f32;
+        let fractions = |v: f32| {
+            let f = shading_study::diff::statistics(&[v; 8], &[true; 8], 8).fraction_above;
+            [f.level_1, f.level_2, f.level_8, f.level_32]
+        };
+        let above = |v: f32| {
+            shading_study::diff::LEVEL_THRESHOLDS.map(|t| {
+                if f64::from(v) * 255.0 > f64::from(t) + 1e-3 {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+        };
+        assert_eq!(fractions(at), above(at), "{k} levels");
+        assert_eq!(fractions(at + 1e-5), above(at + 1e-5), "just above {k} levels");
+        assert!(fractions(at + 1e-5).iter().sum::<f64>() > fractions(at).iter().sum::<f64>(), "{k}");
+    }
+}
+
+#[test]
 fn identical_images_have_zero_error_and_no_psnr() {
     let d = diff(&flat(4, 4, 0.5), &flat(4, 4, 0.5), &DiffOptions::default(), None).unwrap();
     assert_eq!((d.max_channel.max, d.max_channel.psnr_db), (0.0, None));
