@@ -64,6 +64,31 @@ fn an_error_of_exactly_k_levels_is_not_above_k_levels() {
 }
 
 #[test]
+fn the_maximum_is_found_in_whichever_chunk_first_holds_it() {
+    // 512 × 384 values: three chunks of 2^16, the first not compared at all.
+    let (width, n) = (512u32, 512 * 384);
+    let mask: Vec<bool> = (0..n).map(|i| i >= 1 << 16).collect();
+    let at = |i: usize| Some([(i % 512) as u32, (i / 512) as u32]);
+    let stats = |set: &[(usize, f32)]| {
+        let mut values = vec![0.25f32; n];
+        values[..1 << 16].fill(0.9); // uncompared: never the maximum
+        for &(i, v) in set {
+            values[i] = v;
+        }
+        shading_study::diff::statistics(&values, &mask, width)
+    };
+    // The same largest value in the second and third chunks: the first in row-major order.
+    let s = stats(&[(70_000, 0.5), (100_000, 0.5), (140_000, 0.5)]);
+    assert_eq!((s.max, s.max_at), (0.5, at(70_000)));
+    // A larger one in the third chunk wins over the second's.
+    let s = stats(&[(70_000, 0.5), (150_000, 0.75)]);
+    assert_eq!((s.max, s.max_at), (0.75, at(150_000)));
+    // Every compared value 0: the maximum is 0, at the first compared value.
+    let zeros = shading_study::diff::statistics(&vec![0.0; n], &mask, width);
+    assert_eq!((zeros.max, zeros.max_at, zeros.count), (0.0, at(1 << 16), n as u64 - (1 << 16)));
+}
+
+#[test]
 fn identical_images_have_zero_error_and_no_psnr() {
     let d = diff(&flat(4, 4, 0.5), &flat(4, 4, 0.5), &DiffOptions::default(), None).unwrap();
     assert_eq!((d.max_channel.max, d.max_channel.psnr_db), (0.0, None));
