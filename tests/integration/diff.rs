@@ -150,11 +150,15 @@ fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
 
 #[test]
 fn percentiles_equal_the_nearest_rank_of_a_sorted_copy() {
-    // Pseudo-random values with many repeats and a random mask, against a sort.
+    // Pseudo-random values with many repeats and a random mask, against a sort: errors up
+    // to 1.5, values up to 12 (the histogram's top bucket holds everything from 2) and
+    // values under 2^-50 (its first bucket).
     let mut next = xorshift(0x2545_f491_u64);
-    for n in [1usize, 2, 7, 100, 1000, 70_001] {
+    for (n, scale) in
+        [1usize, 2, 7, 100, 1000, 70_001].into_iter().flat_map(|n| [(n, 65_536.0), (n, 8_192.0), (n, 1e22)])
+    {
         let values: Vec<f32> =
-            (0..n).map(|_| if next().is_multiple_of(5) { 0.0 } else { (next() % 100_000) as f32 / 65_536.0 }).collect();
+            (0..n).map(|_| if next().is_multiple_of(5) { 0.0 } else { (next() % 100_000) as f32 / scale }).collect();
         let mask: Vec<bool> = (0..n).map(|i| i == 0 || !next().is_multiple_of(4)).collect();
         let s = statistics(&values, &mask, 100);
         let mut sorted: Vec<f64> = values.iter().zip(&mask).filter(|(_, &m)| m).map(|(&v, _)| f64::from(v)).collect();
