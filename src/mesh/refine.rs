@@ -234,4 +234,12 @@ mod tests {
         let (capped, _) = split_to_edge_angle(&ico, 5.0, 200);
         assert!(capped.mesh.vertex_count() <= 200);
     }
+
+    #[test]
+    fn equal_normals_do_not_differ_by_more_than_zero_degrees() {
+        // A flat grid's normals are all +z: at a limit of 0° no edge turns, nothing splits.
+        let flat = crate::mesh::plane(4);
+        let (same, rounds) = split_to_edge_angle(&flat, 0.0, 10_000);
+        assert_eq!((rounds, same.mesh.triangle_count()), (0, flat.triangle_count()));
+    }
 }
