@@ -236,6 +236,29 @@ mod tests {
     }
 
     #[test]
+    fn a_leaf_turns_over_when_any_one_of_its_edges_does() {
+        // Normals at −20°, +20° and 0°: only the edge between the first two turns by more
+        // than 30°. Each rotation puts that edge at another place in the triangle.
+        let tilt = |deg: f64| {
+            let r = deg.to_radians();
+            [r.sin() as f32, 0.0, r.cos() as f32]
+        };
+        let normals = [tilt(-20.0), tilt(20.0), tilt(0.0)];
+        for turn in 0..3 {
+            let order = [turn, (turn + 1) % 3, (turn + 2) % 3];
+            let mesh = Mesh {
+                positions: order.map(|k| [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]][k]).to_vec(),
+                normals: order.map(|k| normals[k]).to_vec(),
+                indices: vec![0, 1, 2],
+                parts: Vec::new(),
+            };
+            let refiner = Refiner::new(&mesh);
+            assert_eq!(refiner.leaves_turning_over(30.0), [true], "rotation {turn}");
+            assert_eq!(refiner.leaves_turning_over(45.0), [false], "rotation {turn}");
+        }
+    }
+
+    #[test]
     fn equal_normals_do_not_differ_by_more_than_zero_degrees() {
         // A flat grid's normals are all +z: at a limit of 0° no edge turns, nothing splits.
         let flat = crate::mesh::plane(4);
