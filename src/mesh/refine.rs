@@ -259,6 +259,32 @@ mod tests {
     }
 
     #[test]
+    fn a_split_within_a_vertex_cap_may_reach_it_but_not_pass_it_and_objects_keep_their_triangles() {
+        let triangle = Mesh {
+            positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            normals: vec![[0.0, 0.0, 1.0]; 3],
+            indices: vec![0, 1, 2],
+            parts: Vec::new(),
+        };
+        // One triangle split in four has its 3 corners and 3 midpoints.
+        let mut refiner = Refiner::new(&triangle);
+        assert!(!refiner.split_within(&[true], 5));
+        assert_eq!(refiner.vertex_count(), 3, "a refused split changes nothing");
+        assert!(refiner.split_within(&[true], 6));
+        assert_eq!(refiner.vertex_count(), 6);
+        // Two objects (a triangle, then a two-triangle quad): each keeps its own triangles,
+        // counted in its part, in order.
+        let two = Mesh::concatenate(&[triangle, crate::mesh::plane(1)]);
+        assert_eq!(two.parts, [1, 2]);
+        let mut refiner = Refiner::new(&two);
+        refiner.split(&[true, true, true]);
+        assert_eq!(refiner.conforming().mesh.parts, [4, 8]);
+        let mut refiner = Refiner::new(&two);
+        refiner.split(&[true, false, false]);
+        assert_eq!(refiner.conforming().mesh.parts, [4, 2]);
+    }
+
+    #[test]
     fn equal_normals_do_not_differ_by_more_than_zero_degrees() {
         // A flat grid's normals are all +z: at a limit of 0° no edge turns, nothing splits.
         let flat = crate::mesh::plane(4);
