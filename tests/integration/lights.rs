@@ -305,8 +305,7 @@ fn bad_lights_name_the_field_and_the_fix() {
 fn non_finite_light_values_of_a_code_built_scene_are_refused_by_field() {
     use shading_study::scene::{DirectionalSpec, Light, PointSpec, Rgb, SpotSpec};
     let refused = |light: Light, field: &str| {
-        let mut scene = Scene::default();
-        scene.lights = vec![light];
+        let scene = Scene { lights: vec![light], ..Default::default() };
         let message = scene.validate("<scene>").unwrap_err().to_string();
         assert!(message.starts_with(&format!("<scene>: lights[0].{field}: ")), "{message}");
     };

@@ -191,6 +191,22 @@ fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome
     std::fs::write(damaged.join("thumbnails.bin"), &thumbs[..thumbs.len() / 2]).unwrap();
     merge_refused(&[&shards[0], &damaged, &shards[2]], &refused, &["thumbnails.bin", "ends early"]);
 
+    assert_bad_reports_and_folders_refused(dir, shards);
+
+    let linked = dir.join("linked");
+    edited_copy(&shards[1], &linked, |_| {});
+    let case = outcome.summary.cases.iter().find(|c| linked.join(&c.id).is_dir()).expect("shard 2 holds a case");
+    std::fs::remove_dir_all(linked.join(&case.id)).unwrap();
+    std::os::unix::fs::symlink(whole.join(&case.id), linked.join(&case.id)).unwrap();
+    merge_refused(&[&shards[0], &linked, &shards[2]], &refused, &["not a plain folder (a link?)", &case.id]);
+}
+
+/// Shards whose shard.json is of another schema or mistyped, or holds a case it should not;
+/// an output folder that is a shard's own; a suite the shards did not run: each refused
+/// before anything is written.
+fn assert_bad_reports_and_folders_refused(dir: &Path, shards: &[PathBuf]) {
+    let read = read_bytes;
+    let refused = dir.join("refused");
     // shard.json of another schema, of none, or with a field of the wrong type.
     let old_schema = dir.join("old-schema");
     edited_copy(&shards[1], &old_schema, |v| v["schema"] = "shading-study/shard/0".into());
@@ -247,13 +263,6 @@ fn assert_bad_sets_refused(dir: &Path, shards: &[PathBuf], whole: &Path, outcome
         assert!(stderr.contains(expected) && stderr.trim().lines().count() == 1, "{stderr}");
         assert!(!refused.exists());
     }
-
-    let linked = dir.join("linked");
-    edited_copy(&shards[1], &linked, |_| {});
-    let case = outcome.summary.cases.iter().find(|c| linked.join(&c.id).is_dir()).expect("shard 2 holds a case");
-    std::fs::remove_dir_all(linked.join(&case.id)).unwrap();
-    std::os::unix::fs::symlink(whole.join(&case.id), linked.join(&case.id)).unwrap();
-    merge_refused(&[&shards[0], &linked, &shards[2]], &refused, &["not a plain folder (a link?)", &case.id]);
 }
 
 #[test]
