@@ -83,6 +83,9 @@ fn the_maximum_is_found_in_whichever_chunk_first_holds_it() {
     // A larger one in the third chunk wins over the second's.
     let s = stats(&[(70_000, 0.5), (150_000, 0.75)]);
     assert_eq!((s.max, s.max_at), (0.75, at(150_000)));
+    // Nothing compared: every value 0, no place for the maximum, no PSNR.
+    let none = shading_study::diff::statistics(&[0.5; 4], &[false; 4], 2);
+    assert_eq!((none.count, none.max, none.max_at, none.psnr_db, none.p999), (0, 0.0, None, None, 0.0));
     // Every compared value 0: the maximum is 0, at the first compared value.
     let zeros = shading_study::diff::statistics(&vec![0.0; n], &mask, width);
     assert_eq!((zeros.max, zeros.max_at, zeros.count), (0.0, at(1 << 16), n as u64 - (1 << 16)));
