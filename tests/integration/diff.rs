@@ -31,6 +31,8 @@ fn constant_offset_gives_exact_rmse_and_psnr() {
     let f = &s.fraction_above;
     assert_eq!([f.level_1, f.level_2, f.level_8, f.level_32], [1.0, 1.0, 1.0, 0.0]);
     assert!(close(s.levels.rmse, 31.875));
+    let l = &s.levels;
+    assert_eq!([l.mean, l.rmse, l.max, l.p50, l.p90, l.p99, l.p999], [31.875; 7]);
     // The same offset on all three channels: Euclidean distance √3 / 8 (an f32 square root,
     // so within f32 rounding).
     assert!((d.euclidean.mean - 3f64.sqrt() / 8.0).abs() < 1e-7);
