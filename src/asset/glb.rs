@@ -142,6 +142,14 @@ mod tests {
         assert_eq!(&bytes[..4], b"glTF");
         assert_eq!(u32::from_le_bytes(bytes[4..8].try_into().unwrap()), 2);
         assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, bytes.len());
+        // glTF's chunks start and end 4-aligned: the JSON padded with spaces, the BIN with zeros.
+        for objects in [&objects[..1], &objects[..]] {
+            let bytes = to_glb(objects, "test");
+            let json = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+            let bin = u32::from_le_bytes(bytes[20 + json..24 + json].try_into().unwrap()) as usize;
+            assert!(json % 4 == 0 && bin % 4 == 0 && bytes.len() == 28 + json + bin, "{json} {bin}");
+            assert_eq!(&bytes[24 + json..28 + json], b"BIN\0");
+        }
         let glb = gltf::Gltf::from_slice(&bytes).unwrap();
         let blob = glb.blob.clone().unwrap();
         assert_eq!(glb.document.meshes().count(), 2);
