@@ -147,7 +147,7 @@ mod tests {
             let bytes = to_glb(objects, "test");
             let json = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
             let bin = u32::from_le_bytes(bytes[20 + json..24 + json].try_into().unwrap()) as usize;
-            assert!(json % 4 == 0 && bin % 4 == 0 && bytes.len() == 28 + json + bin, "{json} {bin}");
+            assert!(json.is_multiple_of(4) && bin.is_multiple_of(4) && bytes.len() == 28 + json + bin, "{json} {bin}");
             assert_eq!(&bytes[24 + json..28 + json], b"BIN\0");
         }
         let glb = gltf::Gltf::from_slice(&bytes).unwrap();
