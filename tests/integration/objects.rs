@@ -719,6 +719,10 @@ fn without_a_camera_the_view_frames_the_assets_bounds() {
     let eye = glam::DVec3::from_array(scene.camera.eye);
     assert!((eye - (0.5 * (lo + hi) + glam::DVec3::new(0.0, 0.0, distance))).length() < 1e-5, "{eye} at {distance}");
     assert_eq!(scene.camera.fov_y_deg, 45.0);
+    // Its clip planes hold the sphere: near 1.5 r in front of the centre, far 2 r behind it.
+    let r = 0.5 * (hi - lo).length();
+    assert!((scene.camera.near - (distance - 1.5 * r)).abs() < 1e-5, "{}", scene.camera.near);
+    assert!((scene.camera.far - (distance + 2.0 * r)).abs() < 1e-5, "{}", scene.camera.far);
     // Every vertex, placed, lands inside the image and between the clip planes.
     let clip = scene.projection_matrix() * scene.view_matrix() * scene.object_scene(0).model_matrix();
     for p in &ball.positions {
