@@ -360,6 +360,8 @@ fn buffer_refusals() -> Vec<Refusal> {
         refusal("web.gltf", uri("https://example.com/quad.bin"), "is not a file beside the asset"),
         refusal(
             "truncated.gltf",
+            // The quad's buffer: 4 positions and 4 normals of 12 bytes, 6 u16 indices: 108
+            // bytes; its byteLength raised by 4 claims 112.
             |d| {
                 let held = d["buffers"][0]["byteLength"].as_u64().unwrap();
                 d["buffers"][0]["byteLength"] = json!(held + 4);
