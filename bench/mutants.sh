@@ -24,7 +24,8 @@ group() {
             files=(src/study/answer.rs src/report/budget.rs)
             tests=(thresholds:: suites:: study::failures study::phong_on study::ranking study::a_sweep
                 study::when_only study::a_single_case study::costs study::the_answers_table study::a_tie_of_three
-                study::once_finalists study::finalists_are_the study::a_timings_intervals report::budget)
+                study::once_finalists study::finalists_are_the study::a_timings_intervals report::budget
+                study::a_tie_in_time study::finalists_of_two study::the_tightest)
             ;;
         split-refine) files=(src/mesh/split.rs src/mesh/refine.rs) tests=(mesh:: refine::) ;;
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;

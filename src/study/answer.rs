@@ -87,8 +87,7 @@ pub fn meets(candidate: &Candidate, budget: &Budget) -> bool {
 }
 
 /// Cheapest first: by the ranked cost (GPU time under [`RANKED_STATISTIC`], without its
-/// noise), then evaluations, then case id and model, so the order is total and
-/// deterministic.
+/// noise), then by the tie rule.
 pub fn cheaper(a: &Candidate, b: &Candidate, rank: Ranking) -> std::cmp::Ordering {
     let key = |c: &Candidate| match rank {
         Ranking::GpuTime => c.time(RANKED_STATISTIC).unwrap_or(f64::INFINITY),
@@ -97,14 +96,12 @@ pub fn cheaper(a: &Candidate, b: &Candidate, rank: Ranking) -> std::cmp::Orderin
     key(a).total_cmp(&key(b)).then(by_tie_rule(a, b))
 }
 
-/// The tie rule: fewer evaluations, then fewer vertices, then case id and model.
+/// The tie rule: fewer evaluations, then fewer vertices. Equal on both, two stay in the
+/// order they come in, the suite's (its cases in order, Gouraud before Phong): every sort
+/// and minimum here is stable, so that order decides, as the statement says ("suite
+/// order"), and not the case ids' spelling (`level-10` sorts before `level-2`).
 fn by_tie_rule(a: &Candidate, b: &Candidate) -> std::cmp::Ordering {
-    a.choice
-        .evaluations
-        .cmp(&b.choice.evaluations)
-        .then(a.vertices.cmp(&b.vertices))
-        .then(a.choice.case.cmp(&b.choice.case))
-        .then(a.choice.model.cmp(&b.choice.model))
+    a.choice.evaluations.cmp(&b.choice.evaluations).then(a.vertices.cmp(&b.vertices))
 }
 
 /// A question's chosen configuration and what decided it.
@@ -186,8 +183,9 @@ pub fn finalists<'a>(q: &Question<'a>, budget: &Budget) -> Vec<&'a Candidate> {
             chosen.push(c);
         }
     }
-    chosen.sort_by(|a, b| fastest(a).total_cmp(&fastest(b)).then(by_tie_rule(a, b)));
-    chosen
+    // In the order of speed (then the tie rule, then the suite's), whichever rule picked each.
+    by_speed.retain(|c| chosen.iter().any(|d| std::ptr::eq(*d, *c)));
+    by_speed
 }
 
 /// One question of a sweep: the configurations judged against one reference, and the
@@ -196,7 +194,7 @@ pub fn finalists<'a>(q: &Question<'a>, budget: &Budget) -> Vec<&'a Candidate> {
 pub struct Question<'a> {
     /// The parameter value the question is about (for a per-value reference), if any.
     pub value: Option<f64>,
-    /// Its configurations.
+    /// Its configurations, in suite order (the tie rule's last word).
     pub candidates: Vec<&'a Candidate>,
     /// The cheapest that meets the budget and what decided it, if any meets it.
     pub decision: Option<Decision<'a>>,

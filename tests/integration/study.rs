@@ -9,8 +9,9 @@ use shading_study::{
     diff, diff::Totals, gpu::Statistic, gpu::Timing, presentation::answer_statement, presentation::question_row,
     presentation::AnswerRow, report::Answer, report::Choice, report::DecidedBy, report::Ranking, report::ReferencePer,
     report::Stages, report::TimedAnswer, run_suite, shading::Specialization, study::answer, study::choose,
-    study::failures, study::finalists, study::questions, study::timed_answer, study::Candidate, study::CaseArtifacts,
-    study::Observer, Budget, DiffOptions, Measured, MeshSource, Metric, Scene, ShadingModel, StudyOptions, SuiteFile,
+    study::failures, study::finalists, study::questions, study::tightest, study::timed_answer, study::Candidate,
+    study::CaseArtifacts, study::Observer, Budget, DiffOptions, Measured, MeshSource, Metric, Scene, ShadingModel,
+    StudyOptions, SuiteFile,
 };
 
 /// The answer with its statement, as a run writes them.
@@ -463,6 +464,68 @@ fn finalists_are_the_plausibly_cheapest_and_each_models_fastest() {
     // Fewer than two meeting: nothing for time to decide.
     let lone: Vec<Candidate> = sweep[..1].to_vec();
     assert!(finalists(&questions(ReferencePer::Sweep, &lone)[0], &Budget::default()).is_empty());
+}
+
+#[test]
+fn a_tie_in_time_evaluations_and_vertices_goes_to_the_first_in_suite_order() {
+    // Same cost within noise, same evaluations and vertices: the suite's order decides,
+    // as the statement says, not the case ids' spelling ("level-10" < "level-2").
+    let sweep = meeting(&[
+        ("level-2", Phong, 1000, 300, noisy(2.1, 1.9, 2.3)),
+        ("level-10", Phong, 1000, 300, noisy(2.0, 1.8, 2.2)),
+    ]);
+    let d = decide_among(&sweep);
+    assert_eq!((d.chosen.choice.case.as_str(), d.by), ("level-2", DecidedBy::TieOrder));
+    assert_eq!(d.tied.iter().map(|c| c.choice.case.as_str()).collect::<Vec<_>>(), ["level-10"]);
+    let t = stated_timed("s", None, "level", ReferencePer::Sweep, &sweep, &Budget::default());
+    assert_eq!(row(&t).decided_by, "tie within noise with Phong at level 2: suite order");
+    // By evaluations alone (no GPU time), equal evaluations and vertices: the first again.
+    let mut untimed = sweep.clone();
+    untimed[1].gpu_time = None;
+    let all: Vec<&Candidate> = untimed.iter().collect();
+    let d = choose(&all, Ranking::GpuTime, Statistic::Minimum).expect("both meet the budget");
+    assert_eq!((d.chosen.choice.case.as_str(), d.by), ("level-2", DecidedBy::Evaluations));
+}
+
+#[test]
+fn finalists_of_two_are_both_and_the_margin_is_three_times_the_fastest() {
+    // Exactly two meet the budget, b within 3× of a: both are finalists (time has
+    // something to decide between two).
+    let two = meeting(&[("a", Phong, 900, 10, noisy(2.0, 2.0, 2.2)), ("b", Phong, 900, 10, noisy(5.0, 5.0, 5.5))]);
+    let q = &questions(ReferencePer::Sweep, &two)[0];
+    let chosen: Vec<&str> = finalists(q, &Budget::default()).iter().map(|c| c.choice.case.as_str()).collect();
+    assert_eq!(chosen, ["a", "b"]);
+    // The fastest at 2.0: within 3 × 2.0 = 6.0 are a (2.0), b (5.9) and c (6.0, at the
+    // margin); d (6.1) is over, and Gouraud's fastest e (12) is in as its model's fastest.
+    let sweep = meeting(&[
+        ("a", Phong, 900, 10, noisy(2.2, 2.0, 2.4)),
+        ("b", Phong, 900, 10, noisy(6.0, 5.9, 6.2)),
+        ("c", Phong, 900, 10, noisy(6.1, 6.0, 6.3)),
+        ("d", Phong, 900, 10, noisy(6.2, 6.1, 6.4)),
+        ("e", Gouraud, 90, 10, noisy(12.5, 12.0, 13.0)),
+        ("f", Gouraud, 90, 10, noisy(13.5, 13.0, 14.0)),
+    ]);
+    let q = &questions(ReferencePer::Sweep, &sweep)[0];
+    let chosen: Vec<&str> = finalists(q, &Budget::default()).iter().map(|c| c.choice.case.as_str()).collect();
+    assert_eq!(chosen, ["a", "b", "c", "e"]);
+}
+
+#[test]
+fn the_tightest_criterion_is_the_first_of_equal_ratios_and_never_one_limited_to_zero() {
+    let budget = Budget::default();
+    // p99 at half its limit, the highlight error at half its own: a tie of ratios goes to
+    // the budget's first criterion, p99 (halving a power-of-two multiple is exact).
+    let half = measured(budget.p99 * 0.5, budget.highlight_max * 0.5, 0, 0.0);
+    let margin = tightest(&half, &budget).expect("it meets the budget");
+    assert_eq!((margin.criterion, margin.value, margin.limit), (Metric::P99, budget.p99 * 0.5, budget.p99));
+    // A limit of 0 (no p99 error allowed) met by a p99 of 0 has no ratio to compare: the
+    // highlight error, 0.03 of 8/255, is what comes closest.
+    let strict = Budget { p99: 0.0, ..Budget::default() };
+    let exact_p99 = measured(0.0, 0.03, 0, 0.0);
+    let margin = tightest(&exact_p99, &strict).expect("it meets the budget");
+    assert_eq!((margin.criterion, margin.value), (Metric::HighlightMax, 0.03));
+    // Breaking the budget leaves no margin.
+    assert!(tightest(&measured(0.1, 0.03, 0, 0.0), &budget).is_none());
 }
 
 #[test]
