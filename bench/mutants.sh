@@ -8,6 +8,9 @@
 #   bash bench/mutants.sh [GROUP...]      (default: highlights answer split-refine)
 #   MUTANTS_ARGS=--in-place bash bench/mutants.sh stats    (extra cargo-mutants options,
 #                                                           split on spaces)
+#   MUTANTS_TIMEOUT=120 bash bench/mutants.sh plan         (seconds a mutant's tests may
+#                                                           take before it counts as a hang;
+#                                                           default 60)
 #
 # Groups: highlights, answer (the answer and the budget), split-refine, stats, stability,
 # check, fuzzy (the reftest annotations), shard (which shard owns what), merge, plan, gltf
@@ -65,7 +68,7 @@ for g in "${groups[@]}"; do
     # shellcheck disable=SC2086
     # The mutants profile builds without debuginfo (linking is most of a mutant's time), and
     # only the library's unit tests and the integration binary are built.
-    cargo mutants --no-shuffle --timeout 60 --profile mutants ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
+    cargo mutants --no-shuffle --timeout "${MUTANTS_TIMEOUT:-60}" --profile mutants ${MUTANTS_ARGS:-} -o "mutants/$g" "${args[@]}" \
         -C --lib -C --test=integration -- -- "${tests[@]}" || status=$?
     [ "$status" = 0 ] || [ "$status" = 2 ] || [ "$status" = 3 ] || exit "$status"
     out="mutants/$g/mutants.out"
