@@ -95,7 +95,8 @@ impl ShardRequest {
     }
 
     /// The shard, and where it came from; `count` is `--shard-count`, which only
-    /// `auto` reads (Kubernetes does not tell a pod its job's completions).
+    /// `auto` reads (Kubernetes does not tell a pod its job's completions; a Slurm task
+    /// submitted alone again does not know its first array's size).
     pub fn resolve(self, count: Option<u32>, var: impl Fn(&str) -> Option<String>) -> Result<FoundShard, String> {
         match self {
             ShardRequest::Given(shard) if count.is_some_and(|c| c != shard.count) => Err(format!(
@@ -119,8 +120,9 @@ pub struct FoundShard {
 
 /// The shard a batch scheduler gives this process, from its environment (`var` reads one
 /// variable): a Slurm array task (`SLURM_ARRAY_TASK_ID`, `_MIN`, `_COUNT`, and `_STEP`
-/// when the array has one), else a Kubernetes Indexed Job's `JOB_COMPLETION_INDEX` (0-based)
-/// with `count` given on the command line.
+/// when the array has one: its place in the array; with `count`, task K is shard K of
+/// `count`), else a Kubernetes Indexed Job's `JOB_COMPLETION_INDEX` (0-based) with `count`
+/// given on the command line.
 pub fn shard_from_env(var: impl Fn(&str) -> Option<String>, count: Option<u32>) -> Result<FoundShard, String> {
     let read =
         |name: &str| -> Result<Option<i64>, String> {
@@ -143,18 +145,35 @@ pub fn shard_from_env(var: impl Fn(&str) -> Option<String>, count: Option<u32>) 
                 "--shard auto: SLURM_ARRAY_TASK_ID={id} is not in the array from {min} by {step}; give --shard I/N"
             ));
         }
-        if let Some(given) = count.filter(|&c| i64::from(c) != total) {
-            return Err(format!(
-                "--shard auto: --shard-count {given} disagrees with SLURM_ARRAY_TASK_COUNT={total}; drop --shard-count"
-            ));
-        }
-        let index = u32::try_from(offset / step + 1).unwrap_or(u32::MAX);
-        let shard =
-            Shard::new(index, u32::try_from(total).unwrap_or(0)).map_err(|e| format!("--shard auto (Slurm): {e}"))?;
-        let source = format!(
-            "Slurm array task SLURM_ARRAY_TASK_ID={id} (SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_COUNT={total}{})",
-            if step == 1 { String::new() } else { format!(", SLURM_ARRAY_TASK_STEP={step}") }
-        );
+        let (index, of, source) = match count {
+            // Given the count, task K is shard K of it: a task submitted again alone
+            // (`sbatch --array=K`) runs the shard it ran in the whole array.
+            Some(n) => {
+                if total > i64::from(n) {
+                    return Err(format!(
+                        "--shard auto: the array has {total} tasks (SLURM_ARRAY_TASK_COUNT), more than --shard-count {n}; \
+                         make the two agree"
+                    ));
+                }
+                if !(1..=i64::from(n)).contains(&id) {
+                    return Err(format!(
+                        "--shard auto: SLURM_ARRAY_TASK_ID={id} is not a shard of --shard-count {n} (1 to {n}); \
+                         number the array from 1 (--array=1-{n})"
+                    ));
+                }
+                (id, i64::from(n), format!("Slurm array task SLURM_ARRAY_TASK_ID={id} of --shard-count {n}"))
+            }
+            None => (
+                offset / step + 1,
+                total,
+                format!(
+                    "Slurm array task SLURM_ARRAY_TASK_ID={id} (SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_COUNT={total}{})",
+                    if step == 1 { String::new() } else { format!(", SLURM_ARRAY_TASK_STEP={step}") }
+                ),
+            ),
+        };
+        let shard = Shard::new(u32::try_from(index).unwrap_or(u32::MAX), u32::try_from(of).unwrap_or(0))
+            .map_err(|e| format!("--shard auto (Slurm): {e}"))?;
         return Ok(FoundShard { shard, source });
     }
     if let Some(index) = read("JOB_COMPLETION_INDEX")? {
@@ -254,6 +273,32 @@ mod tests {
         assert!(shard_from_env(env(&vars), Some(5)).is_err());
         let vars = [("SLURM_ARRAY_TASK_ID", "4"), ("SLURM_ARRAY_TASK_MIN", "1")];
         assert!(shard_from_env(env(&vars), None).unwrap_err().contains("SLURM_ARRAY_TASK_COUNT"));
+    }
+
+    #[test]
+    fn with_a_shard_count_a_slurm_task_is_the_shard_of_its_id_also_submitted_alone() {
+        let task = |id: &str, min: &str, tasks: &str, count: u32| {
+            let vars = [("SLURM_ARRAY_TASK_ID", id), ("SLURM_ARRAY_TASK_MIN", min), ("SLURM_ARRAY_TASK_COUNT", tasks)];
+            shard_from_env(env(&vars), Some(count))
+        };
+        // Task 2 of the array 1-4: shard 2/4 with the count or without it.
+        assert_eq!(task("2", "1", "4", 4).unwrap().shard, Shard { index: 2, count: 4 });
+        // Task 3 submitted again alone (--array=3: the array 3-3 of one task) is still 3/4,
+        // where its place in that array would make it 1/1.
+        let again = task("3", "3", "1", 4).unwrap();
+        assert_eq!(again.shard, Shard { index: 3, count: 4 });
+        assert_eq!(again.source, "Slurm array task SLURM_ARRAY_TASK_ID=3 of --shard-count 4");
+        let vars = [("SLURM_ARRAY_TASK_ID", "3"), ("SLURM_ARRAY_TASK_MIN", "3"), ("SLURM_ARRAY_TASK_COUNT", "1")];
+        assert_eq!(shard_from_env(env(&vars), None).unwrap().shard, Shard { index: 1, count: 1 });
+        // An array larger than the count, and task IDs outside 1..=count, are refused.
+        assert!(task("2", "1", "5", 4)
+            .unwrap_err()
+            .contains("the array has 5 tasks (SLURM_ARRAY_TASK_COUNT), more than --shard-count 4"));
+        assert!(task("0", "0", "4", 4)
+            .unwrap_err()
+            .contains("SLURM_ARRAY_TASK_ID=0 is not a shard of --shard-count 4 (1 to 4)"));
+        assert!(task("5", "5", "1", 4).unwrap_err().contains("number the array from 1 (--array=1-4)"));
+        assert_eq!(task("4", "4", "1", 4).unwrap().shard, Shard { index: 4, count: 4 });
     }
 
     #[test]

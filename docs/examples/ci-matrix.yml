@@ -1,6 +1,7 @@
 # A study split over a CI matrix (GitHub Actions): one job per shard, each uploading its
 # folder; one job merges them and gates the result against the committed baseline.
 # Copy to .github/workflows/ in a repository that builds shading-study.
+# Not run on GitHub: its commands (run --shard I/4, merge, check) are the ones the tests run.
 name: shading-study
 on: [push]
 jobs:

@@ -4,6 +4,8 @@
 # once the job completes:
 #   kubectl wait --for=condition=complete job/shading-study
 #   shading-study merge /study/shards/* --out /study/reports   (in any pod mounting the volume)
+# Checked only against its variables: a test sets JOB_COMPLETION_INDEX by hand
+# (tests/integration/shard.rs); no Kubernetes cluster has run this file.
 apiVersion: batch/v1
 kind: Job
 metadata:

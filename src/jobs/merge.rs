@@ -85,7 +85,9 @@ pub fn merge(settings: &MergeSettings, progress: &dyn Progress) -> Result<SuiteO
         sweeps,
         refinements: refinements.iter().map(|(r, _)| r.clone()).collect(),
         plans: plans.iter().map(|(p, _)| p.clone()).collect(),
+        libraries: Vec::new(),
     };
+    summary.libraries = crate::study::library_tables(&loaded.libraries, &summary.plans);
     let mut timings = TimingsReport {
         schema: TIMINGS_SCHEMA.to_owned(),
         adapter: base.timings.adapter.clone(),
@@ -117,9 +119,9 @@ pub fn merge(settings: &MergeSettings, progress: &dyn Progress) -> Result<SuiteO
 fn suite_of_shards(settings: &MergeSettings, shards: &[ReadShard]) -> Result<(LoadedSuite, Vec<CaseSpec>), Error> {
     let base = &shards[0].report;
     let source = settings.suite.clone().unwrap_or_else(|| base.suite.source.clone());
-    let loaded = crate::jobs::within(builtin_or_file_suite(&source), || {
-        "the shards' suite (give it with --suite where it is elsewhere here)".to_owned()
-    })?;
+    let read = builtin_or_file_suite(&source).and_then(|l| l.with_libraries(base.settings.skip_bad));
+    let loaded =
+        crate::jobs::within(read, || "the shards' suite (give it with --suite where it is elsewhere here)".to_owned())?;
     let cases = loaded.checked_cases()?;
     let hash = loaded.content_hash(&cases);
     if hash != base.suite.sha256 {

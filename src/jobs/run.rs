@@ -91,6 +91,8 @@ pub struct RunSettings {
     pub shard: Option<ShardRequest>,
     /// The shard count `--shard auto` needs where the scheduler does not give it.
     pub shard_count: Option<u32>,
+    /// Study a library's good assets and list its bad ones, instead of refusing them all.
+    pub skip_bad: bool,
 }
 
 impl Default for RunSettings {
@@ -106,6 +108,7 @@ impl Default for RunSettings {
             flip: true,
             shard: None,
             shard_count: None,
+            skip_bad: false,
         }
     }
 }
@@ -114,7 +117,7 @@ impl Default for RunSettings {
 /// before the GPU opens or the folder is made. A case that fails is recorded in the
 /// summary (`failed` counts them); bad input is an error.
 pub fn run_suite_to(settings: &RunSettings, out: &Path, progress: &dyn Progress) -> Result<SuiteOutcome, Error> {
-    let loaded = builtin_or_file_suite(&settings.suite)?;
+    let loaded = builtin_or_file_suite(&settings.suite)?.with_libraries(settings.skip_bad)?;
     let found = match settings.shard {
         Some(request) => Some(request.resolve(settings.shard_count, |n| std::env::var(n).ok()).map_err(Error::Input)?),
         None => None,
@@ -159,6 +162,7 @@ pub fn run_suite_to(settings: &RunSettings, out: &Path, progress: &dyn Progress)
     for (spec, scene) in plans {
         steps.plan(spec, &scene, settings.finalist_repetitions, progress, &mut outcome)?;
     }
+    outcome.summary.libraries = crate::study::library_tables(&loaded.libraries, &outcome.summary.plans);
     state_answers(&mut outcome.summary, &mut outcome.timings);
     // The probe takes milliseconds: the findings always carry a fresh stability summary.
     let stability = stability(&Probe::new(&ctx)?, &ctx.report)?;
@@ -301,6 +305,7 @@ fn shard_settings(settings: &RunSettings) -> ShardSettings {
         threshold: settings.threshold,
         heatmap_scale: settings.heatmap_scale,
         flip: settings.flip,
+        skip_bad: settings.skip_bad,
     }
 }
 

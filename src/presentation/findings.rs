@@ -72,6 +72,7 @@ pub fn findings(summary: &SummaryReport, timings: &TimingsReport, stability: &St
     laws(&mut md, summary);
     refinements(&mut md, summary, timings);
     plans(&mut md, summary, timings);
+    libraries(&mut md, summary);
     stability_table(&mut md, stability);
     md
 }
@@ -300,6 +301,24 @@ fn plans(md: &mut String, summary: &SummaryReport, timings: &TimingsReport) {
             link(&files.image()),
             link(&files.reference())
         );
+    }
+}
+
+/// Each library: its statement, a row per asset, the assets left out.
+fn libraries(md: &mut String, summary: &SummaryReport) {
+    let cell = |text: &str| text.replace('|', "\\|");
+    for library in &summary.libraries {
+        let _ = writeln!(md, "\n## Library `{}`\n", library.name);
+        let _ = writeln!(md, "{}\n", crate::presentation::library_statement(library));
+        let columns = crate::presentation::LIBRARY_COLUMNS;
+        let _ = writeln!(md, "| {} |\n|{}", columns.join(" | "), "---|".repeat(columns.len()));
+        for row in &library.assets {
+            let cells = crate::presentation::asset_cells(row).map(|c| cell(&c));
+            let _ = writeln!(md, "| {} |", cells.join(" | "));
+        }
+        for skipped in &library.skipped {
+            let _ = writeln!(md, "| {} | left out: {} | | | | |", cell(&skipped.asset), cell(&skipped.reason));
+        }
     }
 }
 

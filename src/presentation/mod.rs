@@ -8,6 +8,7 @@ mod filmstrip;
 mod findings;
 mod grade;
 mod heatmap;
+mod library;
 mod objects;
 mod page;
 mod plan;
@@ -24,6 +25,7 @@ pub use heatmap::{
     composite, error_color, heatmap_image, highlight_overlay, images, place_labels, plain_heatmap, verdict_color,
     DiffImages, BACKGROUND_CHECKER,
 };
+pub use library::{asset_cells, library_statement, shading_counts, LIBRARY_COLUMNS};
 pub use objects::object_map;
 pub use page::index;
 pub use plan::{object_cells, plan_statement};

@@ -139,6 +139,7 @@ pub fn index(summary: &SummaryReport, timings: &TimingsReport, plots: &[String])
     sweep_sections(&mut page, summary, timings, plots);
     refinement_sections(&mut page, summary);
     plan_sections(&mut page, summary);
+    library_sections(&mut page, summary);
     page.push_str(
         "<section id=\"cases\"><h2>every case</h2><p>Errors in levels of 255 (FLIP 0..1).</p>\
          <table id=\"summary\"><thead><tr><th>case</th><th>mean</th><th>RMSE</th><th>p99</th><th>max</th><th>highlight error</th><th>FLIP</th>\
@@ -258,6 +259,38 @@ fn plan_sections(page: &mut String, summary: &SummaryReport) {
                 let _ = write!(page, "<td>{}</td>", escape(&cell));
             }
             page.push_str("</tr>");
+        }
+        page.push_str("</tbody></table></section>\n");
+    }
+}
+
+/// Each library's statement and table.
+fn library_sections(page: &mut String, summary: &SummaryReport) {
+    for library in &summary.libraries {
+        let name = escape(&library.name);
+        let _ = write!(
+            page,
+            "<section id=\"library-{name}\"><h2>library <code>{name}</code></h2><p class=\"answer\">{}</p><table><thead><tr>",
+            escape(&crate::presentation::library_statement(library))
+        );
+        for column in crate::presentation::LIBRARY_COLUMNS {
+            let _ = write!(page, "<th>{}</th>", escape(column));
+        }
+        page.push_str("</tr></thead><tbody>");
+        for row in &library.assets {
+            page.push_str("<tr>");
+            for cell in crate::presentation::asset_cells(row) {
+                let _ = write!(page, "<td>{}</td>", escape(&cell));
+            }
+            page.push_str("</tr>");
+        }
+        for skipped in &library.skipped {
+            let _ = write!(
+                page,
+                "<tr><td>{}</td><td colspan=\"5\">left out: {}</td></tr>",
+                escape(&skipped.asset),
+                escape(&skipped.reason)
+            );
         }
         page.push_str("</tbody></table></section>\n");
     }

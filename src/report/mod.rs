@@ -4,6 +4,7 @@
 mod budget;
 mod diff;
 mod grade;
+mod library;
 mod plan;
 mod question;
 mod refine;
@@ -15,6 +16,7 @@ mod timings;
 pub use budget::{limit_out_of_range, Budget, Failure, Measured};
 pub use diff::{ColorError, DiffReport, DiffSettings, FlipSummary, DIFF_SCHEMA};
 pub use grade::{AgainstPhong, GradeReport, GradeTolerance, PositionResult, ProbeResult, RenderJudged, GRADE_SCHEMA};
+pub use library::{AssetRow, LibraryReport, ShadingCounts, SkippedAsset, WorstObject};
 pub use plan::{
     ObjectPlan, PlanOption, PlanReport, PlanShading, PlanTiming, PlanTimingsReport, WholeImage, PLAN_SCHEMA,
     PLAN_TIMINGS_SCHEMA,

@@ -57,4 +57,7 @@ pub struct ShardSettings {
     pub heatmap_scale: f64,
     /// Whether FLIP was computed.
     pub flip: bool,
+    /// Whether a library's bad assets were left out (`--skip-bad`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub skip_bad: bool,
 }

@@ -30,6 +30,9 @@ pub struct SummaryReport {
     /// Every plan of the suite, in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub plans: Vec<super::PlanReport>,
+    /// Every library of the suite: one row per asset, from its plan in `plans`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub libraries: Vec<super::LibraryReport>,
 }
 
 /// One case: where it sits in its suite and what came of it.

@@ -5,6 +5,7 @@ mod answer;
 mod case;
 mod finalists;
 mod law;
+mod library;
 mod models;
 mod observer;
 mod options;
@@ -23,6 +24,7 @@ pub use answer::{
 pub use case::Thumbnails;
 pub use finalists::measure_finalists;
 pub use law::{law_edge_angle_deg, power_law, required_edge_angles, required_spacings, vertex_rule_edge_angle_deg};
+pub use library::{asset_plan, asset_plan_name, asset_row, library_tables, LibraryListing};
 pub use models::{exercise_terms, judge_models, model_answers, user_pipelines};
 pub use observer::{CaseArtifacts, JudgedStep, MeshJudgement, Observer, Silent};
 pub use options::{StudyOptions, DEFAULT_FINALIST_REPETITIONS};
@@ -33,8 +35,8 @@ pub use refine::{
 };
 pub use run::{run_suite, SuiteOutcome};
 pub use suite::{
-    changes_mesh, parameter_name, value_text, CaseSpec, ModelSpec, PlanSpec, RefineSpec, SceneSource, Series,
-    SuiteFile, Sweep,
+    changes_mesh, parameter_name, value_text, CaseSpec, LibrarySpec, ModelSpec, PlanSpec, RefineSpec, SceneSource,
+    Series, SuiteFile, Sweep,
 };
 pub use summarize::{answers, candidates};
 pub use thumbnails::{thumbnails_from_bytes, thumbnails_to_bytes};

@@ -101,6 +101,7 @@ pub fn run_suite(
         sweeps,
         refinements: Vec::new(),
         plans: Vec::new(),
+        libraries: Vec::new(),
     };
     let timings = TimingsReport {
         schema: TIMINGS_SCHEMA.to_owned(),

@@ -29,6 +29,31 @@ pub struct SuiteFile {
     /// Users' vertex shaders judged beside Gouraud in every case of one object, by name.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub models: std::collections::BTreeMap<String, ModelSpec>,
+    /// Folders (or globs) of glTF assets, each asset planned as one of `plans`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub libraries: Vec<LibrarySpec>,
+}
+
+/// A library of glTF assets: every `.gltf` and `.glb` of a folder, or the files a glob
+/// matches, each planned (`shading-study plan`) as the plan `<name>-<file stem>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LibrarySpec {
+    /// Name: the start of each asset's plan name.
+    pub name: String,
+    /// A folder, or a glob such as `props/*.glb`, relative to the suite file.
+    pub assets: String,
+    /// The scene every asset is placed in (image, lights, materials), inline; its `gltf`
+    /// is each asset in turn.
+    #[serde(default)]
+    pub scene: serde_json::Map<String, Value>,
+    /// Extra subdivision levels Gouraud may use on an object (default 3).
+    #[serde(default)]
+    pub levels: Option<u32>,
+    /// Study the good assets and list the bad ones in the library's table, instead of
+    /// refusing the suite (also `run --skip-bad`).
+    #[serde(default)]
+    pub skip_bad: bool,
 }
 
 /// A user's vertex shader as a model of a suite (see `shading-study grade`).
@@ -386,6 +411,7 @@ impl SuiteFile {
             sweeps: vec![sweep.clone()],
             refine: Vec::new(),
             plans: Vec::new(),
+            libraries: Vec::new(),
             models: Default::default(),
         };
         one.cases(suite_file, read).into_iter().map(|c| c.scene.map(|scene| (c.id, scene))).collect()

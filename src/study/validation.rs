@@ -160,7 +160,7 @@ fn shortened(name: &str) -> String {
 /// budget, the sweeps (names, values, case ids), the refinements.
 fn check_suite(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
     let fail = |field: String, message: String| SceneError { file: file.display().to_string(), field, message };
-    if suite.sweeps.is_empty() && suite.refine.is_empty() && suite.plans.is_empty() {
+    if suite.sweeps.is_empty() && suite.refine.is_empty() && suite.plans.is_empty() && suite.libraries.is_empty() {
         return Err(fail(
             "sweeps".into(),
             "the suite has no sweeps and no refinements: nothing to do; add a sweep".into(),
@@ -181,6 +181,25 @@ fn check_suite(suite: &SuiteFile, file: &Path) -> Result<(), SceneError> {
     for (k, spec) in suite.plans.iter().enumerate() {
         if let Some(levels) = spec.levels.filter(|&l| l > 4) {
             return Err(fail(format!("plans[{k}].levels"), format!("{levels} is too many levels; use 0..=4")));
+        }
+    }
+    let library_names: Vec<&str> = suite.libraries.iter().map(|l| l.name.as_str()).collect();
+    unique_names(&library_names, "libraries", "library").map_err(|(field, m)| fail(field, m))?;
+    for (k, library) in suite.libraries.iter().enumerate() {
+        if let Some(levels) = library.levels.filter(|&l| l > 4) {
+            return Err(fail(format!("libraries[{k}].levels"), format!("{levels} is too many levels; use 0..=4")));
+        }
+        if library.scene.contains_key("gltf") {
+            return Err(fail(
+                format!("libraries[{k}].scene.gltf"),
+                "each asset of the library is the scene's gltf in turn; leave `gltf` out".into(),
+            ));
+        }
+        if library.assets.trim().is_empty() {
+            return Err(fail(
+                format!("libraries[{k}].assets"),
+                "is empty; give a folder or a glob such as `props/*.glb`".into(),
+            ));
         }
     }
     for (k, spec) in suite.refine.iter().enumerate() {

@@ -12,6 +12,7 @@ mod docs;
 mod extremes;
 mod gpu;
 mod grade;
+mod library;
 mod lights;
 mod mesh;
 mod objects;

@@ -56,10 +56,15 @@ pub struct RunArgs {
     /// Kubernetes Indexed Job's variables.
     #[arg(long, value_name = "I/N|auto", value_parser = ShardRequest::parse)]
     shard: Option<ShardRequest>,
-    /// The number of shards, for `--shard auto` in a Kubernetes Indexed Job (its
-    /// spec.completions, which the pod is not told).
+    /// The number of shards, for `--shard auto`: a Kubernetes Indexed Job's
+    /// spec.completions, which the pod is not told; in a Slurm array of tasks 1-N, N, so
+    /// that task K is shard K also when it is submitted again alone (--array=K).
     #[arg(long, value_name = "N", requires = "shard", allow_negative_numbers = true, value_parser = |s: &str| parse_count_in(s, 1, MAX_SHARDS))]
     shard_count: Option<u32>,
+    /// Study the good assets of the suite's libraries and list the bad ones in their
+    /// tables, instead of refusing the suite.
+    #[arg(long)]
+    skip_bad: bool,
 }
 
 impl RunArgs {
@@ -83,6 +88,7 @@ impl From<RunArgs> for RunSettings {
             flip: !args.no_flip,
             shard: args.shard,
             shard_count: args.shard_count,
+            skip_bad: args.skip_bad,
         }
     }
 }
