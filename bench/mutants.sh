@@ -14,7 +14,8 @@
 #
 # Groups: highlights, answer (the answer and the budget), split-refine, stats, stability,
 # check, fuzzy (the reftest annotations), shard (which shard owns what), merge, plan, gltf
-# (the glTF reader and its checks), scene (lights and objects); `all` runs every one. The filters pick
+# (the glTF reader and its checks), scene (lights and objects), library (a suite's glTF
+# libraries: listing, checking, the table); `all` runs every one. The filters pick
 # tests by name in the library's unit tests and the integration binary alike. Results: mutants/<group>/mutants.out/{caught,missed,timeout,unviable}.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,6 +39,7 @@ group() {
         shard) files=(src/shard.rs) tests=(shard::tests every_case_refinement_and_plan adding_a_case_moves shard_auto_reads) ;;
         merge) files=(src/jobs/merge.rs) tests=(shard::) ;;
         plan) files=(src/study/plan.rs) tests=(objects::the_plan objects::a_plan_for objects::plan_from) ;;
+        library) files=(src/study/library.rs src/jobs/library.rs) tests=(library::) ;;
         gltf)
             files=(src/asset/gltf_in.rs src/asset/gltf_checks.rs src/asset/glb.rs)
             tests=(asset:: objects::gltf objects::a_glb objects::a_primitive objects::malformed objects::every_refusal
@@ -55,7 +57,7 @@ group() {
 groups=("$@")
 [ ${#groups[@]} -gt 0 ] || groups=(highlights answer split-refine)
 [ "${groups[*]}" != all ] ||
-    groups=(highlights answer split-refine stats stability check fuzzy shard merge plan gltf scene)
+    groups=(highlights answer split-refine stats stability check fuzzy shard merge plan gltf scene library)
 for g in "${groups[@]}"; do
     group "$g"
     args=()

@@ -22,6 +22,7 @@ mod check;
 mod diff;
 mod grade;
 mod inputs;
+mod library;
 mod merge;
 mod plan;
 mod progress;
