@@ -9,7 +9,7 @@
 # alone again mends the study to the same bytes.
 #
 #   bash bench/slurm.sh [SUITE...]      default: the default suite, then the library of glTF
-#                                       assets (tests/assets/library/library.json)
+#                                       assets (assets/library/library.json)
 #   BUILD=dev bash bench/slurm.sh quick CI: the debug binary (what `cargo test` built)
 #   SLURM_WAIT=600                      the most seconds any one wait may take
 #
@@ -20,7 +20,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 suites=("$@")
-[ ${#suites[@]} -gt 0 ] || suites=(default tests/assets/library/library.json)
+[ ${#suites[@]} -gt 0 ] || suites=(default assets/library/library.json)
 # A suite file is found from the job's folder by its absolute path.
 for k in "${!suites[@]}"; do
     if [ -f "${suites[k]}" ]; then suites[k]=$(realpath "${suites[k]}"); fi

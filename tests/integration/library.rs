@@ -1,5 +1,5 @@
 //! A suite's library of glTF assets written by other tools (three.js's GLTFExporter and
-//! obj2gltf: tests/assets/library/make-library.mjs): each asset planned, one table of
+//! obj2gltf: assets/library/make-library.mjs): each asset planned, one table of
 //! them, bad assets refused together or left out and listed, and the library sharded.
 
 use std::path::{Path, PathBuf};
@@ -19,7 +19,7 @@ const ASSETS: [(&str, usize); 4] =
 fn library_suite(dir: &Path, assets: &str, extra: &[(&str, &[u8])]) -> PathBuf {
     let props = dir.join("props");
     std::fs::create_dir_all(&props).unwrap();
-    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/assets/library");
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/library");
     for (name, _) in ASSETS {
         std::fs::copy(source.join(name), props.join(name)).unwrap();
     }
@@ -118,7 +118,7 @@ fn a_library_of_other_tools_assets_is_planned_asset_by_asset_and_shards_into_one
 fn bad_assets_are_refused_together_before_any_work_or_left_out_and_listed() {
     let dir = tempfile::tempdir().unwrap();
     let sphere =
-        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/assets/library/glossy-sphere.glb")).unwrap();
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/library/glossy-sphere.glb")).unwrap();
     let suite = library_suite(dir.path(), "props", &[("cut-short.glb", &sphere[..200]), ("not-json.gltf", b"{ no")]);
     let out = dir.path().join("out");
     let output = study().args(["run", "--quiet", "--suite"]).arg(&suite).arg("--out").arg(&out).output().unwrap();
