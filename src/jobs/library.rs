@@ -32,10 +32,11 @@ impl LoadedSuite {
                             Some(dir) if !dir.is_empty() => reason.replace(&format!("{dir}/"), ""),
                             _ => reason,
                         };
+                        let reason = if reason.starts_with(&asset) { reason } else { format!("{asset}: {reason}") };
                         if skip_bad || library.skip_bad {
                             listing.skipped.push(SkippedAsset { asset, reason });
                         } else {
-                            bad.push(format!("{asset}: {reason}"));
+                            bad.push(reason);
                         }
                     }
                 }
@@ -43,12 +44,13 @@ impl LoadedSuite {
             self.libraries.push(listing);
         }
         if !bad.is_empty() {
+            // One line, as every refusal: each asset then what is wrong with it.
             return Err(Error::Input(format!(
-                "{}: {} of the libraries' assets cannot be studied (fix them, or run with --skip-bad to study the \
-                 others and list these):\n  {}",
+                "{}: {} of the libraries' assets cannot be studied: {}; fix them, or run with --skip-bad to study \
+                 the others and list these",
                 self.path.display(),
                 bad.len(),
-                bad.join("\n  ")
+                bad.join("; ")
             )));
         }
         Ok(self)
@@ -57,8 +59,10 @@ impl LoadedSuite {
     /// One asset as a plan of the suite, its scene built and its meshes read.
     fn checked_asset(&self, library: &LibrarySpec, asset: &str) -> Result<PlanSpec, String> {
         let name = crate::study::asset_plan_name(&library.name, asset)?;
-        if let Some(other) = self.suite.plans.iter().find(|p| p.name == name) {
-            return Err(format!("its plan's name `{}` is also {}'s; rename one", name, other.name));
+        if self.suite.plans.iter().any(|p| p.name == name) {
+            return Err(format!(
+                "its plan's name `{name}` is taken (by an asset of the same file stem or a plan of the suite); rename one"
+            ));
         }
         let spec = crate::study::asset_plan(library, asset, name);
         let scene = self.suite.plan_scene(&spec, &self.path, |p| self.read(p)).map_err(|e| e.to_string())?;

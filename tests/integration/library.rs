@@ -117,15 +117,17 @@ fn a_library_of_other_tools_assets_is_planned_asset_by_asset_and_shards_into_one
 #[test]
 fn bad_assets_are_refused_together_before_any_work_or_left_out_and_listed() {
     let dir = tempfile::tempdir().unwrap();
-    let sphere =
-        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/library/glossy-sphere.glb")).unwrap();
+    let sphere = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/library/glossy-sphere.glb")).unwrap();
     let suite = library_suite(dir.path(), "props", &[("cut-short.glb", &sphere[..200]), ("not-json.gltf", b"{ no")]);
     let out = dir.path().join("out");
     let output = study().args(["run", "--quiet", "--suite"]).arg(&suite).arg("--out").arg(&out).output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("2 of the libraries' assets cannot be studied"), "{stderr}");
-    assert!(stderr.contains("props/cut-short.glb: ") && stderr.contains("props/not-json.gltf: "), "{stderr}");
+    // One line, each asset named once with what is wrong in it.
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains(": 2 of the libraries' assets cannot be studied: props/cut-short.glb: file: "), "{stderr}");
+    assert!(stderr.contains("; props/not-json.gltf: file: is not valid glTF 2.0"), "{stderr}");
+    assert_eq!(stderr.matches("props/").count(), 2, "{stderr}");
     assert!(stderr.contains("--skip-bad"), "{stderr}");
     assert!(!out.exists(), "nothing is written before every asset is checked");
 
@@ -164,6 +166,15 @@ fn a_library_is_listed_by_folder_or_glob_and_bad_lists_are_refused() {
     assert_eq!(names("props/*.glb"), ["props/glossy-sphere.glb", "props/matte-box.glb", "props/octahedron.glb"]);
     assert_eq!(names("props/*-*.gl*"), ["props/glossy-sphere.glb", "props/knot-and-plate.gltf", "props/matte-box.glb"]);
     assert_eq!(names("props").len(), 4, "a folder's .gltf and .glb files, not its other files");
+    // Two files of one stem would be one plan: the second is refused naming why.
+    let twin = library_suite(dir.path(), "props", &[("matte-box.gltf", b"{}")]);
+    let error = shading_study::jobs::builtin_or_file_suite(twin.to_str().unwrap())
+        .and_then(|l| l.with_libraries(false))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(error.contains("props/matte-box.gltf: its plan's name `props-matte-box` is taken"), "{error}");
+    std::fs::remove_file(dir.path().join("props/matte-box.gltf")).unwrap();
     let refused = |assets: &str| listed(assets).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(refused("props/*.obj").contains("libraries[0].assets: `props/*.obj` names no .gltf or .glb file"));
     assert!(refused("props/[").contains("is not a glob"), "{}", refused("props/["));
