@@ -6,11 +6,14 @@
 # A task that failed or was cancelled leaves the others' shards whole, and the merge job
 # never starts (afterok); run that task alone again, then the merge:
 #   sbatch --array=3 docs/examples/slurm-array.sh
-# Checked on a real one-node Slurm 22.05 by bench/slurm.sh (CI runs it on the quick suite).
+# Checked on a real one-node Slurm 22.05 by bench/slurm.sh (CI runs it on the quick suite
+# and the library of assets/library).
 #
 # Lines to change for your cluster: the partition (add `#SBATCH --partition=NAME`), the
-# time limit, the array (1-N, and --shard-count N below to match), and SHARDS, which must
-# be on storage the merge job can read (the folder you submit from, by default).
+# time limit, the array (1-N, and --shard-count N below to match), STUDY_SUITE (a built-in
+# suite or a suite file, such as a library of your assets) and SHARDS, which must be on
+# storage the merge job can read (the folder you submit from, by default); pass the two
+# with `sbatch --export=ALL,STUDY_SUITE=...,SHARDS=...`.
 #SBATCH --job-name=shading-study
 #SBATCH --array=1-4
 #SBATCH --time=00:30:00
@@ -18,10 +21,11 @@
 # A GPU: on a cluster whose slurm.conf declares GPUs as a generic resource (GresTypes=gpu),
 # ask for one per task by deleting one '#' from the next line. Without one (a CPU
 # partition, or a cluster with no GRES; there sbatch refuses the line with "Invalid generic
-# resource (gres) specification") the study renders on Mesa's software drivers: its
-# error metrics and summary.json are the same bytes, but its GPU times are the CPU's time
-# to rasterise, which rank configurations for that renderer only and say nothing about a
-# GPU's. The merge ranks by evaluations unless it measures again (merge --measure).
+# resource (gres) specification") the study renders on Mesa's software drivers (lavapipe):
+# its error metrics are that renderer's, which a GPU's match up to rounding, but its GPU
+# times are the CPU's time to rasterise, which rank configurations for that renderer only
+# and say nothing about a GPU's. The merge ranks by evaluations unless it measures again
+# (merge --measure).
 ##SBATCH --gpus=1
 set -euo pipefail
 # --shard auto reads SLURM_ARRAY_TASK_ID: with --shard-count 4, task K runs shard K/4, so
