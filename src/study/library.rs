@@ -89,3 +89,76 @@ pub fn asset_row(asset: &str, plan: &PlanReport) -> AssetRow {
         worst_object: worst,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::{Measured, ObjectPlan, PlanOption, WholeImage, PLAN_SCHEMA};
+
+    /// An object whose plan chose `chosen`, with `highlight_max` per vertex as authored.
+    fn object(name: &str, chosen: PlanShading, highlight_max: f64) -> ObjectPlan {
+        let option = |shading, highlight_max| PlanOption {
+            shading,
+            evaluations: 10,
+            measured: Measured { highlight_max, ..Measured::exact() },
+            failures: vec![],
+            tightest: None,
+        };
+        ObjectPlan {
+            name: name.into(),
+            notes: vec![],
+            vertices: 10,
+            pixels: 100,
+            options: vec![
+                option(PlanShading::Gouraud { subdivide: 0 }, highlight_max),
+                option(PlanShading::Phong, 0.0),
+            ],
+            chosen,
+        }
+    }
+
+    fn plan(objects: Vec<ObjectPlan>, evaluations: u64, all_phong: u64) -> PlanReport {
+        let image = |evaluations| WholeImage { evaluations, measured: Measured::exact(), failures: vec![] };
+        PlanReport {
+            schema: PLAN_SCHEMA.into(),
+            name: "lib-a".into(),
+            objects,
+            plan: image(evaluations),
+            all_gouraud: image(1),
+            all_phong: image(all_phong),
+            views: vec![],
+            statement: String::new(),
+        }
+    }
+
+    #[test]
+    fn an_assets_row_counts_each_shading_and_names_the_first_of_its_worst_objects() {
+        let objects = vec![
+            object("a", PlanShading::Gouraud { subdivide: 0 }, 0.01),
+            object("b", PlanShading::Gouraud { subdivide: 2 }, 0.2),
+            object("c", PlanShading::GouraudRefined, 0.2),
+            object("d", PlanShading::GouraudRefined, 0.1),
+            object("e", PlanShading::Phong, 0.05),
+        ];
+        let row = asset_row("lib/a.glb", &plan(objects, 300, 1200));
+        assert_eq!(row.shading, ShadingCounts { gouraud: 1, subdivided: 1, refined: 2, phong: 1 });
+        assert_eq!((row.objects, row.evaluations, row.all_phong_evaluations), (5, 300, 1200));
+        assert_eq!(row.cost_ratio, Some(0.25));
+        // b and c tie at 0.2, the largest: b comes first in the scene.
+        let worst = row.worst_object.unwrap();
+        assert_eq!(
+            (worst.name.as_str(), worst.highlight_max, worst.chosen),
+            ("b", 0.2, PlanShading::Gouraud { subdivide: 2 })
+        );
+        // Errors growing in scene order: the last is the worst.
+        let rising = vec![object("x", PlanShading::Phong, 0.1), object("y", PlanShading::Phong, 0.3)];
+        assert_eq!(asset_row("lib/b.glb", &plan(rising, 1, 2)).worst_object.unwrap().name, "y");
+    }
+
+    #[test]
+    fn an_asset_that_covers_no_pixel_has_no_cost_ratio() {
+        let row = asset_row("lib/a.glb", &plan(vec![object("a", PlanShading::Phong, 0.0)], 0, 0));
+        assert_eq!(row.cost_ratio, None);
+        assert_eq!(asset_row("lib/a.glb", &plan(vec![], 1, 1)).cost_ratio, Some(1.0));
+    }
+}

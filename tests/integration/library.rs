@@ -131,12 +131,11 @@ fn bad_assets_are_refused_together_before_any_work_or_left_out_and_listed() {
     assert!(stderr.contains("--skip-bad"), "{stderr}");
     assert!(!out.exists(), "nothing is written before every asset is checked");
 
+    // Run from the suite's own folder, the suite named by a bare file name.
     let output = study()
+        .current_dir(dir.path())
         .args(["run", "--quiet", "--skip-bad", "--repetitions", "1", "--finalist-repetitions", "1", "--no-flip"])
-        .arg("--suite")
-        .arg(&suite)
-        .arg("--out")
-        .arg(&out)
+        .args(["--suite", "library.json", "--out", "out"])
         .output()
         .unwrap();
     assert_eq!(output.status.code(), Some(0), "{}", String::from_utf8_lossy(&output.stderr));
@@ -145,9 +144,14 @@ fn bad_assets_are_refused_together_before_any_work_or_left_out_and_listed() {
     assert_eq!(library.assets.len(), 4);
     let skipped: Vec<&str> = library.skipped.iter().map(|s| s.asset.as_str()).collect();
     assert_eq!(skipped, ["props/cut-short.glb", "props/not-json.gltf"]);
-    // The reasons name each file from the suite's folder, not from wherever the run began.
+    // The reasons name each file from the suite's folder, whole.
     for s in &library.skipped {
-        assert!(s.reason.starts_with(&s.asset), "{}: {}", s.asset, s.reason);
+        assert!(
+            s.reason.starts_with(&format!("{}: file: is not valid glTF 2.0", s.asset)),
+            "{}: {}",
+            s.asset,
+            s.reason
+        );
     }
     let findings = std::fs::read_to_string(out.join("FINDINGS.md")).unwrap();
     assert!(findings.contains("2 left out as bad: props/cut-short.glb, props/not-json.gltf."), "{findings}");
