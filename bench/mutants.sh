@@ -38,10 +38,10 @@ group() {
         fuzzy) files=(src/fuzzy.rs) tests=(fuzzy diff_gates_on_real_renders) ;;
         shard) files=(src/shard.rs) tests=(shard::tests every_case_refinement_and_plan adding_a_case_moves shard_auto_reads) ;;
         merge) files=(src/jobs/merge.rs) tests=(shard::) ;;
-        # The plan's two quick tests (4 s); the declared-views plan (31 s) is tried on what
+        # The plan's quick tests (5 s); the declared-views plan (31 s) is tried on what
         # they leave alive with `plan-views`.
-        plan) files=(src/study/plan.rs) tests=(objects::the_plan objects::plan_from) ;;
-        plan-views) files=(src/study/plan.rs) tests=(objects::the_plan objects::plan_from objects::a_plan_for) ;;
+        plan) files=(src/study/plan.rs) tests=(objects::the_plan objects::plan_from objects::a_plans_subdivided) ;;
+        plan-views) files=(src/study/plan.rs) tests=(objects::the_plan objects::plan_from objects::a_plans_subdivided objects::a_plan_for) ;;
         library) files=(src/study/library.rs src/jobs/library.rs) tests=(library::) ;;
         gltf)
             files=(src/asset/gltf_in.rs src/asset/gltf_checks.rs src/asset/glb.rs)

@@ -521,6 +521,71 @@ fn the_plan_lights_a_matte_floor_per_vertex_and_a_glossy_ball_per_fragment() {
     assert_eq!(planned.object_ids.iter().filter(|&&id| id > 0).count(), covered);
 }
 
+#[test]
+fn a_plans_subdivided_options_light_the_subdivided_meshes_vertices_and_flip_where_the_budget_asks() {
+    // Midpoint subdivision adds a vertex per edge (V' = V + E, E' = 2E + 3F): an icosphere
+    // of level 1 (42 vertices, 120 edges, 80 faces) has 162, then 642; a plane of one quad
+    // (4, 5, 2) has 9, then 25.
+    let dir = tempfile::tempdir().unwrap();
+    let ball = json!({ "mesh": { "icosphere": { "level": 1 } }, "transform": { "scale": [0.5, 0.5, 0.5] } });
+    let glossy = json!({ "ks": 0.5, "shininess": 10 });
+    let mut named = ball.clone();
+    named["name"] = json!("ball");
+    named["material"] = glossy.clone();
+    let floor = json!({ "name": "floor", "mesh": { "plane": { "quads": 1 } },
+                        "transform": { "translation": [0, -0.2, -0.5], "scale": [1.6, 1.6, 1] },
+                        "material": { "color": "#8080ff", "kd": 0.8, "ks": 0 } });
+    let light = json!({ "direction": [0.3, 0.4, 1] });
+    let image = json!({ "width": 64, "height": 64 });
+    let two = json!({ "objects": [named, floor], "directional_light": light, "image": image });
+    let one = json!({ "object": ball, "material": glossy, "directional_light": light, "image": image });
+    let (ctx, renderer) = crate::common::gpu();
+    let by_level = |o: &shading_study::report::ObjectPlan| -> Vec<(u32, u64)> {
+        o.options
+            .iter()
+            .filter_map(|p| match p.shading {
+                PlanShading::Gouraud { subdivide } => Some((subdivide, p.evaluations)),
+                _ => None,
+            })
+            .collect()
+    };
+    // FLIP, which this budget asks for, is computed for every option; the default budget's
+    // plan computes none.
+    let budget = Budget { flip_mean: Some(1.0), ..Budget::default() };
+    let scene = load_scene(&write(dir.path(), "two.json", &two)).unwrap();
+    let planned = shading_study::plan(ctx, renderer, "two", &scene, &budget, 2, 1).unwrap();
+    let report = &planned.report;
+    // Each covered pixel is one object's.
+    assert_eq!(report.objects.iter().map(|o| o.pixels).sum::<u64>(), planned.frames.1.covered_count() as u64);
+    assert!(report.objects.iter().all(|o| o.pixels > 0));
+    assert_eq!(by_level(&report.objects[0]), [(0, 42), (1, 162), (2, 642)]);
+    assert_eq!(by_level(&report.objects[1]), [(0, 4), (1, 9), (2, 25)]);
+    for o in &report.objects {
+        for p in &o.options {
+            let flip = p.measured.flip_mean;
+            assert!(flip.is_some_and(|f| (0.0..=1.0).contains(&f)), "{}: {:?}: {flip:?}", o.name, p.shading);
+        }
+    }
+    // The ball is refined for the plan's budget: for one half the default's, further than
+    // for the default's (the FLIP criterion above is met by any image).
+    let refined = |report: &shading_study::report::PlanReport| {
+        report.objects[0].options.iter().find(|p| p.shading == PlanShading::GouraudRefined).unwrap().evaluations
+    };
+    let loose = refined(report);
+    let strict = Budget {
+        p99: Budget::default().p99 / 2.0,
+        highlight_max: Budget::default().highlight_max / 2.0,
+        ..Budget::default()
+    };
+    let report = shading_study::plan(ctx, renderer, "strict", &scene, &strict, 0, 1).unwrap().report;
+    assert!(refined(&report) > loose, "{} vertices for half the budget, {loose} for the default", refined(&report));
+    // One object alone (`object`, not `objects`): the same counts.
+    let scene = load_scene(&write(dir.path(), "one.json", &one)).unwrap();
+    let report = shading_study::plan(ctx, renderer, "one", &scene, &Budget::default(), 2, 1).unwrap().report;
+    assert_eq!(by_level(&report.objects[0]), [(0, 42), (1, 162), (2, 642)]);
+    assert!(report.objects[0].options.iter().all(|p| p.measured.flip_mean.is_none()));
+}
+
 /// The Khronos glTF-Validator's verdict on `file`: (errors, its report line).
 fn validate(file: &Path) -> (bool, String) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/validate.mjs");
