@@ -181,14 +181,9 @@ fn view_frames(
         .collect()
 }
 
-/// The plan drawn as one image: each object's chosen mesh (Phong's as authored), the
-/// scene with each object's subdivision as chosen, and each object's model.
-fn plan_drawing(
-    scene: &Scene,
-    chosen: &[&PlanOption],
-    meshes: &[Mesh],
-    refined: &Mesh,
-) -> (Mesh, Scene, Vec<ShadingModel>) {
+/// The plan drawn as one image: each object's chosen mesh (Phong's as authored, the
+/// others already subdivided or refined, so the scene is drawn as it is) and its model.
+fn plan_drawing(chosen: &[&PlanOption], meshes: &[Mesh], refined: &Mesh) -> (Mesh, Vec<ShadingModel>) {
     let parts: Vec<Mesh> = chosen
         .iter()
         .enumerate()
@@ -198,17 +193,6 @@ fn plan_drawing(
             PlanShading::Phong => meshes[0].part(k),
         })
         .collect();
-    let mut plan_scene = scene.clone();
-    for (k, o) in chosen.iter().enumerate() {
-        let extra = match o.shading {
-            PlanShading::Gouraud { subdivide } => subdivide,
-            PlanShading::GouraudRefined | PlanShading::Phong => 0,
-        };
-        match plan_scene.objects.get_mut(k) {
-            Some(object) => object.subdivide = (object.subdivide + extra).min(MAX_SUBDIVIDE),
-            None => plan_scene.object.subdivide = (plan_scene.object.subdivide + extra).min(MAX_SUBDIVIDE),
-        }
-    }
     let models = chosen
         .iter()
         .map(|o| match o.shading {
@@ -216,7 +200,7 @@ fn plan_drawing(
             PlanShading::Phong => ShadingModel::Phong,
         })
         .collect();
-    (Mesh::concatenate(&parts), plan_scene, models)
+    (Mesh::concatenate(&parts), models)
 }
 
 /// The mesh refined where Gouraud breaks the budget, so each failing object gains
@@ -332,12 +316,12 @@ pub fn plan(
                 .unwrap_or_else(|| o.last().expect("Phong is an option"))
         })
         .collect();
-    let (plan_mesh, plan_scene, models) = plan_drawing(scene, &chosen, &meshes, &refined);
-    let plan_prepared = renderer.prepare(&plan_scene, &plan_mesh)?;
+    let (plan_mesh, models) = plan_drawing(&chosen, &meshes, &refined);
+    let plan_prepared = renderer.prepare(scene, &plan_mesh)?;
     let plan_frame = renderer.render_plan(&plan_prepared, &models)?;
     // A pixel another object takes in the plan (its edges split differently) is coverage
     // the plan changed, not an error of either object's shading.
-    let plan_ids = object_ids(renderer, &plan_scene, &plan_mesh)?;
+    let plan_ids = object_ids(renderer, scene, &plan_mesh)?;
     let same_object = reference.masked(|i| ids[i] == plan_ids[i]);
     let evaluations = chosen.iter().map(|o| o.evaluations).sum();
     let plan_whole = whole_image(&same_object, &plan_frame, evaluations, budget)?;
