@@ -45,6 +45,8 @@ pub struct LoadedSuite {
     pub suite: SuiteFile,
     /// Its libraries as listed and checked by [`LoadedSuite::with_libraries`].
     pub libraries: Vec<LibraryListing>,
+    /// The scenes of the library plans, built once when their assets were checked.
+    pub(super) library_scenes: std::collections::HashMap<String, Scene>,
     builtin: bool,
     text: String,
 }
@@ -128,13 +130,16 @@ impl LoadedSuite {
             .collect()
     }
 
-    /// Every plan with its scene built and checked.
+    /// Every plan with its scene built and checked (a library's, as its check built it).
     pub fn checked_plans(&self) -> Result<Vec<(&crate::study::PlanSpec, Scene)>, Error> {
         self.suite
             .plans
             .iter()
             .enumerate()
             .map(|(k, spec)| {
+                if let Some(scene) = self.library_scenes.get(&spec.name) {
+                    return Ok((spec, scene.clone()));
+                }
                 let scene = self.suite.plan_scene(spec, &self.path, |p| self.read(p))?;
                 let where_ = || format!("{}: plans[{k}] ({})", self.path.display(), spec.name);
                 within(crate::load::load_mesh(&scene), where_)?;
@@ -170,7 +175,7 @@ pub fn builtin_or_file_suite(suite: &str) -> Result<LoadedSuite, Error> {
         }
     };
     let parsed = SuiteFile::from_json(&text, &path)?;
-    Ok(LoadedSuite { path, suite: parsed, libraries: Vec::new(), builtin, text })
+    Ok(LoadedSuite { path, suite: parsed, libraries: Vec::new(), library_scenes: Default::default(), builtin, text })
 }
 
 /// A suite is input: every case's scene must build before anything renders.

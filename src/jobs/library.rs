@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::jobs::inputs::LoadedSuite;
 use crate::report::SkippedAsset;
+use crate::scene::Scene;
 use crate::study::{LibraryListing, LibrarySpec, PlanSpec};
 
 impl LoadedSuite {
@@ -22,8 +23,9 @@ impl LoadedSuite {
             let mut listing = LibraryListing { name: library.name.clone(), ..LibraryListing::default() };
             for asset in assets {
                 match self.checked_asset(library, &asset) {
-                    Ok(spec) => {
+                    Ok((spec, scene)) => {
                         listing.assets.push((asset, spec.name.clone()));
+                        self.library_scenes.insert(spec.name.clone(), scene);
                         self.suite.plans.push(spec);
                     }
                     Err(reason) => {
@@ -56,8 +58,8 @@ impl LoadedSuite {
         Ok(self)
     }
 
-    /// One asset as a plan of the suite, its scene built and its meshes read.
-    fn checked_asset(&self, library: &LibrarySpec, asset: &str) -> Result<PlanSpec, String> {
+    /// One asset as a plan of the suite, with its scene built and its meshes read.
+    fn checked_asset(&self, library: &LibrarySpec, asset: &str) -> Result<(PlanSpec, Scene), String> {
         let name = crate::study::asset_plan_name(&library.name, asset)?;
         if self.suite.plans.iter().any(|p| p.name == name) {
             return Err(format!(
@@ -67,7 +69,7 @@ impl LoadedSuite {
         let spec = crate::study::asset_plan(library, asset, name);
         let scene = self.suite.plan_scene(&spec, &self.path, |p| self.read(p)).map_err(|e| e.to_string())?;
         crate::load::load_mesh(&scene).map_err(|e| e.to_string())?;
-        Ok(spec)
+        Ok((spec, scene))
     }
 }
 
