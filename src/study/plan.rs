@@ -372,3 +372,27 @@ pub fn plan(
         object_ids: ids,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 10×10 frame of a grey object where `covered` says, the background (black) elsewhere.
+    fn grey(covered: impl Fn(usize) -> bool) -> Frame {
+        let color = (0..100).map(|i| if covered(i) { [0.5, 0.5, 0.5, 1.0] } else { [0.0; 4] }).collect();
+        Frame { width: 10, height: 10, color, terms: None }
+    }
+
+    #[test]
+    fn an_option_is_judged_on_the_pixels_both_frames_cover() {
+        // The option shades every pixel it covers exactly as the reference does, but leaves
+        // 3 of the object's 100 pixels to the background (a split edge's silhouette). Those
+        // 3 are coverage mismatch (3 %), not shading error: over the pixels both cover, the
+        // error is 0. Judged on the pixels either covers, the 3 would be 0.5 off, past p99.
+        let reference = grey(|_| true);
+        let option = grey(|i| !(i == 0 || i == 9 || i == 90));
+        let (measured, _) = judge(&reference, &option, &Budget::default()).unwrap();
+        assert_eq!((measured.p99, measured.max), (0.0, 0.0));
+        assert!((measured.coverage_mismatch - 0.03).abs() < 1e-12, "{}", measured.coverage_mismatch);
+    }
+}
