@@ -4,9 +4,9 @@
 # slurm.conf, state and spool in a temporary folder), then docs/examples/slurm-array.sh
 # submitted with sbatch (4 array tasks) and a merge job after it (afterok), whose merged
 # summary.json must equal one unsharded run's bytes, for each suite given. Then, on the
-# first, a cluster's faults: one task cancelled leaves the others' shards whole, the merge
-# job never runs and a merge by hand names the missing shard, and that task submitted
-# alone again mends the study to the same bytes.
+# first, a cluster's faults: one task cancelled and one on a hung node killed at its time
+# limit leave the others' shards whole, the merge job never runs and a merge by hand names
+# the missing shards, and those tasks submitted again mend the study to the same bytes.
 #
 #   bash bench/slurm.sh [SUITE...]      default: the default suite, then the library of glTF
 #                                       assets (assets/library/library.json)
@@ -127,6 +127,8 @@ AccountingStorageType=accounting_storage/none
 JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
 MinJobAge=3600
+# A task past its time limit is killed 5 s after its SIGTERM (default 30 s).
+KillWait=5
 $node NodeAddr=127.0.0.1 State=UNKNOWN
 PartitionName=batch Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
@@ -188,10 +190,22 @@ done
 
 suite=${suites[0]}
 unsharded="$work/suite-1/unsharded"
-echo "== $suite: a cancelled task: the others stay whole, the merge does not run, its resubmission mends"
+echo "== $suite: faults: task 3 cancelled, task 2 on a node that hangs until its time limit"
 mkdir "$work/faults" && cd "$work/faults"
-# Held, so the task is cancelled before it starts, whatever the machine's speed.
-array=$(sbatch --parsable --hold --export=ALL,STUDY_SUITE="$suite" "$root/docs/examples/slurm-array.sh")
+# A node that hangs: on task 2 the study starts and is stopped at once (as a process stuck
+# in a driver is), so Slurm kills the task at its time limit, one minute here.
+mkdir hanging-node
+cat >hanging-node/shading-study <<SCRIPT
+#!/usr/bin/env bash
+[ "\${SLURM_ARRAY_TASK_ID:-}" = 2 ] || exec "$bin/shading-study" "\$@"
+"$bin/shading-study" "\$@" & study=\$!
+kill -STOP "\$study"
+while kill -0 "\$study" 2>/dev/null; do sleep 1; done
+SCRIPT
+chmod +x hanging-node/shading-study
+# Held, so task 3 is cancelled before it starts, whatever the machine's speed.
+array=$(sbatch --parsable --hold --time=1 --export=ALL,STUDY_SUITE="$suite",PATH="$PWD/hanging-node:$PATH" \
+    "$root/docs/examples/slurm-array.sh")
 scancel "${array}_3"
 # A task cancelled before it starts leaves the array (without accounting, Slurm keeps no
 # record of it): the array's pending tasks say so, and the controller's log.
@@ -204,22 +218,25 @@ merge=$(sbatch --parsable --dependency="afterok:$array" --job-name=shading-study
     --wrap "shading-study merge --quiet shards/* --out merged")
 wait_for "done_jobs $array" "array job $array" || fail "the array did not finish"
 states "$array"
-[ "$(count_in "$array" 'COMPLETED exit=0:0')" = 3 ] || fail "the other three tasks did not complete"
-[ ! -e shards/3 ] && [ -f shards/1/shard.json ] && [ -f shards/2/shard.json ] && [ -f shards/4/shard.json ] ||
-    fail "the three shards are not whole, or the cancelled task wrote something"
+[ "$(count_in "$array" 'COMPLETED exit=0:0')" = 2 ] || fail "tasks 1 and 4 did not complete"
+states "$array" | grep -q "task 2: TIMEOUT " || fail "task 2 was not ended by its time limit"
+grep -q "Time limit exhausted for JobId=${array}_2" "$work/slurmctld.log" || fail "slurmctld did not time task 2 out"
+[ ! -e shards/2 ] && [ ! -e shards/3 ] && [ -f shards/1/shard.json ] && [ -f shards/4/shard.json ] ||
+    fail "shards 1 and 4 are not whole, or a task that did not finish wrote something"
 wait_for "scontrol -o show job $merge | grep -q 'Reason=DependencyNeverSatisfied'" "the merge job to be held for good" ||
-    fail "the merge job after a cancelled task is not held for good"
+    fail "the merge job after a failed array is not held for good"
 echo "merge job $merge: $(scontrol -o show job "$merge" | grep -Eo 'JobState=[A-Z]+ Reason=[A-Za-z]+')"
 scancel "$merge"
 status=0
 shading-study merge --quiet shards/* --out merged 2>refusal.txt || status=$?
 cat refusal.txt
-[ "$status" = 2 ] || fail "a merge without shard 3 exited $status, not 2"
-grep -q 'shard 3/4 missing' refusal.txt || fail "the merge's refusal does not name shard 3/4"
-again=$(sbatch --parsable --array=3 --export=ALL,STUDY_SUITE="$suite" "$root/docs/examples/slurm-array.sh")
-wait_for "done_jobs $again" "the resubmitted task $again" || fail "the resubmitted task did not finish"
+[ "$status" = 2 ] || fail "a merge without shards 2 and 3 exited $status, not 2"
+grep -q 'shards 2/4, 3/4 missing' refusal.txt || fail "the merge's refusal does not name shards 2/4 and 3/4"
+[ ! -e merged ] || fail "the refused merge wrote $PWD/merged"
+again=$(sbatch --parsable --array=2-3 --export=ALL,STUDY_SUITE="$suite" "$root/docs/examples/slurm-array.sh")
+wait_for "done_jobs $again" "the resubmitted tasks $again" || fail "the resubmitted tasks did not finish"
 states "$again"
-[ "$(count_in "$again" 'COMPLETED exit=0:0')" = 1 ] || fail "the resubmitted task did not complete"
+[ "$(count_in "$again" 'COMPLETED exit=0:0')" = 2 ] || fail "the resubmitted tasks did not complete"
 shading-study merge --quiet shards/* --out merged
 cmp merged/summary.json "$unsharded/summary.json" || fail "the mended study's summary.json differs from one run's"
 echo "mended: merged summary.json = one unsharded run's, byte for byte"

@@ -3,8 +3,8 @@
 #   sbatch --parsable docs/examples/slurm-array.sh          # prints the array's job id
 #   sbatch --dependency=afterok:<job id> --wrap \
 #     "shading-study merge $PWD/shards/* --out $PWD/reports/latest"
-# A task that failed or was cancelled leaves the others' shards whole, and the merge job
-# never starts (afterok); run that task alone again, then the merge:
+# A task that failed, was cancelled or ran past its time limit leaves the others' shards
+# whole, and the merge job never starts (afterok); run that task alone again, then merge:
 #   sbatch --array=3 docs/examples/slurm-array.sh
 # Checked on a real one-node Slurm 22.05 by bench/slurm.sh (CI runs it on the quick suite
 # and the library of assets/library).

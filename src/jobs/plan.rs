@@ -30,10 +30,27 @@ pub struct PlanSettings {
     pub repetitions: u32,
 }
 
+/// Where `scene` names a folder or a glob of assets: how to plan them, as a suite's library
+/// (one plan each, one table, shardable), which is where many assets are planned.
+fn library_hint(scene: &std::path::Path) -> Option<String> {
+    let text = scene.display().to_string();
+    if !scene.is_dir() && !text.contains(['*', '?', '[']) {
+        return None;
+    }
+    Some(format!(
+        "{text}: `plan` takes one scene; a folder or glob of assets is planned as a suite's library: write \
+         {{\"sweeps\": [], \"libraries\": [{{\"name\": \"assets\", \"assets\": {text:?}}}]}} to a file in the \
+         current folder and run `shading-study run --suite FILE` (docs/gltf.md, \"A library of assets\")"
+    ))
+}
+
 /// Plans and writes plan.json, timings.json, plan.png, phong.png and objects.png into
 /// `settings.out`. The plan fails the budget as one image where `report.plan.failures`
 /// is not empty.
 pub fn plan_scene(settings: &PlanSettings, progress: &dyn Progress) -> Result<Planned, Error> {
+    if let Some(why) = library_hint(&settings.scene) {
+        return Err(Error::Input(why));
+    }
     let loaded = load_scene_and_mesh(&settings.scene, progress)?;
     let budget = settings.budget.over(Budget::default());
     let ctx = Context::new()?;

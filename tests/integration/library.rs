@@ -224,3 +224,30 @@ fn the_report_format_describes_every_key_of_a_librarys_table() {
     let missing: Vec<&String> = keys.iter().filter(|k| !docs.contains(&format!("`{k}`"))).collect();
     assert!(missing.is_empty(), "docs/report-format.md does not describe {missing:?}");
 }
+
+#[test]
+fn plan_given_a_folder_or_glob_gives_the_suite_that_plans_it_as_a_library() {
+    let dir = tempfile::tempdir().unwrap();
+    let props = dir.path().join("props");
+    std::fs::create_dir(&props).unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/library/matte-box.glb"),
+        props.join("matte-box.glb"),
+    )
+    .unwrap();
+    for given in ["props", "props/*.glb"] {
+        let output = study().current_dir(dir.path()).args(["plan", "--scene", given, "--out", "out"]).output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{stderr}");
+        assert!(!dir.path().join("out").exists(), "a refused plan wrote its folder");
+        // The suite the message gives, written where it says, plans the folder's asset.
+        let suite = stderr.split("write ").nth(1).and_then(|s| s.split(" to a file in the current folder").next());
+        let suite = suite.unwrap_or_else(|| panic!("no suite in: {stderr}"));
+        std::fs::write(dir.path().join("suite.json"), suite).unwrap();
+        let listed = shading_study::jobs::builtin_or_file_suite(dir.path().join("suite.json").to_str().unwrap())
+            .and_then(|l| l.with_libraries(false))
+            .unwrap_or_else(|e| panic!("{given}: the suggested suite {suite}: {e}"));
+        let assets: Vec<_> = listed.libraries[0].assets.iter().map(|(a, _)| a.as_str()).collect();
+        assert_eq!(assets, ["props/matte-box.glb"], "{given}");
+    }
+}
