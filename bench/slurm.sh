@@ -193,7 +193,7 @@ unsharded="$work/suite-1/unsharded"
 echo "== $suite: faults: task 3 cancelled, task 2 on a node that hangs until its time limit"
 mkdir "$work/faults" && cd "$work/faults"
 # A node that hangs: on task 2 the study starts and is stopped at once (as a process stuck
-# in a driver is), so Slurm kills the task at its time limit, one minute here.
+# in a driver is), so Slurm ends the task at its time limit, set to one minute for it alone.
 mkdir hanging-node
 cat >hanging-node/shading-study <<SCRIPT
 #!/usr/bin/env bash
@@ -204,9 +204,10 @@ while kill -0 "\$study" 2>/dev/null; do sleep 1; done
 SCRIPT
 chmod +x hanging-node/shading-study
 # Held, so task 3 is cancelled before it starts, whatever the machine's speed.
-array=$(sbatch --parsable --hold --time=1 --export=ALL,STUDY_SUITE="$suite",PATH="$PWD/hanging-node:$PATH" \
+array=$(sbatch --parsable --hold --export=ALL,STUDY_SUITE="$suite",PATH="$PWD/hanging-node:$PATH" \
     "$root/docs/examples/slurm-array.sh")
 scancel "${array}_3"
+scontrol update JobId="${array}_2" TimeLimit=1
 # A task cancelled before it starts leaves the array (without accounting, Slurm keeps no
 # record of it): the array's pending tasks say so, and the controller's log.
 pending=$(squeue -h -r -j "$array" -o %K | sort -n | tr '\n' ' ')
