@@ -74,3 +74,60 @@ pub fn to_level(value: f32) -> u8 {
     let unit = if low < 1.0 { low } else { 1.0 };
     (f64::from(unit) * 255.0 + 0.5) as u8
 }
+
+/// An 8-bit image as decoded from a file: RGB or RGBA, row-major, top row first. A diff
+/// reads its bytes as they are, so its float frame (16 bytes a pixel) need never exist.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pixels8 {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// 3 (RGB, every pixel covered) or 4 (RGBA, covered where alpha > 0).
+    pub channels: usize,
+    /// The channels of each pixel in turn.
+    pub data: Vec<u8>,
+}
+
+impl Pixels8 {
+    /// The whole image as a frame: colours k/255, coverage 0 or 1, no terms.
+    pub fn to_frame(&self) -> Frame {
+        let c = self.channels;
+        let color = self
+            .data
+            .chunks_exact(c)
+            .map(|p| {
+                let covered = c == 3 || p[3] > 0;
+                [LEVELS[p[0] as usize], LEVELS[p[1] as usize], LEVELS[p[2] as usize], f32::from(u8::from(covered))]
+            })
+            .collect();
+        Frame { width: self.width, height: self.height, color, terms: None }
+    }
+
+    /// The RGB bytes (the alpha left out).
+    pub fn rgb(&self) -> std::borrow::Cow<'_, [u8]> {
+        match self.channels {
+            3 => std::borrow::Cow::Borrowed(&self.data),
+            _ => self.data.chunks_exact(self.channels).flat_map(|p| [p[0], p[1], p[2]]).collect(),
+        }
+    }
+
+    /// [`Pixels8::rgb`], owned.
+    pub fn into_rgb(self) -> Vec<u8> {
+        match self.channels {
+            3 => self.data,
+            _ => self.rgb().into_owned(),
+        }
+    }
+}
+
+/// Each 8-bit level as a frame's colour holds it: k/255.
+pub(crate) static LEVELS: [f32; 256] = {
+    let mut levels = [0f32; 256];
+    let mut k = 0;
+    while k < 256 {
+        levels[k] = k as f32 / 255.0;
+        k += 1;
+    }
+    levels
+};

@@ -4,7 +4,9 @@
 use image::RgbImage;
 
 use crate::diff::{check_sizes, BandedDiff, Coverage, Diff, DiffError, DiffOptions, F32x4, TermWeights};
-use crate::frame::{to_level, Frame};
+use rayon::prelude::*;
+
+use crate::frame::{to_level, Frame, Pixels8, LEVELS};
 
 /// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
 /// composite stays viewable (the full-resolution heatmap is its own file).
@@ -30,6 +32,40 @@ impl Shown {
         let mut panel = ReducedPanel::new(frame.width, frame.height);
         panel.add_band(frame);
         panel.finish(frame.to_rgb8())
+    }
+
+    /// 8-bit RGB colours as shown: the panel reduced from them as [`Shown::of`] reduces a
+    /// frame's (the same sums in the same order), its rows in parallel.
+    pub fn of_rgb8(width: u32, height: u32, rgb: Vec<u8>) -> Shown {
+        let k = composite_factor(height);
+        let image = RgbImage::from_raw(width, height, rgb).expect("colours match the image's size");
+        if k == 1 {
+            return Shown { image, reduced: None };
+        }
+        let (w, h) = (width.div_ceil(k), height.div_ceil(k));
+        let source_row = 3 * width as usize;
+        let mut out = vec![0u8; 3 * w as usize * h as usize];
+        out.par_chunks_mut(3 * w as usize).zip(image.as_raw().par_chunks(source_row * k as usize)).for_each(
+            |(out, rows)| {
+                let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
+                let mut sums = vec![(F32x4::splat(0.0), 0u32); w as usize];
+                for row in rows.chunks(source_row) {
+                    for ((sum, count), block) in sums.iter_mut().zip(row.chunks(3 * k as usize)) {
+                        for p in block.chunks_exact(3) {
+                            let pixel = [LEVELS[p[0] as usize], LEVELS[p[1] as usize], LEVELS[p[2] as usize], 1.0];
+                            *sum = sum.add(F32x4::new(pixel).max(zero).min(one));
+                        }
+                        *count += (block.len() / 3) as u32;
+                    }
+                }
+                for (o, (sum, count)) in out.chunks_exact_mut(3).zip(&sums) {
+                    let mean = sum.to_array().map(|c| c / *count as f32);
+                    o.copy_from_slice(&[to_level(mean[0]), to_level(mean[1]), to_level(mean[2])]);
+                }
+            },
+        );
+        let reduced = RgbImage::from_raw(w, h, out).expect("one reduced row per block of rows");
+        Shown { image, reduced: Some(reduced) }
     }
 
     /// The composite's panel: the reduced one, or the image itself.
@@ -162,4 +198,96 @@ pub fn diff_and_show(
     let mut shown = ShownDiff::new(reference.width, reference.height, options, weights, terms);
     shown.add_band(reference, test)?;
     shown.finish()
+}
+
+/// Diffs two 8-bit images and shows both: the same diff and pictures as [`diff_and_show`]
+/// on their frames, from their bytes (the frames, 32 bytes a pixel, never exist).
+pub fn diff_and_show_pixels(
+    reference: Pixels8,
+    test: Pixels8,
+    options: &DiffOptions,
+) -> Result<(Diff, Shown, Shown), DiffError> {
+    let d = crate::diff::diff_pixels(&reference, &test, options)?;
+    let (width, height) = (reference.width, reference.height);
+    let (reference, test) = rayon::join(
+        || Shown::of_rgb8(width, height, reference.into_rgb()),
+        || Shown::of_rgb8(width, height, test.into_rgb()),
+    );
+    Ok((d, reference, test))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diff::Compared;
+
+    /// Pseudo-random 8-bit images of `channels` channels, alpha 0 on some rows when it has
+    /// alpha, the test a few levels off the reference where `differs`.
+    fn images(width: u32, height: u32, channels: [usize; 2], differs: impl Fn(u32, u32) -> bool) -> [Pixels8; 2] {
+        let mut state = 0x2545_f491_u32;
+        let mut next = move || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 24) as u8
+        };
+        let mut pixels = [Vec::new(), Vec::new()];
+        for y in 0..height {
+            for x in 0..width {
+                let reference = [next(), next(), next()];
+                let test = if differs(x, y) { reference.map(|c| c.saturating_add(next() % 40)) } else { reference };
+                for (k, (out, rgb)) in pixels.iter_mut().zip([reference, test]).enumerate() {
+                    out.extend_from_slice(&rgb);
+                    if channels[k] == 4 {
+                        // Uncovered bands of rows, different in the two images, and a faint alpha.
+                        let alpha = if (y / 37 + k as u32).is_multiple_of(5) {
+                            0
+                        } else if x.is_multiple_of(9) {
+                            1
+                        } else {
+                            255
+                        };
+                        out.push(alpha);
+                    }
+                }
+            }
+        }
+        let [reference, test] = pixels;
+        [
+            Pixels8 { width, height, channels: channels[0], data: reference },
+            Pixels8 { width, height, channels: channels[1], data: test },
+        ]
+    }
+
+    #[test]
+    fn a_diff_of_8_bit_images_is_the_diff_of_their_frames() {
+        // 389 × 1031: several of the kernel's chunks and a last partial one, an odd width,
+        // and taller than the composite, so its panels are reduced (by 2) with partial blocks.
+        for channels in [[3, 3], [4, 4], [3, 4], [4, 3]] {
+            let [reference, test] = images(389, 1031, channels, |x, y| (x + 2 * y) % 7 < 3 || y > 1000);
+            for compared in [Compared::Either, Compared::Both] {
+                let options = DiffOptions { flip: channels == [4, 4], compared, ..DiffOptions::default() };
+                let (whole, whole_reference, whole_test) =
+                    diff_and_show(&reference.to_frame(), &test.to_frame(), &options, None).unwrap();
+                let (d, shown_reference, shown_test) =
+                    diff_and_show_pixels(reference.clone(), test.clone(), &options).unwrap();
+                let what = format!("{channels:?}, {compared:?}");
+                assert!(d.error == whole.error, "{what}: error map");
+                assert_eq!((&d.max_channel, &d.euclidean), (&whole.max_channel, &whole.euclidean), "{what}");
+                assert_eq!(d.coverage, whole.coverage, "{what}");
+                assert!(d.coverage.mismatched > 0 || channels == [3, 3], "{what}: coverage differs somewhere");
+                assert_eq!(d.flip.map(|f| (f.map, f.mean)), whole.flip.map(|f| (f.map, f.mean)), "{what}: FLIP");
+                for (shown, frame) in [(&shown_reference, &whole_reference), (&shown_test, &whole_test)] {
+                    assert!(shown.image == frame.image && shown.reduced.is_some(), "{what}: colours");
+                    assert!(shown.reduced == frame.reduced, "{what}: the reduced panel");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn images_of_different_sizes_are_refused() {
+        let [reference, _] = images(20, 10, [3, 3], |_, _| false);
+        let [test, _] = images(10, 20, [4, 4], |_, _| false);
+        let refused = diff_and_show_pixels(reference, test, &DiffOptions::default()).err();
+        assert_eq!(refused, Some(DiffError::SizeMismatch { reference: (20, 10), test: (10, 20) }));
+    }
 }

@@ -3,11 +3,11 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::frame::Frame;
+use crate::frame::{Frame, Pixels8, LEVELS};
 
 use super::simd::F32x4;
 use super::stats::{finish, Accumulator, Statistics, BLOCK, CHUNK};
-use super::DiffError;
+use super::{Coverage, DiffError};
 
 /// Which pixels a diff compares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -229,6 +229,122 @@ fn errors_of_block<const BOTH: bool>(
         max_rest.copy_from_slice(&largest.to_array()[..len]);
         euclidean_rest.copy_from_slice(&distance.to_array()[..len]);
         compared += on.count_ones(); // padding is never compared
+    }
+    compared
+}
+
+impl ErrorMap {
+    /// The error map of two 8-bit images, the statistics of both errors and the images'
+    /// coverage, in one pass over their bytes: the same values as [`ErrorMap::recompute_over`]
+    /// on their frames (each channel k/255, covered where alpha > 0), without the frames.
+    pub fn of_pixels(
+        reference: &Pixels8,
+        test: &Pixels8,
+        compared: Compared,
+    ) -> Result<(ErrorMap, Statistics, Statistics, Coverage), DiffError> {
+        let (width, height) = (reference.width, reference.height);
+        if (width, height) != (test.width, test.height) {
+            return Err(DiffError::SizeMismatch { reference: (width, height), test: (test.width, test.height) });
+        }
+        let n = width as usize * height as usize;
+        let mut map =
+            ErrorMap { width, height, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
+        let (rc, tc) = (reference.channels, test.channels);
+        let inputs = reference.data.par_chunks(CHUNK * rc).zip(test.data.par_chunks(CHUNK * tc));
+        let outputs = map
+            .mask
+            .par_chunks_mut(CHUNK)
+            .zip(map.max_channel.par_chunks_mut(CHUNK))
+            .zip(map.euclidean.par_chunks_mut(CHUNK));
+        let partials: Vec<(Accumulator, Accumulator, Coverage)> = inputs
+            .zip(outputs)
+            .map(|((reference, test), ((mask, max_channel), euclidean))| {
+                let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
+                let mut coverage = Coverage { reference: 0, test: 0, mismatched: 0 };
+                let blocks = reference.chunks(BLOCK * rc).zip(test.chunks(BLOCK * tc));
+                let outputs =
+                    mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
+                for ((r, t), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
+                    let (out, c) = ((&mut *mask, &mut *max_channel, &mut *euclidean), &mut coverage);
+                    let count = match (compared, rc, tc) {
+                        (Compared::Either, 3, 3) => errors_of_pixels::<false, 3, 3>(r, t, out, c),
+                        (Compared::Either, 3, _) => errors_of_pixels::<false, 3, 4>(r, t, out, c),
+                        (Compared::Either, _, 3) => errors_of_pixels::<false, 4, 3>(r, t, out, c),
+                        (Compared::Either, _, _) => errors_of_pixels::<false, 4, 4>(r, t, out, c),
+                        (Compared::Both, 3, 3) => errors_of_pixels::<true, 3, 3>(r, t, out, c),
+                        (Compared::Both, 3, _) => errors_of_pixels::<true, 3, 4>(r, t, out, c),
+                        (Compared::Both, _, 3) => errors_of_pixels::<true, 4, 3>(r, t, out, c),
+                        (Compared::Both, _, _) => errors_of_pixels::<true, 4, 4>(r, t, out, c),
+                    };
+                    max_stats.add_block(max_channel, count);
+                    euclidean_stats.add_block(euclidean, count);
+                }
+                (max_stats, euclidean_stats, coverage)
+            })
+            .collect();
+        let mut coverage = Coverage { reference: 0, test: 0, mismatched: 0 };
+        let (mut max_parts, mut euclidean_parts) = (Vec::new(), Vec::new());
+        for (max_stats, euclidean_stats, part) in partials {
+            max_parts.push(max_stats);
+            euclidean_parts.push(euclidean_stats);
+            coverage.reference += part.reference;
+            coverage.test += part.test;
+            coverage.mismatched += part.mismatched;
+        }
+        let max_channel = finish(&max_parts, &map.max_channel, &map.mask, width);
+        let euclidean = finish(&euclidean_parts, &map.euclidean, &map.mask, width);
+        Ok((map, max_channel, euclidean, coverage))
+    }
+}
+
+/// Four pixels of an 8-bit image of `C` channels from pixel `first` on, as a frame holds
+/// them (k/255, coverage 0 or 1), padded with uncovered ones past its end.
+#[inline(always)]
+fn quad_of<const C: usize>(bytes: &[u8], first: usize) -> [[f32; 4]; 4] {
+    std::array::from_fn(|k| match bytes.get((first + k) * C..(first + k + 1) * C) {
+        Some(p) => {
+            let covered = C == 3 || p[3] > 0;
+            [LEVELS[p[0] as usize], LEVELS[p[1] as usize], LEVELS[p[2] as usize], f32::from(u8::from(covered))]
+        }
+        None => [0.0; 4],
+    })
+}
+
+/// Whether a pixel of an 8-bit image is covered: always without alpha, else alpha > 0.
+fn covered(pixel: &[u8]) -> bool {
+    pixel.len() == 3 || pixel[3] > 0
+}
+
+/// [`errors_of_block`] on a block of both images' pixels, of `RC` and `TC` channels,
+/// counting their coverage into `coverage`.
+fn errors_of_pixels<const BOTH: bool, const RC: usize, const TC: usize>(
+    reference: &[u8],
+    test: &[u8],
+    (mask, max_channel, euclidean): (&mut [bool], &mut [f32], &mut [f32]),
+    coverage: &mut Coverage,
+) -> u32 {
+    let mut compared = 0;
+    let outputs = mask.chunks_mut(4).zip(max_channel.chunks_mut(4)).zip(euclidean.chunks_mut(4));
+    for (k, ((mask, max_channel), euclidean)) in outputs.enumerate() {
+        let (on, largest, distance) =
+            quad_errors::<BOTH>(&quad_of::<RC>(reference, 4 * k), &quad_of::<TC>(test, 4 * k));
+        let len = mask.len();
+        mask.copy_from_slice(&MASKS[on as usize][..len]);
+        max_channel.copy_from_slice(&largest.to_array()[..len]);
+        euclidean.copy_from_slice(&distance.to_array()[..len]);
+        compared += on.count_ones(); // padding is never compared
+    }
+    let pixels = (reference.len() / RC) as u64;
+    if RC == 3 && TC == 3 {
+        coverage.reference += pixels;
+        coverage.test += pixels;
+    } else {
+        for (r, t) in reference.chunks_exact(RC).zip(test.chunks_exact(TC)) {
+            let (r, t) = (covered(r), covered(t));
+            coverage.reference += u64::from(r);
+            coverage.test += u64::from(t);
+            coverage.mismatched += u64::from(r != t);
+        }
     }
     compared
 }

@@ -22,7 +22,7 @@ pub use stats::{statistics, FractionAbove, InLevels, Statistics, LEVEL_THRESHOLD
 
 use serde::{Deserialize, Serialize};
 
-use crate::frame::Frame;
+use crate::frame::{Frame, Pixels8};
 use crate::shading::LightingParams;
 
 /// FLIP's default viewing condition: a 0.7 m distance to a 0.69 m wide 3840-pixel monitor
@@ -177,6 +177,18 @@ pub struct Flip {
     pub mean: f64,
 }
 
+/// The diff of two 8-bit images (no lighting terms): the same as [`diff`] on their frames,
+/// from their bytes in one pass.
+pub fn diff_pixels(reference: &Pixels8, test: &Pixels8, options: &DiffOptions) -> Result<Diff, DiffError> {
+    let (error, max_channel, euclidean, coverage) = ErrorMap::of_pixels(reference, test, options.compared)?;
+    let flip = options.flip.then(|| {
+        let (width, height) = (error.width, error.height);
+        let map = flip_map(&reference.rgb(), &test.rgb(), width, height, options.pixels_per_degree, FLIP_BAND_ROWS);
+        flip_with_mean(map, &error.mask)
+    });
+    Ok(Diff { error, max_channel, euclidean, coverage, flip, attribution: None, highlights: None, light_pools: None })
+}
+
 /// Rows per band of a banded FLIP: enough that the margins add little.
 const FLIP_BAND_ROWS: u32 = 256;
 
@@ -186,9 +198,9 @@ pub fn flip_percentile(flip: &Flip, mask: &[bool], q: f64) -> f64 {
     if values.is_empty() {
         return 0.0;
     }
-    values.sort_unstable_by(f32::total_cmp);
     let rank = ((q * values.len() as f64).ceil() as usize).clamp(1, values.len());
-    f64::from(values[rank - 1])
+    // The value a sort would put at that rank, found in linear time.
+    f64::from(*values.select_nth_unstable_by(rank - 1, f32::total_cmp).1)
 }
 
 /// FLIP's map with its mean over the compared pixels of `mask`.
@@ -204,24 +216,64 @@ fn flip_with_mean(map: Vec<f32>, mask: &[bool]) -> Flip {
 }
 
 /// FLIP's error map of two 8-bit RGB images, computed on bands of `band` rows in parallel
-/// (nv-flip runs on one core). FLIP's separable filters reach ⌈0.135 · ppd⌉ rows (its
-/// spatial filter; the feature filter ⌈0.123 · ppd⌉), so each band is computed with a wider
-/// margin of rows around it and keeps its own rows: exactly the whole-image values.
+/// (nv-flip runs on one core). FLIP's separable filters reach ⌈0.135 · ppd⌉ pixels (its
+/// spatial filter; the feature filter ⌈0.123 · ppd⌉), so a pixel's value depends only on
+/// the pixels within a wider margin of it: each band is computed on its rows with that
+/// margin around them, and only across the columns where the two images differ (with the
+/// margin twice: the pixels a difference reaches, and what they read). Everywhere else both
+/// images are the same within the margin, and FLIP is exactly 0 (no colour and no feature
+/// difference). These are exactly the whole-image values.
 fn flip_map(reference: &[u8], test: &[u8], width: u32, height: u32, pixels_per_degree: f64, band: u32) -> Vec<f32> {
     use rayon::prelude::*;
     let margin = (0.2 * pixels_per_degree).ceil() as u32 + 2;
     let row = width as usize * 3;
+    // Each row's first and last column where the images differ.
+    let differing: Vec<Option<(u32, u32)>> = reference
+        .par_chunks(row)
+        .zip(test.par_chunks(row))
+        .map(|(r, t)| {
+            let differs = |x: &usize| r[3 * x..3 * x + 3] != t[3 * x..3 * x + 3];
+            let first = (0..width as usize).find(differs)?;
+            let last = (0..width as usize).rev().find(differs)?;
+            Some((first as u32, last as u32))
+        })
+        .collect();
     let bands: Vec<Vec<f32>> = (0..height.div_ceil(band))
         .into_par_iter()
         .map(|k| {
             let (start, end) = (k * band, ((k + 1) * band).min(height));
+            let mut own = vec![0f32; (end - start) as usize * width as usize];
             let (top, bottom) = (start.saturating_sub(margin), (end + margin).min(height));
-            let rows = |rgb: &[u8]| {
-                nv_flip::FlipImageRgb8::with_data(width, bottom - top, &rgb[top as usize * row..bottom as usize * row])
+            let spans = differing[top as usize..bottom as usize].iter().flatten();
+            let Some((first, last)) = spans.fold(None, |span: Option<(u32, u32)>, &(a, b)| {
+                Some(span.map_or((a, b), |(lo, hi)| (lo.min(a), hi.max(b))))
+            }) else {
+                return own;
             };
-            let errors = nv_flip::flip(rows(reference), rows(test), pixels_per_degree as f32).to_vec();
-            let own = (start - top) as usize * width as usize..(end - top) as usize * width as usize;
-            errors[own].to_vec()
+            // The columns whose values a difference reaches, and those they read.
+            let (kept_left, kept_right) = (first.saturating_sub(margin), (last + 1 + margin).min(width));
+            let (left, right) = (kept_left.saturating_sub(margin), (kept_right + margin).min(width));
+            let crop = |rgb: &[u8]| -> Vec<u8> {
+                let columns = 3 * left as usize..3 * right as usize;
+                rgb[top as usize * row..bottom as usize * row]
+                    .chunks(row)
+                    .flat_map(|r| &r[columns.clone()])
+                    .copied()
+                    .collect()
+            };
+            let (cropped_width, rows) = (right - left, bottom - top);
+            let errors = nv_flip::flip(
+                nv_flip::FlipImageRgb8::with_data(cropped_width, rows, &crop(reference)),
+                nv_flip::FlipImageRgb8::with_data(cropped_width, rows, &crop(test)),
+                pixels_per_degree as f32,
+            )
+            .to_vec();
+            let kept = (kept_left - left) as usize..(kept_right - left) as usize;
+            for (y, out) in (start..end).zip(own.chunks_mut(width as usize)) {
+                let at = (y - top) as usize * cropped_width as usize;
+                out[kept_left as usize..kept_right as usize].copy_from_slice(&errors[at..][kept.clone()]);
+            }
+            own
         })
         .collect();
     bands.concat()
@@ -269,31 +321,52 @@ pub fn diff(
     Ok(banded.finish()?.0)
 }
 
-/// A frame from 8-bit RGB pixels (as loaded from a PNG): colours k/255, coverage where
-/// `alpha` > 0 (every pixel without alpha), no terms.
-pub fn frame_from_rgb8(width: u32, height: u32, rgb: &[u8], alpha: Option<&[u8]>) -> Frame {
-    use rayon::prelude::*;
-    let levels: [f32; 256] = std::array::from_fn(|k| k as f32 / 255.0);
-    let mut color = vec![[0f32; 4]; rgb.len() / 3];
-    const ROWS: usize = 1 << 14;
-    color.par_chunks_mut(ROWS).enumerate().for_each(|(k, out)| {
-        let (start, pixels) = (k * ROWS, rgb[3 * k * ROWS..].as_chunks::<3>().0);
-        let level = |p: &[u8; 3], covered: bool| {
-            [levels[p[0] as usize], levels[p[1] as usize], levels[p[2] as usize], f32::from(u8::from(covered))]
-        };
-        match alpha {
-            None => out.iter_mut().zip(pixels).for_each(|(o, p)| *o = level(p, true)),
-            Some(alpha) => {
-                out.iter_mut().zip(pixels).zip(&alpha[start..]).for_each(|((o, p), &a)| *o = level(p, a > 0))
-            }
-        }
-    });
-    Frame { width, height, color, terms: None }
-}
-
 #[cfg(test)]
 mod tests {
     use super::flip_map;
+
+    /// FLIP of two whole images, as nv-flip computes it.
+    fn whole_image_flip(reference: &[u8], test: &[u8], width: u32, height: u32, ppd: f64) -> Vec<f32> {
+        let image = |rgb: &[u8]| nv_flip::FlipImageRgb8::with_data(width, height, rgb);
+        nv_flip::flip(image(reference), image(test), ppd as f32).to_vec()
+    }
+
+    #[test]
+    fn flip_computed_only_where_the_images_differ_is_the_whole_images_flip() {
+        // Noise, the same in both images but for small patches: at a corner, on an edge,
+        // in the middle, and two far apart in one band of rows.
+        let (width, height) = (230u32, 190u32);
+        let mut state = 0x9e37_79b9_u32;
+        let reference: Vec<u8> = (0..width * height * 3)
+            .map(|_| {
+                state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                (state >> 24) as u8
+            })
+            .collect();
+        let mut test = reference.clone();
+        for (x0, y0) in [(0, 0), (225, 80), (110, 95), (20, 150), (200, 152)] {
+            for y in y0..(y0 + 4).min(height) {
+                for x in x0..(x0 + 5).min(width) {
+                    let at = 3 * (y * width + x) as usize;
+                    test[at] = test[at].wrapping_add(90);
+                }
+            }
+        }
+        for ppd in [67.0, 20.0] {
+            let whole = whole_image_flip(&reference, &test, width, height, ppd);
+            assert!(whole.iter().filter(|&&e| e == 0.0).count() > whole.len() / 4, "most pixels are far from a patch");
+            assert!(whole.iter().any(|&e| e > 0.1), "the patches differ");
+            for band in [height, 64, 7] {
+                let computed = flip_map(&reference, &test, width, height, ppd, band);
+                let differing = whole.iter().zip(&computed).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+                assert_eq!(differing, 0, "ppd {ppd}, bands of {band} rows: pixels not the whole image's");
+            }
+        }
+        // Identical images: nothing to compute, and FLIP is 0 everywhere, as nv-flip says.
+        let same = whole_image_flip(&reference, &reference, width, height, 67.0);
+        assert!(same.iter().all(|&e| e.to_bits() == 0));
+        assert_eq!(flip_map(&reference, &reference, width, height, 67.0, 64), same);
+    }
 
     #[test]
     fn banded_flip_equals_whole_image_flip() {

@@ -4,12 +4,12 @@ use std::path::PathBuf;
 
 use crate::diff::DiffOptions;
 use crate::error::Error;
-use crate::io::load_png_frame;
+use crate::io::load_png;
 use crate::jobs::within;
 use crate::jobs::write::write_diff_outputs;
 use crate::layout::DiffLayout;
 use crate::metric::Metric;
-use crate::pictured::diff_and_show;
+use crate::pictured::diff_and_show_pixels;
 use crate::presentation::images;
 use crate::report::DiffReport;
 
@@ -48,10 +48,10 @@ pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
     let DiffCommand { reference, test, out, heatmap_scale, fail_above, fuzzy, .. } = command;
     let flip = command.options.flip || fail_above.iter().any(|(metric, _)| *metric == Metric::Flip);
     let options = DiffOptions { flip, ..command.options };
-    let (reference_frame, test_frame) = rayon::join(|| load_png_frame(reference), || load_png_frame(test));
-    let (reference_frame, test_frame) = (reference_frame?, test_frame?);
+    let (reference_pixels, test_pixels) = rayon::join(|| load_png(reference), || load_png(test));
+    let (reference_pixels, test_pixels) = (reference_pixels?, test_pixels?);
     let (d, shown_reference, shown_test) =
-        within(diff_and_show(&reference_frame, &test_frame, &options, None), || {
+        within(diff_and_show_pixels(reference_pixels, test_pixels, &options), || {
             format!("{} vs {}", reference.display(), test.display())
         })?;
     let names = [test.display().to_string(), reference.display().to_string()];

@@ -244,12 +244,16 @@ pub struct DiffImages {
 /// Draws a diff's heatmap (on 0..`scale`), highlight overlay and composite. `names` are
 /// what the test and the reference are, for the captions.
 pub fn images(diff: &Diff, reference: &Shown, test: &Shown, scale: f64, names: [&str; 2]) -> DiffImages {
-    let (heatmap, highlights) = rayon::join(
-        || heatmap_image(&diff.error, scale as f32),
-        || diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis)),
-    );
     let captions =
         [format!("test: {}", names[0]), format!("reference: {}", names[1]), format!("max-channel error, 0..{scale}")];
-    let composite = composite(test, reference, &diff.error, scale as f32, [&captions[0], &captions[1], &captions[2]]);
+    let ((heatmap, highlights), composite) = rayon::join(
+        || {
+            rayon::join(
+                || heatmap_image(&diff.error, scale as f32),
+                || diff.highlights.as_ref().map(|analysis| highlight_overlay(reference, analysis)),
+            )
+        },
+        || composite(test, reference, &diff.error, scale as f32, [&captions[0], &captions[1], &captions[2]]),
+    );
     DiffImages { heatmap, highlights, composite }
 }
