@@ -214,9 +214,10 @@ pub fn create_dir(path: &Path) -> Result<(), IoError> {
     fs::create_dir_all(path).map_err(|cause| IoError::Write { path: path.to_owned(), cause })
 }
 
-/// Writes an 8-bit RGB image as a PNG, atomically. Fast compression (fdeflate) and the
-/// Paeth filter: report images are written often and read rarely, and Paeth gives them
-/// the adaptive filter's sizes (within 2 %) in 0.6 of its time.
+/// Writes an 8-bit RGB image as a PNG, atomically. Fast compression (fdeflate) and the Up
+/// filter: of the png crate's filters it is the fastest both to encode and to decode (a
+/// render written here is often the next diff's input), for files about a fifth larger
+/// than the adaptive filter's.
 pub fn write_png(path: &Path, image: &image::RgbImage) -> Result<(), IoError> {
     let bytes = encode_png(image).map_err(|message| IoError::Encode { path: path.to_owned(), message })?;
     write_atomic(path, &bytes)
@@ -226,7 +227,7 @@ pub fn write_png(path: &Path, image: &image::RgbImage) -> Result<(), IoError> {
 pub fn encode_png(image: &image::RgbImage) -> Result<Vec<u8>, String> {
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     let mut bytes = Vec::new();
-    let encoder = PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Paeth);
+    let encoder = PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Up);
     image.write_with_encoder(encoder).map_err(|e| e.to_string())?;
     Ok(bytes)
 }

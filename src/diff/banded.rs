@@ -1,13 +1,16 @@
 //! A diff fed band by band: each band of rows of both frames is turned into the
 //! per-pixel values the diff keeps (errors, the factors' errors, the specular maps, the
 //! displayed colours) and then dropped, so that no whole frame of floats needs to exist.
-//! Everything that needs the whole image (statistics, FLIP, highlight regions) runs once
-//! the last band is in, on exactly the values a whole-frame diff would hold: one band or
-//! many give the same bytes.
+//! The colour errors' statistics of each chunk of pixels a band holds whole are computed in
+//! the pass that fills it; everything else that needs the whole image (the other chunks'
+//! statistics, percentiles, FLIP, highlight regions) runs once the last band is in, on
+//! exactly the values a whole-frame diff would hold: one band or many give the same bytes.
 
-use super::error_map::{check_sizes, ErrorMap};
+use rayon::prelude::*;
+
+use super::error_map::{check_sizes, ChunkStatistics, ErrorMap};
 use super::highlights::analyze;
-use super::stats::statistics;
+use super::stats::{chunk_of, finish, statistics, Accumulator, CHUNK};
 use super::{
     flip_map, flip_with_mean, Attribution, Coverage, Diff, DiffError, DiffOptions, TermWeights, FLIP_BAND_ROWS,
     LIGHT_POOL_THRESHOLD,
@@ -61,6 +64,8 @@ pub struct BandedDiff {
     /// Both frames' displayed 8-bit colours (reference, test), kept for FLIP or when asked.
     rgb: Option<[Vec<u8>; 2]>,
     keep_rgb: bool,
+    /// Both errors' statistics of each chunk of the map that a band's pass computed.
+    chunks: Vec<Option<ChunkStatistics>>,
 }
 
 impl BandedDiff {
@@ -94,6 +99,7 @@ impl BandedDiff {
             shares: ShareSums::default(),
             rgb,
             keep_rgb,
+            chunks: (0..n.div_ceil(CHUNK)).map(|_| None).collect(),
         }
     }
 
@@ -120,7 +126,9 @@ impl BandedDiff {
             });
         }
         let start = self.rows as usize * width as usize;
-        self.error.fill_band(start, reference, test, self.options.compared);
+        for (c, both) in self.error.fill_band(start, reference, test, self.options.compared) {
+            self.chunks[c] = Some(both);
+        }
         self.rows += reference.height;
         let band = Coverage::of(reference, test);
         self.coverage.reference += band.reference;
@@ -186,15 +194,25 @@ impl BandedDiff {
     /// The finished diff, and both frames' 8-bit colours (reference, test) when kept.
     /// Buffers are dropped as soon as what needs them is done, so the peak stays low.
     pub fn finish(self) -> Result<(Diff, Option<DisplayedColours>), DiffError> {
-        let BandedDiff { options, weights, rows, error, coverage, terms, shares, rgb, keep_rgb } = self;
+        let BandedDiff { options, weights, rows, error, coverage, terms, shares, rgb, keep_rgb, chunks } = self;
         let (width, height) = (error.width, error.height);
         if rows != height {
             return Err(DiffError::Incomplete { rows, height });
         }
-        let (max_channel, euclidean) = rayon::join(
-            || statistics(&error.max_channel, &error.mask, width),
-            || statistics(&error.euclidean, &error.mask, width),
-        );
+        // The chunks whose statistics the bands' passes did not compute, from the map.
+        let (max_parts, euclidean_parts): (Vec<Accumulator>, Vec<Accumulator>) = chunks
+            .into_par_iter()
+            .enumerate()
+            .map(|(c, both)| {
+                both.unwrap_or_else(|| {
+                    let range = c * CHUNK..((c + 1) * CHUNK).min(error.mask.len());
+                    let mask = &error.mask[range.clone()];
+                    (chunk_of(&error.max_channel[range.clone()], mask), chunk_of(&error.euclidean[range], mask))
+                })
+            })
+            .unzip();
+        let max_channel = finish(&max_parts, &error.max_channel, &error.mask, width);
+        let euclidean = finish(&euclidean_parts, &error.euclidean, &error.mask, width);
         let (attribution, maps) = match terms {
             Some(mut maps) => {
                 let shares = (weights.is_some() && shares.squared > 0.0)

@@ -172,26 +172,57 @@ impl ErrorMap {
     }
 }
 
+/// The accumulators of both errors (max-channel, Euclidean) over one chunk of a map.
+pub(crate) type ChunkStatistics = (Accumulator, Accumulator);
+
 impl ErrorMap {
     /// Writes the errors of a band of rows of both frames (pixels `start`.. of this map),
-    /// leaving the statistics to be computed once the map is whole.
-    pub(crate) fn fill_band(&mut self, start: usize, reference: &Frame, test: &Frame, compared: Compared) {
-        let end = start + reference.color.len();
-        let inputs = reference.color.par_chunks(CHUNK).zip(test.color.par_chunks(CHUNK));
-        let outputs = self.mask[start..end]
+    /// with the statistics of each of the map's chunks ([`CHUNK`] pixels from its start)
+    /// that lies wholly in the band, as the pass over it computes them: (chunk, both
+    /// errors' accumulators). A chunk the band cuts is left to be computed from the map.
+    pub(crate) fn fill_band(
+        &mut self,
+        start: usize,
+        reference: &Frame,
+        test: &Frame,
+        compared: Compared,
+    ) -> Vec<(usize, ChunkStatistics)> {
+        let (end, n) = (start + reference.color.len(), self.mask.len());
+        let outputs = self
+            .mask
             .par_chunks_mut(CHUNK)
-            .zip(self.max_channel[start..end].par_chunks_mut(CHUNK))
-            .zip(self.euclidean[start..end].par_chunks_mut(CHUNK));
-        inputs.zip(outputs).for_each(|((reference, test), ((mask, max_channel), euclidean))| {
-            let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
-            let outputs = mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
-            for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
-                match compared {
-                    Compared::Either => errors_of_block::<false>(reference, test, mask, max_channel, euclidean),
-                    Compared::Both => errors_of_block::<true>(reference, test, mask, max_channel, euclidean),
-                };
-            }
-        });
+            .zip(self.max_channel.par_chunks_mut(CHUNK))
+            .zip(self.euclidean.par_chunks_mut(CHUNK));
+        outputs
+            .enumerate()
+            .filter_map(|(c, ((mask, max_channel), euclidean))| {
+                let (first, last) = (c * CHUNK, (c * CHUNK + CHUNK).min(n));
+                let (a, b) = (first.max(start), last.min(end));
+                if a >= b {
+                    return None;
+                }
+                let (reference, test) = (&reference.color[a - start..b - start], &test.color[a - start..b - start]);
+                let (mask, max_channel, euclidean) = (
+                    &mut mask[a - first..b - first],
+                    &mut max_channel[a - first..b - first],
+                    &mut euclidean[a - first..b - first],
+                );
+                let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
+                let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
+                let outputs =
+                    mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
+                for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
+                    let count = match compared {
+                        Compared::Either => errors_of_block::<false>(reference, test, mask, max_channel, euclidean),
+                        Compared::Both => errors_of_block::<true>(reference, test, mask, max_channel, euclidean),
+                    };
+                    max_stats.add_block(max_channel, count);
+                    euclidean_stats.add_block(euclidean, count);
+                }
+                // A chunk the band cuts has blocks that do not start where the chunk's do.
+                ((a, b) == (first, last)).then_some((c, (max_stats, euclidean_stats)))
+            })
+            .collect()
     }
 }
 

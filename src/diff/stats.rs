@@ -239,24 +239,24 @@ pub(crate) fn finish(chunks: &[Accumulator], values: &[f32], mask: &[bool], widt
 /// the result is the same on any number of threads.
 pub fn statistics(values: &[f32], mask: &[bool], width: u32) -> Statistics {
     assert_eq!(values.len(), mask.len(), "values and mask differ in length");
-    let chunks: Vec<Accumulator> = values
-        .par_chunks(CHUNK)
-        .zip(mask.par_chunks(CHUNK))
-        .map(|(values, mask)| {
-            let mut acc = Accumulator::new();
-            let mut block = [0f32; BLOCK];
-            for (values, mask) in values.chunks(BLOCK).zip(mask.chunks(BLOCK)) {
-                let mut compared = 0;
-                for ((b, &v), &on) in block.iter_mut().zip(values).zip(mask) {
-                    *b = if on { v } else { 0.0 };
-                    compared += u32::from(on);
-                }
-                acc.add_block(&block[..values.len()], compared);
-            }
-            acc
-        })
-        .collect();
+    let chunks: Vec<Accumulator> =
+        values.par_chunks(CHUNK).zip(mask.par_chunks(CHUNK)).map(|(values, mask)| chunk_of(values, mask)).collect();
     finish(&chunks, values, mask, width)
+}
+
+/// The accumulator of one chunk of values (uncompared ones counted as 0), block by block.
+pub(crate) fn chunk_of(values: &[f32], mask: &[bool]) -> Accumulator {
+    let mut acc = Accumulator::new();
+    let mut block = [0f32; BLOCK];
+    for (values, mask) in values.chunks(BLOCK).zip(mask.chunks(BLOCK)) {
+        let mut compared = 0;
+        for ((b, &v), &on) in block.iter_mut().zip(values).zip(mask) {
+            *b = if on { v } else { 0.0 };
+            compared += u32::from(on);
+        }
+        acc.add_block(&block[..values.len()], compared);
+    }
+    acc
 }
 
 /// The combined chunk results.
