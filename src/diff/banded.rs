@@ -126,14 +126,12 @@ impl BandedDiff {
             });
         }
         let start = self.rows as usize * width as usize;
-        for (c, both) in self.error.fill_band(start, reference, test, self.options.compared) {
+        let (whole_chunks, band) = self.error.fill_band(start, reference, test, self.options.compared);
+        for (c, both) in whole_chunks {
             self.chunks[c] = Some(both);
         }
         self.rows += reference.height;
-        let band = Coverage::of(reference, test);
-        self.coverage.reference += band.reference;
-        self.coverage.test += band.test;
-        self.coverage.mismatched += band.mismatched;
+        self.coverage.add(band);
         if let Some(rgb) = &mut self.rgb {
             let (r, t) = rayon::join(|| reference.to_rgb8(), || test.to_rgb8());
             rgb[0].extend_from_slice(&r);

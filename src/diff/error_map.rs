@@ -44,14 +44,16 @@ pub struct ErrorMap {
 const NEGLIGIBLE: f32 = 1e-15;
 
 /// The errors of four pixels, channel by channel across the pixels: which are compared
-/// (bit k for pixel k), the max-channel errors and the Euclidean ones. A displayed channel
-/// is max(0, ·) then min(·, 1), which also shows NaN as 0.
+/// (bit k for pixel k), which each frame covers (reference, test), the max-channel errors
+/// and the Euclidean ones. A displayed channel is max(0, ·) then min(·, 1), which also
+/// shows NaN as 0.
 #[inline(always)]
-fn quad_errors<const BOTH: bool>(reference: &[[f32; 4]; 4], test: &[[f32; 4]; 4]) -> (u32, F32x4, F32x4) {
+fn quad_errors<const BOTH: bool>(reference: &[[f32; 4]; 4], test: &[[f32; 4]; 4]) -> (u32, [u32; 2], F32x4, F32x4) {
     let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
     let (r, t) = (F32x4::transpose(reference), F32x4::transpose(test));
     let half = F32x4::splat(0.5);
-    let on = if BOTH { r[3].gt(half).and(t[3].gt(half)) } else { r[3].gt(half).or(t[3].gt(half)) };
+    let (r_covers, t_covers) = (r[3].gt(half), t[3].gt(half));
+    let on = if BOTH { r_covers.and(t_covers) } else { r_covers.or(t_covers) };
     let (mut largest, mut squares) = (zero, zero);
     for c in 0..3 {
         let d = t[c].max(zero).min(one).sub(r[c].max(zero).min(one)).abs();
@@ -59,7 +61,15 @@ fn quad_errors<const BOTH: bool>(reference: &[[f32; 4]; 4], test: &[[f32; 4]; 4]
         largest = largest.max(d);
         squares = squares.add(d.mul(d));
     }
-    (on.bits(), largest, squares.sqrt())
+    (on.bits(), [r_covers.bits(), t_covers.bits()], largest, squares.sqrt())
+}
+
+/// Adds four pixels' coverage bits (reference, test) to `coverage`.
+#[inline(always)]
+fn count_coverage(coverage: &mut Coverage, [r, t]: [u32; 2]) {
+    coverage.reference += u64::from(r.count_ones());
+    coverage.test += u64::from(t.count_ones());
+    coverage.mismatched += u64::from((r ^ t).count_ones());
 }
 
 /// The mask entries of each 4-bit compared set.
@@ -150,19 +160,7 @@ impl ErrorMap {
         let partials: Vec<(Accumulator, Accumulator)> = inputs
             .zip(outputs)
             .map(|((reference, test), ((mask, max_channel), euclidean))| {
-                let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
-                let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
-                let outputs =
-                    mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
-                for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
-                    let count = match compared {
-                        Compared::Either => errors_of_block::<false>(reference, test, mask, max_channel, euclidean),
-                        Compared::Both => errors_of_block::<true>(reference, test, mask, max_channel, euclidean),
-                    };
-                    max_stats.add_block(max_channel, count);
-                    euclidean_stats.add_block(euclidean, count);
-                }
-                (max_stats, euclidean_stats)
+                chunk_errors(reference, test, (mask, max_channel, euclidean), compared, &mut Coverage::default())
             })
             .collect();
         let (max_parts, euclidean_parts): (Vec<Accumulator>, Vec<Accumulator>) = partials.into_iter().unzip();
@@ -180,13 +178,14 @@ impl ErrorMap {
     /// with the statistics of each of the map's chunks ([`CHUNK`] pixels from its start)
     /// that lies wholly in the band, as the pass over it computes them: (chunk, both
     /// errors' accumulators). A chunk the band cuts is left to be computed from the map.
+    /// Also the band's coverage.
     pub(crate) fn fill_band(
         &mut self,
         start: usize,
         reference: &Frame,
         test: &Frame,
         compared: Compared,
-    ) -> Vec<(usize, ChunkStatistics)> {
+    ) -> (Vec<(usize, ChunkStatistics)>, Coverage) {
         let (end, n) = (start + reference.color.len(), self.mask.len());
         let outputs = self
             .mask
@@ -207,32 +206,52 @@ impl ErrorMap {
                     &mut max_channel[a - first..b - first],
                     &mut euclidean[a - first..b - first],
                 );
-                let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
-                let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
-                let outputs =
-                    mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
-                for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
-                    let count = match compared {
-                        Compared::Either => errors_of_block::<false>(reference, test, mask, max_channel, euclidean),
-                        Compared::Both => errors_of_block::<true>(reference, test, mask, max_channel, euclidean),
-                    };
-                    max_stats.add_block(max_channel, count);
-                    euclidean_stats.add_block(euclidean, count);
-                }
+                let mut coverage = Coverage::default();
+                let statistics = chunk_errors(reference, test, (mask, max_channel, euclidean), compared, &mut coverage);
                 // A chunk the band cuts has blocks that do not start where the chunk's do.
-                ((a, b) == (first, last)).then_some((c, (max_stats, euclidean_stats)))
+                Some((((a, b) == (first, last)).then_some((c, statistics)), coverage))
             })
-            .collect()
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold((Vec::new(), Coverage::default()), |(mut whole, mut coverage), (chunk, part)| {
+                whole.extend(chunk);
+                coverage.add(part);
+                (whole, coverage)
+            })
     }
 }
 
-/// Writes the errors of one block of pixels and returns how many are compared.
+/// The errors of one chunk of both frames' pixels, the accumulators of both errors over
+/// it, and its coverage counted into `coverage`.
+fn chunk_errors(
+    reference: &[[f32; 4]],
+    test: &[[f32; 4]],
+    (mask, max_channel, euclidean): (&mut [bool], &mut [f32], &mut [f32]),
+    compared: Compared,
+    coverage: &mut Coverage,
+) -> ChunkStatistics {
+    let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
+    let blocks = reference.chunks(BLOCK).zip(test.chunks(BLOCK));
+    let outputs = mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
+    for ((reference, test), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
+        let out = (&mut *mask, &mut *max_channel, &mut *euclidean);
+        let count = match compared {
+            Compared::Either => errors_of_block::<false>(reference, test, out, coverage),
+            Compared::Both => errors_of_block::<true>(reference, test, out, coverage),
+        };
+        max_stats.add_block(max_channel, count);
+        euclidean_stats.add_block(euclidean, count);
+    }
+    (max_stats, euclidean_stats)
+}
+
+/// Writes the errors of one block of pixels, counts its coverage into `coverage` and
+/// returns how many are compared.
 fn errors_of_block<const BOTH: bool>(
     reference: &[[f32; 4]],
     test: &[[f32; 4]],
-    mask: &mut [bool],
-    max_channel: &mut [f32],
-    euclidean: &mut [f32],
+    (mask, max_channel, euclidean): (&mut [bool], &mut [f32], &mut [f32]),
+    coverage: &mut Coverage,
 ) -> u32 {
     let mut compared = 0;
     let (reference_quads, reference_rest) = reference.as_chunks::<4>();
@@ -243,7 +262,8 @@ fn errors_of_block<const BOTH: bool>(
     let inputs = reference_quads.iter().zip(test_quads);
     let outputs = mask_quads.iter_mut().zip(max_quads.iter_mut()).zip(euclidean_quads.iter_mut());
     for ((reference, test), ((mask, max_channel), euclidean)) in inputs.zip(outputs) {
-        let (on, largest, distance) = quad_errors::<BOTH>(reference, test);
+        let (on, covers, largest, distance) = quad_errors::<BOTH>(reference, test);
+        count_coverage(coverage, covers);
         *mask = MASKS[on as usize];
         *max_channel = largest.to_array();
         *euclidean = distance.to_array();
@@ -255,7 +275,8 @@ fn errors_of_block<const BOTH: bool>(
         let (mut reference, mut test) = ([[0f32; 4]; 4], [[0f32; 4]; 4]);
         reference[..len].copy_from_slice(reference_rest);
         test[..len].copy_from_slice(test_rest);
-        let (on, largest, distance) = quad_errors::<BOTH>(&reference, &test);
+        let (on, covers, largest, distance) = quad_errors::<BOTH>(&reference, &test);
+        count_coverage(coverage, covers); // padding is never covered
         mask_rest.copy_from_slice(&MASKS[on as usize][..len]);
         max_rest.copy_from_slice(&largest.to_array()[..len]);
         euclidean_rest.copy_from_slice(&distance.to_array()[..len]);
@@ -291,7 +312,7 @@ impl ErrorMap {
             .zip(outputs)
             .map(|((reference, test), ((mask, max_channel), euclidean))| {
                 let (mut max_stats, mut euclidean_stats) = (Accumulator::new(), Accumulator::new());
-                let mut coverage = Coverage { reference: 0, test: 0, mismatched: 0 };
+                let mut coverage = Coverage::default();
                 let blocks = reference.chunks(BLOCK * rc).zip(test.chunks(BLOCK * tc));
                 let outputs =
                     mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
@@ -313,14 +334,12 @@ impl ErrorMap {
                 (max_stats, euclidean_stats, coverage)
             })
             .collect();
-        let mut coverage = Coverage { reference: 0, test: 0, mismatched: 0 };
+        let mut coverage = Coverage::default();
         let (mut max_parts, mut euclidean_parts) = (Vec::new(), Vec::new());
         for (max_stats, euclidean_stats, part) in partials {
             max_parts.push(max_stats);
             euclidean_parts.push(euclidean_stats);
-            coverage.reference += part.reference;
-            coverage.test += part.test;
-            coverage.mismatched += part.mismatched;
+            coverage.add(part);
         }
         let max_channel = finish(&max_parts, &map.max_channel, &map.mask, width);
         let euclidean = finish(&euclidean_parts, &map.euclidean, &map.mask, width);
@@ -341,11 +360,6 @@ fn quad_of<const C: usize>(bytes: &[u8], first: usize) -> [[f32; 4]; 4] {
     })
 }
 
-/// Whether a pixel of an 8-bit image is covered: always without alpha, else alpha > 0.
-fn covered(pixel: &[u8]) -> bool {
-    pixel.len() == 3 || pixel[3] > 0
-}
-
 /// [`errors_of_block`] on a block of both images' pixels, of `RC` and `TC` channels,
 /// counting their coverage into `coverage`.
 fn errors_of_pixels<const BOTH: bool, const RC: usize, const TC: usize>(
@@ -357,25 +371,14 @@ fn errors_of_pixels<const BOTH: bool, const RC: usize, const TC: usize>(
     let mut compared = 0;
     let outputs = mask.chunks_mut(4).zip(max_channel.chunks_mut(4)).zip(euclidean.chunks_mut(4));
     for (k, ((mask, max_channel), euclidean)) in outputs.enumerate() {
-        let (on, largest, distance) =
+        let (on, covers, largest, distance) =
             quad_errors::<BOTH>(&quad_of::<RC>(reference, 4 * k), &quad_of::<TC>(test, 4 * k));
+        count_coverage(coverage, covers);
         let len = mask.len();
         mask.copy_from_slice(&MASKS[on as usize][..len]);
         max_channel.copy_from_slice(&largest.to_array()[..len]);
         euclidean.copy_from_slice(&distance.to_array()[..len]);
         compared += on.count_ones(); // padding is never compared
-    }
-    let pixels = (reference.len() / RC) as u64;
-    if RC == 3 && TC == 3 {
-        coverage.reference += pixels;
-        coverage.test += pixels;
-    } else {
-        for (r, t) in reference.chunks_exact(RC).zip(test.chunks_exact(TC)) {
-            let (r, t) = (covered(r), covered(t));
-            coverage.reference += u64::from(r);
-            coverage.test += u64::from(t);
-            coverage.mismatched += u64::from(r != t);
-        }
     }
     compared
 }

@@ -58,7 +58,7 @@ impl Default for DiffOptions {
 }
 
 /// How the two frames' coverage compares.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Coverage {
     /// Pixels the reference covers.
@@ -70,16 +70,11 @@ pub struct Coverage {
 }
 
 impl Coverage {
-    /// Of two frames.
-    pub fn of(reference: &Frame, test: &Frame) -> Coverage {
-        let (mut r, mut t, mut mismatched) = (0u64, 0u64, 0u64);
-        for (a, b) in reference.color.iter().zip(&test.color) {
-            let (a, b) = (a[3] > 0.5, b[3] > 0.5);
-            r += u64::from(a);
-            t += u64::from(b);
-            mismatched += u64::from(a != b);
-        }
-        Coverage { reference: r, test: t, mismatched }
+    /// Adds another part's counts.
+    pub fn add(&mut self, part: Coverage) {
+        self.reference += part.reference;
+        self.test += part.test;
+        self.mismatched += part.mismatched;
     }
 
     /// `mismatched` as a fraction of the reference's covered pixels (of one pixel when the
