@@ -35,7 +35,7 @@ group() {
         split-refine) files=(src/mesh/split.rs src/mesh/refine.rs) tests=(mesh:: refine::) ;;
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;
         # The error map (of frames and of 8-bit images), the 8-bit diff's pictures, FLIP's map.
-        pixels) files=(src/diff/error_map.rs src/pictured.rs) tests=(pictured:: diff:: banded::) ;;
+        pixels) files=(src/diff/error_map.rs src/pictured.rs) tests=(pictured:: diff::tests banded::the_banded banded::a_tall) ;;
         stability) files=(src/stability.rs) tests=(stability::) ;;
         check) files=(src/regression.rs) tests=(check::) ;;
         fuzzy) files=(src/fuzzy.rs) tests=(fuzzy diff_gates_on_real_renders) ;;

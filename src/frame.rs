@@ -92,15 +92,7 @@ pub struct Pixels8 {
 impl Pixels8 {
     /// The whole image as a frame: colours k/255, coverage 0 or 1, no terms.
     pub fn to_frame(&self) -> Frame {
-        let c = self.channels;
-        let color = self
-            .data
-            .chunks_exact(c)
-            .map(|p| {
-                let covered = c == 3 || p[3] > 0;
-                [LEVELS[p[0] as usize], LEVELS[p[1] as usize], LEVELS[p[2] as usize], f32::from(u8::from(covered))]
-            })
-            .collect();
+        let color = self.data.chunks_exact(self.channels).map(levels_of).collect();
         Frame { width: self.width, height: self.height, color, terms: None }
     }
 
@@ -121,8 +113,16 @@ impl Pixels8 {
     }
 }
 
+/// One 8-bit pixel (RGB, or RGBA covered where alpha > 0) as a frame holds it: each channel
+/// k/255, coverage 0 or 1.
+#[inline(always)]
+pub(crate) fn levels_of(pixel: &[u8]) -> [f32; 4] {
+    let covered = pixel.len() == 3 || pixel[3] > 0;
+    [LEVELS[pixel[0] as usize], LEVELS[pixel[1] as usize], LEVELS[pixel[2] as usize], f32::from(u8::from(covered))]
+}
+
 /// Each 8-bit level as a frame's colour holds it: k/255.
-pub(crate) static LEVELS: [f32; 256] = {
+static LEVELS: [f32; 256] = {
     let mut levels = [0f32; 256];
     let mut k = 0;
     while k < 256 {

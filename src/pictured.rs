@@ -2,11 +2,10 @@
 //! (so a large frame's floats never need to exist at once).
 
 use image::RgbImage;
-
-use crate::diff::{check_sizes, BandedDiff, Coverage, Diff, DiffError, DiffOptions, F32x4, TermWeights};
 use rayon::prelude::*;
 
-use crate::frame::{to_level, Frame, Pixels8, LEVELS};
+use crate::diff::{check_sizes, BandedDiff, Coverage, Diff, DiffError, DiffOptions, F32x4, TermWeights};
+use crate::frame::{levels_of, to_level, Frame, Pixels8};
 
 /// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
 /// composite stays viewable (the full-resolution heatmap is its own file).
@@ -51,9 +50,8 @@ impl Shown {
                 let mut sums = vec![(F32x4::splat(0.0), 0u32); w as usize];
                 for row in rows.chunks(source_row) {
                     for ((sum, count), block) in sums.iter_mut().zip(row.chunks(3 * k as usize)) {
-                        for p in block.chunks_exact(3) {
-                            let pixel = [LEVELS[p[0] as usize], LEVELS[p[1] as usize], LEVELS[p[2] as usize], 1.0];
-                            *sum = sum.add(F32x4::new(pixel).max(zero).min(one));
+                        for pixel in block.chunks_exact(3) {
+                            *sum = sum.add(F32x4::new(levels_of(pixel)).max(zero).min(one));
                         }
                         *count += (block.len() / 3) as u32;
                     }

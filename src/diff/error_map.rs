@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::frame::{Frame, Pixels8, LEVELS};
+use crate::frame::{levels_of, Frame, Pixels8};
 
 use super::simd::F32x4;
 use super::stats::{finish, Accumulator, Statistics, BLOCK, CHUNK};
@@ -351,13 +351,7 @@ impl ErrorMap {
 /// them (k/255, coverage 0 or 1), padded with uncovered ones past its end.
 #[inline(always)]
 fn quad_of<const C: usize>(bytes: &[u8], first: usize) -> [[f32; 4]; 4] {
-    std::array::from_fn(|k| match bytes.get((first + k) * C..(first + k + 1) * C) {
-        Some(p) => {
-            let covered = C == 3 || p[3] > 0;
-            [LEVELS[p[0] as usize], LEVELS[p[1] as usize], LEVELS[p[2] as usize], f32::from(u8::from(covered))]
-        }
-        None => [0.0; 4],
-    })
+    std::array::from_fn(|k| bytes.get((first + k) * C..(first + k + 1) * C).map_or([0.0; 4], levels_of))
 }
 
 /// [`errors_of_block`] on a block of both images' pixels, of `RC` and `TC` channels,
