@@ -270,8 +270,16 @@ mod tests {
                 let what = format!("{channels:?}, {compared:?}");
                 assert!(d.error == whole.error, "{what}: error map");
                 assert_eq!((&d.max_channel, &d.euclidean), (&whole.max_channel, &whole.euclidean), "{what}");
-                assert_eq!(d.coverage, whole.coverage, "{what}");
-                assert!(d.coverage.mismatched > 0 || channels == [3, 3], "{what}: coverage differs somewhere");
+                // Coverage counted from the bytes here, apart from both kernels.
+                let covers = |image: &Pixels8| -> Vec<bool> {
+                    image.data.chunks_exact(image.channels).map(|p| p.len() == 3 || p[3] > 0).collect()
+                };
+                let (r, t) = (covers(&reference), covers(&test));
+                let count = |v: &[bool]| v.iter().filter(|&&c| c).count() as u64;
+                let mismatched = r.iter().zip(&t).filter(|(a, b)| a != b).count() as u64;
+                let expected = Coverage { reference: count(&r), test: count(&t), mismatched };
+                assert_eq!((d.coverage, whole.coverage), (expected, expected), "{what}: coverage");
+                assert!(mismatched > 0 || channels == [3, 3], "{what}: coverage differs somewhere");
                 assert_eq!(d.flip.map(|f| (f.map, f.mean)), whole.flip.map(|f| (f.map, f.mean)), "{what}: FLIP");
                 for (shown, frame) in [(&shown_reference, &whole_reference), (&shown_test, &whole_test)] {
                     assert!(shown.image == frame.image && shown.reduced.is_some(), "{what}: colours");
