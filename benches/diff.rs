@@ -2,7 +2,11 @@
 //! statistics of both colour errors) against a sort-based peer measured in the same run,
 //! and each later stage of a diff. Run with `cargo bench --bench diff`.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+#[path = "common/timing.rs"]
+mod timing;
+use timing::time;
 
 use shading_study::{
     diff, diff::BandedDiff, diff::ErrorMap, diff::TermWeights, pictured::Shown, presentation::images, DiffOptions,
@@ -39,22 +43,6 @@ fn frames() -> (Frame, Frame) {
         }
     }
     (reference, test)
-}
-
-/// Median and fastest of `runs` timings after a warm-up. This machine is shared, so other
-/// load only ever adds time: the fastest run is the kernel's own speed, the median what a
-/// user sees on a busy machine.
-fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, Duration) {
-    std::hint::black_box(f());
-    let mut samples: Vec<Duration> = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            std::hint::black_box(f());
-            start.elapsed()
-        })
-        .collect();
-    samples.sort();
-    (samples[samples.len() / 2], samples[0])
 }
 
 /// The peer: the same error map, then percentiles by sorting a copy of the compared values.

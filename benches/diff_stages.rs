@@ -5,7 +5,11 @@
 //!   cargo bench --bench diff_stages -- REFERENCE.png TEST.png [RUNS]
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+#[path = "common/timing.rs"]
+mod timing;
+use timing::time;
 
 use shading_study::diff::diff_pixels;
 use shading_study::io::{encode_png, load_png};
@@ -18,17 +22,8 @@ use shading_study::DiffOptions;
 static ALLOCATOR: shading_study::HugePages = shading_study::HugePages;
 
 /// The median of `runs` timings after a warm-up.
-fn median<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
-    std::hint::black_box(f());
-    let mut samples: Vec<Duration> = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            std::hint::black_box(f());
-            start.elapsed()
-        })
-        .collect();
-    samples.sort();
-    samples[samples.len() / 2]
+fn median<T>(runs: usize, f: impl FnMut() -> T) -> Duration {
+    time(runs, f).0
 }
 
 fn decode(bytes: &[u8]) -> image::RgbImage {

@@ -192,7 +192,7 @@ impl ErrorMap {
             .par_chunks_mut(CHUNK)
             .zip(self.max_channel.par_chunks_mut(CHUNK))
             .zip(self.euclidean.par_chunks_mut(CHUNK));
-        outputs
+        let parts = outputs
             .enumerate()
             .filter_map(|(c, ((mask, max_channel), euclidean))| {
                 let (first, last) = (c * CHUNK, (c * CHUNK + CHUNK).min(n));
@@ -211,13 +211,13 @@ impl ErrorMap {
                 // A chunk the band cuts has blocks that do not start where the chunk's do.
                 Some((((a, b) == (first, last)).then_some((c, statistics)), coverage))
             })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .fold((Vec::new(), Coverage::default()), |(mut whole, mut coverage), (chunk, part)| {
-                whole.extend(chunk);
-                coverage.add(part);
-                (whole, coverage)
-            })
+            .collect::<Vec<_>>();
+        let mut coverage = Coverage::default();
+        let whole = parts.into_iter().filter_map(|(chunk, part)| {
+            coverage.add(part);
+            chunk
+        });
+        (whole.collect(), coverage)
     }
 }
 

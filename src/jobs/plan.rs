@@ -34,7 +34,8 @@ pub struct PlanSettings {
 /// (one plan each, one table, shardable), which is where many assets are planned.
 fn library_hint(scene: &std::path::Path) -> Option<String> {
     let text = scene.display().to_string();
-    if !scene.is_dir() && !text.contains(['*', '?', '[']) {
+    // A file is planned whatever its name holds (`scene[1].json`).
+    if scene.is_file() || (!scene.is_dir() && !text.contains(['*', '?', '['])) {
         return None;
     }
     Some(format!(

@@ -250,4 +250,11 @@ fn plan_given_a_folder_or_glob_gives_the_suite_that_plans_it_as_a_library() {
         let assets: Vec<_> = listed.libraries[0].assets.iter().map(|(a, _)| a.as_str()).collect();
         assert_eq!(assets, ["props/matte-box.glb"], "{given}");
     }
+    // A file whose name looks like a glob is a scene, read as one.
+    std::fs::write(dir.path().join("scene[1].json"), "not json").unwrap();
+    let output =
+        study().current_dir(dir.path()).args(["plan", "--scene", "scene[1].json", "--out", "o"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("scene[1].json") && !stderr.contains("libraries"), "{stderr}");
 }

@@ -1,0 +1,19 @@
+//! Timing shared by the benches.
+
+use std::time::{Duration, Instant};
+
+/// Median and fastest of `runs` timings after a warm-up. This machine is shared, so other
+/// load only ever adds time: the fastest run is the code's own speed, the median what a
+/// user sees on a busy machine.
+pub fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, Duration) {
+    std::hint::black_box(f());
+    let mut samples: Vec<Duration> = (0..runs)
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(f());
+            start.elapsed()
+        })
+        .collect();
+    samples.sort();
+    (samples[samples.len() / 2], samples[0])
+}
