@@ -3,7 +3,8 @@
 # ways at each side given (default 2048 and 4096):
 #   - its stages in one process (cargo bench --bench diff_stages): reading, decoding both
 #     inputs (the floor any comparison pays), the kernel, the composite's panels, drawing,
-#     encoding each picture, and the whole diff;
+#     encoding each picture, and the whole diff; on the renders as the study writes them
+#     and as ImageMagick writes them (whose decoding is slower);
 #   - the command against ImageMagick's `compare -metric RMSE` (hyperfine, alternating
 #     rounds: this machine's speed drifts within a minute, so each round gives a ratio and
 #     the median ratio is the figure), and each one's peak memory per pixel;
@@ -59,6 +60,13 @@ for side in "${sides[@]}"; do
     ref=$dir/phong.png test=$dir/gouraud.png
     echo "== $side × $side: the exercise scene, Phong (reference) and Gouraud (test)"
     "$stages" "$ref" "$test" 7 | sed 's/^/  /'
+    # The floor depends on how the inputs were written: the study's renders (fdeflate, Up
+    # filter) decode several times faster than what most tools write. The same images as
+    # ImageMagick writes them by default (zlib, adaptive filters):
+    convert "$ref" "PNG24:$dir/phong-im.png"
+    convert "$test" "PNG24:$dir/gouraud-im.png"
+    echo "  the same images as ImageMagick writes them:"
+    "$stages" "$dir/phong-im.png" "$dir/gouraud-im.png" 7 | sed 's/^/    /'
 
     ours="$study diff --reference $ref --test $test --out $dir/diff"
     peer="compare -metric RMSE $ref $test $dir/im-diff.png"

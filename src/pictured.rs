@@ -34,42 +34,109 @@ impl Shown {
     }
 
     /// 8-bit RGB colours as shown: the panel reduced from them as [`Shown::of`] reduces a
-    /// frame's (the same sums in the same order), its rows in parallel.
+    /// frame's (to the same levels), its rows in parallel.
     pub fn of_rgb8(width: u32, height: u32, rgb: Vec<u8>) -> Shown {
-        let k = composite_factor(height);
-        let image = RgbImage::from_raw(width, height, rgb).expect("colours match the image's size");
-        if k == 1 {
-            return Shown { image, reduced: None };
-        }
-        let (w, h) = (width.div_ceil(k), height.div_ceil(k));
-        let source_row = 3 * width as usize;
-        let mut out = vec![0u8; 3 * w as usize * h as usize];
-        out.par_chunks_mut(3 * w as usize).zip(image.as_raw().par_chunks(source_row * k as usize)).for_each(
-            |(out, rows)| {
-                let (zero, one) = (F32x4::splat(0.0), F32x4::splat(1.0));
-                let mut sums = vec![(F32x4::splat(0.0), 0u32); w as usize];
-                for row in rows.chunks(source_row) {
-                    for ((sum, count), block) in sums.iter_mut().zip(row.chunks(3 * k as usize)) {
-                        for pixel in block.chunks_exact(3) {
-                            *sum = sum.add(F32x4::new(levels_of(pixel)).max(zero).min(one));
-                        }
-                        *count += (block.len() / 3) as u32;
-                    }
-                }
-                for (o, (sum, count)) in out.chunks_exact_mut(3).zip(&sums) {
-                    let mean = sum.to_array().map(|c| c / *count as f32);
-                    o.copy_from_slice(&[to_level(mean[0]), to_level(mean[1]), to_level(mean[2])]);
-                }
-            },
-        );
-        let reduced = RgbImage::from_raw(w, h, out).expect("one reduced row per block of rows");
-        Shown { image, reduced: Some(reduced) }
+        let reduced = reduced_panel(width, height, &rgb);
+        Shown { image: RgbImage::from_raw(width, height, rgb).expect("colours match the image's size"), reduced }
     }
 
     /// The composite's panel: the reduced one, or the image itself.
     pub fn panel(&self) -> &RgbImage {
         self.reduced.as_ref().unwrap_or(&self.image)
     }
+}
+
+/// The reduced panel of [`Shown::of_rgb8`]; none when the image fits the composite as it is.
+fn reduced_panel(width: u32, height: u32, rgb: &[u8]) -> Option<RgbImage> {
+    assert_eq!(rgb.len(), 3 * width as usize * height as usize, "colours match the image's size");
+    let k = composite_factor(height);
+    if k == 1 {
+        return None;
+    }
+    let (w, h) = (width.div_ceil(k), height.div_ceil(k));
+    let (source_row, k) = (3 * width as usize, k as usize);
+    let mut out = vec![0u8; 3 * w as usize * h as usize];
+    // Whole blocks' means by their sums: a division per channel per block would cost
+    // more than the sums.
+    let means: Vec<u16> = (0..=255 * (k * k) as u32).map(|s| rounded_mean(s, (k * k) as u32)).collect();
+    let rows = rgb.par_chunks(source_row * k);
+    out.par_chunks_mut(3 * w as usize).zip(rows).for_each(|(out, rows)| {
+        reduce_block_row(rows, width as usize, k, &means, out);
+    });
+    Some(RgbImage::from_raw(w, h, out).expect("one reduced row per block of rows"))
+}
+
+/// The largest reduction whose float block means ([`ReducedPanel`]'s) round to the level
+/// the exact mean rounds to, wherever that is not a half level. A sum of n ≤ k² levels
+/// j/255 in f32 is off by at most n²·2⁻²³ (each of n sums rounds by at most n·2⁻²⁴, each
+/// level by 2⁻²⁵), its mean by n·2⁻²³ + 2⁻²⁴: at k = 8, under 0.002 of a level, while an
+/// exact mean that is not a half level lies at least 1/(2n) = 1/128 of a level from one.
+const FLOAT_MEAN_EXACT_UP_TO: usize = 8;
+
+/// [`rounded_mean`]'s mark of an exact half level.
+const HALF_LEVEL: u16 = 1 << 8;
+
+/// The level of the mean of n levels that sum to `s`, rounded; [`HALF_LEVEL`] at an exact
+/// half level, where the float mean's rounding error decides.
+fn rounded_mean(s: u32, n: u32) -> u16 {
+    if (2 * s) % (2 * n) == n {
+        HALF_LEVEL
+    } else {
+        ((2 * s + n) / (2 * n)) as u16
+    }
+}
+
+/// One row of a reduced panel: each block of `k` columns of `rows` (RGB bytes, `width`
+/// pixels a row) as its mean displayed colour, the level [`ReducedPanel`] gives: the
+/// exact mean's, from `means` (of whole blocks' sums) or [`rounded_mean`], and the float
+/// mean where that is a half level or `k` is too large for them to agree.
+fn reduce_block_row(rows: &[u8], width: usize, k: usize, means: &[u16], out: &mut [u8]) {
+    let source_row = 3 * width;
+    let columns_of = |x: usize| x * k..(x * k + k).min(width);
+    if k > FLOAT_MEAN_EXACT_UP_TO {
+        for (x, o) in out.chunks_exact_mut(3).enumerate() {
+            o.copy_from_slice(&float_mean(rows, source_row, columns_of(x)));
+        }
+        return;
+    }
+    // Each column's sums down the rows (a plain vector loop), then each block's across.
+    let mut down = vec![0u16; source_row];
+    for row in rows.chunks(source_row) {
+        for (sum, &level) in down.iter_mut().zip(row) {
+            *sum += u16::from(level);
+        }
+    }
+    let block_rows = rows.len() / source_row;
+    for (x, (o, block)) in out.chunks_exact_mut(3).zip(down.chunks(3 * k)).enumerate() {
+        let mut sum = [0u32; 3];
+        for pixel in block.as_chunks::<3>().0 {
+            for c in 0..3 {
+                sum[c] += u32::from(pixel[c]);
+            }
+        }
+        let n = block_rows * block.len() / 3;
+        let levels = if n == k * k { sum.map(|s| means[s as usize]) } else { sum.map(|s| rounded_mean(s, n as u32)) };
+        if (levels[0] | levels[1] | levels[2]) & HALF_LEVEL == 0 {
+            o.copy_from_slice(&levels.map(|l| l as u8));
+        } else {
+            o.copy_from_slice(&float_mean(rows, source_row, columns_of(x)));
+        }
+    }
+}
+
+/// The mean displayed colour of columns `columns` of `rows` (RGB bytes, `source_row` a
+/// row) as [`ReducedPanel`] computes it: f32 sums of k/255, rows in order, then divided.
+fn float_mean(rows: &[u8], source_row: usize, columns: std::ops::Range<usize>) -> [u8; 3] {
+    let mut sum = F32x4::splat(0.0);
+    let mut count = 0u32;
+    for row in rows.chunks(source_row) {
+        for pixel in row[3 * columns.start..3 * columns.end].chunks_exact(3) {
+            sum = sum.add(F32x4::new(levels_of(pixel)));
+            count += 1;
+        }
+    }
+    let mean = sum.to_array().map(|c| c / count as f32);
+    [to_level(mean[0]), to_level(mean[1]), to_level(mean[2])]
 }
 
 /// The composite's reduced panel, fed band by band: each k × k block (clipped at the
@@ -205,13 +272,27 @@ pub fn diff_and_show_pixels(
     test: Pixels8,
     options: &DiffOptions,
 ) -> Result<(Diff, Shown, Shown), DiffError> {
-    let d = crate::diff::diff_pixels(&reference, &test, options)?;
     let (width, height) = (reference.width, reference.height);
-    let (reference, test) = rayon::join(
-        || Shown::of_rgb8(width, height, reference.into_rgb()),
-        || Shown::of_rgb8(width, height, test.into_rgb()),
+    if (width, height) != (test.width, test.height) {
+        return Err(DiffError::SizeMismatch { reference: (width, height), test: (test.width, test.height) });
+    }
+    let colours = [reference.rgb(), test.rgb()];
+    // The panels need only the colours: they are reduced while the kernel runs.
+    let (d, panels) = rayon::join(
+        || crate::diff::diff_pixels(&reference, &test, options),
+        || rayon::join(|| reduced_panel(width, height, &colours[0]), || reduced_panel(width, height, &colours[1])),
     );
-    Ok((d, reference, test))
+    let d = d?;
+    // RGBA colours were copied without their alpha; RGB ones are the bytes themselves.
+    let [reference_rgb, test_rgb] = colours.map(|c| match c {
+        std::borrow::Cow::Owned(rgb) => Some(rgb),
+        std::borrow::Cow::Borrowed(_) => None,
+    });
+    let shown = |rgb: Option<Vec<u8>>, pixels: Pixels8, reduced| Shown {
+        image: RgbImage::from_raw(width, height, rgb.unwrap_or_else(|| pixels.into_rgb())).expect("one image's size"),
+        reduced,
+    };
+    Ok((d, shown(reference_rgb, reference, panels.0), shown(test_rgb, test, panels.1)))
 }
 
 #[cfg(test)]
@@ -235,8 +316,9 @@ mod tests {
                 for (k, (out, rgb)) in pixels.iter_mut().zip([reference, test]).enumerate() {
                     out.extend_from_slice(&rgb);
                     if channels[k] == 4 {
-                        // Uncovered bands of rows, different in the two images, and a faint alpha.
-                        let alpha = if (y / 37 + k as u32).is_multiple_of(5) {
+                        // Uncovered bands of rows, different in the two images, rows uncovered
+                        // in both, and a faint alpha.
+                        let alpha = if (y / 37 + k as u32).is_multiple_of(5) || y % 37 == 19 {
                             0
                         } else if x.is_multiple_of(9) {
                             1
@@ -259,8 +341,12 @@ mod tests {
     fn a_diff_of_8_bit_images_is_the_diff_of_their_frames() {
         // 389 × 1031: several of the kernel's chunks and a last partial one, an odd width,
         // and taller than the composite, so its panels are reduced (by 2) with partial blocks.
-        for channels in [[3, 3], [4, 4], [3, 4], [4, 3]] {
-            let [reference, test] = images(389, 1031, channels, |x, y| (x + 2 * y) % 7 < 3 || y > 1000);
+        // The second pattern leaves the top half the same in both images (the kernel's blocks
+        // of equal pixels, which it skips).
+        let patterns: [fn(u32, u32) -> bool; 2] =
+            [|x, y| (x + 2 * y) % 7 < 3 || y > 1000, |x, y| y > 500 && (x * y) % 5 == 1];
+        for (channels, differs) in [[3, 3], [4, 4], [3, 4], [4, 3]].into_iter().flat_map(|c| patterns.map(|p| (c, p))) {
+            let [reference, test] = images(389, 1031, channels, differs);
             for compared in [Compared::Either, Compared::Both] {
                 let options = DiffOptions { flip: channels == [4, 4], compared, ..DiffOptions::default() };
                 let (whole, whole_reference, whole_test) =
@@ -290,10 +376,30 @@ mod tests {
     }
 
     #[test]
+    fn reduced_panels_of_bytes_are_those_of_their_frames_at_every_reduction() {
+        // Reductions by 3, by 8 (the largest rounded exactly) and by 9 (all in floats), with
+        // partial blocks at the right and bottom edges. Random levels make exact half-level
+        // means, where the float rounding decides, common enough: one channel in 64 of the
+        // 8 × 8 blocks, and the partial blocks of an even count (the 2 × 2 blocks of the
+        // test above: one channel in 4).
+        for height in [3000, 8192, 8193] {
+            let [pixels, _] = images(37, height, [3, 3], |_, _| false);
+            let from_frame = Shown::of(&pixels.to_frame());
+            let from_bytes = Shown::of_rgb8(37, height, pixels.data);
+            let reduced = from_bytes.reduced.as_ref().expect("taller than the composite");
+            assert_eq!(reduced.height(), height.div_ceil(composite_factor(height)));
+            assert!(Some(reduced) == from_frame.reduced.as_ref(), "{height} rows");
+        }
+    }
+
+    #[test]
     fn images_of_different_sizes_are_refused() {
-        let [reference, _] = images(20, 10, [3, 3], |_, _| false);
-        let [test, _] = images(10, 20, [4, 4], |_, _| false);
-        let refused = diff_and_show_pixels(reference, test, &DiffOptions::default()).err();
-        assert_eq!(refused, Some(DiffError::SizeMismatch { reference: (20, 10), test: (10, 20) }));
+        // Of the same pixel count, and not: both are refused, neither panics.
+        for (size, channels) in [((10, 20), 4), ((3000, 1100), 3)] {
+            let [reference, _] = images(20, 10, [3, 3], |_, _| false);
+            let [test, _] = images(size.0, size.1, [channels, channels], |_, _| false);
+            let refused = diff_and_show_pixels(reference, test, &DiffOptions::default()).err();
+            assert_eq!(refused, Some(DiffError::SizeMismatch { reference: (20, 10), test: size }));
+        }
     }
 }

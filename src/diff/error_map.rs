@@ -302,6 +302,16 @@ impl ErrorMap {
         let mut map =
             ErrorMap { width, height, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };
         let (rc, tc) = (reference.channels, test.channels);
+        let errors: PixelErrors = match (compared, rc, tc) {
+            (Compared::Either, 3, 3) => errors_of_pixels::<false, 3, 3>,
+            (Compared::Either, 3, _) => errors_of_pixels::<false, 3, 4>,
+            (Compared::Either, _, 3) => errors_of_pixels::<false, 4, 3>,
+            (Compared::Either, _, _) => errors_of_pixels::<false, 4, 4>,
+            (Compared::Both, 3, 3) => errors_of_pixels::<true, 3, 3>,
+            (Compared::Both, 3, _) => errors_of_pixels::<true, 3, 4>,
+            (Compared::Both, _, 3) => errors_of_pixels::<true, 4, 3>,
+            (Compared::Both, _, _) => errors_of_pixels::<true, 4, 4>,
+        };
         let inputs = reference.data.par_chunks(CHUNK * rc).zip(test.data.par_chunks(CHUNK * tc));
         let outputs = map
             .mask
@@ -317,17 +327,27 @@ impl ErrorMap {
                 let outputs =
                     mask.chunks_mut(BLOCK).zip(max_channel.chunks_mut(BLOCK)).zip(euclidean.chunks_mut(BLOCK));
                 for ((r, t), ((mask, max_channel), euclidean)) in blocks.zip(outputs) {
-                    let (out, c) = ((&mut *mask, &mut *max_channel, &mut *euclidean), &mut coverage);
-                    let count = match (compared, rc, tc) {
-                        (Compared::Either, 3, 3) => errors_of_pixels::<false, 3, 3>(r, t, out, c),
-                        (Compared::Either, 3, _) => errors_of_pixels::<false, 3, 4>(r, t, out, c),
-                        (Compared::Either, _, 3) => errors_of_pixels::<false, 4, 3>(r, t, out, c),
-                        (Compared::Either, _, _) => errors_of_pixels::<false, 4, 4>(r, t, out, c),
-                        (Compared::Both, 3, 3) => errors_of_pixels::<true, 3, 3>(r, t, out, c),
-                        (Compared::Both, 3, _) => errors_of_pixels::<true, 3, 4>(r, t, out, c),
-                        (Compared::Both, _, 3) => errors_of_pixels::<true, 4, 3>(r, t, out, c),
-                        (Compared::Both, _, _) => errors_of_pixels::<true, 4, 4>(r, t, out, c),
-                    };
+                    // Most of a render's pixels are the same in both images: their errors
+                    // are the map's zeros already. A block of them adds only a count.
+                    if rc == tc && r == t {
+                        let count = same_pixels(r, rc, mask, &mut coverage);
+                        max_stats.add_zeros(mask.len(), count);
+                        euclidean_stats.add_zeros(mask.len(), count);
+                        continue;
+                    }
+                    let mut count = 0;
+                    let runs = r.chunks(SAME_RUN * rc).zip(t.chunks(SAME_RUN * tc));
+                    let outputs = mask
+                        .chunks_mut(SAME_RUN)
+                        .zip(max_channel.chunks_mut(SAME_RUN))
+                        .zip(euclidean.chunks_mut(SAME_RUN));
+                    for ((r, t), ((mask, max_channel), euclidean)) in runs.zip(outputs) {
+                        count += if rc == tc && r == t {
+                            same_pixels(r, rc, mask, &mut coverage)
+                        } else {
+                            errors(r, t, (mask, max_channel, euclidean), &mut coverage)
+                        };
+                    }
                     max_stats.add_block(max_channel, count);
                     euclidean_stats.add_block(euclidean, count);
                 }
@@ -345,6 +365,30 @@ impl ErrorMap {
         let euclidean = finish(&euclidean_parts, &map.euclidean, &map.mask, width);
         Ok((map, max_channel, euclidean, coverage))
     }
+}
+
+/// Pixels per run of a block that differs, checked for being the same in both images (a
+/// multiple of 4: each run is computed in whole quads).
+const SAME_RUN: usize = 64;
+
+/// [`errors_of_pixels`] for one pairing of channels and one [`Compared`] rule.
+type PixelErrors = fn(&[u8], &[u8], (&mut [bool], &mut [f32], &mut [f32]), &mut Coverage) -> u32;
+
+/// Marks which of a block of pixels, the same in both images, are compared (those
+/// covered: every one without alpha), counts their coverage into `coverage` and returns
+/// how many are compared. Their errors are 0.
+fn same_pixels(bytes: &[u8], channels: usize, mask: &mut [bool], coverage: &mut Coverage) -> u32 {
+    if channels == 3 {
+        mask.fill(true);
+    } else {
+        for (on, pixel) in mask.iter_mut().zip(bytes.chunks_exact(channels)) {
+            *on = pixel[3] > 0;
+        }
+    }
+    let covered = mask.iter().filter(|&&on| on).count() as u64;
+    coverage.reference += covered;
+    coverage.test += covered;
+    covered as u32
 }
 
 /// Four pixels of an 8-bit image of `C` channels from pixel `first` on, as a frame holds

@@ -134,6 +134,14 @@ impl Accumulator {
         }
     }
 
+    /// Adds a block of `len` (at most [`BLOCK`]) zeros of which `compared` are compared:
+    /// what [`Accumulator::add_block`] does with them, without reading them.
+    pub(crate) fn add_zeros(&mut self, len: usize, compared: u32) {
+        debug_assert!(len <= BLOCK);
+        self.count += u64::from(compared);
+        self.ranges.extend(std::iter::repeat_n([0.0; 2], len.div_ceil(SPAN)));
+    }
+
     /// Adds a block of at most [`BLOCK`] values (≥ 0, not NaN) of which `compared` are
     /// compared; the uncompared ones must be 0.
     pub(crate) fn add_block(&mut self, values: &[f32], compared: u32) {
@@ -141,8 +149,7 @@ impl Accumulator {
         self.count += u64::from(compared);
         if compared == 0 {
             // All zeros: nothing to add.
-            self.ranges.extend(std::iter::repeat_n([0.0; 2], values.len().div_ceil(SPAN)));
-            return;
+            return self.add_zeros(values.len(), 0);
         }
         let thresholds = thresholds();
         let (mut sum, mut sum_sq) = ([[0f64; 2]; 2], [[0f64; 2]; 2]);
@@ -163,6 +170,11 @@ impl Accumulator {
             }
         };
         for span in values.chunks(SPAN) {
+            if span.iter().fold(0, |bits, v| bits | v.to_bits()) == 0 {
+                // All +0 (most of a render pair's errors): they would add nothing.
+                self.ranges.push([0.0; 2]);
+                continue;
+            }
             let (mut min, mut max) = (F32x4::splat(f32::INFINITY), F32x4::splat(0.0));
             let mut add_quad = |quad: [f32; 4]| {
                 let v = F32x4::new(quad);
@@ -220,7 +232,8 @@ pub(crate) fn finish(chunks: &[Accumulator], values: &[f32], mask: &[bool], widt
             }
         }
     }
-    // Bucket 0 also counted uncompared zeros: the compared ones are what the rest leave.
+    // Bucket 0 is not kept (uncompared zeros went in, `add_zeros` adds none): the compared
+    // zeros are what the other buckets leave.
     histogram[0] = total.count - histogram[1..].iter().sum::<u64>();
     // The first compared pixel holding the maximum, in the first chunk that has it.
     if let Some(k) = max_chunk {

@@ -35,15 +35,19 @@ pub fn inside<'a>(layout: &RunLayout, path: &'a Path) -> Result<&'a Path, Error>
 /// when the inputs had terms, `highlights.png`.
 pub fn write_diff_outputs(layout: &DiffLayout, report: &DiffReport, images: &DiffImages) -> Result<(), IoError> {
     create_dir(layout.dir())?;
-    write_atomic(&layout.report(), to_json(report).as_bytes())?;
     let pictures = [
         (layout.heatmap(), Some(&images.heatmap)),
         (layout.highlights(), images.highlights.as_ref()),
         (layout.composite(), Some(&images.composite)),
     ];
-    // Encoding dominates writing: the pictures are encoded in parallel.
+    // Encoding dominates writing: the pictures are encoded in parallel, while the report is
+    // written.
     let pictures: Vec<_> = pictures.into_iter().filter_map(|(path, image)| image.map(|i| (path, i))).collect();
-    pictures.par_iter().try_for_each(|(path, image)| write_png(path, image))
+    let (written, pictured) = rayon::join(
+        || write_atomic(&layout.report(), to_json(report).as_bytes()),
+        || pictures.par_iter().try_for_each(|(path, image)| write_png(path, image)),
+    );
+    written.and(pictured)
 }
 
 /// Writes each model's render into the layout's folder.

@@ -47,7 +47,8 @@ const TABLE: usize = 4096;
 /// the grey checkerboard.
 fn error_image(map: &ErrorMap, scale: f32, extra_width: u32, height: u32) -> RgbImage {
     let (w, h) = (map.width, map.height);
-    let mut image = RgbImage::from_pixel(w + extra_width, height.max(h), PAPER);
+    // Every byte is written once below: the image need not be filled first.
+    let mut image = RgbImage::new(w + extra_width, height.max(h));
     // Evaluating the colormap per pixel dominated drawing; a table of its values at
     // k/(TABLE − 1) of the scale keeps both ends exact.
     let table: Vec<[u8; 3]> = (0..TABLE).map(|k| error_color(scale * k as f32 / (TABLE - 1) as f32, scale)).collect();
@@ -55,12 +56,25 @@ fn error_image(map: &ErrorMap, scale: f32, extra_width: u32, height: u32) -> Rgb
         let t = if scale > 0.0 { e / scale } else { 1.0 };
         ((t * (TABLE - 1) as f32 + 0.5) as usize).min(TABLE - 1) // t ≥ 0: rounds to nearest
     };
+    // Most compared pixels of a render pair have no error: their colour needs no lookup.
+    let no_error = table[to_entry(0.0)];
     let row_bytes = (w + extra_width) as usize * 3;
-    let rows = map.mask.par_chunks(w as usize).zip(map.max_channel.par_chunks(w as usize));
-    image.par_chunks_mut(row_bytes).zip(rows).enumerate().for_each(|(y, (row, (mask, errors)))| {
-        let pixels = row.as_chunks_mut::<3>().0.iter_mut().zip(mask.iter().zip(errors));
-        for (x, (pixel, (&on, &e))) in pixels.enumerate() {
-            *pixel = if on { table[to_entry(e)] } else { BACKGROUND_CHECKER[(x / 8 + y / 8) % 2] };
+    image.par_chunks_mut(row_bytes).enumerate().for_each(|(y, row)| {
+        let (pixels, beside) = row.as_chunks_mut::<3>().0.split_at_mut(w as usize);
+        beside.fill(PAPER.0);
+        let start = y * w as usize;
+        let Some((mask, errors)) =
+            map.mask.get(start..start + w as usize).zip(map.max_channel.get(start..start + w as usize))
+        else {
+            // Below the map, in a panel taller than it.
+            return pixels.fill(PAPER.0);
+        };
+        for (x, (pixel, (&on, &e))) in pixels.iter_mut().zip(mask.iter().zip(errors)).enumerate() {
+            *pixel = match (on, e == 0.0) {
+                (true, true) => no_error,
+                (true, false) => table[to_entry(e)],
+                (false, _) => BACKGROUND_CHECKER[(x / 8 + y / 8) % 2],
+            };
         }
     });
     image
