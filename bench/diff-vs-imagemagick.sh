@@ -73,7 +73,7 @@ for side in "${sides[@]}"; do
     for round in $(seq "$rounds"); do
         # compare exits 1 when the images differ, as they do: -i accepts that.
         hyperfine -N -i --warmup 1 --runs 5 --export-json "$dir/round-$round.json" \
-            -n diff "$ours" -n compare "$peer" >/dev/null 2>&1
+            -n diff "$ours" -n compare "$peer" -n "diff --pictures never" "$ours --pictures never" >/dev/null 2>&1
     done
     # The worst case for FLIP: noise added to every pixel of the test (up to 25 levels).
     convert -size "${side}x$side" xc: +noise Random -evaluate multiply 0.1 "$dir/noise.png"
@@ -90,16 +90,18 @@ import json, statistics, sys
 dir, rounds = sys.argv[1], int(sys.argv[2])
 peak_diff, peak_compare, peak_flip_ours, peak_flip = sys.argv[3:7]
 medians = lambda path: {r["command"]: r["median"] for r in json.load(open(path))["results"]}
-ratios, ours, peers = [], [], []
+ratios, ours, peers, bare = [], [], [], []
 for k in range(1, rounds + 1):
     m = medians(f"{dir}/round-{k}.json")
-    ours.append(m["diff"]); peers.append(m["compare"])
+    ours.append(m["diff"]); peers.append(m["compare"]); bare.append(m["diff --pictures never"])
     ratios.append(peers[-1] / ours[-1])
     print(f"  round {k}: diff {ours[-1] * 1000:7.1f} ms, compare {peers[-1] * 1000:7.1f} ms: {ratios[-1]:.2f}x")
 f = medians(f"{dir}/flip.json")
 print(f"  diff:                 median {statistics.median(ours) * 1000:7.1f} ms, peak {peak_diff} B/px (target <= 64)")
 print(f"  compare -metric RMSE: median {statistics.median(peers) * 1000:7.1f} ms, peak {peak_compare} B/px")
 print(f"  median ratio: diff is {statistics.median(ratios):.2f}x faster than compare (target: 3.5x)")
+print(f"  diff --pictures never (diff.json alone): median {statistics.median(bare) * 1000:7.1f} ms, "
+      f"{statistics.median([p / b for p, b in zip(peers, bare)]):.2f}x faster than compare")
 print(f"  diff --flip {f['diff --flip'] * 1000:7.1f} ms (peak {peak_flip_ours} B/px), official flip "
       f"{f['flip'] * 1000:7.1f} ms (peak {peak_flip} B/px): {f['flip'] / f['diff --flip']:.2f}x (target: 3.5x)")
 print(f"  every pixel differing: diff --flip {f['diff --flip, noisy'] * 1000:7.1f} ms, official flip "

@@ -16,7 +16,8 @@
 # check, fuzzy (the reftest annotations), shard (which shard owns what), merge, plan, gltf
 # (the glTF reader and its checks), scene (lights and objects), library (a suite's glTF
 # libraries: listing, checking, the table), pixels (the error map, of frames and of 8-bit
-# images, and the 8-bit diff's pictures); `all` runs every one. The filters pick
+# images, and the 8-bit diff's pictures), heatmap (the heatmap and the composite drawn
+# from an error map); `all` runs every one. The filters pick
 # tests by name in the library's unit tests and the integration binary alike. Results: mutants/<group>/mutants.out/{caught,missed,timeout,unviable}.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,6 +37,8 @@ group() {
         stats) files=(src/diff/stats.rs) tests=(diff::) ;;
         # The error map (of frames and of 8-bit images), the 8-bit diff's pictures, FLIP's map.
         pixels) files=(src/diff/error_map.rs src/pictured.rs) tests=(pictured:: diff::tests banded::the_banded banded::a_tall) ;;
+        # The heatmap and the composite drawn from an error map.
+        heatmap) files=(src/presentation/heatmap.rs) tests=(heatmap tall_composites) ;;
         stability) files=(src/stability.rs) tests=(stability::) ;;
         check) files=(src/regression.rs) tests=(check::) ;;
         fuzzy) files=(src/fuzzy.rs) tests=(fuzzy diff_gates_on_real_renders) ;;
@@ -63,7 +66,7 @@ group() {
 groups=("$@")
 [ ${#groups[@]} -gt 0 ] || groups=(highlights answer split-refine)
 [ "${groups[*]}" != all ] ||
-    groups=(highlights answer split-refine stats stability check fuzzy shard merge plan gltf scene library pixels)
+    groups=(highlights answer split-refine stats stability check fuzzy shard merge plan gltf scene library pixels heatmap)
 for g in "${groups[@]}"; do
     group "$g"
     args=()

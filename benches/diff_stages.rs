@@ -1,7 +1,8 @@
 //! Where `diff`'s time goes on two PNG files: reading them, decoding them (the floor any
 //! comparison pays), the kernel, drawing the pictures, encoding each, writing, and the
-//! whole command in this process. Run by bench/diff-vs-imagemagick.sh, which times the
-//! command itself beside ImageMagick and the official FLIP:
+//! whole command in this process, with its pictures and without (`--pictures never`).
+//! Run by bench/diff-vs-imagemagick.sh, which times the command itself beside ImageMagick
+//! and the official FLIP:
 //!   cargo bench --bench diff_stages -- REFERENCE.png TEST.png [RUNS]
 
 use std::path::{Path, PathBuf};
@@ -13,7 +14,7 @@ use timing::time;
 
 use shading_study::diff::diff_pixels;
 use shading_study::io::{encode_png, load_png};
-use shading_study::jobs::{diff_files, DiffCommand};
+use shading_study::jobs::{diff_files, DiffCommand, Pictures};
 use shading_study::pictured::{diff_and_show_pixels, Shown};
 use shading_study::presentation::images;
 use shading_study::DiffOptions;
@@ -64,7 +65,7 @@ fn main() {
     let pictures = images(&d, &shown_reference, &shown_test, 0.25, names);
     let heatmap = median(runs, || encode_png(&pictures.heatmap).unwrap());
     let composite = median(runs, || encode_png(&pictures.composite).unwrap());
-    let command = |flip: bool| DiffCommand {
+    let command = |flip: bool, pictures: Pictures| DiffCommand {
         reference: reference.to_owned(),
         test: test.to_owned(),
         out: out.path().join("diff"),
@@ -72,8 +73,12 @@ fn main() {
         heatmap_scale: 0.25,
         fail_above: Vec::new(),
         fuzzy: None,
+        pictures,
     };
-    let whole = median(runs, || diff_files(&command(false)).unwrap());
+    let whole = median(runs, || diff_files(&command(false, Pictures::Always)).unwrap());
+    let report_only = median(runs, || diff_files(&command(false, Pictures::Never)).unwrap());
+    // Last, so that the pictures measured below are those of the whole diff.
+    diff_files(&command(false, Pictures::Always)).unwrap();
     let sizes = |path: PathBuf| std::fs::metadata(path).map_or(0, |m| m.len());
     let (heatmap_bytes, composite_bytes) =
         (sizes(out.path().join("diff/heatmap.png")), sizes(out.path().join("diff/composite.png")));
@@ -91,4 +96,8 @@ fn main() {
     println!("  encoding heatmap.png          {:>8.1} ms  ({:.1} MB)", ms(heatmap), heatmap_bytes as f64 / 1e6);
     println!("  encoding composite.png        {:>8.1} ms  ({:.1} MB)", ms(composite), composite_bytes as f64 / 1e6);
     println!("  the whole diff, in process    {:>8.1} ms  ({:.2}× the floor)", ms(whole), ms(whole) / ms(floor));
+    let (report, ratio) = (ms(report_only), ms(report_only) / ms(floor));
+    println!(
+        "  the same, --pictures never    {report:>8.1} ms  ({ratio:.2}× the floor: diff.json alone, as a passing gate)"
+    );
 }

@@ -2,16 +2,29 @@
 
 use std::path::PathBuf;
 
-use crate::diff::DiffOptions;
+use crate::diff::{diff_pixels, DiffOptions};
 use crate::error::Error;
 use crate::io::load_png;
 use crate::jobs::within;
-use crate::jobs::write::write_diff_outputs;
+use crate::jobs::write::{write_diff_outputs, write_diff_report};
 use crate::layout::DiffLayout;
 use crate::metric::Metric;
-use crate::pictured::diff_and_show_pixels;
+use crate::pictured::{diff_and_show_pixels, Shown};
 use crate::presentation::images;
 use crate::report::DiffReport;
+
+/// When `diff` draws its pictures (heatmap.png, composite.png) beside diff.json.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Pictures {
+    /// Every time.
+    #[default]
+    Always,
+    /// Only when a gate (`--fail-above`, `--fuzzy`) fails: a CI that gates many pairs
+    /// pays for pictures only where someone will look at them.
+    OnFailure,
+    /// Never: diff.json alone.
+    Never,
+}
 
 /// What `diff` is asked to do.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +43,9 @@ pub struct DiffCommand {
     pub fail_above: Vec<(Metric, f64)>,
     /// A reftest-style gate: the largest difference and the differing pixels in ranges.
     pub fuzzy: Option<crate::fuzzy::Fuzzy>,
+    /// When the pictures are drawn; a diff written without them removes those of an
+    /// earlier diff into the same folder, which would not show this one.
+    pub pictures: Pictures,
 }
 
 /// A diff written, and what its gates found.
@@ -43,25 +59,30 @@ pub struct Diffed {
     pub notes: Vec<String>,
 }
 
-/// Diffs the images, writes diff.json and the pictures, and applies the gates.
+/// Diffs the images, applies the gates, and writes diff.json and (as `pictures` says) the
+/// pictures.
 pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
-    let DiffCommand { reference, test, out, heatmap_scale, fail_above, fuzzy, .. } = command;
+    let DiffCommand { reference, test, out, heatmap_scale, fail_above, fuzzy, pictures, .. } = command;
     let flip = command.options.flip || fail_above.iter().any(|(metric, _)| *metric == Metric::Flip);
     let options = DiffOptions { flip, ..command.options };
     let (reference_pixels, test_pixels) = rayon::join(|| load_png(reference), || load_png(test));
     let (reference_pixels, test_pixels) = (reference_pixels?, test_pixels?);
-    let (d, shown_reference, shown_test) =
-        within(diff_and_show_pixels(reference_pixels, test_pixels, &options), || {
-            format!("{} vs {}", reference.display(), test.display())
-        })?;
+    let pair = || format!("{} vs {}", reference.display(), test.display());
+    // The composite's panels are reduced while the kernel runs when they will be drawn,
+    // afterwards when the gates decide, never when nothing is drawn.
+    let (d, shown) = if *pictures == Pictures::Always {
+        let (d, shown_reference, shown_test) =
+            within(diff_and_show_pixels(reference_pixels, test_pixels, &options), pair)?;
+        (d, Ok((shown_reference, shown_test)))
+    } else {
+        (within(diff_pixels(&reference_pixels, &test_pixels, &options), pair)?, Err((reference_pixels, test_pixels)))
+    };
     let names = [test.display().to_string(), reference.display().to_string()];
     let mut report = DiffReport::new(&d, &names[1], &names[0], &options, *heatmap_scale);
     report.fuzzy = fuzzy.map(|f| {
         let (largest, pixels) = crate::fuzzy::measure(&d.error.max_channel, &d.error.mask);
         f.judge(largest, pixels)
     });
-    let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
-    write_diff_outputs(&DiffLayout::new(out), &report, &pictures)?;
     let (mut failures, mut notes) = (Vec::new(), Vec::new());
     if let Some(result) = &report.fuzzy {
         let measured = format!("maxDifference {}, totalPixels {}", result.max_difference, result.total_pixels);
@@ -78,6 +99,28 @@ pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
         if value > *limit {
             failures.push(format!("{metric} = {value} exceeds {limit}"));
         }
+    }
+    let layout = DiffLayout::new(out);
+    let drawn = match pictures {
+        Pictures::Always => true,
+        Pictures::OnFailure => !failures.is_empty(),
+        Pictures::Never => false,
+    };
+    if drawn {
+        let (shown_reference, shown_test) = match shown {
+            Ok(shown) => shown,
+            Err((reference, test)) => {
+                let (width, height) = (reference.width, reference.height);
+                rayon::join(
+                    || Shown::of_rgb8(width, height, reference.into_rgb()),
+                    || Shown::of_rgb8(width, height, test.into_rgb()),
+                )
+            }
+        };
+        let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
+        write_diff_outputs(&layout, &report, &pictures)?;
+    } else {
+        write_diff_report(&layout, &report)?;
     }
     Ok(Diffed { report, failures, notes })
 }

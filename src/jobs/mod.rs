@@ -33,7 +33,7 @@ mod stability;
 mod write;
 
 pub use check::{check_against_baseline, load_summary, CheckSettings, Checked};
-pub use diff::{diff_files, DiffCommand, Diffed};
+pub use diff::{diff_files, DiffCommand, Diffed, Pictures};
 pub use grade::{builtin_shader, grade, measured_tolerance, vertex_values, GradeSettings, Graded};
 pub use inputs::{builtin_or_file_suite, load_scene_and_mesh, CheckedRefinement, LoadedScene, LoadedSuite};
 pub use merge::{merge, MergeSettings};

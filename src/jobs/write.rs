@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::asset::{to_glb, GlbObject};
 use crate::error::Error;
-use crate::io::{copy_atomic, create_dir, write_atomic, write_png, IoError};
+use crate::io::{copy_atomic, create_dir, remove_if_present, write_atomic, write_png, IoError};
 use crate::layout::{is_inside, CaseLayout, DiffLayout, RefineLayout, RunLayout};
 use crate::mesh::Mesh;
 use crate::pictured::Shown;
@@ -48,6 +48,16 @@ pub fn write_diff_outputs(layout: &DiffLayout, report: &DiffReport, images: &Dif
         || pictures.par_iter().try_for_each(|(path, image)| write_png(path, image)),
     );
     written.and(pictured)
+}
+
+/// Writes a diff's report without pictures, first removing any an earlier diff left in
+/// the folder (they would not show this one).
+pub fn write_diff_report(layout: &DiffLayout, report: &DiffReport) -> Result<(), IoError> {
+    create_dir(layout.dir())?;
+    for picture in [layout.heatmap(), layout.highlights(), layout.composite()] {
+        remove_if_present(&picture)?;
+    }
+    write_atomic(&layout.report(), to_json(report).as_bytes())
 }
 
 /// Writes each model's render into the layout's folder.

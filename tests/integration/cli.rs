@@ -633,6 +633,41 @@ fn each_commands_help_starts_with_its_question_and_ends_with_examples() {
 }
 
 #[test]
+fn diff_draws_its_pictures_always_on_a_failed_gate_or_never() {
+    // Two 8 × 8 images, one pixel 10 levels apart: --fuzzy 0-10,0-1 passes, 0-9,0-1 fails.
+    let dir = tempfile::tempdir().unwrap();
+    let (reference, test) = (dir.path().join("reference.png"), dir.path().join("test.png"));
+    image::RgbImage::from_pixel(8, 8, image::Rgb([100, 100, 100])).save(&reference).unwrap();
+    let mut changed = image::RgbImage::from_pixel(8, 8, image::Rgb([100, 100, 100]));
+    changed.put_pixel(3, 5, image::Rgb([100, 110, 100]));
+    changed.save(&test).unwrap();
+    let out = dir.path().join("out");
+    let files = || {
+        let mut names: Vec<String> =
+            std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        names.sort();
+        names
+    };
+    let run = |args: &[&str]| diff_command(&reference, &test, &out).args(args).output().unwrap();
+    let all = ["composite.png", "diff.json", "heatmap.png"];
+    assert_eq!(run(&[]).status.code(), Some(0));
+    assert_eq!(files(), all, "pictures by default");
+    let report = std::fs::read(out.join("diff.json")).unwrap();
+    // Without pictures, those of the diff before are removed: they would not show this one.
+    assert_eq!(run(&["--pictures", "never"]).status.code(), Some(0));
+    assert_eq!(files(), ["diff.json"]);
+    assert_eq!(std::fs::read(out.join("diff.json")).unwrap(), report, "the same report");
+    let passed = run(&["--pictures", "on-failure", "--fuzzy", "0-10,0-1"]);
+    assert_eq!((passed.status.code(), files()), (Some(0), vec!["diff.json".to_owned()]), "a gate that passes");
+    let failed = run(&["--pictures", "on-failure", "--fuzzy", "0-9,0-1"]);
+    assert_eq!((failed.status.code(), files()), (Some(1), all.map(String::from).to_vec()), "a gate that fails");
+    let refused = run(&["--pictures", "sometimes"]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(stderr.contains("sometimes") && stderr.contains("on-failure"), "names the values: {stderr}");
+}
+
+#[test]
 fn diff_gates_on_real_renders_pass_at_their_bounds_and_fail_one_step_inside() {
     // The exercise rendered both ways by `render`; the bounds come from the two PNGs,
     // counted here pixel by pixel, not from the tool's report.

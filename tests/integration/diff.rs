@@ -423,6 +423,22 @@ fn heatmap_maps_zero_and_the_scale_to_the_colormap_ends() {
 }
 
 #[test]
+fn the_background_checkerboard_alternates_every_8_pixels_down_and_across() {
+    // 20 × 20, nothing compared: square (i, j) of 8 pixels is grey (i + j) mod 2.
+    let map = ErrorMap {
+        width: 20,
+        height: 20,
+        mask: vec![false; 400],
+        max_channel: vec![0.0; 400],
+        euclidean: vec![0.0; 400],
+    };
+    let image = heatmap_image(&map, 0.25);
+    for (x, y, square) in [(0, 0, 0), (7, 7, 0), (8, 0, 1), (0, 8, 1), (3, 19, 0), (19, 19, 0), (19, 9, 1), (8, 8, 0)] {
+        assert_eq!(image.get_pixel(x, y).0, BACKGROUND_CHECKER[square], "({x}, {y})");
+    }
+}
+
+#[test]
 fn golden_heatmap_of_a_small_case() {
     // A 40×24 ramp 0..0.3 left to right with an uncovered disc: the colour bar, its ticks,
     // the clamped top and the background checker in one picture.

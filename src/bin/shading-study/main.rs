@@ -10,7 +10,7 @@ use std::{path::PathBuf, process::ExitCode};
 
 use clap::{Parser, Subcommand};
 use commands::Outcome;
-use shading_study::jobs::{CheckSettings, DiffCommand, GradeSettings, RunSettings};
+use shading_study::jobs::{CheckSettings, DiffCommand, GradeSettings, Pictures, RunSettings};
 use shading_study::{fuzzy::Fuzzy, DiffOptions, Metric};
 
 /// Measures what per-vertex (Gouraud) lighting costs in accuracy against per-fragment
@@ -151,7 +151,19 @@ enum Command {
         /// Exit 1 unless the largest difference (levels) and differing pixels lie in these ranges: 0-2,0-100.
         #[arg(long, value_name = "MAXDIFF,PIXELS", allow_hyphen_values = true)]
         fuzzy: Option<Fuzzy>,
+        /// When to draw heatmap.png and composite.png: always, on-failure (only when a gate
+        /// fails: a CI gating many pairs) or never (diff.json alone).
+        #[arg(long, value_enum, default_value_t = PicturesArg::Always)]
+        pictures: PicturesArg,
     },
+}
+
+/// `diff --pictures`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum PicturesArg {
+    Always,
+    OnFailure,
+    Never,
 }
 
 /// Whole frames and maps in huge pages: far fewer page faults.
@@ -173,9 +185,15 @@ fn dispatch(command: Option<Command>) -> Result<Outcome, shading_study::Error> {
         Some(Command::Plan(args)) => commands::plan(args),
         Some(Command::Stability { out }) => commands::stability(&out),
         Some(Command::Grade { vertex, scene, out }) => commands::grade(&GradeSettings { vertex, scene, out }),
-        Some(Command::Diff { reference, test, out, diff, flip, fail_above, fuzzy }) => {
+        Some(Command::Diff { reference, test, out, diff, flip, fail_above, fuzzy, pictures }) => {
             let options = DiffOptions { threshold: diff.threshold, flip, ..DiffOptions::default() };
-            commands::diff(&DiffCommand { reference, test, out, options, heatmap_scale: diff.scale, fail_above, fuzzy })
+            let pictures = match pictures {
+                PicturesArg::Always => Pictures::Always,
+                PicturesArg::OnFailure => Pictures::OnFailure,
+                PicturesArg::Never => Pictures::Never,
+            };
+            let heatmap_scale = diff.scale;
+            commands::diff(&DiffCommand { reference, test, out, options, heatmap_scale, fail_above, fuzzy, pictures })
         }
         None => commands::run(&RunSettings::default(), false),
     }
@@ -221,6 +239,8 @@ fn clap_line(rendered: &str) -> String {
     for l in lines {
         if let Some(tip) = l.strip_prefix("tip: ") {
             tips.push(tip.to_owned());
+        } else if let Some(values) = l.strip_prefix("[possible values: ").and_then(|v| v.strip_suffix(']')) {
+            tips.push(format!("possible values: {values}"));
         } else if let Some(usage) = l.strip_prefix("Usage: ") {
             let words: Vec<&str> = usage.split_whitespace().take_while(|w| !w.starts_with(['-', '[', '<'])).collect();
             command = words.join(" ");
@@ -256,6 +276,13 @@ mod tests {
         assert_eq!(
             super::clap_line(rendered),
             "invalid value '-1' for '--repetitions <REPETITIONS>': -1 is negative; `shading-study --help` lists the flags"
+        );
+        let rendered = "error: invalid value 'sometimes' for '--pictures <PICTURES>'\n  \
+                        [possible values: always, on-failure, never]\n\nFor more information, try '--help'.\n";
+        assert_eq!(
+            super::clap_line(rendered),
+            "invalid value 'sometimes' for '--pictures <PICTURES>' (possible values: always, on-failure, never); \
+             `shading-study --help` lists the flags"
         );
     }
 
