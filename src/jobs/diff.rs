@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use crate::diff::{diff_pixels, DiffOptions};
 use crate::error::Error;
+use crate::frame::Pixels8;
 use crate::io::load_png;
 use crate::jobs::within;
 use crate::jobs::write::{write_diff_outputs, write_diff_report};
@@ -70,12 +71,13 @@ pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
     let pair = || format!("{} vs {}", reference.display(), test.display());
     // The composite's panels are reduced while the kernel runs when they will be drawn,
     // afterwards when the gates decide, never when nothing is drawn.
-    let (d, shown) = if *pictures == Pictures::Always {
+    let (d, to_show) = if *pictures == Pictures::Always {
         let (d, shown_reference, shown_test) =
             within(diff_and_show_pixels(reference_pixels, test_pixels, &options), pair)?;
-        (d, Ok((shown_reference, shown_test)))
+        (d, ToShow::Shown(shown_reference, shown_test))
     } else {
-        (within(diff_pixels(&reference_pixels, &test_pixels, &options), pair)?, Err((reference_pixels, test_pixels)))
+        let d = within(diff_pixels(&reference_pixels, &test_pixels, &options), pair)?;
+        (d, ToShow::Pixels(reference_pixels, test_pixels))
     };
     let names = [test.display().to_string(), reference.display().to_string()];
     let mut report = DiffReport::new(&d, &names[1], &names[0], &options, *heatmap_scale);
@@ -83,6 +85,42 @@ pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
         let (largest, pixels) = crate::fuzzy::measure(&d.error.max_channel, &d.error.mask);
         f.judge(largest, pixels)
     });
+    let (failures, notes) = gates(&report, fail_above)?;
+    let layout = DiffLayout::new(out);
+    let drawn = match pictures {
+        Pictures::Always => true,
+        Pictures::OnFailure => !failures.is_empty(),
+        Pictures::Never => false,
+    };
+    if drawn {
+        let (shown_reference, shown_test) = match to_show {
+            ToShow::Shown(reference, test) => (reference, test),
+            ToShow::Pixels(reference, test) => {
+                let (width, height) = (reference.width, reference.height);
+                rayon::join(
+                    || Shown::of_rgb8(width, height, reference.into_rgb()),
+                    || Shown::of_rgb8(width, height, test.into_rgb()),
+                )
+            }
+        };
+        let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
+        write_diff_outputs(&layout, &report, &pictures)?;
+    } else {
+        write_diff_report(&layout, &report)?;
+    }
+    Ok(Diffed { report, failures, notes })
+}
+
+/// The pictures' inputs: both images shown already, or their pixels, to show if a gate
+/// fails.
+enum ToShow {
+    Shown(Shown, Shown),
+    Pixels(Pixels8, Pixels8),
+}
+
+/// The gates' verdicts on a report: each that failed, in words, and the notes of those that
+/// passed.
+fn gates(report: &DiffReport, fail_above: &[(Metric, f64)]) -> Result<(Vec<String>, Vec<String>), Error> {
     let (mut failures, mut notes) = (Vec::new(), Vec::new());
     if let Some(result) = &report.fuzzy {
         let measured = format!("maxDifference {}, totalPixels {}", result.max_difference, result.total_pixels);
@@ -100,27 +138,5 @@ pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
             failures.push(format!("{metric} = {value} exceeds {limit}"));
         }
     }
-    let layout = DiffLayout::new(out);
-    let drawn = match pictures {
-        Pictures::Always => true,
-        Pictures::OnFailure => !failures.is_empty(),
-        Pictures::Never => false,
-    };
-    if drawn {
-        let (shown_reference, shown_test) = match shown {
-            Ok(shown) => shown,
-            Err((reference, test)) => {
-                let (width, height) = (reference.width, reference.height);
-                rayon::join(
-                    || Shown::of_rgb8(width, height, reference.into_rgb()),
-                    || Shown::of_rgb8(width, height, test.into_rgb()),
-                )
-            }
-        };
-        let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
-        write_diff_outputs(&layout, &report, &pictures)?;
-    } else {
-        write_diff_report(&layout, &report)?;
-    }
-    Ok(Diffed { report, failures, notes })
+    Ok((failures, notes))
 }
