@@ -117,8 +117,14 @@ impl Pixels8 {
 /// k/255, coverage 0 or 1.
 #[inline(always)]
 pub(crate) fn levels_of(pixel: &[u8]) -> [f32; 4] {
-    let covered = pixel.len() == 3 || pixel[3] > 0;
-    [LEVELS[pixel[0] as usize], LEVELS[pixel[1] as usize], LEVELS[pixel[2] as usize], f32::from(u8::from(covered))]
+    let coverage = f32::from(u8::from(covered(pixel)));
+    [LEVELS[pixel[0] as usize], LEVELS[pixel[1] as usize], LEVELS[pixel[2] as usize], coverage]
+}
+
+/// Whether an 8-bit pixel is covered: always without alpha (RGB), else where alpha > 0.
+#[inline(always)]
+pub(crate) fn covered(pixel: &[u8]) -> bool {
+    pixel.len() == 3 || pixel[3] > 0
 }
 
 /// Each 8-bit level as a frame's colour holds it: k/255.

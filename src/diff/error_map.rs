@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::frame::{levels_of, Frame, Pixels8};
+use crate::frame::{covered, levels_of, Frame, Pixels8};
 
 use super::simd::F32x4;
 use super::stats::{finish, Accumulator, Statistics, BLOCK, CHUNK};
@@ -378,12 +378,8 @@ type PixelErrors = fn(&[u8], &[u8], (&mut [bool], &mut [f32], &mut [f32]), &mut 
 /// covered: every one without alpha), counts their coverage into `coverage` and returns
 /// how many are compared. Their errors are 0.
 fn same_pixels(bytes: &[u8], channels: usize, mask: &mut [bool], coverage: &mut Coverage) -> u32 {
-    if channels == 3 {
-        mask.fill(true);
-    } else {
-        for (on, pixel) in mask.iter_mut().zip(bytes.chunks_exact(channels)) {
-            *on = pixel[3] > 0;
-        }
+    for (on, pixel) in mask.iter_mut().zip(bytes.chunks_exact(channels)) {
+        *on = covered(pixel);
     }
     let covered = mask.iter().filter(|&&on| on).count() as u64;
     coverage.reference += covered;

@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::frame::Pixels8;
 use crate::io::load_png;
 use crate::jobs::within;
-use crate::jobs::write::{write_diff_outputs, write_diff_report};
+use crate::jobs::write::write_diff_outputs;
 use crate::layout::DiffLayout;
 use crate::metric::Metric;
 use crate::pictured::{diff_and_show_pixels, Shown};
@@ -104,9 +104,9 @@ pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
             }
         };
         let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
-        write_diff_outputs(&layout, &report, &pictures)?;
+        write_diff_outputs(&layout, &report, Some(&pictures))?;
     } else {
-        write_diff_report(&layout, &report)?;
+        write_diff_outputs(&layout, &report, None)?;
     }
     Ok(Diffed { report, failures, notes })
 }

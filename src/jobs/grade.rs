@@ -366,7 +366,7 @@ fn write_grade(
     ] {
         create_dir(dir.dir())?;
         let diff_report = DiffReport::new(diff, names[1], names[0], &GRADE_DIFF, scale);
-        write_diff_outputs(&dir, &diff_report, &images(diff, reference, test, scale, names))?;
+        write_diff_outputs(&dir, &diff_report, Some(&images(diff, reference, test, scale, names)))?;
     }
     write_frame_png(&layout.render(), &drawn.mine)?;
     let k = judged.worst_probe();

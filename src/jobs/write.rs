@@ -32,32 +32,33 @@ pub fn inside<'a>(layout: &RunLayout, path: &'a Path) -> Result<&'a Path, Error>
 }
 
 /// Writes a diff's report and pictures: `diff.json`, `heatmap.png`, `composite.png` and,
-/// when the inputs had terms, `highlights.png`.
-pub fn write_diff_outputs(layout: &DiffLayout, report: &DiffReport, images: &DiffImages) -> Result<(), IoError> {
+/// when the inputs had terms, `highlights.png`. A picture not written (all of them without
+/// `images`) is removed where an earlier diff left it: it would not show this one.
+pub fn write_diff_outputs(
+    layout: &DiffLayout,
+    report: &DiffReport,
+    images: Option<&DiffImages>,
+) -> Result<(), IoError> {
     create_dir(layout.dir())?;
     let pictures = [
-        (layout.heatmap(), Some(&images.heatmap)),
-        (layout.highlights(), images.highlights.as_ref()),
-        (layout.composite(), Some(&images.composite)),
+        (layout.heatmap(), images.map(|i| &i.heatmap)),
+        (layout.highlights(), images.and_then(|i| i.highlights.as_ref())),
+        (layout.composite(), images.map(|i| &i.composite)),
     ];
+    let mut written = Vec::new();
+    for (path, image) in pictures {
+        match image {
+            Some(image) => written.push((path, image)),
+            None => remove_if_present(&path)?,
+        }
+    }
     // Encoding dominates writing: the pictures are encoded in parallel, while the report is
     // written.
-    let pictures: Vec<_> = pictures.into_iter().filter_map(|(path, image)| image.map(|i| (path, i))).collect();
-    let (written, pictured) = rayon::join(
+    let (report, pictures) = rayon::join(
         || write_atomic(&layout.report(), to_json(report).as_bytes()),
-        || pictures.par_iter().try_for_each(|(path, image)| write_png(path, image)),
+        || written.par_iter().try_for_each(|(path, image)| write_png(path, image)),
     );
-    written.and(pictured)
-}
-
-/// Writes a diff's report without pictures, first removing any an earlier diff left in
-/// the folder (they would not show this one).
-pub fn write_diff_report(layout: &DiffLayout, report: &DiffReport) -> Result<(), IoError> {
-    create_dir(layout.dir())?;
-    for picture in [layout.heatmap(), layout.highlights(), layout.composite()] {
-        remove_if_present(&picture)?;
-    }
-    write_atomic(&layout.report(), to_json(report).as_bytes())
+    report.and(pictures)
 }
 
 /// Writes each model's render into the layout's folder.
@@ -79,7 +80,7 @@ pub fn write_case(layout: &RunLayout, case: &CaseArtifacts, scale: f64, stages: 
     let files = layout.case(case.id);
     inside(layout, files.dir())?;
     write_renders(&files, &[(ShadingModel::Gouraud, case.gouraud), (ShadingModel::Phong, case.phong)])?;
-    write_diff_outputs(&files.diff(), case.report, &pictures)?;
+    write_diff_outputs(&files.diff(), case.report, Some(&pictures))?;
     if let Some((names, ids)) = case.objects {
         let (width, height) = case.phong.image.dimensions();
         write_png(&files.objects(), &object_map(names, ids, width, height))?;
