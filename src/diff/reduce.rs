@@ -19,6 +19,11 @@ pub fn max_reduce(map: &ErrorMap, k: u32) -> ErrorMap {
         .zip(out.max_channel.par_chunks_mut(w as usize))
         .zip(out.euclidean.par_chunks_mut(w as usize));
     rows.enumerate().for_each(|(y, ((mask, max_channel), euclidean))| {
+        // Written before they are read: a fresh zeroed page read first maps the shared zero
+        // page, and each write after that copies it and flushes every core's TLB.
+        mask.fill(false);
+        max_channel.fill(0.0);
+        euclidean.fill(0.0);
         let sources = map
             .mask
             .chunks(source_width)

@@ -6,7 +6,7 @@ use imageproc::drawing::{draw_filled_rect_mut, draw_line_segment_mut};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
-use crate::diff::{max_reduce, Diff, ErrorMap, HighlightAnalysis, Region, Verdict};
+use crate::diff::{Diff, ErrorMap, HighlightAnalysis, Region, Verdict};
 use crate::pictured::{composite_factor, Shown};
 pub use crate::presentation::draw::error_color;
 use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER, TEXT_SIZE};
@@ -43,40 +43,104 @@ fn tick_label(value: f32, step: f32) -> String {
 /// Entries of the colour table the heatmap is drawn from: finer than 8-bit output needs.
 const TABLE: usize = 4096;
 
-/// The max-channel error as magma on 0..`scale`, compared pixels only, uncompared ones as
-/// the grey checkerboard.
-fn error_image(map: &ErrorMap, scale: f32, extra_width: u32, height: u32) -> RgbImage {
-    let (w, h) = (map.width, map.height);
-    // Every byte is written once below: the image need not be filled first.
-    let mut image = RgbImage::new(w + extra_width, height.max(h));
-    // Evaluating the colormap per pixel dominated drawing; a table of its values at
-    // k/(TABLE − 1) of the scale keeps both ends exact.
-    let table: Vec<[u8; 3]> = (0..TABLE).map(|k| error_color(scale * k as f32 / (TABLE - 1) as f32, scale)).collect();
-    let to_entry = |e: f32| {
-        let t = if scale > 0.0 { e / scale } else { 1.0 };
-        ((t * (TABLE - 1) as f32 + 0.5) as usize).min(TABLE - 1) // t ≥ 0: rounds to nearest
-    };
-    // Most compared pixels of a render pair have no error: their colour needs no lookup.
-    let no_error = table[to_entry(0.0)];
-    let row_bytes = (w + extra_width) as usize * 3;
-    image.par_chunks_mut(row_bytes).enumerate().for_each(|(y, row)| {
-        let (pixels, beside) = row.as_chunks_mut::<3>().0.split_at_mut(w as usize);
-        beside.fill(PAPER.0);
-        let start = y * w as usize;
-        let Some((mask, errors)) =
-            map.mask.get(start..start + w as usize).zip(map.max_channel.get(start..start + w as usize))
-        else {
-            // Below the map, in a panel taller than it.
-            return pixels.fill(PAPER.0);
+/// An error map's heatmap colours, reduced by `k`: each k × k block (clipped at the edges)
+/// shows its largest error and is compared if any of its pixels is, the values of
+/// [`max_reduce`](crate::diff::max_reduce)`(map, k)`, without that map: the composite draws from the full map.
+struct ErrorColors<'a> {
+    map: &'a ErrorMap,
+    k: usize,
+    scale: f32,
+    /// The colormap at j/(TABLE − 1) of the scale: evaluating it per pixel dominated
+    /// drawing, and the table keeps both ends exact.
+    table: Vec<[u8; 3]>,
+}
+
+impl<'a> ErrorColors<'a> {
+    fn new(map: &'a ErrorMap, k: u32, scale: f32) -> Self {
+        let table = (0..TABLE).map(|j| error_color(scale * j as f32 / (TABLE - 1) as f32, scale)).collect();
+        ErrorColors { map, k: k as usize, scale, table }
+    }
+
+    fn width(&self) -> u32 {
+        self.map.width.div_ceil(self.k as u32)
+    }
+
+    fn height(&self) -> u32 {
+        self.map.height.div_ceil(self.k as u32)
+    }
+
+    fn color(&self, e: f32) -> [u8; 3] {
+        let t = if self.scale > 0.0 { e / self.scale } else { 1.0 };
+        self.table[((t * (TABLE - 1) as f32 + 0.5) as usize).min(TABLE - 1)] // t ≥ 0: rounds to nearest
+    }
+
+    /// Row `y`'s colours into `pixels` ([`Self::width`] of them); uncompared pixels as the
+    /// grey checkerboard.
+    fn row(&self, y: usize, pixels: &mut [[u8; 3]]) {
+        let width = self.map.width as usize;
+        let (mask, errors) = if self.k == 1 {
+            let start = y * width;
+            (&self.map.mask[start..start + width], &self.map.max_channel[start..start + width])
+        } else {
+            return self.reduced_row(y, pixels);
         };
+        // Most compared pixels of a render pair have no error: their colour needs no lookup.
+        let no_error = self.color(0.0);
         for (x, (pixel, (&on, &e))) in pixels.iter_mut().zip(mask.iter().zip(errors)).enumerate() {
             *pixel = match (on, e == 0.0) {
                 (true, true) => no_error,
-                (true, false) => table[to_entry(e)],
+                (true, false) => self.color(e),
                 (false, _) => BACKGROUND_CHECKER[(x / 8 + y / 8) % 2],
             };
         }
-    });
+    }
+
+    fn reduced_row(&self, y: usize, pixels: &mut [[u8; 3]]) {
+        let (width, k) = (self.map.width as usize, self.k);
+        let (mut on, mut largest) = (vec![false; pixels.len()], vec![0f32; pixels.len()]);
+        let rows = (y * k..(y * k + k).min(self.map.height as usize)).map(|r| r * width..(r + 1) * width);
+        for source in rows {
+            let blocks = self.map.mask[source.clone()].chunks(k).zip(self.map.max_channel[source].chunks(k));
+            for ((block_on, block_errors), (on, largest)) in blocks.zip(on.iter_mut().zip(largest.iter_mut())) {
+                // Uncompared pixels hold 0, so the largest over all of a block's is exact.
+                for (&o, &e) in block_on.iter().zip(block_errors) {
+                    *on |= o;
+                    *largest = largest.max(e);
+                }
+            }
+        }
+        for (x, (pixel, (&on, &e))) in pixels.iter_mut().zip(on.iter().zip(&largest)).enumerate() {
+            *pixel = if on { self.color(e) } else { BACKGROUND_CHECKER[(x / 8 + y / 8) % 2] };
+        }
+    }
+
+    /// Draws the colours into `canvas` with their top-left corner at (x, y), rows in
+    /// parallel; with `paper`, the rest of each row and the rows below them are filled with
+    /// paper, so that a fresh canvas need not be filled first.
+    fn draw(&self, canvas: &mut RgbImage, (x, y): (u32, u32), paper: bool) {
+        let (row_bytes, (x, w, h)) = (canvas.width() as usize * 3, (x as usize, self.width() as usize, self.height()));
+        canvas.par_chunks_mut(row_bytes).skip(y as usize).enumerate().for_each(|(row, canvas_row)| {
+            let pixels = canvas_row.as_chunks_mut::<3>().0;
+            if row < h as usize {
+                self.row(row, &mut pixels[x..x + w]);
+                if paper {
+                    pixels[..x].fill(PAPER.0);
+                    pixels[x + w..].fill(PAPER.0);
+                }
+            } else if paper {
+                pixels.fill(PAPER.0);
+            }
+        });
+    }
+}
+
+/// The max-channel error as magma on 0..`scale`, compared pixels only, uncompared ones as
+/// the grey checkerboard, in an image `extra_width` wider than the map and at least
+/// `height` tall, paper elsewhere.
+fn error_image(map: &ErrorMap, scale: f32, extra_width: u32, height: u32) -> RgbImage {
+    // Every byte is written once below: the image need not be filled first.
+    let mut image = RgbImage::new(map.width + extra_width, height.max(map.height));
+    ErrorColors::new(map, 1, scale).draw(&mut image, (0, 0), true);
     image
 }
 
@@ -229,18 +293,28 @@ fn region_label(id: u32, spurious: bool) -> String {
 /// ⌈height / [`COMPOSITE_MAX_HEIGHT`](crate::pictured::COMPOSITE_MAX_HEIGHT)⌉ when the frames are taller than that.
 pub fn composite(test: &Shown, reference: &Shown, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
     let k = composite_factor(test.image.height());
-    let heatmap = if k == 1 { heatmap_image(map, scale) } else { heatmap_image(&max_reduce(map, k), scale) };
-    let panels = [test.panel(), reference.panel(), &heatmap];
+    let errors = ErrorColors::new(map, k, scale);
+    // The heatmap panel is heatmap_image's of the reduced map, drawn in place.
+    let heatmap_size = (errors.width() + BAR_PANEL, errors.height().max(MIN_PANEL_HEIGHT));
+    let sizes = [test.panel().dimensions(), reference.panel().dimensions(), heatmap_size];
     let gap = 6;
-    let width = panels.iter().map(|p| p.width()).sum::<u32>() + gap * 2;
-    let height = CAPTION_HEIGHT + panels.iter().map(|p| p.height()).max().unwrap_or(0);
+    let width = sizes.iter().map(|s| s.0).sum::<u32>() + gap * 2;
+    let height = CAPTION_HEIGHT + sizes.iter().map(|s| s.1).max().unwrap_or(0);
     let mut image = RgbImage::from_pixel(width, height, PAPER);
     let mut x = 0;
-    for (panel, caption) in panels.into_iter().zip(captions) {
+    for ((panel, size), caption) in
+        [Some(test.panel()), Some(reference.panel()), None].into_iter().zip(sizes).zip(captions)
+    {
         let caption = if k == 1 { caption.to_owned() } else { format!("{caption} (1/{k} size)") };
         text(&mut image, INK, x as i32 + 2, 3, &caption);
-        paste(&mut image, panel, x, CAPTION_HEIGHT);
-        x += panel.width() + gap;
+        if let Some(panel) = panel {
+            paste(&mut image, panel, x, CAPTION_HEIGHT);
+        } else {
+            errors.draw(&mut image, (x, CAPTION_HEIGHT), false);
+            let bar = (x + errors.width() + 8, CAPTION_HEIGHT + 8, CAPTION_HEIGHT + size.1 - 9);
+            draw_color_bar(&mut image, bar.0, bar.1, bar.2, scale, tick_label);
+        }
+        x += size.0 + gap;
     }
     image
 }

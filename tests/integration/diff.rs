@@ -787,3 +787,38 @@ fn flips_mean_and_p99_on_real_renders_equal_the_official_flips_pool() {
     let measured = shading_study::Measured::of(&d);
     assert_eq!(measured.flip_p99, Some(p99));
 }
+
+#[test]
+fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
+    // 40 × 2051 is reduced by ⌈2051 / 1024⌉ = 3: blocks clipped to 1 column at the right
+    // and 2 rows at the bottom. The composite draws its heatmap panel from the full map;
+    // it must be the heatmap of max_reduce's map, colour bar included.
+    let (w, h) = (40u32, 2051u32);
+    let mut map = ErrorMap {
+        width: w,
+        height: h,
+        mask: vec![true; (w * h) as usize],
+        max_channel: vec![0.0; (w * h) as usize],
+        euclidean: vec![0.0; (w * h) as usize],
+    };
+    for (i, (on, e)) in map.mask.iter_mut().zip(&mut map.max_channel).enumerate() {
+        let (x, y) = (i as u32 % w, i as u32 / w);
+        *on = !(3..6).contains(&x) || y >= 30; // blocks (1, 0..10) uncompared
+        *e = if *on { ((x * 7 + y * 13) % 50) as f32 / 200.0 } else { 0.0 };
+    }
+    map.max_channel[(4 * w + 9) as usize] = 0.25; // block (3, 1) reaches the scale's top
+    map.mask[(2049 * w + 39) as usize] = false; // the last 1 × 2 block keeps one compared pixel
+    let frame = flat(w, h, 0.5);
+    let shown = shading_study::pictured::Shown::of(&frame);
+    let composite = shading_study::presentation::composite(&shown, &shown, &map, 0.25, ["t", "r", "e"]);
+    let expected = heatmap_image(&shading_study::diff::max_reduce(&map, 3), 0.25);
+    // Panels of ⌈40 / 3⌉ = 14 columns, 6-pixel gaps, a 20-row caption.
+    let (x0, y0) = (2 * 14 + 2 * 6, 20);
+    assert_eq!(composite.width(), x0 + expected.width());
+    for (x, y, pixel) in expected.enumerate_pixels() {
+        assert_eq!(composite.get_pixel(x0 + x, y0 + y), pixel, "heatmap panel at ({x}, {y})");
+    }
+    assert_eq!(composite.get_pixel(x0 + 3, y0 + 1).0, [252, 253, 191], "the block holding 0.25");
+    assert_eq!(composite.get_pixel(x0 + 1, y0 + 2).0, BACKGROUND_CHECKER[0], "an uncompared block");
+    assert_ne!(composite.get_pixel(x0 + 13, y0 + 683).0, BACKGROUND_CHECKER[0], "one compared pixel suffices");
+}
