@@ -97,20 +97,26 @@ impl<'a> ErrorColors<'a> {
 
     fn reduced_row(&self, y: usize, pixels: &mut [[u8; 3]]) {
         let (width, k) = (self.map.width as usize, self.k);
-        let (mut on, mut largest) = (vec![false; pixels.len()], vec![0f32; pixels.len()]);
-        let rows = (y * k..(y * k + k).min(self.map.height as usize)).map(|r| r * width..(r + 1) * width);
-        for source in rows {
-            let blocks = self.map.mask[source.clone()].chunks(k).zip(self.map.max_channel[source].chunks(k));
-            for ((block_on, block_errors), (on, largest)) in blocks.zip(on.iter_mut().zip(largest.iter_mut())) {
-                // Uncompared pixels hold 0, so the largest over all of a block's is exact.
-                for (&o, &e) in block_on.iter().zip(block_errors) {
-                    *on |= o;
-                    *largest = largest.max(e);
-                }
+        // Down the block's rows column by column (plain vector loops), then across each
+        // block's columns. Uncompared pixels hold 0, so the largest over all of a block's
+        // pixels is exact.
+        let (mut on, mut largest) = (vec![false; width], vec![0f32; width]);
+        for r in y * k..(y * k + k).min(self.map.height as usize) {
+            let source = r * width..(r + 1) * width;
+            for (on, &o) in on.iter_mut().zip(&self.map.mask[source.clone()]) {
+                *on |= o;
+            }
+            for (largest, &e) in largest.iter_mut().zip(&self.map.max_channel[source]) {
+                *largest = largest.max(e);
             }
         }
-        for (x, (pixel, (&on, &e))) in pixels.iter_mut().zip(on.iter().zip(&largest)).enumerate() {
-            *pixel = if on { self.color(e) } else { BACKGROUND_CHECKER[(x / 8 + y / 8) % 2] };
+        let blocks = on.chunks(k).zip(largest.chunks(k));
+        for (x, (pixel, (on, largest))) in pixels.iter_mut().zip(blocks).enumerate() {
+            *pixel = if on.contains(&true) {
+                self.color(largest.iter().fold(0f32, |a, &e| a.max(e)))
+            } else {
+                BACKGROUND_CHECKER[(x / 8 + y / 8) % 2]
+            };
         }
     }
 
