@@ -10,12 +10,12 @@ use std::time::Duration;
 
 #[path = "common/timing.rs"]
 mod timing;
-use timing::time;
+use timing::{time, time_each};
 
 use shading_study::diff::diff_pixels;
 use shading_study::io::{encode_png, load_png};
 use shading_study::jobs::{diff_files, DiffCommand, Pictures};
-use shading_study::pictured::{diff_and_show_pixels, Shown};
+use shading_study::pictured::diff_and_show_pixels;
 use shading_study::presentation::images;
 use shading_study::DiffOptions;
 
@@ -27,8 +27,9 @@ fn median<T>(runs: usize, f: impl FnMut() -> T) -> Duration {
     time(runs, f).0
 }
 
-fn decode(bytes: &[u8]) -> image::RgbImage {
-    image::load_from_memory_with_format(bytes, image::ImageFormat::Png).unwrap().to_rgb8()
+/// Decoding alone, to the image's own 8-bit layout: no conversion or copy after it.
+fn decode(bytes: &[u8]) -> image::DynamicImage {
+    image::load_from_memory_with_format(bytes, image::ImageFormat::Png).unwrap()
 }
 
 fn main() {
@@ -49,13 +50,9 @@ fn main() {
     let (reference_pixels, test_pixels) = (load_png(reference).unwrap(), load_png(test).unwrap());
     let options = DiffOptions { flip: false, ..DiffOptions::default() };
     let kernel = median(runs, || diff_pixels(&reference_pixels, &test_pixels, &options).unwrap());
-    let shown = median(runs, || {
-        let (w, h) = (reference_pixels.width, reference_pixels.height);
-        rayon::join(
-            || Shown::of_rgb8(w, h, reference_pixels.rgb().into_owned()),
-            || Shown::of_rgb8(w, h, test_pixels.rgb().into_owned()),
-        )
-    });
+    // As diff runs them: the panels reduced from the bytes while the kernel runs.
+    let inputs = || (reference_pixels.clone(), test_pixels.clone());
+    let shown = time_each(runs, inputs, |(r, t)| diff_and_show_pixels(r, t, &options).unwrap()).0;
     let flip_options = DiffOptions { flip: true, ..DiffOptions::default() };
     let flip = median(runs.min(3), || diff_pixels(&reference_pixels, &test_pixels, &flip_options).unwrap());
     let (d, shown_reference, shown_test) =
@@ -87,10 +84,10 @@ fn main() {
     let (w, h) = (reference_pixels.width, reference_pixels.height);
     println!("diff's stages on {w}×{h} PNGs, in this process, medians of {runs} runs:");
     println!("  reading both files            {:>8.1} ms", ms(read));
-    println!("  decoding both (the floor)     {:>8.1} ms  (to 8-bit RGB, in parallel)", ms(floor));
+    println!("  decoding both (the floor)     {:>8.1} ms  (in memory, in parallel, nothing after)", ms(floor));
     println!("  reading and decoding both     {:>8.1} ms  (as diff loads them)", ms(loaded));
     println!("  the kernel                    {:>8.1} ms  (error map, statistics, coverage)", ms(kernel));
-    println!("  showing both                  {:>8.1} ms  (the composite's reduced panels)", ms(shown));
+    println!("  the kernel and the panels     {:>8.1} ms  (the composite's panels reduced beside it)", ms(shown));
     println!("  the kernel with FLIP          {:>8.1} ms", ms(flip));
     println!("  drawing the pictures          {:>8.1} ms", ms(drawn));
     println!("  encoding heatmap.png          {:>8.1} ms  ({:.1} MB)", ms(heatmap), heatmap_bytes as f64 / 1e6);
