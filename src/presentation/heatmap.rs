@@ -43,6 +43,9 @@ fn tick_label(value: f32, step: f32) -> String {
 /// Entries of the colour table the heatmap is drawn from: finer than 8-bit output needs.
 const TABLE: usize = 4096;
 
+/// Pixels of a heatmap row checked at a time for having no error at all.
+const RUN: usize = 64;
+
 /// An error map's heatmap colours, reduced by `k`: each k × k block (clipped at the edges)
 /// shows its largest error and is compared if any of its pixels is, the values of
 /// [`max_reduce`](crate::diff::max_reduce)`(map, k)`, without that map: the composite draws from the full map.
@@ -84,14 +87,24 @@ impl<'a> ErrorColors<'a> {
         } else {
             return self.reduced_row(y, pixels);
         };
-        // Most compared pixels of a render pair have no error: their colour needs no lookup.
+        // Most compared pixels of a render pair have no error: their colour needs no lookup,
+        // and a run of them is one fill.
         let no_error = self.color(0.0);
-        for (x, (pixel, (&on, &e))) in pixels.iter_mut().zip(mask.iter().zip(errors)).enumerate() {
-            *pixel = match (on, e == 0.0) {
-                (true, true) => no_error,
-                (true, false) => self.color(e),
-                (false, _) => BACKGROUND_CHECKER[(x / 8 + y / 8) % 2],
-            };
+        let runs = pixels.chunks_mut(RUN).zip(mask.chunks(RUN).zip(errors.chunks(RUN)));
+        for (run, (pixels, (mask, errors))) in runs.enumerate() {
+            // Both folds are plain vector loops; ±0 alone has no bits but the sign.
+            let compared = mask.iter().fold(true, |all, &on| all & on);
+            if compared && errors.iter().fold(0, |bits, e| bits | e.to_bits()) << 1 == 0 {
+                pixels.fill(no_error);
+                continue;
+            }
+            for (x, (pixel, (&on, &e))) in (run * RUN..).zip(pixels.iter_mut().zip(mask.iter().zip(errors))) {
+                *pixel = match (on, e == 0.0) {
+                    (true, true) => no_error,
+                    (true, false) => self.color(e),
+                    (false, _) => BACKGROUND_CHECKER[(x / 8 + y / 8) % 2],
+                };
+            }
         }
     }
 

@@ -822,3 +822,30 @@ fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
     assert_eq!(composite.get_pixel(x0 + 1, y0 + 2).0, BACKGROUND_CHECKER[0], "an uncompared block");
     assert_ne!(composite.get_pixel(x0 + 13, y0 + 683).0, BACKGROUND_CHECKER[0], "one compared pixel suffices");
 }
+
+#[test]
+fn runs_without_error_are_drawn_as_such_and_only_they() {
+    // 130 × 2: runs of 64 pixels at 0, 64 and 128. Row 0 has no error but 0.25 at x = 70;
+    // row 1 none (−0 at x = 100 counts as none), but x = 5 is not compared.
+    let (w, h) = (130u32, 2u32);
+    let mut map = ErrorMap {
+        width: w,
+        height: h,
+        mask: vec![true; (w * h) as usize],
+        max_channel: vec![0.0; (w * h) as usize],
+        euclidean: vec![0.0; (w * h) as usize],
+    };
+    map.max_channel[70] = 0.25;
+    map.max_channel[(w + 100) as usize] = -0.0;
+    map.mask[(w + 5) as usize] = false;
+    let image = heatmap_image(&map, 0.25);
+    let (no_error, top) = ([0, 0, 4], [252, 253, 191]);
+    for x in (0..w).filter(|&x| x != 70) {
+        assert_eq!(image.get_pixel(x, 0).0, no_error, "({x}, 0)");
+    }
+    assert_eq!(image.get_pixel(70, 0).0, top, "the error inside a run");
+    assert_eq!(image.get_pixel(5, 1).0, BACKGROUND_CHECKER[0], "the uncompared pixel inside a run");
+    for x in (0..w).filter(|&x| x != 5) {
+        assert_eq!(image.get_pixel(x, 1).0, no_error, "({x}, 1)");
+    }
+}
