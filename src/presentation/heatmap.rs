@@ -90,12 +90,13 @@ impl<'a> ErrorColors<'a> {
         // Most compared pixels of a render pair have no error: their colour needs no lookup,
         // and a run of them is one fill.
         let no_error = self.color(0.0);
+        let no_error_run = [no_error; RUN];
         let runs = pixels.chunks_mut(RUN).zip(mask.chunks(RUN).zip(errors.chunks(RUN)));
         for (run, (pixels, (mask, errors))) in runs.enumerate() {
             // Both folds are plain vector loops; ±0 alone has no bits but the sign.
             let compared = mask.iter().fold(true, |all, &on| all & on);
             if compared && errors.iter().fold(0, |bits, e| bits | e.to_bits()) << 1 == 0 {
-                pixels.fill(no_error);
+                pixels.copy_from_slice(&no_error_run[..pixels.len()]);
                 continue;
             }
             for (x, (pixel, (&on, &e))) in (run * RUN..).zip(pixels.iter_mut().zip(mask.iter().zip(errors))) {
