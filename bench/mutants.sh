@@ -38,7 +38,7 @@ group() {
         # The error map (of frames and of 8-bit images), the 8-bit diff's pictures, FLIP's map.
         pixels) files=(src/diff/error_map.rs src/pictured.rs) tests=(pictured:: diff::tests banded::the_banded banded::a_tall) ;;
         # The heatmap and the composite drawn from an error map.
-        heatmap) files=(src/presentation/heatmap.rs) tests=(heatmap tall_composites) ;;
+        heatmap) files=(src/presentation/heatmap.rs) tests=(heatmap tall_composites runs_without_error) ;;
         stability) files=(src/stability.rs) tests=(stability::) ;;
         check) files=(src/regression.rs) tests=(check::) ;;
         fuzzy) files=(src/fuzzy.rs) tests=(fuzzy diff_gates_on_real_renders) ;;
