@@ -48,7 +48,8 @@ const RUN: usize = 64;
 
 /// An error map's heatmap colours, reduced by `k`: each k × k block (clipped at the edges)
 /// shows its largest error and is compared if any of its pixels is, the values of
-/// [`max_reduce`](crate::diff::max_reduce)`(map, k)`, without that map: the composite draws from the full map.
+/// [`max_reduce`](crate::diff::max_reduce)`(map, k)` without that map, so that the
+/// composite draws from the full map.
 struct ErrorColors<'a> {
     map: &'a ErrorMap,
     k: usize,
@@ -134,6 +135,20 @@ impl<'a> ErrorColors<'a> {
         }
     }
 
+    /// The heatmap panel's size: the colours with the colour bar's panel beside them, at
+    /// least [`MIN_PANEL_HEIGHT`] tall.
+    fn panel_size(&self) -> (u32, u32) {
+        (self.width() + BAR_PANEL, self.height().max(MIN_PANEL_HEIGHT))
+    }
+
+    /// Draws the heatmap panel into `canvas` at (x, y): the colours, and the colour bar
+    /// with its ticks beside them (`paper` as for [`Self::draw`]).
+    fn draw_panel(&self, canvas: &mut RgbImage, (x, y): (u32, u32), paper: bool) {
+        self.draw(canvas, (x, y), paper);
+        let bottom = y + self.panel_size().1 - 9;
+        draw_color_bar(canvas, x + self.width() + 8, y + 8, bottom, self.scale, tick_label);
+    }
+
     /// Draws the colours into `canvas` with their top-left corner at (x, y), rows in
     /// parallel; with `paper`, the rest of each row and the rows below them are filled with
     /// paper, so that a fresh canvas need not be filled first.
@@ -154,28 +169,23 @@ impl<'a> ErrorColors<'a> {
     }
 }
 
-/// The max-channel error as magma on 0..`scale`, compared pixels only, uncompared ones as
-/// the grey checkerboard, in an image `extra_width` wider than the map and at least
-/// `height` tall, paper elsewhere.
-fn error_image(map: &ErrorMap, scale: f32, extra_width: u32, height: u32) -> RgbImage {
-    // Every byte is written once below: the image need not be filled first.
-    let mut image = RgbImage::new(map.width + extra_width, height.max(map.height));
-    ErrorColors::new(map, 1, scale).draw(&mut image, (0, 0), true);
-    image
-}
-
 /// The max-channel error as magma on 0..`scale`, compared pixels only, with a colour bar
 /// and six numeric ticks to the right.
 pub fn heatmap_image(map: &ErrorMap, scale: f32) -> RgbImage {
-    let height = map.height.max(MIN_PANEL_HEIGHT);
-    let mut image = error_image(map, scale, BAR_PANEL, height);
-    draw_color_bar(&mut image, map.width + 8, 8, height - 9, scale, tick_label);
+    let errors = ErrorColors::new(map, 1, scale);
+    let (width, height) = errors.panel_size();
+    // Every byte is written below, paper where there is no colour: the image need not be
+    // filled first.
+    let mut image = RgbImage::new(width, height);
+    errors.draw_panel(&mut image, (0, 0), true);
     image
 }
 
 /// The max-channel error as magma on 0..`scale`, without colour bar, at the map's size.
 pub fn plain_heatmap(map: &ErrorMap, scale: f32) -> RgbImage {
-    error_image(map, scale, 0, 0)
+    let mut image = RgbImage::new(map.width, map.height);
+    ErrorColors::new(map, 1, scale).draw(&mut image, (0, 0), false);
+    image
 }
 
 /// The reference with each highlight region's boundary drawn in its verdict's colour and
@@ -313,10 +323,9 @@ fn region_label(id: u32, spurious: bool) -> String {
 /// ⌈height / [`COMPOSITE_MAX_HEIGHT`](crate::pictured::COMPOSITE_MAX_HEIGHT)⌉ when the frames are taller than that.
 pub fn composite(test: &Shown, reference: &Shown, map: &ErrorMap, scale: f32, captions: [&str; 3]) -> RgbImage {
     let k = composite_factor(test.image.height());
-    let errors = ErrorColors::new(map, k, scale);
     // The heatmap panel is heatmap_image's of the reduced map, drawn in place.
-    let heatmap_size = (errors.width() + BAR_PANEL, errors.height().max(MIN_PANEL_HEIGHT));
-    let sizes = [test.panel().dimensions(), reference.panel().dimensions(), heatmap_size];
+    let errors = ErrorColors::new(map, k, scale);
+    let sizes = [test.panel().dimensions(), reference.panel().dimensions(), errors.panel_size()];
     let gap = 6;
     let width = sizes.iter().map(|s| s.0).sum::<u32>() + gap * 2;
     let height = CAPTION_HEIGHT + sizes.iter().map(|s| s.1).max().unwrap_or(0);
@@ -330,9 +339,7 @@ pub fn composite(test: &Shown, reference: &Shown, map: &ErrorMap, scale: f32, ca
         if let Some(panel) = panel {
             paste(&mut image, panel, x, CAPTION_HEIGHT);
         } else {
-            errors.draw(&mut image, (x, CAPTION_HEIGHT), false);
-            let bar = (x + errors.width() + 8, CAPTION_HEIGHT + 8, CAPTION_HEIGHT + size.1 - 9);
-            draw_color_bar(&mut image, bar.0, bar.1, bar.2, scale, tick_label);
+            errors.draw_panel(&mut image, (x, CAPTION_HEIGHT), false);
         }
         x += size.0 + gap;
     }

@@ -420,6 +420,10 @@ fn heatmap_maps_zero_and_the_scale_to_the_colormap_ends() {
     let image = heatmap_image(&map, 0.25);
     assert_eq!(image.get_pixel(0, 0).0, [252, 253, 191]);
     assert_eq!(image.get_pixel(1, 0).0, BACKGROUND_CHECKER[0], "background is the checkerboard, not a colormap colour");
+    // A scale of 0: every error, none included, is at or above it.
+    let none = ErrorMap { max_channel: vec![0.0; 2], ..map };
+    assert_eq!(error_color(0.0, 0.0), [252, 253, 191]);
+    assert_eq!(heatmap_image(&none, 0.0).get_pixel(0, 0).0, [252, 253, 191], "no error on a scale of 0");
 }
 
 #[test]
@@ -803,7 +807,8 @@ fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
     };
     for (i, (on, e)) in map.mask.iter_mut().zip(&mut map.max_channel).enumerate() {
         let (x, y) = (i as u32 % w, i as u32 / w);
-        *on = !(3..6).contains(&x) || y >= 30; // blocks (1, 0..10) uncompared
+        // Blocks (1, 0..10) and (9, 0) uncompared.
+        *on = !((3..6).contains(&x) && y < 30 || (27..30).contains(&x) && y < 3);
         *e = if *on { ((x * 7 + y * 13) % 50) as f32 / 200.0 } else { 0.0 };
     }
     map.max_channel[(4 * w + 9) as usize] = 0.25; // block (3, 1) reaches the scale's top
@@ -820,13 +825,16 @@ fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
     }
     assert_eq!(composite.get_pixel(x0 + 3, y0 + 1).0, [252, 253, 191], "the block holding 0.25");
     assert_eq!(composite.get_pixel(x0 + 1, y0 + 2).0, BACKGROUND_CHECKER[0], "an uncompared block");
+    assert_eq!(composite.get_pixel(x0 + 1, y0 + 8).0, BACKGROUND_CHECKER[1], "the next square down: (1/8 + 8/8) % 2");
+    assert_eq!(composite.get_pixel(x0 + 9, y0).0, BACKGROUND_CHECKER[1], "the next square across: (9/8 + 0/8) % 2");
     assert_ne!(composite.get_pixel(x0 + 13, y0 + 683).0, BACKGROUND_CHECKER[0], "one compared pixel suffices");
 }
 
 #[test]
 fn runs_without_error_are_drawn_as_such_and_only_they() {
-    // 130 × 2: runs of 64 pixels at 0, 64 and 128. Row 0 has no error but 0.25 at x = 70;
-    // row 1 none (−0 at x = 100 counts as none), but x = 5 is not compared.
+    // 130 × 2: runs of 64 pixels at 0, 64 and 128. Row 0 has no error but 0.25 at x = 70
+    // and 75 (two equal errors: their bits cancel in an exclusive or); row 1 none (−0 at
+    // x = 100 counts as none), but x = 5, 6 (two in one run) and 71 are not compared.
     let (w, h) = (130u32, 2u32);
     let mut map = ErrorMap {
         width: w,
@@ -835,17 +843,21 @@ fn runs_without_error_are_drawn_as_such_and_only_they() {
         max_channel: vec![0.0; (w * h) as usize],
         euclidean: vec![0.0; (w * h) as usize],
     };
-    map.max_channel[70] = 0.25;
+    let (errors, uncompared) = ([70, 75], [5, 6, 71]);
+    for x in errors {
+        map.max_channel[x as usize] = 0.25;
+    }
     map.max_channel[(w + 100) as usize] = -0.0;
-    map.mask[(w + 5) as usize] = false;
+    for x in uncompared {
+        map.mask[(w + x) as usize] = false;
+    }
     let image = heatmap_image(&map, 0.25);
     let (no_error, top) = ([0, 0, 4], [252, 253, 191]);
-    for x in (0..w).filter(|&x| x != 70) {
-        assert_eq!(image.get_pixel(x, 0).0, no_error, "({x}, 0)");
-    }
-    assert_eq!(image.get_pixel(70, 0).0, top, "the error inside a run");
-    assert_eq!(image.get_pixel(5, 1).0, BACKGROUND_CHECKER[0], "the uncompared pixel inside a run");
-    for x in (0..w).filter(|&x| x != 5) {
-        assert_eq!(image.get_pixel(x, 1).0, no_error, "({x}, 1)");
+    for x in 0..w {
+        let expected = if errors.contains(&x) { top } else { no_error };
+        assert_eq!(image.get_pixel(x, 0).0, expected, "({x}, 0)");
+        // Checker squares of 8: (x / 8 + 1 / 8) is 0 at x = 5, 6 and 8 at x = 71.
+        let expected = if uncompared.contains(&x) { BACKGROUND_CHECKER[0] } else { no_error };
+        assert_eq!(image.get_pixel(x, 1).0, expected, "({x}, 1)");
     }
 }
