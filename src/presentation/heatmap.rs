@@ -81,15 +81,13 @@ impl<'a> ErrorColors<'a> {
     /// Row `y`'s colours into `pixels` ([`Self::width`] of them); uncompared pixels as the
     /// grey checkerboard.
     fn row(&self, y: usize, pixels: &mut [[u8; 3]]) {
-        let width = self.map.width as usize;
-        let (mask, errors) = if self.k == 1 {
-            let start = y * width;
-            (&self.map.mask[start..start + width], &self.map.max_channel[start..start + width])
-        } else {
+        if self.k > 1 {
             return self.reduced_row(y, pixels);
-        };
+        }
+        let row = y * self.map.width as usize..(y + 1) * self.map.width as usize;
+        let (mask, errors) = (&self.map.mask[row.clone()], &self.map.max_channel[row]);
         // Most compared pixels of a render pair have no error: their colour needs no lookup,
-        // and a run of them is one fill.
+        // and a run of them is copied at once.
         let no_error = self.color(0.0);
         let no_error_run = [no_error; RUN];
         let runs = pixels.chunks_mut(RUN).zip(mask.chunks(RUN).zip(errors.chunks(RUN)));

@@ -12,6 +12,12 @@ fn flat(width: u32, height: u32, v: f32) -> Frame {
     Frame { width, height, color: vec![[v, v, v, 1.0]; (width * height) as usize], terms: None }
 }
 
+/// A `width` × `height` error map, every pixel compared, none with an error.
+fn compared_without_error(width: u32, height: u32) -> ErrorMap {
+    let n = (width * height) as usize;
+    ErrorMap { width, height, mask: vec![true; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] }
+}
+
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * b.abs().max(1.0)
 }
@@ -447,13 +453,7 @@ fn golden_heatmap_of_a_small_case() {
     // A 40×24 ramp 0..0.3 left to right with an uncovered disc: the colour bar, its ticks,
     // the clamped top and the background checker in one picture.
     let (w, h) = (40u32, 24u32);
-    let mut map = ErrorMap {
-        width: w,
-        height: h,
-        mask: vec![true; (w * h) as usize],
-        max_channel: vec![0.0; (w * h) as usize],
-        euclidean: vec![0.0; (w * h) as usize],
-    };
+    let mut map = compared_without_error(w, h);
     for y in 0..h {
         for x in 0..w {
             let i = (y * w + x) as usize;
@@ -798,13 +798,7 @@ fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
     // and 2 rows at the bottom. The composite draws its heatmap panel from the full map;
     // it must be the heatmap of max_reduce's map, colour bar included.
     let (w, h) = (40u32, 2051u32);
-    let mut map = ErrorMap {
-        width: w,
-        height: h,
-        mask: vec![true; (w * h) as usize],
-        max_channel: vec![0.0; (w * h) as usize],
-        euclidean: vec![0.0; (w * h) as usize],
-    };
+    let mut map = compared_without_error(w, h);
     for (i, (on, e)) in map.mask.iter_mut().zip(&mut map.max_channel).enumerate() {
         let (x, y) = (i as u32 % w, i as u32 / w);
         // Blocks (1, 0..10) and (9, 0) uncompared.
@@ -836,13 +830,7 @@ fn runs_without_error_are_drawn_as_such_and_only_they() {
     // and 75 (two equal errors: their bits cancel in an exclusive or); row 1 none (−0 at
     // x = 100 counts as none), but x = 5, 6 (two in one run) and 71 are not compared.
     let (w, h) = (130u32, 2u32);
-    let mut map = ErrorMap {
-        width: w,
-        height: h,
-        mask: vec![true; (w * h) as usize],
-        max_channel: vec![0.0; (w * h) as usize],
-        euclidean: vec![0.0; (w * h) as usize],
-    };
+    let mut map = compared_without_error(w, h);
     let (errors, uncompared) = ([70, 75], [5, 6, 71]);
     for x in errors {
         map.max_channel[x as usize] = 0.25;
