@@ -4,7 +4,9 @@
 use image::RgbImage;
 use rayon::prelude::*;
 
-use crate::diff::{check_sizes, BandedDiff, Coverage, Diff, DiffError, DiffOptions, F32x4, TermWeights};
+use crate::diff::{
+    check_dimensions, check_sizes, BandedDiff, Coverage, Diff, DiffError, DiffOptions, F32x4, TermWeights,
+};
 use crate::frame::{levels_of, to_level, Frame, Pixels8};
 
 /// Tallest panel in a composite: larger inputs are reduced by an integer factor, so the
@@ -38,6 +40,12 @@ impl Shown {
     pub fn of_rgb8(width: u32, height: u32, rgb: Vec<u8>) -> Shown {
         let reduced = reduced_panel(width, height, &rgb);
         Shown { image: RgbImage::from_raw(width, height, rgb).expect("colours match the image's size"), reduced }
+    }
+
+    /// An 8-bit image as shown ([`Shown::of_rgb8`] of its colours, alpha dropped).
+    pub fn of_pixels(pixels: Pixels8) -> Shown {
+        let (width, height) = (pixels.width, pixels.height);
+        Shown::of_rgb8(width, height, pixels.into_rgb())
     }
 
     /// The composite's panel: the reduced one, or the image itself.
@@ -273,9 +281,7 @@ pub fn diff_and_show_pixels(
     options: &DiffOptions,
 ) -> Result<(Diff, Shown, Shown), DiffError> {
     let (width, height) = (reference.width, reference.height);
-    if (width, height) != (test.width, test.height) {
-        return Err(DiffError::SizeMismatch { reference: (width, height), test: (test.width, test.height) });
-    }
+    check_dimensions((width, height), (test.width, test.height))?;
     let colours = [reference.rgb(), test.rgb()];
     // The panels need only the colours: they are reduced while the kernel runs.
     let (d, panels) = rayon::join(

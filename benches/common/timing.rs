@@ -6,20 +6,10 @@ use std::time::{Duration, Instant};
 /// load only ever adds time: the fastest run is the code's own speed, the median what a
 /// user sees on a busy machine.
 pub fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, Duration) {
-    std::hint::black_box(f());
-    let mut samples: Vec<Duration> = (0..runs)
-        .map(|_| {
-            let start = Instant::now();
-            std::hint::black_box(f());
-            start.elapsed()
-        })
-        .collect();
-    samples.sort();
-    (samples[samples.len() / 2], samples[0])
+    time_each(runs, || (), |()| f())
 }
 
 /// [`time`] of `f` on a fresh input from `setup` each run, `setup` itself untimed.
-#[allow(dead_code)] // not every bench that shares this file needs it
 pub fn time_each<I, T>(runs: usize, mut setup: impl FnMut() -> I, mut f: impl FnMut(I) -> T) -> (Duration, Duration) {
     std::hint::black_box(f(setup()));
     let mut samples: Vec<Duration> = (0..runs)

@@ -89,13 +89,16 @@ const MASKS: [[bool; 4]; 16] = {
 
 /// Checks that two frames can be compared pixel for pixel.
 pub(crate) fn check_sizes(reference: &Frame, test: &Frame) -> Result<(), DiffError> {
-    if (reference.width, reference.height) != (test.width, test.height) {
-        return Err(DiffError::SizeMismatch {
-            reference: (reference.width, reference.height),
-            test: (test.width, test.height),
-        });
+    check_dimensions((reference.width, reference.height), (test.width, test.height))
+}
+
+/// Checks that two images of these widths and heights can be compared pixel for pixel.
+pub(crate) fn check_dimensions(reference: (u32, u32), test: (u32, u32)) -> Result<(), DiffError> {
+    if reference == test {
+        Ok(())
+    } else {
+        Err(DiffError::SizeMismatch { reference, test })
     }
-    Ok(())
 }
 
 impl ErrorMap {
@@ -295,9 +298,7 @@ impl ErrorMap {
         compared: Compared,
     ) -> Result<(ErrorMap, Statistics, Statistics, Coverage), DiffError> {
         let (width, height) = (reference.width, reference.height);
-        if (width, height) != (test.width, test.height) {
-            return Err(DiffError::SizeMismatch { reference: (width, height), test: (test.width, test.height) });
-        }
+        check_dimensions((width, height), (test.width, test.height))?;
         let n = width as usize * height as usize;
         let mut map =
             ErrorMap { width, height, mask: vec![false; n], max_channel: vec![0.0; n], euclidean: vec![0.0; n] };

@@ -10,7 +10,7 @@ mod simd;
 mod stats;
 
 pub use banded::{BandedDiff, DisplayedColours};
-pub(crate) use error_map::check_sizes;
+pub(crate) use error_map::{check_dimensions, check_sizes};
 pub use error_map::{Compared, ErrorMap};
 pub use highlights::{
     analyze, HighlightAnalysis, Highlights, Region, Totals, Verdict, ATTENUATED_BELOW, EXTENT_BAND, MISSED_BELOW,

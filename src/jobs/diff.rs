@@ -95,13 +95,7 @@ pub fn diff_files(command: &DiffCommand) -> Result<Diffed, Error> {
     if drawn {
         let (shown_reference, shown_test) = match to_show {
             ToShow::Shown(reference, test) => (reference, test),
-            ToShow::Pixels(reference, test) => {
-                let (width, height) = (reference.width, reference.height);
-                rayon::join(
-                    || Shown::of_rgb8(width, height, reference.into_rgb()),
-                    || Shown::of_rgb8(width, height, test.into_rgb()),
-                )
-            }
+            ToShow::Pixels(reference, test) => rayon::join(|| Shown::of_pixels(reference), || Shown::of_pixels(test)),
         };
         let pictures = images(&d, &shown_reference, &shown_test, *heatmap_scale, [&names[0], &names[1]]);
         write_diff_outputs(&layout, &report, Some(&pictures))?;
