@@ -115,7 +115,23 @@ fn reduce_block_row(rows: &[u8], width: usize, k: usize, means: &[u16], out: &mu
         }
     }
     let block_rows = rows.len() / source_row;
-    for (x, (o, block)) in out.chunks_exact_mut(3).zip(down.chunks(3 * k)).enumerate() {
+    let float_mean_of = |x: usize| float_mean(rows, source_row, columns_of(x));
+    // Whole blocks with the block's size a constant (its sums unrolled), the clipped
+    // ones after them.
+    let whole = if block_rows == k { width / k } else { 0 };
+    let (whole_out, clipped_out) = out.split_at_mut(3 * whole);
+    let whole_down = &down[..3 * k * whole];
+    match k {
+        2 => whole_blocks::<2>(whole_down, means, whole_out, float_mean_of),
+        3 => whole_blocks::<3>(whole_down, means, whole_out, float_mean_of),
+        4 => whole_blocks::<4>(whole_down, means, whole_out, float_mean_of),
+        5 => whole_blocks::<5>(whole_down, means, whole_out, float_mean_of),
+        6 => whole_blocks::<6>(whole_down, means, whole_out, float_mean_of),
+        7 => whole_blocks::<7>(whole_down, means, whole_out, float_mean_of),
+        _ => whole_blocks::<8>(whole_down, means, whole_out, float_mean_of),
+    }
+    let clipped = clipped_out.chunks_exact_mut(3).zip(down[3 * k * whole..].chunks(3 * k));
+    for (x, (o, block)) in (whole..).zip(clipped) {
         let mut sum = [0u32; 3];
         for pixel in block.as_chunks::<3>().0 {
             for c in 0..3 {
@@ -123,11 +139,32 @@ fn reduce_block_row(rows: &[u8], width: usize, k: usize, means: &[u16], out: &mu
             }
         }
         let n = block_rows * block.len() / 3;
-        let levels = if n == k * k { sum.map(|s| means[s as usize]) } else { sum.map(|s| rounded_mean(s, n as u32)) };
+        let levels = sum.map(|s| rounded_mean(s, n as u32));
         if (levels[0] | levels[1] | levels[2]) & HALF_LEVEL == 0 {
             o.copy_from_slice(&levels.map(|l| l as u8));
         } else {
-            o.copy_from_slice(&float_mean(rows, source_row, columns_of(x)));
+            o.copy_from_slice(&float_mean_of(x));
+        }
+    }
+}
+
+/// The levels of whole K × K blocks from their columns' sums down the rows (`down`, RGB),
+/// by `means` of their sums, or `float_mean_of(x)` for block x where that is a half level.
+#[inline(always)]
+fn whole_blocks<const K: usize>(down: &[u16], means: &[u16], out: &mut [u8], float_mean_of: impl Fn(usize) -> [u8; 3]) {
+    let means = &means[..=255 * K * K];
+    for (x, (o, block)) in out.chunks_exact_mut(3).zip(down.chunks_exact(3 * K)).enumerate() {
+        let mut sum = [0usize; 3];
+        for j in 0..K {
+            for c in 0..3 {
+                sum[c] += usize::from(block[3 * j + c]);
+            }
+        }
+        let levels = sum.map(|s| means[s]);
+        if (levels[0] | levels[1] | levels[2]) & HALF_LEVEL == 0 {
+            o.copy_from_slice(&levels.map(|l| l as u8));
+        } else {
+            o.copy_from_slice(&float_mean_of(x));
         }
     }
 }
@@ -383,12 +420,14 @@ mod tests {
 
     #[test]
     fn reduced_panels_of_bytes_are_those_of_their_frames_at_every_reduction() {
-        // Reductions by 3, by 8 (the largest rounded exactly) and by 9 (all in floats), with
-        // partial blocks at the right and bottom edges. Random levels make exact half-level
-        // means, where the float rounding decides, common enough: one channel in 64 of the
-        // 8 × 8 blocks, and the partial blocks of an even count (the 2 × 2 blocks of the
-        // test above: one channel in 4).
-        for height in [3000, 8192, 8193] {
+        // Every reduction from 2 to 8 (the largest rounded exactly; each its own code) and 9
+        // (all in floats), with partial blocks at the right and bottom edges, and by 8
+        // without partial rows. Random levels make exact half-level means, where the float
+        // rounding decides, common enough: one channel in 64 of the 8 × 8 blocks, one in 4
+        // of the 2 × 2 ones, and the partial blocks of an even count.
+        let clipped = (2..=9).map(|k| (1024 * (k - 1) + 1..).find(|h| h % k != 0).expect("a height"));
+        for height in clipped.chain([8192]) {
+            assert_eq!(height % composite_factor(height) == 0, height == 8192, "partial rows at {height}");
             let [pixels, _] = images(37, height, [3, 3], |_, _| false);
             let from_frame = Shown::of(&pixels.to_frame());
             let from_bytes = Shown::of_rgb8(37, height, pixels.data);

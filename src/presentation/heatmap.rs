@@ -109,6 +109,8 @@ impl<'a> ErrorColors<'a> {
     }
 
     fn reduced_row(&self, y: usize, pixels: &mut [[u8; 3]]) {
+        // Errors are never NaN: a compare and select, which f32::max's NaN rule is not.
+        let larger = |a: f32, b: f32| if b > a { b } else { a };
         let (width, k) = (self.map.width as usize, self.k);
         // Down the block's rows column by column (plain vector loops), then across each
         // block's columns. Uncompared pixels hold 0, so the largest over all of a block's
@@ -120,13 +122,18 @@ impl<'a> ErrorColors<'a> {
                 *on |= o;
             }
             for (largest, &e) in largest.iter_mut().zip(&self.map.max_channel[source]) {
-                *largest = largest.max(e);
+                *largest = larger(*largest, e);
             }
         }
+        // Most blocks of a render pair have no error: their colour needs no lookup.
+        let no_error = self.color(0.0);
         let blocks = on.chunks(k).zip(largest.chunks(k));
         for (x, (pixel, (on, largest))) in pixels.iter_mut().zip(blocks).enumerate() {
             *pixel = if on.contains(&true) {
-                self.color(largest.iter().fold(0f32, |a, &e| a.max(e)))
+                match largest.iter().fold(0f32, |a, &e| larger(a, e)) {
+                    0.0 => no_error,
+                    e => self.color(e),
+                }
             } else {
                 BACKGROUND_CHECKER[(x / 8 + y / 8) % 2]
             };

@@ -801,9 +801,10 @@ fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
     let mut map = compared_without_error(w, h);
     for (i, (on, e)) in map.mask.iter_mut().zip(&mut map.max_channel).enumerate() {
         let (x, y) = (i as u32 % w, i as u32 / w);
-        // Blocks (1, 0..10) and (9, 0) uncompared.
+        // Blocks (1, 0..10) and (9, 0) uncompared, blocks (10..12, 10..13) without error.
         *on = !((3..6).contains(&x) && y < 30 || (27..30).contains(&x) && y < 3);
-        *e = if *on { ((x * 7 + y * 13) % 50) as f32 / 200.0 } else { 0.0 };
+        let no_error = (30..36).contains(&x) && (30..39).contains(&y);
+        *e = if *on && !no_error { ((x * 7 + y * 13) % 50) as f32 / 200.0 } else { 0.0 };
     }
     map.max_channel[(4 * w + 9) as usize] = 0.25; // block (3, 1) reaches the scale's top
     map.mask[(2049 * w + 39) as usize] = false; // the last 1 × 2 block keeps one compared pixel
@@ -819,6 +820,7 @@ fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
     }
     assert_eq!(composite.get_pixel(x0 + 3, y0 + 1).0, [252, 253, 191], "the block holding 0.25");
     assert_eq!(composite.get_pixel(x0 + 1, y0 + 2).0, BACKGROUND_CHECKER[0], "an uncompared block");
+    assert_eq!(composite.get_pixel(x0 + 11, y0 + 12).0, [0, 0, 4], "a block without error: magma's dark end");
     assert_eq!(composite.get_pixel(x0 + 1, y0 + 8).0, BACKGROUND_CHECKER[1], "the next square down: (1/8 + 8/8) % 2");
     assert_eq!(composite.get_pixel(x0 + 9, y0).0, BACKGROUND_CHECKER[1], "the next square across: (9/8 + 0/8) % 2");
     assert_ne!(composite.get_pixel(x0 + 13, y0 + 683).0, BACKGROUND_CHECKER[0], "one compared pixel suffices");
