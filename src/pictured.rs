@@ -128,7 +128,8 @@ fn reduce_block_row(rows: &[u8], width: usize, k: usize, means: &[u16], out: &mu
         5 => whole_blocks::<5>(whole_down, means, whole_out, float_mean_of),
         6 => whole_blocks::<6>(whole_down, means, whole_out, float_mean_of),
         7 => whole_blocks::<7>(whole_down, means, whole_out, float_mean_of),
-        _ => whole_blocks::<8>(whole_down, means, whole_out, float_mean_of),
+        8 => whole_blocks::<8>(whole_down, means, whole_out, float_mean_of),
+        _ => unreachable!("reductions from 2 to {FLOAT_MEAN_EXACT_UP_TO} come here"),
     }
     let clipped = clipped_out.chunks_exact_mut(3).zip(down[3 * k * whole..].chunks(3 * k));
     for (x, (o, block)) in (whole..).zip(clipped) {
