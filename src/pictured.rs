@@ -140,12 +140,18 @@ fn reduce_block_row(rows: &[u8], width: usize, k: usize, means: &[u16], out: &mu
             }
         }
         let n = block_rows * block.len() / 3;
-        let levels = sum.map(|s| rounded_mean(s, n as u32));
-        if (levels[0] | levels[1] | levels[2]) & HALF_LEVEL == 0 {
-            o.copy_from_slice(&levels.map(|l| l as u8));
-        } else {
-            o.copy_from_slice(&float_mean_of(x));
-        }
+        o.copy_from_slice(&block_levels(sum.map(|s| rounded_mean(s, n as u32)), || float_mean_of(x)));
+    }
+}
+
+/// A block's levels from its exact mean's (`levels`, as [`rounded_mean`] gives them), or
+/// its float mean where one is an exact half level.
+#[inline(always)]
+fn block_levels(levels: [u16; 3], float_mean: impl FnOnce() -> [u8; 3]) -> [u8; 3] {
+    if (levels[0] | levels[1] | levels[2]) & HALF_LEVEL == 0 {
+        levels.map(|l| l as u8)
+    } else {
+        float_mean()
     }
 }
 
@@ -161,12 +167,7 @@ fn whole_blocks<const K: usize>(down: &[u16], means: &[u16], out: &mut [u8], flo
                 sum[c] += usize::from(block[3 * j + c]);
             }
         }
-        let levels = sum.map(|s| means[s]);
-        if (levels[0] | levels[1] | levels[2]) & HALF_LEVEL == 0 {
-            o.copy_from_slice(&levels.map(|l| l as u8));
-        } else {
-            o.copy_from_slice(&float_mean_of(x));
-        }
+        o.copy_from_slice(&block_levels(sum.map(|s| means[s]), || float_mean_of(x)));
     }
 }
 

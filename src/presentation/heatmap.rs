@@ -109,7 +109,7 @@ impl<'a> ErrorColors<'a> {
     }
 
     fn reduced_row(&self, y: usize, pixels: &mut [[u8; 3]]) {
-        // Errors are never NaN: a compare and select, which f32::max's NaN rule is not.
+        // Errors are never NaN: a compare and select will do (f32::max handles NaN, at a cost).
         let larger = |a: f32, b: f32| if b > a { b } else { a };
         let (width, k) = (self.map.width as usize, self.k);
         // Down the block's rows column by column (plain vector loops), then across each
