@@ -18,6 +18,7 @@ pub use highlights::{
 };
 pub use reduce::{max_reduce, reduce_to_height};
 pub(crate) use simd::F32x4;
+pub(crate) use stats::larger;
 pub use stats::{statistics, FractionAbove, InLevels, Statistics, LEVEL_THRESHOLDS, PERCENTILES};
 
 use serde::{Deserialize, Serialize};

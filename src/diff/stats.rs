@@ -201,7 +201,10 @@ impl Accumulator {
     }
 }
 
-fn larger(a: f32, b: f32) -> f32 {
+/// The larger of two values that are never NaN: a compare and select, which vectorizes
+/// where f32::max, which must handle NaN, costs more.
+#[inline(always)]
+pub(crate) fn larger(a: f32, b: f32) -> f32 {
     if b > a {
         b
     } else {

@@ -6,7 +6,7 @@ use imageproc::drawing::{draw_filled_rect_mut, draw_line_segment_mut};
 use imageproc::rect::Rect;
 use rayon::prelude::*;
 
-use crate::diff::{Diff, ErrorMap, HighlightAnalysis, Region, Verdict};
+use crate::diff::{larger, Diff, ErrorMap, HighlightAnalysis, Region, Verdict};
 use crate::pictured::{composite_factor, Shown};
 pub use crate::presentation::draw::error_color;
 use crate::presentation::draw::{draw_color_bar, paste, text, text_extent, INK, PAPER, TEXT_SIZE};
@@ -57,12 +57,18 @@ struct ErrorColors<'a> {
     /// The colormap at j/(TABLE − 1) of the scale: evaluating it per pixel dominated
     /// drawing, and the table keeps both ends exact.
     table: Vec<[u8; 3]>,
+    /// The colour of no error: most compared pixels of a render pair have none, and
+    /// theirs needs no lookup.
+    no_error: [u8; 3],
 }
 
 impl<'a> ErrorColors<'a> {
     fn new(map: &'a ErrorMap, k: u32, scale: f32) -> Self {
-        let table = (0..TABLE).map(|j| error_color(scale * j as f32 / (TABLE - 1) as f32, scale)).collect();
-        ErrorColors { map, k: k as usize, scale, table }
+        let table: Vec<[u8; 3]> =
+            (0..TABLE).map(|j| error_color(scale * j as f32 / (TABLE - 1) as f32, scale)).collect();
+        let mut colors = ErrorColors { map, k: k as usize, scale, table, no_error: [0; 3] };
+        colors.no_error = colors.color(0.0);
+        colors
     }
 
     fn width(&self) -> u32 {
@@ -86,9 +92,8 @@ impl<'a> ErrorColors<'a> {
         }
         let row = y * self.map.width as usize..(y + 1) * self.map.width as usize;
         let (mask, errors) = (&self.map.mask[row.clone()], &self.map.max_channel[row]);
-        // Most compared pixels of a render pair have no error: their colour needs no lookup,
-        // and a run of them is copied at once.
-        let no_error = self.color(0.0);
+        // A run of compared pixels without error is copied at once.
+        let no_error = self.no_error;
         let no_error_run = [no_error; RUN];
         let runs = pixels.chunks_mut(RUN).zip(mask.chunks(RUN).zip(errors.chunks(RUN)));
         for (run, (pixels, (mask, errors))) in runs.enumerate() {
@@ -109,8 +114,6 @@ impl<'a> ErrorColors<'a> {
     }
 
     fn reduced_row(&self, y: usize, pixels: &mut [[u8; 3]]) {
-        // Errors are never NaN: a compare and select will do (f32::max handles NaN, at a cost).
-        let larger = |a: f32, b: f32| if b > a { b } else { a };
         let (width, k) = (self.map.width as usize, self.k);
         // Down the block's rows column by column (plain vector loops), then across each
         // block's columns. Uncompared pixels hold 0, so the largest over all of a block's
@@ -125,13 +128,11 @@ impl<'a> ErrorColors<'a> {
                 *largest = larger(*largest, e);
             }
         }
-        // Most blocks of a render pair have no error: their colour needs no lookup.
-        let no_error = self.color(0.0);
         let blocks = on.chunks(k).zip(largest.chunks(k));
         for (x, (pixel, (on, largest))) in pixels.iter_mut().zip(blocks).enumerate() {
             *pixel = if on.contains(&true) {
                 match largest.iter().fold(0f32, |a, &e| larger(a, e)) {
-                    0.0 => no_error,
+                    0.0 => self.no_error,
                     e => self.color(e),
                 }
             } else {

@@ -823,7 +823,14 @@ fn a_reduced_composite_shows_the_heatmap_of_the_max_reduced_map() {
     assert_eq!(composite.get_pixel(x0 + 11, y0 + 12).0, [0, 0, 4], "a block without error: magma's dark end");
     assert_eq!(composite.get_pixel(x0 + 1, y0 + 8).0, BACKGROUND_CHECKER[1], "the next square down: (1/8 + 8/8) % 2");
     assert_eq!(composite.get_pixel(x0 + 9, y0).0, BACKGROUND_CHECKER[1], "the next square across: (9/8 + 0/8) % 2");
-    assert_ne!(composite.get_pixel(x0 + 13, y0 + 683).0, BACKGROUND_CHECKER[0], "one compared pixel suffices");
+    // The last block's one compared pixel, (39, 2050), holds (39·7 + 2050·13) mod 50 / 200
+    // = 23/200: the block shows that error as a heatmap of it alone shows it.
+    let alone = ErrorMap { max_channel: vec![23.0 / 200.0], ..compared_without_error(1, 1) };
+    assert_eq!(
+        composite.get_pixel(x0 + 13, y0 + 683),
+        heatmap_image(&alone, 0.25).get_pixel(0, 0),
+        "one compared pixel"
+    );
 }
 
 #[test]
